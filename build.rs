@@ -1,0 +1,468 @@
+//! Reads `modelDescription.xml`, checks it against the FMI 2.0 rules this FMU relies on, and generates the Rust
+//! side of the variables (value references, names, start values, causality, variability) so that the XML and the
+//! code cannot drift. The generated enums are matched exhaustively in `src/variables.rs`: a variable the model does
+//! not know, or a model variable missing from the XML, fails the build there.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use quick_xml::events::{BytesStart, Event};
+use quick_xml::Reader;
+
+/// The model identifier the crate is built for; the bundled library is `<MODEL_IDENTIFIER>.so`.
+const MODEL_IDENTIFIER: &str = "CasterWheel";
+
+/// A minimal element tree: enough for modelDescription.xml, which has no mixed content we need.
+#[derive(Debug, Default)]
+struct Element {
+    name: String,
+    attrs: BTreeMap<String, String>,
+    children: Vec<Element>,
+}
+
+impl Element {
+    fn attr(&self, key: &str) -> Option<&str> {
+        self.attrs.get(key).map(String::as_str)
+    }
+
+    fn child(&self, name: &str) -> Option<&Element> {
+        self.children.iter().find(|c| c.name == name)
+    }
+
+    fn children_named<'a>(&'a self, name: &'a str) -> impl Iterator<Item = &'a Element> + 'a {
+        self.children.iter().filter(move |c| c.name == name)
+    }
+}
+
+fn element_from(start: &BytesStart) -> Element {
+    let name = String::from_utf8_lossy(start.local_name().as_ref()).into_owned();
+    let mut attrs = BTreeMap::new();
+    for attr in start.attributes() {
+        let attr = attr.unwrap_or_else(|e| fail(&format!("malformed attribute in <{name}>: {e}")));
+        let key = String::from_utf8_lossy(attr.key.local_name().as_ref()).into_owned();
+        let value = attr
+            .unescape_value()
+            .unwrap_or_else(|e| fail(&format!("bad attribute value {key} in <{name}>: {e}")))
+            .into_owned();
+        if attrs.insert(key.clone(), value).is_some() {
+            fail(&format!("duplicate attribute {key} in <{name}>"));
+        }
+    }
+    Element {
+        name,
+        attrs,
+        children: Vec::new(),
+    }
+}
+
+fn parse(xml: &str) -> Element {
+    let mut reader = Reader::from_str(xml);
+    reader.config_mut().trim_text(true);
+    let mut stack: Vec<Element> = vec![Element::default()];
+    loop {
+        match reader.read_event() {
+            Ok(Event::Start(e)) => stack.push(element_from(&e)),
+            Ok(Event::Empty(e)) => {
+                let el = element_from(&e);
+                stack.last_mut().unwrap().children.push(el);
+            }
+            Ok(Event::End(_)) => {
+                let el = stack.pop().unwrap();
+                stack
+                    .last_mut()
+                    .unwrap_or_else(|| fail("unbalanced end tag"))
+                    .children
+                    .push(el);
+            }
+            Ok(Event::Eof) => break,
+            Ok(_) => {}
+            Err(e) => fail(&format!(
+                "XML error at byte {}: {e}",
+                reader.buffer_position()
+            )),
+        }
+    }
+    let mut root = stack.pop().unwrap();
+    if !stack.is_empty() || root.children.len() != 1 {
+        fail("expected exactly one root element");
+    }
+    root.children.pop().unwrap()
+}
+
+fn fail(msg: &str) -> ! {
+    panic!("modelDescription.xml: {msg}");
+}
+
+#[derive(Debug)]
+struct Variable {
+    index: usize,
+    name: String,
+    vr: u32,
+    type_name: String,
+    causality: String,
+    variability: String,
+    initial: Option<String>,
+    start: Option<String>,
+}
+
+/// The `initial` an FMI 2.0 variable gets when the attribute is absent (standard, table in section 2.2.7).
+fn default_initial(causality: &str, variability: &str) -> Option<&'static str> {
+    match (causality, variability) {
+        ("parameter", _) => Some("exact"),
+        ("calculatedParameter", _) => Some("calculated"),
+        ("output", "constant") => Some("exact"),
+        ("output", _) | ("local", _) => Some("calculated"),
+        _ => None,
+    }
+}
+
+/// Rule 6 of FMI-NOTES.md: the causality/variability/initial combinations this FMU may use.
+fn check_combination(v: &Variable) {
+    let initial = v.initial.as_deref();
+    let ok = match (v.causality.as_str(), v.variability.as_str()) {
+        ("parameter", "fixed" | "tunable") => initial == Some("exact"),
+        ("calculatedParameter", "fixed" | "tunable") => {
+            matches!(initial, Some("calculated" | "approx"))
+        }
+        ("input", "discrete" | "continuous") => initial.is_none(),
+        ("output", "discrete" | "continuous") => {
+            matches!(initial, Some("calculated" | "exact" | "approx"))
+        }
+        _ => false,
+    };
+    if !ok {
+        fail(&format!(
+            "variable {} has the illegal combination causality={} variability={} initial={:?}",
+            v.name, v.causality, v.variability, initial
+        ));
+    }
+    let needs_start = matches!(v.causality.as_str(), "parameter" | "input")
+        || matches!(initial, Some("exact" | "approx"));
+    if needs_start && v.start.is_none() {
+        fail(&format!("variable {} needs a start value", v.name));
+    }
+    if !needs_start && v.start.is_some() {
+        fail(&format!(
+            "variable {} has initial=calculated and must not have a start value",
+            v.name
+        ));
+    }
+}
+
+fn is_rust_identifier(name: &str) -> bool {
+    let mut chars = name.chars();
+    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic())
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+fn collect_units(root: &Element) -> (BTreeSet<String>, BTreeSet<String>) {
+    let mut units = BTreeSet::new();
+    let mut display_units = BTreeSet::new();
+    if let Some(defs) = root.child("UnitDefinitions") {
+        for unit in defs.children_named("Unit") {
+            let name = unit
+                .attr("name")
+                .unwrap_or_else(|| fail("<Unit> without a name"));
+            if !units.insert(name.to_owned()) {
+                fail(&format!("unit {name} is defined twice"));
+            }
+            for du in unit.children_named("DisplayUnit") {
+                display_units.insert(du.attr("name").unwrap_or_default().to_owned());
+            }
+        }
+    }
+    (units, display_units)
+}
+
+fn collect_variables(root: &Element) -> Vec<Variable> {
+    let (units, display_units) = collect_units(root);
+    let list = root
+        .child("ModelVariables")
+        .unwrap_or_else(|| fail("no <ModelVariables>"));
+    let mut names = BTreeSet::new();
+    let mut vrs = BTreeMap::new();
+    let mut out = Vec::new();
+    for (i, sv) in list.children_named("ScalarVariable").enumerate() {
+        let name = sv
+            .attr("name")
+            .unwrap_or_else(|| fail("a ScalarVariable has no name"));
+        if !is_rust_identifier(name) {
+            fail(&format!("variable name {name} is not a plain identifier"));
+        }
+        if !names.insert(name.to_owned()) {
+            fail(&format!("duplicate variable name {name}"));
+        }
+        if sv.attr("description").is_none_or(str::is_empty) {
+            fail(&format!("variable {name} has no description"));
+        }
+        let vr: u32 = sv
+            .attr("valueReference")
+            .and_then(|s| s.parse().ok())
+            .unwrap_or_else(|| fail(&format!("variable {name} has no valid valueReference")));
+        if let Some(other) = vrs.insert(vr, name.to_owned()) {
+            fail(&format!(
+                "duplicate value reference {vr}: {other} and {name}"
+            ));
+        }
+        let ty = sv
+            .children
+            .first()
+            .unwrap_or_else(|| fail(&format!("variable {name} has no type element")));
+        if ty.name != "Real" && ty.name != "Integer" {
+            fail(&format!(
+                "variable {name} has type {}: the model knows only Real and Integer",
+                ty.name
+            ));
+        }
+        for key in ["unit", "displayUnit"] {
+            if let Some(u) = ty.attr(key) {
+                let known = if key == "unit" {
+                    &units
+                } else {
+                    &display_units
+                };
+                if !known.contains(u) {
+                    fail(&format!(
+                        "variable {name} uses {key} {u}, which <UnitDefinitions> does not define"
+                    ));
+                }
+            }
+        }
+        if ty.name == "Real" && ty.attr("unit").is_none() {
+            fail(&format!("Real variable {name} has no unit"));
+        }
+        let causality = sv.attr("causality").unwrap_or("local").to_owned();
+        let variability = sv.attr("variability").unwrap_or("continuous").to_owned();
+        if ty.name == "Integer" && variability == "continuous" {
+            fail(&format!("Integer variable {name} cannot be continuous"));
+        }
+        let initial = sv
+            .attr("initial")
+            .map(str::to_owned)
+            .or_else(|| default_initial(&causality, &variability).map(str::to_owned));
+        let start = ty.attr("start").map(str::to_owned);
+        if let Some(s) = &start {
+            let parses = if ty.name == "Real" {
+                s.parse::<f64>().is_ok_and(f64::is_finite)
+            } else {
+                s.parse::<i32>().is_ok()
+            };
+            if !parses {
+                fail(&format!("variable {name} has an invalid start value {s}"));
+            }
+        }
+        let v = Variable {
+            index: i + 1,
+            name: name.to_owned(),
+            vr,
+            type_name: ty.name.clone(),
+            causality,
+            variability,
+            initial,
+            start,
+        };
+        check_combination(&v);
+        out.push(v);
+    }
+    out
+}
+
+fn unknown_indices(structure: &Element, section: &str) -> Vec<usize> {
+    structure
+        .child(section)
+        .map(|s| {
+            s.children_named("Unknown")
+                .map(|u| {
+                    u.attr("index")
+                        .and_then(|i| i.parse().ok())
+                        .unwrap_or_else(|| fail(&format!("<{section}> has a bad Unknown index")))
+                })
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// Rule 7 of FMI-NOTES.md: Outputs lists every output once; InitialUnknowns is exactly the outputs with initial
+/// approx/calculated plus the calculated parameters, sorted.
+fn check_model_structure(root: &Element, vars: &[Variable]) {
+    let structure = root
+        .child("ModelStructure")
+        .unwrap_or_else(|| fail("no <ModelStructure>"));
+    let outputs = unknown_indices(structure, "Outputs");
+    let expected: Vec<usize> = vars
+        .iter()
+        .filter(|v| v.causality == "output")
+        .map(|v| v.index)
+        .collect();
+    if outputs != expected {
+        fail(&format!(
+            "<Outputs> lists {outputs:?}, the outputs are {expected:?}"
+        ));
+    }
+    let initial = unknown_indices(structure, "InitialUnknowns");
+    let expected: Vec<usize> = vars
+        .iter()
+        .filter(|v| {
+            (v.causality == "output" && matches!(v.initial.as_deref(), Some("approx" | "calculated")))
+                || v.causality == "calculatedParameter"
+        })
+        .map(|v| v.index)
+        .collect();
+    if initial != expected {
+        fail(&format!(
+            "<InitialUnknowns> lists {initial:?}, expected {expected:?}"
+        ));
+    }
+}
+
+fn rust_causality(c: &str) -> &'static str {
+    match c {
+        "parameter" => "Causality::Parameter",
+        "calculatedParameter" => "Causality::CalculatedParameter",
+        "input" => "Causality::Input",
+        "output" => "Causality::Output",
+        other => fail(&format!("causality {other} is not supported by the model")),
+    }
+}
+
+fn rust_variability(v: &str) -> &'static str {
+    match v {
+        "fixed" => "Variability::Fixed",
+        "tunable" => "Variability::Tunable",
+        "discrete" => "Variability::Discrete",
+        "continuous" => "Variability::Continuous",
+        other => fail(&format!("variability {other} is not supported by the model")),
+    }
+}
+
+/// Writes one enum (`RealVar` or `IntegerVar`) with its lookup tables.
+fn generate_enum(code: &mut String, enum_name: &str, value_type: &str, vars: &[&Variable]) {
+    let n = vars.len();
+    let _ = writeln!(
+        code,
+        "/// The {value_type} variables of modelDescription.xml, in document order.\n\
+         #[allow(non_camel_case_types)]\n\
+         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]\n\
+         pub enum {enum_name} {{"
+    );
+    for v in vars {
+        let _ = writeln!(code, "    /// `{}`, value reference {}.\n    {},", v.name, v.vr, v.name);
+    }
+    let _ = writeln!(code, "}}\n\nimpl {enum_name} {{");
+    let _ = writeln!(code, "    /// Every variable of this type.\n    pub const ALL: [{enum_name}; {n}] = [");
+    for v in vars {
+        let _ = writeln!(code, "        {enum_name}::{},", v.name);
+    }
+    let _ = writeln!(code, "    ];\n");
+    let arms = |f: &dyn Fn(&Variable) -> String| -> String {
+        vars.iter()
+            .map(|v| format!("            {enum_name}::{} => {},\n", v.name, f(v)))
+            .collect()
+    };
+    let _ = writeln!(
+        code,
+        "    /// The value reference.\n    pub const fn vr(self) -> u32 {{\n        match self {{\n{}        }}\n    }}\n",
+        arms(&|v| v.vr.to_string())
+    );
+    let _ = writeln!(
+        code,
+        "    /// The name in modelDescription.xml.\n    pub const fn name(self) -> &'static str {{\n        match self {{\n{}        }}\n    }}\n",
+        arms(&|v| format!("{:?}", v.name))
+    );
+    let _ = writeln!(
+        code,
+        "    /// The causality.\n    pub const fn causality(self) -> Causality {{\n        match self {{\n{}        }}\n    }}\n",
+        arms(&|v| rust_causality(&v.causality).to_owned())
+    );
+    let _ = writeln!(
+        code,
+        "    /// The variability.\n    pub const fn variability(self) -> Variability {{\n        match self {{\n{}        }}\n    }}\n",
+        arms(&|v| rust_variability(&v.variability).to_owned())
+    );
+    let _ = writeln!(
+        code,
+        "    /// The start value, where the XML gives one.\n    pub const fn start(self) -> Option<{value_type}> {{\n        match self {{\n{}        }}\n    }}\n",
+        arms(&|v| match &v.start {
+            Some(s) if value_type == "f64" => format!("Some({:?}_f64)", s.parse::<f64>().unwrap()),
+            Some(s) => format!("Some({s})"),
+            None => "None".to_owned(),
+        })
+    );
+    let from_vr: String = vars
+        .iter()
+        .map(|v| format!("            {} => Some({enum_name}::{}),\n", v.vr, v.name))
+        .collect();
+    let _ = writeln!(
+        code,
+        "    /// The variable with this value reference, if it is of this type.\n    pub const fn from_vr(vr: u32) -> Option<Self> {{\n        match vr {{\n{from_vr}            _ => None,\n        }}\n    }}\n}}\n"
+    );
+}
+
+fn generate(root: &Element, vars: &[Variable]) -> String {
+    let guid = root.attr("guid").unwrap_or_else(|| fail("no guid"));
+    let cs = root
+        .child("CoSimulation")
+        .unwrap_or_else(|| fail("no <CoSimulation> element"));
+    if cs.attr("modelIdentifier") != Some(MODEL_IDENTIFIER) {
+        fail(&format!("CoSimulation modelIdentifier must be {MODEL_IDENTIFIER}"));
+    }
+    if cs.attr("canNotUseMemoryManagementFunctions") != Some("true") {
+        fail("a Rust FMU allocates with Rust's allocator: canNotUseMemoryManagementFunctions must be true");
+    }
+    let exp = root
+        .child("DefaultExperiment")
+        .unwrap_or_else(|| fail("no <DefaultExperiment>"));
+    let exp_value = |key: &str| -> f64 {
+        exp.attr(key)
+            .and_then(|s| s.parse().ok())
+            .unwrap_or_else(|| fail(&format!("DefaultExperiment needs a numeric {key}")))
+    };
+    let categories: Vec<String> = root
+        .child("LogCategories")
+        .map(|c| {
+            c.children_named("Category")
+                .map(|x| x.attr("name").unwrap_or_default().to_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+
+    let mut code = String::from("// @generated by build.rs from modelDescription.xml. Do not edit.\n\n");
+    let _ = writeln!(code, "/// `modelIdentifier` of the FMU.\npub const MODEL_IDENTIFIER: &str = {MODEL_IDENTIFIER:?};");
+    let _ = writeln!(code, "/// The GUID the importer must pass to `fmi2Instantiate`.\npub const GUID: &str = {guid:?};");
+    let _ = writeln!(code, "/// The modelDescription.xml the FMU was built from, byte for byte.\npub const MODEL_DESCRIPTION: &str = include_str!({:?});",
+        Path::new(&std::env::var("CARGO_MANIFEST_DIR").unwrap()).join("modelDescription.xml").display().to_string());
+    let _ = writeln!(code, "/// The log categories of `<LogCategories>`, in order.\npub const LOG_CATEGORIES: [&str; {}] = {categories:?};", categories.len());
+    for (key, name) in [
+        ("startTime", "DEFAULT_START_TIME"),
+        ("stopTime", "DEFAULT_STOP_TIME"),
+        ("stepSize", "DEFAULT_STEP_SIZE"),
+        ("tolerance", "DEFAULT_TOLERANCE"),
+    ] {
+        let _ = writeln!(code, "/// DefaultExperiment `{key}`.\npub const {name}: f64 = {:?};", exp_value(key));
+    }
+    code.push('\n');
+    for (enum_name, xml_type, rust_type) in [("RealVar", "Real", "f64"), ("IntegerVar", "Integer", "i32")] {
+        let of_type: Vec<&Variable> = vars.iter().filter(|v| v.type_name == xml_type).collect();
+        generate_enum(&mut code, enum_name, rust_type, &of_type);
+    }
+    code
+}
+
+fn main() {
+    let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").unwrap());
+    let xml_path = manifest.join("modelDescription.xml");
+    println!("cargo:rerun-if-changed={}", xml_path.display());
+    println!("cargo:rerun-if-changed=build.rs");
+    let xml = std::fs::read_to_string(&xml_path)
+        .unwrap_or_else(|e| fail(&format!("cannot read {}: {e}", xml_path.display())));
+    let root = parse(&xml);
+    if root.name != "fmiModelDescription" || root.attr("fmiVersion") != Some("2.0") {
+        fail("the root must be <fmiModelDescription fmiVersion=\"2.0\">");
+    }
+    let vars = collect_variables(&root);
+    check_model_structure(&root, &vars);
+    let code = generate(&root, &vars);
+    let out = PathBuf::from(std::env::var("OUT_DIR").unwrap()).join("variables.rs");
+    std::fs::write(&out, code).unwrap_or_else(|e| fail(&format!("cannot write {}: {e}", out.display())));
+}

@@ -1,0 +1,201 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription
+  fmiVersion="2.0"
+  modelName="CasterWheel"
+  guid="{8c3f7a52-1d4e-4b6a-9f20-6e5b3c2a1d07}"
+  description="Towed caster wheel with a semi-stationary (stretched-string) tyre whose force and aligning torque have higher-order discontinuities, after the Nonlinear Dynamics paper Nonlinear analysis of a shimmying wheel with contact-force characteristics featuring higher-order discontinuities"
+  author="CasterWheel FMU developers"
+  version="0.1.0"
+  generationTool="caster-wheel build.rs"
+  variableNamingConvention="flat">
+
+  <CoSimulation
+    modelIdentifier="CasterWheel"
+    canHandleVariableCommunicationStepSize="true"
+    canInterpolateInputs="false"
+    maxOutputDerivativeOrder="0"
+    canRunAsynchronuously="false"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="false"
+    canSerializeFMUstate="false"
+    providesDirectionalDerivative="false"/>
+
+  <UnitDefinitions>
+    <Unit name="kg"><BaseUnit kg="1"/></Unit>
+    <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
+    <Unit name="N.m/rad"><BaseUnit kg="1" m="2" s="-2" rad="-1"/></Unit>
+    <Unit name="N.m.s/rad"><BaseUnit kg="1" m="2" s="-1" rad="-1"/></Unit>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="N/m"><BaseUnit kg="1" s="-2"/></Unit>
+    <Unit name="N/m2"><BaseUnit kg="1" m="-1" s="-2"/></Unit>
+    <Unit name="N/m3"><BaseUnit kg="1" m="-2" s="-2"/></Unit>
+    <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
+    <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="rad/s"><BaseUnit s="-1" rad="1"/></Unit>
+  </UnitDefinitions>
+
+  <LogCategories>
+    <Category name="logEvents" description="Located switching-surface crossings: time, surface and new tyre region"/>
+    <Category name="logStatusWarning" description="Calls that return fmi2Warning"/>
+    <Category name="logStatusDiscard" description="Steps that return fmi2Discard (the model left its domain)"/>
+    <Category name="logStatusError" description="Calls that return fmi2Error: illegal call sequence, bad value, unknown variable"/>
+    <Category name="logStatusFatal" description="Calls that return fmi2Fatal"/>
+    <Category name="logAll" description="Every call and its arguments"/>
+  </LogCategories>
+
+  <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="1e-3" tolerance="1e-9"/>
+
+  <ModelVariables>
+    <!-- index 1 -->
+    <ScalarVariable name="m" valueReference="0" causality="parameter" variability="fixed" initial="exact"
+      description="Mass of the caster-wheel system (Table 1)">
+      <Real unit="kg" start="5.236"/>
+    </ScalarVariable>
+    <!-- index 2 -->
+    <ScalarVariable name="J_C" valueReference="1" causality="parameter" variability="fixed" initial="exact"
+      description="Moment of inertia about the centre of gravity C (Table 1)">
+      <Real unit="kg.m2" start="0.164"/>
+    </ScalarVariable>
+    <!-- index 3 -->
+    <ScalarVariable name="k_t" valueReference="2" causality="parameter" variability="fixed" initial="exact"
+      description="Torsional stiffness at the king pin (Table 1)">
+      <Real unit="N.m/rad" start="0"/>
+    </ScalarVariable>
+    <!-- index 4 -->
+    <ScalarVariable name="d_t" valueReference="3" causality="parameter" variability="fixed" initial="exact"
+      description="Torsional damping at the king pin (Table 1)">
+      <Real unit="N.m.s/rad" start="0.61"/>
+    </ScalarVariable>
+    <!-- index 5 -->
+    <ScalarVariable name="a" valueReference="4" causality="parameter" variability="fixed" initial="exact"
+      description="Half-length of the contact patch (Table 1)">
+      <Real unit="m" start="0.04"/>
+    </ScalarVariable>
+    <!-- index 6 -->
+    <ScalarVariable name="sigma" valueReference="5" causality="parameter" variability="fixed" initial="exact"
+      description="Relaxation length of the tyre (Table 1)">
+      <Real unit="m" start="0.12"/>
+    </ScalarVariable>
+    <!-- index 7 -->
+    <ScalarVariable name="f1" valueReference="6" causality="parameter" variability="fixed" initial="exact"
+      description="Linear coefficient of the lateral force characteristic, eq. (5)">
+      <Real unit="N/m" start="1502.64"/>
+    </ScalarVariable>
+    <!-- index 8 -->
+    <ScalarVariable name="f2" valueReference="7" causality="parameter" variability="fixed" initial="exact"
+      description="Quadratic coefficient of the lateral force characteristic, eq. (5)">
+      <Real unit="N/m2" start="4181.35"/>
+    </ScalarVariable>
+    <!-- index 9 -->
+    <ScalarVariable name="f3" valueReference="8" causality="parameter" variability="fixed" initial="exact"
+      description="Cubic coefficient of the lateral force characteristic, eq. (5)">
+      <Real unit="N/m3" start="3878.44"/>
+    </ScalarVariable>
+    <!-- index 10 -->
+    <ScalarVariable name="m1" valueReference="9" causality="parameter" variability="fixed" initial="exact"
+      description="Linear coefficient of the aligning-torque characteristic, eq. (6)">
+      <Real unit="N" start="19.78"/>
+    </ScalarVariable>
+    <!-- index 11 -->
+    <ScalarVariable name="m2" valueReference="10" causality="parameter" variability="fixed" initial="exact"
+      description="Quadratic coefficient of the aligning-torque characteristic, eq. (6)">
+      <Real unit="N/m" start="165.16"/>
+    </ScalarVariable>
+    <!-- index 12 -->
+    <ScalarVariable name="m3" valueReference="11" causality="parameter" variability="fixed" initial="exact"
+      description="Cubic coefficient of the aligning-torque characteristic, eq. (6)">
+      <Real unit="N/m2" start="459.60"/>
+    </ScalarVariable>
+    <!-- index 13 -->
+    <ScalarVariable name="m4" valueReference="12" causality="parameter" variability="fixed" initial="exact"
+      description="Quartic coefficient of the aligning-torque characteristic, eq. (6)">
+      <Real unit="N/m3" start="426.30"/>
+    </ScalarVariable>
+    <!-- index 14 -->
+    <ScalarVariable name="l" valueReference="13" causality="parameter" variability="fixed" initial="exact"
+      description="Caster length, king pin J to the wheel centre (fixed in the paper from section 3 on)">
+      <Real unit="m" start="0.069"/>
+    </ScalarVariable>
+    <!-- index 15 -->
+    <ScalarVariable name="l_C" valueReference="14" causality="parameter" variability="fixed" initial="exact"
+      description="Distance from the king pin J to the centre of gravity C (the paper takes C at the wheel centre)">
+      <Real unit="m" start="0.069"/>
+    </ScalarVariable>
+    <!-- index 16 -->
+    <ScalarVariable name="V" valueReference="15" causality="input" variability="continuous"
+      description="Towing speed of the king pin along X, the bifurcation parameter (must be finite and non-negative)">
+      <Real unit="m/s" start="1.0"/>
+    </ScalarVariable>
+    <!-- index 17 -->
+    <ScalarVariable name="psi" valueReference="16" causality="output" variability="continuous" initial="exact"
+      description="Yaw angle of the caster (state); settable before initialization as initial condition">
+      <Real unit="rad" displayUnit="deg" start="0.01"/>
+    </ScalarVariable>
+    <!-- index 18 -->
+    <ScalarVariable name="Omega" valueReference="17" causality="output" variability="continuous" initial="exact"
+      description="Yaw rate d(psi)/dt (state); settable before initialization as initial condition">
+      <Real unit="rad/s" start="0"/>
+    </ScalarVariable>
+    <!-- index 19 -->
+    <ScalarVariable name="qL" valueReference="18" causality="output" variability="continuous" initial="exact"
+      description="Lateral tyre deformation at the leading edge of the contact patch (state, eq. 4); settable before initialization">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <!-- index 20 -->
+    <ScalarVariable name="F" valueReference="19" causality="output" variability="continuous" initial="calculated"
+      description="Lateral tyre force F(qL), eq. (5)">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 21 -->
+    <ScalarVariable name="M" valueReference="20" causality="output" variability="continuous" initial="calculated"
+      description="Aligning torque M(qL), eq. (6)">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <!-- index 22 -->
+    <ScalarVariable name="alpha" valueReference="21" causality="output" variability="continuous" initial="calculated"
+      description="Side slip angle atan(qL/sigma)">
+      <Real unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <!-- index 23 -->
+    <ScalarVariable name="regime" valueReference="22" causality="output" variability="discrete" initial="calculated"
+      description="Tyre region of eqs. (5)-(6): -2 sliding (qL &lt; -q_crit), -1 adhesion (-q_crit &lt;= qL &lt; 0), 1 adhesion (0 &lt;= qL &lt; q_crit), 2 sliding (q_crit &lt;= qL)">
+      <Integer/>
+    </ScalarVariable>
+    <!-- index 24 -->
+    <ScalarVariable name="q_crit" valueReference="23" causality="calculatedParameter" variability="fixed" initial="calculated"
+      description="Leading-edge deformation at which the whole contact patch slides: f2/(3 f3)">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 25 -->
+    <ScalarVariable name="muFz" valueReference="24" causality="calculatedParameter" variability="fixed" initial="calculated"
+      description="Saturated lateral force mu*Fz = F(q_crit)">
+      <Real unit="N"/>
+    </ScalarVariable>
+  </ModelVariables>
+
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="17"/>
+      <Unknown index="18"/>
+      <Unknown index="19"/>
+      <Unknown index="20"/>
+      <Unknown index="21"/>
+      <Unknown index="22"/>
+      <Unknown index="23"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="20"/>
+      <Unknown index="21"/>
+      <Unknown index="22"/>
+      <Unknown index="23"/>
+      <Unknown index="24"/>
+      <Unknown index="25"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

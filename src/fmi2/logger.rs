@@ -1,0 +1,158 @@
+//! Messages to the importer's logger callback, filtered by the log categories of modelDescription.xml.
+
+use std::ffi::CString;
+
+use fmi_sys::fmi2::{
+    fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status, fmi2Status_fmi2Discard, fmi2Status_fmi2Error,
+    fmi2Status_fmi2Fatal, fmi2Status_fmi2OK, fmi2Status_fmi2Warning,
+};
+
+use crate::variables::LOG_CATEGORIES;
+
+/// A log category of `<LogCategories>`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Category {
+    /// Located switching-surface crossings.
+    Events,
+    /// Calls that return fmi2Warning.
+    Warning,
+    /// Steps that return fmi2Discard.
+    Discard,
+    /// Calls that return fmi2Error.
+    Error,
+    /// Calls that return fmi2Fatal.
+    Fatal,
+    /// Every call.
+    All,
+}
+
+impl Category {
+    const ALL: [Category; 6] =
+        [Category::Events, Category::Warning, Category::Discard, Category::Error, Category::Fatal, Category::All];
+
+    /// The name in modelDescription.xml.
+    pub fn name(self) -> &'static str {
+        match self {
+            Category::Events => "logEvents",
+            Category::Warning => "logStatusWarning",
+            Category::Discard => "logStatusDiscard",
+            Category::Error => "logStatusError",
+            Category::Fatal => "logStatusFatal",
+            Category::All => "logAll",
+        }
+    }
+
+    fn status(self) -> fmi2Status {
+        match self {
+            Category::Events | Category::All => fmi2Status_fmi2OK,
+            Category::Warning => fmi2Status_fmi2Warning,
+            Category::Discard => fmi2Status_fmi2Discard,
+            Category::Error => fmi2Status_fmi2Error,
+            Category::Fatal => fmi2Status_fmi2Fatal,
+        }
+    }
+
+    fn bit(self) -> u8 {
+        1 << (self as u8)
+    }
+
+    /// The category with this name.
+    pub fn from_name(name: &str) -> Option<Category> {
+        Category::ALL.into_iter().find(|c| c.name() == name)
+    }
+}
+
+/// The logger callback and environment copied from `fmi2Instantiate`, the instance name, and which categories
+/// are on.
+#[derive(Debug)]
+pub struct Logger {
+    callback: fmi2CallbackLogger,
+    environment: fmi2ComponentEnvironment,
+    instance_name: CString,
+    enabled: u8,
+    logging_on: bool,
+}
+
+fn all_bits() -> u8 {
+    Category::ALL.iter().fold(0, |acc, c| acc | c.bit())
+}
+
+impl Logger {
+    /// A logger for `instance_name`; with `logging_on` every category is enabled, else only errors are logged.
+    pub fn new(
+        callback: fmi2CallbackLogger,
+        environment: fmi2ComponentEnvironment,
+        instance_name: &str,
+        logging_on: bool,
+    ) -> Logger {
+        debug_assert!(LOG_CATEGORIES.iter().all(|n| Category::from_name(n).is_some()));
+        Logger {
+            callback,
+            environment,
+            instance_name: to_cstring(instance_name),
+            enabled: all_bits(),
+            logging_on,
+        }
+    }
+
+    /// The instance name.
+    pub fn instance_name(&self) -> &str {
+        self.instance_name.to_str().unwrap_or("")
+    }
+
+    /// `fmi2SetDebugLogging`: an empty list means every category.
+    pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> Result<(), String> {
+        let mut bits = 0;
+        for name in categories {
+            bits |= Category::from_name(name)
+                .ok_or_else(|| format!("unknown log category \"{name}\" (known: {})", LOG_CATEGORIES.join(", ")))?
+                .bit();
+        }
+        self.logging_on = logging_on;
+        if categories.is_empty() {
+            self.enabled = all_bits();
+        } else if logging_on {
+            self.enabled = bits;
+        } else {
+            self.enabled &= !bits;
+        }
+        Ok(())
+    }
+
+    /// Whether a message of this category would reach the importer (so callers can skip formatting it).
+    pub fn enabled(&self, category: Category) -> bool {
+        if self.callback.is_none() {
+            return false;
+        }
+        // Errors are reported even with debug logging off: a master needs to know why a call failed.
+        let always = matches!(category, Category::Error | Category::Fatal | Category::Discard);
+        (self.logging_on || always) && (self.enabled & category.bit() != 0 || !self.logging_on)
+    }
+
+    /// Sends `message` under `category`.
+    pub fn log(&self, category: Category, message: &str) {
+        if !self.enabled(category) {
+            return;
+        }
+        let Some(callback) = self.callback else { return };
+        let message = to_cstring(message);
+        let category_name = to_cstring(category.name());
+        // SAFETY: the callback came from the importer's fmi2CallbackFunctions; every string is NUL-terminated
+        // and lives for the call; "%s" makes the message data, not a format string.
+        unsafe {
+            callback(
+                self.environment,
+                self.instance_name.as_ptr(),
+                category.status(),
+                category_name.as_ptr(),
+                c"%s".as_ptr(),
+                message.as_ptr(),
+            );
+        }
+    }
+}
+
+/// A C string of `s` with interior NULs replaced, so no message is lost to a stray byte.
+pub fn to_cstring(s: &str) -> CString {
+    CString::new(s.replace('\0', "\u{FFFD}")).unwrap_or_default()
+}

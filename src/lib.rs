@@ -1,0 +1,24 @@
+//! A towed caster wheel that shimmies, as an FMI 2.0 Co-Simulation FMU and as a Rust library.
+//!
+//! The model is the one-degree-of-freedom yaw model with a semi-stationary (stretched-string) tyre of the paper
+//! "Nonlinear analysis of a shimmying wheel with contact-force characteristics featuring higher-order
+//! discontinuities" (Nonlinear Dynamics): eq. (1) for the yaw, eq. (4) for the leading-edge tyre deformation, and
+//! the piecewise-polynomial force and aligning torque of eqs. (5)-(6).
+//!
+//! - [`params`]: the parameters of Table 1, validated once.
+//! - [`tyre`]: F(q_L), M(q_L), the regions and the switching surfaces.
+//! - [`dynamics`]: the right-hand side and its Jacobian.
+//! - [`integrator`]: DOP853 with dense output and event bisection.
+//! - [`simulation`]: time stepping across the switching surfaces (what `fmi2DoStep` calls).
+//! - [`stability`]: linear stability of the straight-line motion.
+//! - [`variables`]: the variables of modelDescription.xml (generated) mapped to the model.
+//! - `fmi2`: the C ABI, the only module that touches raw pointers.
+
+pub mod dynamics;
+pub mod fmi2;
+pub mod integrator;
+pub mod params;
+pub mod simulation;
+pub mod stability;
+pub mod tyre;
+pub mod variables;

@@ -1,0 +1,404 @@
+//! A simulation of the caster wheel in time: the DOP853 integrator driven across the tyre's switching surfaces,
+//! with each crossing located on the dense output and the integration restarted on the other side.
+//!
+//! This is the model-side half of Co-Simulation: `fmi2DoStep` is [`Simulation::advance_to`]. The internal step
+//! sequence does not depend on the communication points: a target inside the current step is served from the
+//! dense output, and integration restarts only at events and when the towing speed changes.
+
+use std::fmt;
+
+use nalgebra::Vector3;
+
+use crate::dynamics::{Dynamics, State, QL};
+use crate::integrator::{bisect, DenseOutput, Dop853, StepError, Stats, Tolerances};
+use crate::params::Parameters;
+use crate::tyre::{Region, Surface};
+
+/// Events are located to this many seconds (the bracket width of the bisection).
+pub const EVENT_TIME_TOLERANCE: f64 = 1e-13;
+
+/// After a crossing, the crossed surface counts again only once q_L has been this far (m) on the new side: a
+/// trajectory that grazes a surface then switches once, not at every round-off wiggle.
+pub const REARM_DISTANCE: f64 = 1e-12;
+
+/// Sub-intervals of each step in which the switching functions are sampled, so that two crossings of one surface
+/// inside a single step (same sign at both ends) are not missed.
+const EVENT_SAMPLES: usize = 8;
+
+/// Scale of each state component for the absolute tolerance: atol = tol × nominal. Shimmy at Table 1 reaches
+/// |ψ| ≈ 0.1–0.3 rad, |Ω| ≈ 1–5 rad/s and |q_L| ≈ 0.01–0.05 m.
+pub const NOMINALS: [f64; 3] = [0.1, 1.0, 0.01];
+
+/// A located switching-surface crossing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Event {
+    /// Time of the crossing (first point on the new side), s.
+    pub time: f64,
+    /// The surface crossed.
+    pub surface: Surface,
+    /// Region before.
+    pub from: Region,
+    /// Region after.
+    pub to: Region,
+    /// State at the crossing.
+    pub state: State,
+}
+
+/// Why the simulation could not reach a requested time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SimError {
+    /// The state left the model's domain (|q_L| beyond [`Dynamics::ql_limit`], the finite-time blow-up of eq. 4).
+    LeftDomain {
+        /// Last time inside the domain, s.
+        time: f64,
+        /// State there.
+        state: State,
+        /// The limit on |q_L|, m.
+        ql_limit: f64,
+    },
+    /// The integrator could not make progress.
+    Stalled {
+        /// Last time reached, s.
+        time: f64,
+        /// Step size that still failed, s.
+        h: f64,
+    },
+}
+
+impl SimError {
+    /// The last time the solution is valid at.
+    pub fn last_time(&self) -> f64 {
+        match *self {
+            SimError::LeftDomain { time, .. } | SimError::Stalled { time, .. } => time,
+        }
+    }
+}
+
+impl fmt::Display for SimError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SimError::LeftDomain { time, state, ql_limit } => write!(
+                f,
+                "the state left the model's domain at t = {time}: |qL| reaches {ql_limit} m (100 relaxation lengths) \
+                 with psi = {}, Omega = {}; the leading-edge deformation of eq. (4) grows without bound here \
+                 (finite-time blow-up when qL*Omega > V*cos(psi))",
+                state[0], state[1]
+            ),
+            SimError::Stalled { time, h } => {
+                write!(f, "the integrator stalled at t = {time}: step size {h:e} s underflows")
+            }
+        }
+    }
+}
+
+impl std::error::Error for SimError {}
+
+/// The surface a region change must cross again before it counts, and the side q_L is on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Disarmed {
+    level: f64,
+    side: f64,
+}
+
+/// The caster wheel in time. Outputs are at the communication time [`Simulation::time`]; the integrator may be
+/// ahead of it.
+#[derive(Clone, Debug)]
+pub struct Simulation {
+    dynamics: Dynamics,
+    speed: f64,
+    /// The region the integrator integrates with, at its own time.
+    region: Region,
+    /// The region of the polynomial the current dense output was computed with.
+    dense_region: Region,
+    integrator: Dop853<3>,
+    disarmed: Option<Disarmed>,
+    /// Where the solution left the domain, once found: nothing past it can be computed.
+    domain_exit: Option<SimError>,
+    time: f64,
+    state: State,
+    state_region: Region,
+    events: u64,
+}
+
+impl Simulation {
+    /// A simulation at `t0` from `x0` with towing speed `speed`, for parameters that passed
+    /// [`Parameters::validate`], with relative tolerance `tol` (atol = tol × [`NOMINALS`]).
+    pub fn new(params: Parameters, speed: f64, x0: State, t0: f64, tol: f64) -> Simulation {
+        let dynamics = Dynamics::new(params);
+        let region = Region::of(x0[QL], dynamics.tyre.q_crit);
+        let f0 = dynamics.rhs(region, speed, &x0);
+        let tol = Tolerances { rtol: tol, atol: Vector3::from(NOMINALS) * tol };
+        Simulation {
+            dynamics,
+            speed,
+            region,
+            dense_region: region,
+            integrator: Dop853::new(t0, x0, f0, tol),
+            disarmed: None,
+            domain_exit: None,
+            time: t0,
+            state: x0,
+            state_region: region,
+            events: 0,
+        }
+    }
+
+    /// The equations being integrated.
+    pub fn dynamics(&self) -> &Dynamics {
+        &self.dynamics
+    }
+
+    /// Communication time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// State at the communication time.
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// Tyre region at the communication time.
+    pub fn region(&self) -> Region {
+        self.state_region
+    }
+
+    /// Towing speed, m/s.
+    pub fn speed(&self) -> f64 {
+        self.speed
+    }
+
+    /// Number of located events so far.
+    pub fn event_count(&self) -> u64 {
+        self.events
+    }
+
+    /// Integrator work so far.
+    pub fn stats(&self) -> Stats {
+        self.integrator.stats()
+    }
+
+    /// F, M and the slip angle at the communication time.
+    pub fn outputs(&self) -> (f64, f64, f64) {
+        self.dynamics.outputs(self.state_region, &self.state)
+    }
+
+    /// Changes the towing speed from the communication time on. The integrator, which may be ahead, goes back
+    /// to the communication point and restarts there with the new speed (its step-size history is kept).
+    pub fn set_speed(&mut self, speed: f64) {
+        if speed == self.speed {
+            return;
+        }
+        self.speed = speed;
+        if self.integrator.t() != self.time {
+            // The crossing that disarmed a surface lies ahead of the point we go back to.
+            self.disarmed = None;
+            self.domain_exit = None;
+        }
+        self.region = self.state_region;
+        let f = self.dynamics.rhs(self.region, speed, &self.state);
+        self.integrator.restart(self.time, self.state, f);
+    }
+
+    /// Integrates to `target` (≥ the communication time), calling `on_event` for every located crossing, and
+    /// makes `target` the communication time. On error the communication time and state are the last valid ones.
+    pub fn advance_to(&mut self, target: f64, on_event: &mut dyn FnMut(&Event)) -> Result<(), SimError> {
+        while self.integrator.t() < target {
+            if let Some(exit) = self.domain_exit {
+                return Err(self.fail_at(exit));
+            }
+            let (dynamics, region, speed) = (self.dynamics, self.region, self.speed);
+            let mut rhs = |_t: f64, x: &State| dynamics.rhs(region, speed, x);
+            if let Err(StepError::StepSizeUnderflow { t, h }) = self.integrator.step(&mut rhs) {
+                return Err(self.fail_at(SimError::Stalled { time: t, h }));
+            }
+            self.dense_region = self.region;
+            let dense = *self.integrator.dense().expect("an accepted step has a dense output");
+            if let Some(exit) = self.find_domain_exit(&dense) {
+                self.domain_exit = Some(exit);
+                let y = dense.eval(exit.last_time());
+                self.integrator.restart(exit.last_time(), y, dynamics.rhs(region, speed, &y));
+                continue;
+            }
+            if let Some(event) = self.find_event(&dense) {
+                self.region = event.to;
+                let f = self.dynamics.rhs(event.to, speed, &event.state);
+                self.integrator.restart(event.time, event.state, f);
+                self.events += 1;
+                on_event(&event);
+            }
+        }
+        self.time = target;
+        if target == self.integrator.t() {
+            self.state = *self.integrator.y();
+            self.state_region = self.region;
+        } else {
+            let dense = self.integrator.dense().expect("the integrator is ahead only after a step");
+            self.state = dense.eval(target);
+            self.state_region = self.dense_region;
+        }
+        Ok(())
+    }
+
+    fn fail_at(&mut self, err: SimError) -> SimError {
+        let t = err.last_time();
+        if t >= self.time {
+            self.state = match (self.integrator.dense(), err) {
+                (_, SimError::LeftDomain { state, .. }) => state,
+                (Some(d), _) if d.t_start() <= t && t <= d.t_end() => d.eval(t),
+                _ => *self.integrator.y(),
+            };
+            self.state_region = Region::of(self.state[QL], self.dynamics.tyre.q_crit);
+            self.time = t;
+        }
+        err
+    }
+
+    /// The first time in the step where |q_L| passes the domain limit or the interpolant stops being finite.
+    fn find_domain_exit(&self, dense: &DenseOutput<3>) -> Option<SimError> {
+        let limit = self.dynamics.ql_limit();
+        let outside = |t: f64| {
+            let q = dense.eval_component(t, QL);
+            !(q.abs() <= limit)
+        };
+        if !outside(dense.t_end()) {
+            return None;
+        }
+        let (t_in, _) = bisect(dense.t_start(), dense.t_end(), EVENT_TIME_TOLERANCE, outside);
+        Some(SimError::LeftDomain { time: t_in, state: dense.eval(t_in), ql_limit: limit })
+    }
+
+    /// The surface the current region is left through at `q`, with the region beyond, if q is outside.
+    fn exit(&self, q: f64, disarmed: Option<Disarmed>) -> Option<(Surface, Region)> {
+        let qc = self.dynamics.tyre.q_crit;
+        // A disarmed surface is moved REARM_DISTANCE towards the side q_L came from.
+        let shift = |level: f64| match disarmed {
+            Some(d) if d.level == level => -d.side * REARM_DISTANCE,
+            _ => 0.0,
+        };
+        if let Some((s, beyond)) = self.region.lower() {
+            let level = s.level(qc);
+            if q < level + shift(level) {
+                return Some((s, beyond));
+            }
+        }
+        if let Some((s, beyond)) = self.region.upper() {
+            let level = s.level(qc);
+            if q >= level + shift(level) {
+                return Some((s, beyond));
+            }
+        }
+        None
+    }
+
+    /// Scans the last step for the first region change and locates it; updates which surface is disarmed.
+    fn find_event(&mut self, dense: &DenseOutput<3>) -> Option<Event> {
+        let (t0, t1) = (dense.t_start(), dense.t_end());
+        let mut disarmed = self.disarmed;
+        let mut t_prev = t0;
+        for k in 1..=EVENT_SAMPLES {
+            let t = if k == EVENT_SAMPLES { t1 } else { t0 + (t1 - t0) * (k as f64 / EVENT_SAMPLES as f64) };
+            let q = dense.eval_component(t, QL);
+            if let Some((surface, to)) = self.exit(q, disarmed) {
+                let (_, t_hit) =
+                    bisect(t_prev, t, EVENT_TIME_TOLERANCE, |s| self.exit(dense.eval_component(s, QL), disarmed).is_some());
+                let level = surface.level(self.dynamics.tyre.q_crit);
+                let side = if to.code() > self.region.code() { 1.0 } else { -1.0 };
+                self.disarmed = Some(Disarmed { level, side });
+                return Some(Event { time: t_hit, surface, from: self.region, to, state: dense.eval(t_hit) });
+            }
+            if let Some(d) = disarmed {
+                if d.side * (q - d.level) >= REARM_DISTANCE {
+                    disarmed = None;
+                }
+            }
+            t_prev = t;
+        }
+        self.disarmed = disarmed;
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::{OMEGA, PSI};
+
+    fn run(speed: f64, x0: State, t_end: f64, tol: f64) -> (Simulation, Vec<Event>) {
+        let mut sim = Simulation::new(Parameters::default(), speed, x0, 0.0, tol);
+        let mut events = Vec::new();
+        sim.advance_to(t_end, &mut |e| events.push(*e)).unwrap();
+        (sim, events)
+    }
+
+    #[test]
+    fn events_alternate_and_sit_on_their_surfaces() {
+        let (sim, events) = run(1.0, State::new(0.01, 0.0, 0.0), 10.0, 1e-10);
+        assert!(events.len() > 20, "{} events", events.len());
+        let qc = sim.dynamics().tyre.q_crit;
+        for w in events.windows(2) {
+            assert_eq!(w[0].to, w[1].from);
+            assert!(w[1].time > w[0].time);
+        }
+        for e in &events {
+            assert!((e.state[QL] - e.surface.level(qc)).abs() < 1e-11, "{e:?}");
+            assert_eq!(Region::of(e.state[QL], qc), e.to, "{e:?}");
+        }
+    }
+
+    #[test]
+    fn straight_line_motion_stays_put() {
+        // The origin is an equilibrium: no events, no drift, at any speed.
+        for v in [0.5, 1.0, 6.5] {
+            let (sim, events) = run(v, State::zeros(), 10.0, 1e-9);
+            assert!(events.is_empty());
+            assert_eq!(*sim.state(), State::zeros());
+        }
+    }
+
+    #[test]
+    fn grazing_start_does_not_chatter() {
+        // Start on q_L = 0 with dq_L/dt = 0: V sin ψ = (a − l) Ω. The trajectory leaves the surface tangentially.
+        let p = Parameters::default();
+        let v = 1.0;
+        let psi: f64 = 0.02;
+        let omega = v * psi.sin() / (p.a - p.l);
+        let (sim, events) = run(v, State::new(psi, omega, 0.0), 2.0, 1e-10);
+        // Compare with a start a hair off the surface: the same trajectory to tolerance, a similar event count.
+        let (near, near_events) = run(v, State::new(psi, omega, 1e-15), 2.0, 1e-10);
+        assert!((sim.state() - near.state()).norm() < 1e-7, "{} vs {}", sim.state(), near.state());
+        assert!(events.len() <= near_events.len() + 2, "{} vs {}", events.len(), near_events.len());
+        assert!(sim.stats().accepted < 5_000);
+    }
+
+    #[test]
+    fn blow_up_is_reported_with_the_last_valid_state() {
+        // MODEL.md: from (1.5, 10, 0) at V between 4 and 8 m/s q_L grows without bound.
+        let mut sim = Simulation::new(Parameters::default(), 6.0, State::new(1.5, 10.0, 0.0), 0.0, 1e-9);
+        let err = sim.advance_to(10.0, &mut |_| {}).unwrap_err();
+        let SimError::LeftDomain { time, state, ql_limit } = err else { panic!("{err}") };
+        assert!(time > 0.0 && time < 10.0);
+        assert_eq!(sim.time(), time);
+        assert!(sim.state().iter().all(|x| x.is_finite()));
+        assert!((state[QL].abs() - ql_limit).abs() < 1e-6 * ql_limit);
+        assert!(state[PSI].is_finite() && state[OMEGA].is_finite());
+        // Further steps fail at the same point.
+        let again = sim.advance_to(11.0, &mut |_| {}).unwrap_err();
+        assert_eq!(again.last_time(), time);
+    }
+
+    #[test]
+    fn communication_points_do_not_change_the_internal_steps() {
+        let x0 = State::new(0.01, 0.0, 0.0);
+        let (one, _) = run(1.0, x0, 10.0, 1e-9);
+        let mut cut = Simulation::new(Parameters::default(), 1.0, x0, 0.0, 1e-9);
+        let mut t = 0.0;
+        for i in 0..10_000 {
+            t = (i + 1) as f64 * 1e-3;
+            cut.advance_to(t, &mut |_| {}).unwrap();
+        }
+        assert_eq!(t, 10.0);
+        assert_eq!(one.stats(), cut.stats());
+        assert!((one.state() - cut.state()).norm() < 1e-12);
+    }
+}

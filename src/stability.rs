@@ -1,0 +1,98 @@
+//! Linear stability of the straight-line motion ψ = Ω = q_L = 0 (paper §3).
+
+use nalgebra::Complex;
+
+use crate::dynamics::{Dynamics, State};
+use crate::params::Parameters;
+use crate::tyre::Region;
+
+/// Coefficients (a2, a1, a0) of the characteristic polynomial λ³ + a2 λ² + a1 λ + a0 of the Jacobian at the
+/// origin (MODEL.md's matrix, paper eq. 8 corrected), at towing speed `v`.
+pub fn characteristic_polynomial(p: &Parameters, v: f64) -> [f64; 3] {
+    let j = p.inertia();
+    let c = p.f1 * p.l + p.m1;
+    [
+        p.d_t / j + v / p.sigma,
+        (p.k_t + p.d_t * v / p.sigma + c * (p.l - p.a)) / j,
+        v * (p.k_t / p.sigma + c) / j,
+    ]
+}
+
+/// The oscillatory (Hopf-type) stability boundaries in V from Routh–Hurwitz: a2 a1 = a0 with a1 > 0. Multiplied
+/// by J this is the quadratic (d_t/σ²) V² + (d_t²/(Jσ) + c (l − a − σ)/σ) V + d_t (k_t + c (l − a))/J = 0 with
+/// c = f1 l + m1. Returns the non-negative roots, ascending.
+pub fn hopf_speeds(p: &Parameters) -> Vec<f64> {
+    let j = p.inertia();
+    let c = p.f1 * p.l + p.m1;
+    let qa = p.d_t / (p.sigma * p.sigma);
+    let qb = p.d_t * p.d_t / (j * p.sigma) + c * (p.l - p.a - p.sigma) / p.sigma;
+    let qc = p.d_t * (p.k_t + c * (p.l - p.a)) / j;
+    let roots = if qa == 0.0 {
+        if qb == 0.0 { vec![] } else { vec![-qc / qb] }
+    } else {
+        let disc = qb * qb - 4.0 * qa * qc;
+        if disc < 0.0 {
+            vec![]
+        } else {
+            // The numerically stable pair of roots.
+            let s = -0.5 * (qb + qb.signum() * disc.sqrt());
+            let mut r = vec![s / qa, qc / s];
+            r.sort_by(f64::total_cmp);
+            r
+        }
+    };
+    roots.into_iter().filter(|&v| v >= 0.0 && characteristic_polynomial(p, v)[1] > 0.0).collect()
+}
+
+/// Eigenvalues of the Jacobian at the origin at speed `v`.
+pub fn eigenvalues(p: &Parameters, v: f64) -> [Complex<f64>; 3] {
+    let jac = Dynamics::new(*p).jacobian(Region::AdhesionPos, v, &State::zeros());
+    let ev = jac.complex_eigenvalues();
+    [ev[0], ev[1], ev[2]]
+}
+
+/// Whether the straight-line motion is asymptotically stable at speed `v` (Routh–Hurwitz).
+pub fn is_stable(p: &Parameters, v: f64) -> bool {
+    let [a2, a1, a0] = characteristic_polynomial(p, v);
+    a2 > 0.0 && a0 > 0.0 && a2 * a1 > a0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn max_real(p: &Parameters, v: f64) -> f64 {
+        eigenvalues(p, v).iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    #[test]
+    fn eigenvalues_cross_the_imaginary_axis_at_the_routh_hurwitz_speeds() {
+        let p = Parameters::default();
+        let hopf = hopf_speeds(&p);
+        assert_eq!(hopf.len(), 2, "{hopf:?}");
+        // MODEL.md: an unstable band below about 2 m/s.
+        assert!(hopf[0] > 0.0 && hopf[1] < 2.0, "{hopf:?}");
+        for (k, &v) in hopf.iter().enumerate() {
+            let dv = 1e-6;
+            let (below, at, above) = (max_real(&p, v - dv), max_real(&p, v), max_real(&p, v + dv));
+            assert!(at.abs() < 1e-8, "Re λ = {at} at V = {v}");
+            // Unstable inside the band, stable outside it.
+            if k == 0 {
+                assert!(below < 0.0 && above > 0.0, "{below} {above}");
+            } else {
+                assert!(below > 0.0 && above < 0.0, "{below} {above}");
+            }
+            // The critical pair is complex: an oscillatory loss of stability.
+            let ev = eigenvalues(&p, v);
+            assert!(ev.iter().any(|z| z.re.abs() < 1e-8 && z.im.abs() > 1.0));
+        }
+        assert!(!is_stable(&p, 1.0) && is_stable(&p, 6.5) && is_stable(&p, 8.0) && is_stable(&p, 0.1));
+        // And the Routh–Hurwitz verdict agrees with the eigenvalues on a grid.
+        for i in 1..400 {
+            let v = i as f64 * 0.025;
+            if hopf.iter().all(|h| (h - v).abs() > 1e-3) {
+                assert_eq!(is_stable(&p, v), max_real(&p, v) < 0.0, "V = {v}");
+            }
+        }
+    }
+}

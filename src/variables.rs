@@ -1,0 +1,147 @@
+//! The FMU's variables: the Rust side generated from modelDescription.xml by `build.rs`, and the one place that
+//! maps each of them to the model. The matches below are exhaustive on purpose: a variable added to the XML that
+//! the model does not know is a compile error here.
+
+use crate::dynamics::{State, OMEGA, PSI, QL};
+use crate::params::Parameters;
+use crate::tyre::{Region, Tyre};
+
+/// Causality of a variable (FMI 2.0 §2.2.7), the subset this FMU uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    /// Set by the importer before initialization.
+    Parameter,
+    /// Computed from parameters during initialization.
+    CalculatedParameter,
+    /// Set by the importer at communication points.
+    Input,
+    /// Computed by the FMU.
+    Output,
+}
+
+/// Variability of a variable (FMI 2.0 §2.2.7), the subset this FMU uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    /// Constant after initialization.
+    Fixed,
+    /// Changeable at event instants.
+    Tunable,
+    /// Changes only at events.
+    Discrete,
+    /// Changes continuously in time.
+    Continuous,
+}
+
+include!(concat!(env!("OUT_DIR"), "/variables.rs"));
+
+/// Everything a variable's value is read from: parameters, the input, the state and its tyre region.
+#[derive(Clone, Copy, Debug)]
+pub struct ValueSource<'a> {
+    /// The parameters (possibly not yet validated, before initialization ends).
+    pub params: &'a Parameters,
+    /// Towing speed V.
+    pub speed: f64,
+    /// State (ψ, Ω, q_L).
+    pub state: &'a State,
+    /// Tyre region the outputs are computed with.
+    pub region: Region,
+}
+
+impl ValueSource<'_> {
+    /// The value of a Real variable.
+    pub fn real(&self, var: RealVar) -> f64 {
+        let p = self.params;
+        let tyre = || Tyre::new(p).forces(self.region, self.state[QL]);
+        match var {
+            RealVar::m
+            | RealVar::J_C
+            | RealVar::k_t
+            | RealVar::d_t
+            | RealVar::a
+            | RealVar::sigma
+            | RealVar::f1
+            | RealVar::f2
+            | RealVar::f3
+            | RealVar::m1
+            | RealVar::m2
+            | RealVar::m3
+            | RealVar::m4
+            | RealVar::l
+            | RealVar::l_C => p.get(var).unwrap_or(f64::NAN),
+            RealVar::V => self.speed,
+            RealVar::psi => self.state[PSI],
+            RealVar::Omega => self.state[OMEGA],
+            RealVar::qL => self.state[QL],
+            RealVar::F => tyre().force,
+            RealVar::M => tyre().torque,
+            RealVar::alpha => (self.state[QL] / p.sigma).atan(),
+            RealVar::q_crit => p.q_crit(),
+            RealVar::muFz => p.mu_fz(),
+        }
+    }
+
+    /// The value of an Integer variable.
+    pub fn integer(&self, var: IntegerVar) -> i32 {
+        match var {
+            IntegerVar::regime => self.region.code(),
+        }
+    }
+}
+
+/// The state component a Real variable is, if it is one.
+pub fn state_index(var: RealVar) -> Option<usize> {
+    match var {
+        RealVar::psi => Some(PSI),
+        RealVar::Omega => Some(OMEGA),
+        RealVar::qL => Some(QL),
+        _ => None,
+    }
+}
+
+/// The start state (ψ, Ω, q_L) of modelDescription.xml.
+pub fn start_state() -> State {
+    let s = |v: RealVar| v.start().unwrap_or(0.0);
+    State::new(s(RealVar::psi), s(RealVar::Omega), s(RealVar::qL))
+}
+
+/// The start towing speed of modelDescription.xml.
+pub fn start_speed() -> f64 {
+    RealVar::V.start().unwrap_or(0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn value_references_are_unique_and_round_trip() {
+        let mut seen = std::collections::BTreeSet::new();
+        for v in RealVar::ALL {
+            assert_eq!(RealVar::from_vr(v.vr()), Some(v));
+            assert!(seen.insert(v.vr()));
+        }
+        for v in IntegerVar::ALL {
+            assert_eq!(IntegerVar::from_vr(v.vr()), Some(v));
+            assert!(seen.insert(v.vr()), "{v:?} shares a value reference");
+            assert_eq!(RealVar::from_vr(v.vr()), None);
+        }
+    }
+
+    #[test]
+    fn parameters_read_back_what_was_set() {
+        let mut p = Parameters::default();
+        for (i, v) in RealVar::ALL.into_iter().filter(|v| v.causality() == Causality::Parameter).enumerate() {
+            assert!(p.set(v, 1.0 + i as f64));
+            let src = ValueSource { params: &p, speed: 0.0, state: &State::zeros(), region: Region::AdhesionPos };
+            assert_eq!(src.real(v), 1.0 + i as f64, "{v:?}");
+        }
+    }
+
+    #[test]
+    fn start_values_come_from_the_xml() {
+        assert_eq!(start_state(), State::new(0.01, 0.0, 0.0));
+        assert_eq!(start_speed(), 1.0);
+        assert_eq!(MODEL_IDENTIFIER, "CasterWheel");
+        assert!(MODEL_DESCRIPTION.contains(GUID));
+    }
+}
