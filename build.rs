@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use quick_xml::events::{BytesStart, Event};
-use quick_xml::Reader;
+use quick_xml::{Reader, XmlVersion};
 
 /// The model identifier the crate is built for; the bundled library is `<MODEL_IDENTIFIER>.so`.
 const MODEL_IDENTIFIER: &str = "CasterWheel";
@@ -36,13 +36,13 @@ impl Element {
 }
 
 fn element_from(start: &BytesStart) -> Element {
-    let name = String::from_utf8_lossy(start.local_name().as_ref()).into_owned();
+    let name = start.local_name().as_ref().to_owned();
     let mut attrs = BTreeMap::new();
     for attr in start.attributes() {
         let attr = attr.unwrap_or_else(|e| fail(&format!("malformed attribute in <{name}>: {e}")));
-        let key = String::from_utf8_lossy(attr.key.local_name().as_ref()).into_owned();
+        let key = attr.key.local_name().as_ref().to_owned();
         let value = attr
-            .unescape_value()
+            .normalized_value(XmlVersion::Implicit1_0)
             .unwrap_or_else(|e| fail(&format!("bad attribute value {key} in <{name}>: {e}")))
             .into_owned();
         if attrs.insert(key.clone(), value).is_some() {

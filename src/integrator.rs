@@ -522,19 +522,20 @@ mod tests {
         assert!((E3.iter().sum::<f64>()).abs() < 1e-13);
     }
 
-    /// Fixed steps of size h over [0, 2]: the error must fall like h^8.
+    /// Fixed steps of size h over [0, 10]: the error must fall like h^8 (steps large enough to stay clear of
+    /// round-off).
     #[test]
     fn eighth_order_convergence_on_a_smooth_problem() {
         let mut errors = Vec::new();
-        for n in [8, 16, 32] {
-            let h = 2.0 / n as f64;
+        for n in [10, 20, 40] {
+            let h = 10.0 / n as f64;
             let y0 = Vector2::new(0.0, 1.0);
             let mut rk = Dop853::new(0.0, y0, oscillator(0.0, &y0), tol(1e30));
             for _ in 0..n {
                 rk.h = h;
                 rk.step(&mut oscillator).unwrap();
             }
-            let exact = Vector2::new(2f64.sin(), 2f64.cos());
+            let exact = Vector2::new(10f64.sin(), 10f64.cos());
             errors.push((rk.y() - exact).norm());
         }
         for w in errors.windows(2) {
@@ -569,7 +570,8 @@ mod tests {
     fn event_located_to_1e_12_seconds() {
         // sin t crosses 1/2 upwards at t = π/6 and 13π/6.
         let y0 = Vector2::new(0.0, 1.0);
-        let mut rk = Dop853::new(0.0, y0, oscillator(0.0, &y0), tol(1e-12));
+        // A tolerance well below the 1e-12 s asked of the location, so the test measures the location.
+        let mut rk = Dop853::new(0.0, y0, oscillator(0.0, &y0), tol(1e-14));
         let mut found = Vec::new();
         while rk.t() < 8.0 {
             let (t0, above0) = (rk.t(), rk.y()[0] >= 0.5);

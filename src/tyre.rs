@@ -233,9 +233,14 @@ mod tests {
         assert!(((mp - mn) - 4.0 * p.m2).abs() < 1e-9);
         // The same jump seen by one-sided finite differences of the characteristic itself.
         let h = 1e-4;
-        let fd2 = |q: f64| (t.evaluate(q + h).force - 2.0 * t.evaluate(q).force + t.evaluate(q - h).force) / (h * h);
-        let jump = fd2(-2.0 * h) - fd2(2.0 * h);
-        assert!((jump - 4.0 * p.f2).abs() < 1e-3 * p.f2, "{jump}");
+        let fd2 = |q: f64, h: f64| {
+            (t.evaluate(q + h).force - 2.0 * t.evaluate(q).force + t.evaluate(q - h).force) / (h * h)
+        };
+        // The stencils stay inside one cubic each, so the jump measured at ±2h is exactly 4 f2 − 24 f3 h:
+        // Richardson's extrapolation in h removes the linear term.
+        let jump = |h: f64| fd2(-2.0 * h, h) - fd2(2.0 * h, h);
+        let extrapolated = 2.0 * jump(h / 2.0) - jump(h);
+        assert!((extrapolated - 4.0 * p.f2).abs() < 1e-4 * p.f2, "{extrapolated}");
     }
 
     #[test]
