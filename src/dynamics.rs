@@ -32,7 +32,11 @@ pub struct Dynamics {
 impl Dynamics {
     /// The dynamics of a parameter set that has passed [`Parameters::validate`].
     pub fn new(params: Parameters) -> Dynamics {
-        Dynamics { params, tyre: Tyre::new(&params), inertia: params.inertia() }
+        Dynamics {
+            params,
+            tyre: Tyre::new(&params),
+            inertia: params.inertia(),
+        }
     }
 
     /// The largest |q_L| inside the model's domain, m.
@@ -115,7 +119,12 @@ mod tests {
                 let fd = (d.rhs(r, v, &(x + e)) - d.rhs(r, v, &(x - e))) / (2.0 * h);
                 for i in 0..3 {
                     let err = (jac[(i, k)] - fd[i]).abs();
-                    assert!(err < 1e-6 * (1.0 + fd[i].abs()), "J[{i},{k}] = {} vs {} in {r:?}", jac[(i, k)], fd[i]);
+                    assert!(
+                        err < 1e-6 * (1.0 + fd[i].abs()),
+                        "J[{i},{k}] = {} vs {} in {r:?}",
+                        jac[(i, k)],
+                        fd[i]
+                    );
                 }
             }
             let h = 1e-6;
@@ -132,12 +141,21 @@ mod tests {
         let v = 1.7;
         let jac = d.jacobian(Region::AdhesionPos, v, &State::zeros());
         let expected = Matrix3::new(
-            0.0, 1.0, 0.0,
-            -p.k_t / j, -p.d_t / j, -(p.f1 * p.l + p.m1) / j,
-            v, p.l - p.a, -v / p.sigma,
+            0.0,
+            1.0,
+            0.0,
+            -p.k_t / j,
+            -p.d_t / j,
+            -(p.f1 * p.l + p.m1) / j,
+            v,
+            p.l - p.a,
+            -v / p.sigma,
         );
         assert!((jac - expected).norm() < 1e-12);
         // The origin is an equilibrium in both adhesion regions.
-        assert_eq!(d.rhs(Region::AdhesionPos, v, &State::zeros()), State::zeros());
+        assert_eq!(
+            d.rhs(Region::AdhesionPos, v, &State::zeros()),
+            State::zeros()
+        );
     }
 }

@@ -158,39 +158,75 @@ const E5: [f64; STAGES] = [
 /// Weights of the four highest dense-output coefficients (the first three follow from the step's end points).
 const D: [[f64; STAGES_DENSE]; 4] = [
     [
-        -0.84289382761090128651353491142e1, 0.0, 0.0, 0.0, 0.0,
-        0.56671495351937776962531783590, -0.30689499459498916912797304727e1,
-        0.23846676565120698287728149680e1, 0.21170345824450282767155149946e1,
-        -0.87139158377797299206789907490, 0.22404374302607882758541771650e1,
-        0.63157877876946881815570249290, -0.88990336451333310820698117400e-1,
-        0.18148505520854727256656404962e2, -0.91946323924783554000451984436e1,
+        -0.84289382761090128651353491142e1,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.56671495351937776962531783590,
+        -0.30689499459498916912797304727e1,
+        0.23846676565120698287728149680e1,
+        0.21170345824450282767155149946e1,
+        -0.87139158377797299206789907490,
+        0.22404374302607882758541771650e1,
+        0.63157877876946881815570249290,
+        -0.88990336451333310820698117400e-1,
+        0.18148505520854727256656404962e2,
+        -0.91946323924783554000451984436e1,
         -0.44360363875948939664310572000e1,
     ],
     [
-        0.10427508642579134603413151009e2, 0.0, 0.0, 0.0, 0.0,
-        0.24228349177525818288430175319e3, 0.16520045171727028198505394887e3,
-        -0.37454675472269020279518312152e3, -0.22113666853125306036270938578e2,
-        0.77334326684722638389603898808e1, -0.30674084731089398182061213626e2,
-        -0.93321305264302278729567221706e1, 0.15697238121770843886131091075e2,
-        -0.31139403219565177677282850411e2, -0.93529243588444783865713862664e1,
+        0.10427508642579134603413151009e2,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.24228349177525818288430175319e3,
+        0.16520045171727028198505394887e3,
+        -0.37454675472269020279518312152e3,
+        -0.22113666853125306036270938578e2,
+        0.77334326684722638389603898808e1,
+        -0.30674084731089398182061213626e2,
+        -0.93321305264302278729567221706e1,
+        0.15697238121770843886131091075e2,
+        -0.31139403219565177677282850411e2,
+        -0.93529243588444783865713862664e1,
         0.35816841486394083752465898540e2,
     ],
     [
-        0.19985053242002433820987653617e2, 0.0, 0.0, 0.0, 0.0,
-        -0.38703730874935176555105901742e3, -0.18917813819516756882830838328e3,
-        0.52780815920542364900561016686e3, -0.11573902539959630126141871134e2,
-        0.68812326946963000169666922661e1, -0.10006050966910838403183860980e1,
-        0.77771377980534432092869265740, -0.27782057523535084065932004339e1,
-        -0.60196695231264120758267380846e2, 0.84320405506677161018159903784e2,
+        0.19985053242002433820987653617e2,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        -0.38703730874935176555105901742e3,
+        -0.18917813819516756882830838328e3,
+        0.52780815920542364900561016686e3,
+        -0.11573902539959630126141871134e2,
+        0.68812326946963000169666922661e1,
+        -0.10006050966910838403183860980e1,
+        0.77771377980534432092869265740,
+        -0.27782057523535084065932004339e1,
+        -0.60196695231264120758267380846e2,
+        0.84320405506677161018159903784e2,
         0.11992291136182789328035130030e2,
     ],
     [
-        -0.25693933462703749003312586129e2, 0.0, 0.0, 0.0, 0.0,
-        -0.15418974869023643374053993627e3, -0.23152937917604549567536039109e3,
-        0.35763911791061412378285349910e3, 0.93405324183624310003907691704e2,
-        -0.37458323136451633156875139351e2, 0.10409964950896230045147246184e3,
-        0.29840293426660503123344363579e2, -0.43533456590011143754432175058e2,
-        0.96324553959188282948394950600e2, -0.39177261675615439165231486172e2,
+        -0.25693933462703749003312586129e2,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        -0.15418974869023643374053993627e3,
+        -0.23152937917604549567536039109e3,
+        0.35763911791061412378285349910e3,
+        0.93405324183624310003907691704e2,
+        -0.37458323136451633156875139351e2,
+        0.10409964950896230045147246184e3,
+        0.29840293426660503123344363579e2,
+        -0.43533456590011143754432175058e2,
+        0.96324553959188282948394950600e2,
+        -0.39177261675615439165231486172e2,
         -0.14972683625798562581422125276e3,
     ],
 ];
@@ -295,7 +331,15 @@ fn rms<const N: usize>(v: &SVector<f64, N>) -> f64 {
 impl<const N: usize> Dop853<N> {
     /// An integrator at (t0, y0) with f0 = f(t0, y0) already evaluated by the caller.
     pub fn new(t0: f64, y0: SVector<f64, N>, f0: SVector<f64, N>, tol: Tolerances<N>) -> Self {
-        Dop853 { t: t0, y: y0, f: f0, h: 0.0, tol, dense: None, stats: Stats::default() }
+        Dop853 {
+            t: t0,
+            y: y0,
+            f: f0,
+            h: 0.0,
+            tol,
+            dense: None,
+            stats: Stats::default(),
+        }
     }
 
     /// Current time.
@@ -349,11 +393,18 @@ impl<const N: usize> Dop853<N> {
     }
 
     /// Hairer's starting step (Solving ODEs I, §II.4).
-    fn initial_step(&mut self, rhs: &mut impl FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>) -> f64 {
+    fn initial_step(
+        &mut self,
+        rhs: &mut impl FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
+    ) -> f64 {
         let scale = self.scale(&self.y, &self.y);
         let d0 = rms(&self.y.component_div(&scale));
         let d1 = rms(&self.f.component_div(&scale));
-        let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
+        let h0 = if d0 < 1e-5 || d1 < 1e-5 {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        };
         let y1 = self.y + self.f * h0;
         let f1 = rhs(self.t + h0, &y1);
         self.stats.rhs_evals += 1;
@@ -422,9 +473,15 @@ impl<const N: usize> Dop853<N> {
             } else {
                 h.abs() * e5 / ((e5 + 0.01 * e3) * N as f64).sqrt()
             };
-            let finite = err.is_finite() && y_new.iter().all(|v| v.is_finite()) && f_new.iter().all(|v| v.is_finite());
+            let finite = err.is_finite()
+                && y_new.iter().all(|v| v.is_finite())
+                && f_new.iter().all(|v| v.is_finite());
             if finite && err < 1.0 {
-                let mut factor = if err == 0.0 { MAX_FACTOR } else { MAX_FACTOR.min(SAFETY * err.powf(exponent)) };
+                let mut factor = if err == 0.0 {
+                    MAX_FACTOR
+                } else {
+                    MAX_FACTOR.min(SAFETY * err.powf(exponent))
+                };
                 if rejected {
                     factor = factor.min(1.0);
                 }
@@ -436,7 +493,11 @@ impl<const N: usize> Dop853<N> {
                 self.stats.accepted += 1;
                 return Ok(());
             }
-            let factor = if finite { MIN_FACTOR.max(SAFETY * err.powf(exponent)) } else { MIN_FACTOR };
+            let factor = if finite {
+                MIN_FACTOR.max(SAFETY * err.powf(exponent))
+            } else {
+                MIN_FACTOR
+            };
             self.h = h * factor;
             self.stats.rejected += 1;
             rejected = true;
@@ -476,13 +537,24 @@ impl<const N: usize> Dop853<N> {
             }
             coeffs[3 + i] = c * h;
         }
-        DenseOutput { t_old: self.t, h, t_end: self.t + h, y_old: self.y, coeffs }
+        DenseOutput {
+            t_old: self.t,
+            h,
+            t_end: self.t + h,
+            y_old: self.y,
+            coeffs,
+        }
     }
 }
 
 /// Bisection for the time where `outside` turns true, given `!outside(t_in)` and `outside(t_out)`. Returns
 /// `(t_last_in, t_first_out)`, at most `t_tol` apart (or adjacent floating-point numbers).
-pub fn bisect(mut t_in: f64, mut t_out: f64, t_tol: f64, outside: impl Fn(f64) -> bool) -> (f64, f64) {
+pub fn bisect(
+    mut t_in: f64,
+    mut t_out: f64,
+    t_tol: f64,
+    outside: impl Fn(f64) -> bool,
+) -> (f64, f64) {
     while (t_out - t_in).abs() > t_tol {
         let mid = 0.5 * (t_in + t_out);
         if mid == t_in || mid == t_out {
@@ -503,7 +575,10 @@ mod tests {
     use nalgebra::Vector2;
 
     fn tol(t: f64) -> Tolerances<2> {
-        Tolerances { rtol: t, atol: Vector2::repeat(t) }
+        Tolerances {
+            rtol: t,
+            atol: Vector2::repeat(t),
+        }
     }
 
     /// The harmonic oscillator y'' = −y with y = (sin t, cos t).
@@ -540,7 +615,10 @@ mod tests {
         }
         for w in errors.windows(2) {
             let order = (w[0] / w[1]).log2();
-            assert!((7.5..9.0).contains(&order), "observed order {order} from {errors:?}");
+            assert!(
+                (7.5..9.0).contains(&order),
+                "observed order {order} from {errors:?}"
+            );
         }
     }
 
@@ -562,7 +640,10 @@ mod tests {
             }
             let d = rk.dense().unwrap();
             let err = (d.eval(10.0) - Vector2::new(10f64.sin(), 10f64.cos())).norm();
-            assert!(err < 200.0 * t && worst_dense < 200.0 * t, "tol {t}: end {err}, dense {worst_dense}");
+            assert!(
+                err < 200.0 * t && worst_dense < 200.0 * t,
+                "tol {t}: end {err}, dense {worst_dense}"
+            );
         }
     }
 
@@ -583,7 +664,10 @@ mod tests {
                 assert!(hi - lo <= 1e-13);
             }
         }
-        let exact = [std::f64::consts::PI / 6.0, 13.0 * std::f64::consts::PI / 6.0];
+        let exact = [
+            std::f64::consts::PI / 6.0,
+            13.0 * std::f64::consts::PI / 6.0,
+        ];
         assert_eq!(found.len(), 2);
         for (f, e) in found.iter().zip(exact) {
             assert!((f - e).abs() < 1e-12, "{f} vs {e}: {}", f - e);

@@ -53,7 +53,11 @@ pub struct ParameterError {
 
 impl fmt::Display for ParameterError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "parameter {} = {} is invalid: {}", self.name, self.value, self.rule)
+        write!(
+            f,
+            "parameter {} = {} is invalid: {}",
+            self.name, self.value, self.rule
+        )
     }
 }
 
@@ -132,7 +136,11 @@ impl Parameters {
                 }
             };
             if let Some(rule) = broken {
-                return Err(ParameterError { name: var.name(), value, rule });
+                return Err(ParameterError {
+                    name: var.name(),
+                    value,
+                    rule,
+                });
             }
         }
         let inertia = self.inertia();
@@ -165,7 +173,10 @@ impl Parameters {
 
     /// The value of a parameter by its variable, `None` for variables that are not parameters.
     pub fn get(&self, var: RealVar) -> Option<f64> {
-        self.table().iter().find(|(v, _, _)| *v == var).map(|(_, x, _)| *x)
+        self.table()
+            .iter()
+            .find(|(v, _, _)| *v == var)
+            .map(|(_, x, _)| *x)
     }
 
     /// Sets a parameter by its variable; returns false for variables that are not parameters. Does not validate:
@@ -264,6 +275,9 @@ mod tests {
             Parameters::check_one(var, ok).unwrap();
         }
         // J_C + m l_C^2 overflows for a huge l_C.
-        assert_eq!(Parameters::check_one(RealVar::l_C, 1e200).unwrap_err().name, "l_C");
+        assert_eq!(
+            Parameters::check_one(RealVar::l_C, 1e200).unwrap_err().name,
+            "l_C"
+        );
     }
 }

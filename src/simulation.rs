@@ -10,7 +10,7 @@ use std::fmt;
 use nalgebra::Vector3;
 
 use crate::dynamics::{Dynamics, State, QL};
-use crate::integrator::{bisect, DenseOutput, Dop853, StepError, Stats, Tolerances};
+use crate::integrator::{bisect, DenseOutput, Dop853, Stats, StepError, Tolerances};
 use crate::params::Parameters;
 use crate::tyre::{Region, Surface};
 
@@ -127,7 +127,10 @@ impl Simulation {
         let dynamics = Dynamics::new(params);
         let region = Region::of(x0[QL], dynamics.tyre.q_crit);
         let f0 = dynamics.rhs(region, speed, &x0);
-        let tol = Tolerances { rtol: tol, atol: Vector3::from(NOMINALS) * tol };
+        let tol = Tolerances {
+            rtol: tol,
+            atol: Vector3::from(NOMINALS) * tol,
+        };
         Simulation {
             dynamics,
             speed,
@@ -202,7 +205,11 @@ impl Simulation {
 
     /// Integrates to `target` (≥ the communication time), calling `on_event` for every located crossing, and
     /// makes `target` the communication time. On error the communication time and state are the last valid ones.
-    pub fn advance_to(&mut self, target: f64, on_event: &mut dyn FnMut(&Event)) -> Result<(), SimError> {
+    pub fn advance_to(
+        &mut self,
+        target: f64,
+        on_event: &mut dyn FnMut(&Event),
+    ) -> Result<(), SimError> {
         while self.integrator.t() < target {
             if let Some(exit) = self.domain_exit {
                 return Err(self.fail_at(exit));
@@ -213,11 +220,15 @@ impl Simulation {
                 return Err(self.fail_at(SimError::Stalled { time: t, h }));
             }
             self.dense_region = self.region;
-            let dense = *self.integrator.dense().expect("an accepted step has a dense output");
+            let dense = *self
+                .integrator
+                .dense()
+                .expect("an accepted step has a dense output");
             if let Some(exit) = self.find_domain_exit(&dense) {
                 self.domain_exit = Some(exit);
                 let y = dense.eval(exit.last_time());
-                self.integrator.restart(exit.last_time(), y, dynamics.rhs(region, speed, &y));
+                self.integrator
+                    .restart(exit.last_time(), y, dynamics.rhs(region, speed, &y));
                 continue;
             }
             if let Some(event) = self.find_event(&dense) {
@@ -233,7 +244,10 @@ impl Simulation {
             self.state = *self.integrator.y();
             self.state_region = self.region;
         } else {
-            let dense = self.integrator.dense().expect("the integrator is ahead only after a step");
+            let dense = self
+                .integrator
+                .dense()
+                .expect("the integrator is ahead only after a step");
             self.state = dense.eval(target);
             self.state_region = self.dense_region;
         }
@@ -264,8 +278,17 @@ impl Simulation {
         if !outside(dense.t_end()) {
             return None;
         }
-        let (t_in, _) = bisect(dense.t_start(), dense.t_end(), EVENT_TIME_TOLERANCE, outside);
-        Some(SimError::LeftDomain { time: t_in, state: dense.eval(t_in), ql_limit: limit })
+        let (t_in, _) = bisect(
+            dense.t_start(),
+            dense.t_end(),
+            EVENT_TIME_TOLERANCE,
+            outside,
+        );
+        Some(SimError::LeftDomain {
+            time: t_in,
+            state: dense.eval(t_in),
+            ql_limit: limit,
+        })
     }
 
     /// The surface the current region is left through at `q`, with the region beyond, if q is outside.
@@ -297,15 +320,30 @@ impl Simulation {
         let mut disarmed = self.disarmed;
         let mut t_prev = t0;
         for k in 1..=EVENT_SAMPLES {
-            let t = if k == EVENT_SAMPLES { t1 } else { t0 + (t1 - t0) * (k as f64 / EVENT_SAMPLES as f64) };
+            let t = if k == EVENT_SAMPLES {
+                t1
+            } else {
+                t0 + (t1 - t0) * (k as f64 / EVENT_SAMPLES as f64)
+            };
             let q = dense.eval_component(t, QL);
             if let Some((surface, to)) = self.exit(q, disarmed) {
-                let (_, t_hit) =
-                    bisect(t_prev, t, EVENT_TIME_TOLERANCE, |s| self.exit(dense.eval_component(s, QL), disarmed).is_some());
+                let (_, t_hit) = bisect(t_prev, t, EVENT_TIME_TOLERANCE, |s| {
+                    self.exit(dense.eval_component(s, QL), disarmed).is_some()
+                });
                 let level = surface.level(self.dynamics.tyre.q_crit);
-                let side = if to.code() > self.region.code() { 1.0 } else { -1.0 };
+                let side = if to.code() > self.region.code() {
+                    1.0
+                } else {
+                    -1.0
+                };
                 self.disarmed = Some(Disarmed { level, side });
-                return Some(Event { time: t_hit, surface, from: self.region, to, state: dense.eval(t_hit) });
+                return Some(Event {
+                    time: t_hit,
+                    surface,
+                    from: self.region,
+                    to,
+                    state: dense.eval(t_hit),
+                });
             }
             if let Some(d) = disarmed {
                 if d.side * (q - d.level) >= REARM_DISTANCE {
@@ -366,17 +404,40 @@ mod tests {
         let (sim, events) = run(v, State::new(psi, omega, 0.0), 2.0, 1e-10);
         // Compare with a start a hair off the surface: the same trajectory to tolerance, a similar event count.
         let (near, near_events) = run(v, State::new(psi, omega, 1e-15), 2.0, 1e-10);
-        assert!((sim.state() - near.state()).norm() < 1e-7, "{} vs {}", sim.state(), near.state());
-        assert!(events.len() <= near_events.len() + 2, "{} vs {}", events.len(), near_events.len());
+        assert!(
+            (sim.state() - near.state()).norm() < 1e-7,
+            "{} vs {}",
+            sim.state(),
+            near.state()
+        );
+        assert!(
+            events.len() <= near_events.len() + 2,
+            "{} vs {}",
+            events.len(),
+            near_events.len()
+        );
         assert!(sim.stats().accepted < 5_000);
     }
 
     #[test]
     fn blow_up_is_reported_with_the_last_valid_state() {
         // MODEL.md: from (1.5, 10, 0) at V between 4 and 8 m/s q_L grows without bound.
-        let mut sim = Simulation::new(Parameters::default(), 6.0, State::new(1.5, 10.0, 0.0), 0.0, 1e-9);
+        let mut sim = Simulation::new(
+            Parameters::default(),
+            6.0,
+            State::new(1.5, 10.0, 0.0),
+            0.0,
+            1e-9,
+        );
         let err = sim.advance_to(10.0, &mut |_| {}).unwrap_err();
-        let SimError::LeftDomain { time, state, ql_limit } = err else { panic!("{err}") };
+        let SimError::LeftDomain {
+            time,
+            state,
+            ql_limit,
+        } = err
+        else {
+            panic!("{err}")
+        };
         assert!(time > 0.0 && time < 10.0);
         assert_eq!(sim.time(), time);
         assert!(sim.state().iter().all(|x| x.is_finite()));

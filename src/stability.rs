@@ -28,7 +28,11 @@ pub fn hopf_speeds(p: &Parameters) -> Vec<f64> {
     let qb = p.d_t * p.d_t / (j * p.sigma) + c * (p.l - p.a - p.sigma) / p.sigma;
     let qc = p.d_t * (p.k_t + c * (p.l - p.a)) / j;
     let roots = if qa == 0.0 {
-        if qb == 0.0 { vec![] } else { vec![-qc / qb] }
+        if qb == 0.0 {
+            vec![]
+        } else {
+            vec![-qc / qb]
+        }
     } else {
         let disc = qb * qb - 4.0 * qa * qc;
         if disc < 0.0 {
@@ -41,7 +45,10 @@ pub fn hopf_speeds(p: &Parameters) -> Vec<f64> {
             r
         }
     };
-    roots.into_iter().filter(|&v| v >= 0.0 && characteristic_polynomial(p, v)[1] > 0.0).collect()
+    roots
+        .into_iter()
+        .filter(|&v| v >= 0.0 && characteristic_polynomial(p, v)[1] > 0.0)
+        .collect()
 }
 
 /// Eigenvalues of the Jacobian at the origin at speed `v`.
@@ -62,7 +69,10 @@ mod tests {
     use super::*;
 
     fn max_real(p: &Parameters, v: f64) -> f64 {
-        eigenvalues(p, v).iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max)
+        eigenvalues(p, v)
+            .iter()
+            .map(|z| z.re)
+            .fold(f64::NEG_INFINITY, f64::max)
     }
 
     #[test]
@@ -86,7 +96,9 @@ mod tests {
             let ev = eigenvalues(&p, v);
             assert!(ev.iter().any(|z| z.re.abs() < 1e-8 && z.im.abs() > 1.0));
         }
-        assert!(!is_stable(&p, 1.0) && is_stable(&p, 6.5) && is_stable(&p, 8.0) && is_stable(&p, 0.1));
+        assert!(
+            !is_stable(&p, 1.0) && is_stable(&p, 6.5) && is_stable(&p, 8.0) && is_stable(&p, 0.1)
+        );
         // And the Routh–Hurwitz verdict agrees with the eigenvalues on a grid.
         for i in 1..400 {
             let v = i as f64 * 0.025;

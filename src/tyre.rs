@@ -77,9 +77,14 @@ impl Region {
 
     /// The region with this `regime` code.
     pub fn from_code(code: i32) -> Option<Region> {
-        [Region::SlidingNeg, Region::AdhesionNeg, Region::AdhesionPos, Region::SlidingPos]
-            .into_iter()
-            .find(|r| r.code() == code)
+        [
+            Region::SlidingNeg,
+            Region::AdhesionNeg,
+            Region::AdhesionPos,
+            Region::SlidingPos,
+        ]
+        .into_iter()
+        .find(|r| r.code() == code)
     }
 
     /// The surface below the region and the region beyond it.
@@ -155,7 +160,12 @@ impl Tyre {
     pub fn forces(&self, region: Region, q: f64) -> TyreForces {
         let s = region.side();
         if region.is_sliding() {
-            return TyreForces { force: s * self.mu_fz, torque: 0.0, dforce: 0.0, dtorque: 0.0 };
+            return TyreForces {
+                force: s * self.mu_fz,
+                torque: 0.0,
+                dforce: 0.0,
+                dtorque: 0.0,
+            };
         }
         let [f1, f2, f3] = self.f;
         let [m1, m2, m3, m4] = self.m;
@@ -176,7 +186,10 @@ impl Tyre {
         let s = region.side();
         let [_, f2, f3] = self.f;
         let [_, m2, m3, m4] = self.m;
-        (-2.0 * s * f2 + 6.0 * f3 * q, 2.0 * s * m2 - 6.0 * m3 * q + 12.0 * s * m4 * q * q)
+        (
+            -2.0 * s * f2 + 6.0 * f3 * q,
+            2.0 * s * m2 - 6.0 * m3 * q + 12.0 * s * m4 * q * q,
+        )
     }
 
     /// F and M at q_L by the region that contains it (eqs. 5-6 as printed).
@@ -199,8 +212,14 @@ mod tests {
         for i in 0..=200 {
             let q = -0.5 + i as f64 * 0.005;
             let (a, b) = (t.evaluate(q), t.evaluate(-q));
-            assert!((a.force + b.force).abs() <= 1e-12 * a.force.abs().max(1.0), "F at {q}");
-            assert!((a.torque + b.torque).abs() <= 1e-12 * a.torque.abs().max(1.0), "M at {q}");
+            assert!(
+                (a.force + b.force).abs() <= 1e-12 * a.force.abs().max(1.0),
+                "F at {q}"
+            );
+            assert!(
+                (a.torque + b.torque).abs() <= 1e-12 * a.torque.abs().max(1.0),
+                "M at {q}"
+            );
         }
     }
 
@@ -209,15 +228,25 @@ mod tests {
         let t = tyre();
         let qc = t.q_crit;
         // At 0 both branches vanish with the same slope f1, -m1: F and M are C¹.
-        let (n, p) = (t.forces(Region::AdhesionNeg, 0.0), t.forces(Region::AdhesionPos, 0.0));
-        assert_eq!((n.force, n.torque, n.dforce, n.dtorque), (p.force, p.torque, p.dforce, p.dtorque));
+        let (n, p) = (
+            t.forces(Region::AdhesionNeg, 0.0),
+            t.forces(Region::AdhesionPos, 0.0),
+        );
+        assert_eq!(
+            (n.force, n.torque, n.dforce, n.dtorque),
+            (p.force, p.torque, p.dforce, p.dtorque)
+        );
         // At q_crit F meets μF_z by construction with slope f1 − 2 f2 q_c + 3 f3 q_c² ≈ 0 (to the rounding of
         // Table 1); M leaves the residual MODEL.md states (≈ 1.04e-3 N m).
         let inner = t.forces(Region::AdhesionPos, qc);
         let outer = t.forces(Region::SlidingPos, qc);
         assert!((inner.force - outer.force).abs() < 1e-10);
         assert!(inner.dforce.abs() < 2e-3 * t.f[0], "slope {}", inner.dforce);
-        assert!((inner.torque - 1.04e-3).abs() < 1e-4, "M(q_crit) = {}", inner.torque);
+        assert!(
+            (inner.torque - 1.04e-3).abs() < 1e-4,
+            "M(q_crit) = {}",
+            inner.torque
+        );
         let inner_neg = t.forces(Region::AdhesionNeg, -qc);
         assert!((inner_neg.force - t.forces(Region::SlidingNeg, -qc).force).abs() < 1e-10);
         assert!((inner_neg.torque + inner.torque).abs() < 1e-15);
@@ -234,13 +263,17 @@ mod tests {
         // The same jump seen by one-sided finite differences of the characteristic itself.
         let h = 1e-4;
         let fd2 = |q: f64, h: f64| {
-            (t.evaluate(q + h).force - 2.0 * t.evaluate(q).force + t.evaluate(q - h).force) / (h * h)
+            (t.evaluate(q + h).force - 2.0 * t.evaluate(q).force + t.evaluate(q - h).force)
+                / (h * h)
         };
         // The stencils stay inside one cubic each, so the jump measured at ±2h is exactly 4 f2 − 24 f3 h:
         // Richardson's extrapolation in h removes the linear term.
         let jump = |h: f64| fd2(-2.0 * h, h) - fd2(2.0 * h, h);
         let extrapolated = 2.0 * jump(h / 2.0) - jump(h);
-        assert!((extrapolated - 4.0 * p.f2).abs() < 1e-4 * p.f2, "{extrapolated}");
+        assert!(
+            (extrapolated - 4.0 * p.f2).abs() < 1e-4 * p.f2,
+            "{extrapolated}"
+        );
     }
 
     #[test]
@@ -251,8 +284,12 @@ mod tests {
             let h = 1e-6;
             let d = t.forces(r, q);
             let fd = |f: &dyn Fn(f64) -> f64| (f(q + h) - f(q - h)) / (2.0 * h);
-            assert!((d.dforce - fd(&|x| t.forces(r, x).force)).abs() < 1e-5 * (1.0 + d.dforce.abs()));
-            assert!((d.dtorque - fd(&|x| t.forces(r, x).torque)).abs() < 1e-5 * (1.0 + d.dtorque.abs()));
+            assert!(
+                (d.dforce - fd(&|x| t.forces(r, x).force)).abs() < 1e-5 * (1.0 + d.dforce.abs())
+            );
+            assert!(
+                (d.dtorque - fd(&|x| t.forces(r, x).torque)).abs() < 1e-5 * (1.0 + d.dtorque.abs())
+            );
         }
     }
 
@@ -264,7 +301,12 @@ mod tests {
         assert_eq!(Region::of(-1e-300, qc), Region::AdhesionNeg);
         assert_eq!(Region::of(0.0, qc), Region::AdhesionPos);
         assert_eq!(Region::of(qc, qc), Region::SlidingPos);
-        for r in [Region::SlidingNeg, Region::AdhesionNeg, Region::AdhesionPos, Region::SlidingPos] {
+        for r in [
+            Region::SlidingNeg,
+            Region::AdhesionNeg,
+            Region::AdhesionPos,
+            Region::SlidingPos,
+        ] {
             assert_eq!(Region::from_code(r.code()), Some(r));
             if let Some((s, below)) = r.lower() {
                 assert_eq!(below.upper(), Some((s, r)));

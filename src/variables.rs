@@ -130,9 +130,18 @@ mod tests {
     #[test]
     fn parameters_read_back_what_was_set() {
         let mut p = Parameters::default();
-        for (i, v) in RealVar::ALL.into_iter().filter(|v| v.causality() == Causality::Parameter).enumerate() {
+        for (i, v) in RealVar::ALL
+            .into_iter()
+            .filter(|v| v.causality() == Causality::Parameter)
+            .enumerate()
+        {
             assert!(p.set(v, 1.0 + i as f64));
-            let src = ValueSource { params: &p, speed: 0.0, state: &State::zeros(), region: Region::AdhesionPos };
+            let src = ValueSource {
+                params: &p,
+                speed: 0.0,
+                state: &State::zeros(),
+                region: Region::AdhesionPos,
+            };
             assert_eq!(src.real(v), 1.0 + i as f64, "{v:?}");
         }
     }

@@ -3,8 +3,8 @@
 use std::ffi::CString;
 
 use fmi_sys::fmi2::{
-    fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status, fmi2Status_fmi2Discard, fmi2Status_fmi2Error,
-    fmi2Status_fmi2Fatal, fmi2Status_fmi2OK, fmi2Status_fmi2Warning,
+    fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status, fmi2Status_fmi2Discard,
+    fmi2Status_fmi2Error, fmi2Status_fmi2Fatal, fmi2Status_fmi2OK, fmi2Status_fmi2Warning,
 };
 
 use crate::variables::LOG_CATEGORIES;
@@ -27,8 +27,14 @@ pub enum Category {
 }
 
 impl Category {
-    const ALL: [Category; 6] =
-        [Category::Events, Category::Warning, Category::Discard, Category::Error, Category::Fatal, Category::All];
+    const ALL: [Category; 6] = [
+        Category::Events,
+        Category::Warning,
+        Category::Discard,
+        Category::Error,
+        Category::Fatal,
+        Category::All,
+    ];
 
     /// The name in modelDescription.xml.
     pub fn name(self) -> &'static str {
@@ -85,7 +91,9 @@ impl Logger {
         instance_name: &str,
         logging_on: bool,
     ) -> Logger {
-        debug_assert!(LOG_CATEGORIES.iter().all(|n| Category::from_name(n).is_some()));
+        debug_assert!(LOG_CATEGORIES
+            .iter()
+            .all(|n| Category::from_name(n).is_some()));
         Logger {
             callback,
             environment,
@@ -101,11 +109,20 @@ impl Logger {
     }
 
     /// `fmi2SetDebugLogging`: an empty list means every category.
-    pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> Result<(), String> {
+    pub fn set_debug_logging(
+        &mut self,
+        logging_on: bool,
+        categories: &[&str],
+    ) -> Result<(), String> {
         let mut bits = 0;
         for name in categories {
             bits |= Category::from_name(name)
-                .ok_or_else(|| format!("unknown log category \"{name}\" (known: {})", LOG_CATEGORIES.join(", ")))?
+                .ok_or_else(|| {
+                    format!(
+                        "unknown log category \"{name}\" (known: {})",
+                        LOG_CATEGORIES.join(", ")
+                    )
+                })?
                 .bit();
         }
         self.logging_on = logging_on;
@@ -125,7 +142,10 @@ impl Logger {
             return false;
         }
         // Errors are reported even with debug logging off: a master needs to know why a call failed.
-        let always = matches!(category, Category::Error | Category::Fatal | Category::Discard);
+        let always = matches!(
+            category,
+            Category::Error | Category::Fatal | Category::Discard
+        );
         (self.logging_on || always) && (self.enabled & category.bit() != 0 || !self.logging_on)
     }
 
@@ -134,7 +154,9 @@ impl Logger {
         if !self.enabled(category) {
             return;
         }
-        let Some(callback) = self.callback else { return };
+        let Some(callback) = self.callback else {
+            return;
+        };
         let message = to_cstring(message);
         let category_name = to_cstring(category.name());
         // SAFETY: the callback came from the importer's fmi2CallbackFunctions; every string is NUL-terminated

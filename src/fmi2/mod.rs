@@ -1,1 +1,723 @@
+//! The FMI 2.0 C ABI: every common and Co-Simulation `fmi2*` function, exported unmangled.
+//!
+//! This is the only module that touches raw pointers. Each entry point checks its pointers, turns them into
+//! slices, runs the safe [`instance::Instance`] method inside `catch_unwind` (no panic crosses the C boundary)
+//! and turns the method's `Result` into a status and a log line. The safety contract of every function is the
+//! one the FMI 2.0 standard places on the importer: a component is one this library returned and has not freed,
+//! and an array is valid for the length passed with it.
+#![allow(non_snake_case, clippy::missing_safety_doc)]
+
+pub mod instance;
 pub mod logger;
+pub mod resource;
+pub mod state_machine;
+
+use std::ffi::{c_char, CStr};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use fmi_sys::fmi2::*;
+
+use crate::variables::{GUID, MODEL_IDENTIFIER};
+use instance::{Instance, Problem, Status, StatusKind};
+use logger::{Category, Logger};
+use state_machine::Call;
+
+const OK: fmi2Status = fmi2Status_fmi2OK;
+
+fn to_status(status: Status) -> fmi2Status {
+    match status {
+        Status::Warning => fmi2Status_fmi2Warning,
+        Status::Discard => fmi2Status_fmi2Discard,
+        Status::Error => fmi2Status_fmi2Error,
+        Status::Fatal => fmi2Status_fmi2Fatal,
+    }
+}
+
+fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown payload".to_owned())
+}
+
+/// Runs `body` on the instance behind `c` once the state machine allows `call`, and reports the outcome.
+unsafe fn with_instance(
+    c: fmi2Component,
+    call: Call,
+    body: impl FnOnce(&mut Instance) -> Result<(), Problem>,
+) -> fmi2Status {
+    if c.is_null() {
+        return fmi2Status_fmi2Error;
+    }
+    // SAFETY: a non-NULL component is a live `Box<Instance>` from fmi2Instantiate (the importer's contract), and
+    // the standard forbids calling one instance from two threads at once, so this is the only reference.
+    let inst = unsafe { &mut *(c as *mut Instance) };
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
+        let result = inst.check(call).and_then(|()| body(inst));
+        report(inst, call, result)
+    }));
+    outcome.unwrap_or_else(|payload| {
+        let problem = inst.poison(call, &panic_text(&*payload));
+        catch_unwind(AssertUnwindSafe(|| report(inst, call, Err(problem))))
+            .unwrap_or(fmi2Status_fmi2Error)
+    })
+}
+
+fn report(inst: &Instance, call: Call, result: Result<(), Problem>) -> fmi2Status {
+    match result {
+        Ok(()) => OK,
+        Err(problem) => {
+            inst.logger().log(
+                problem.category(),
+                &format!("{}: {}", call.name(), problem.message),
+            );
+            to_status(problem.status)
+        }
+    }
+}
+
+/// The `n` elements at `ptr`, refusing NULL when `n > 0`.
+unsafe fn input<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T], Problem> {
+    if n == 0 {
+        return Ok(&[]);
+    }
+    if ptr.is_null() {
+        return Err(Problem::error(format!("{what} is NULL with {n} elements")));
+    }
+    // SAFETY: non-NULL and, by the caller's contract, valid for n elements for the duration of the call.
+    Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
+}
+
+/// The `n` writable elements at `ptr`, refusing NULL when `n > 0`.
+unsafe fn output<'a, T>(ptr: *mut T, n: usize, what: &str) -> Result<&'a mut [T], Problem> {
+    if n == 0 {
+        return Ok(&mut []);
+    }
+    if ptr.is_null() {
+        return Err(Problem::error(format!("{what} is NULL with {n} elements")));
+    }
+    // SAFETY: non-NULL and, by the caller's contract, valid and exclusively ours for n elements during the call.
+    Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
+}
+
+/// A C string as Rust text (invalid UTF-8 replaced), `None` for NULL.
+unsafe fn text(ptr: *const c_char) -> Option<String> {
+    if ptr.is_null() {
+        return None;
+    }
+    // SAFETY: non-NULL strings passed by the importer are NUL-terminated (FMI 2.0 §2.1.2).
+    Some(
+        unsafe { CStr::from_ptr(ptr) }
+            .to_string_lossy()
+            .into_owned(),
+    )
+}
+
+fn status_kind(kind: fmi2StatusKind) -> Result<StatusKind, Problem> {
+    #[allow(non_upper_case_globals)]
+    match kind {
+        fmi2StatusKind_fmi2DoStepStatus => Ok(StatusKind::DoStepStatus),
+        fmi2StatusKind_fmi2PendingStatus => Ok(StatusKind::PendingStatus),
+        fmi2StatusKind_fmi2LastSuccessfulTime => Ok(StatusKind::LastSuccessfulTime),
+        fmi2StatusKind_fmi2Terminated => Ok(StatusKind::Terminated),
+        other => Err(Problem::error(format!("unknown fmi2StatusKind {other}"))),
+    }
+}
+
+fn unsupported(capability: &str) -> Problem {
+    Problem::error(format!(
+        "not supported: modelDescription.xml declares {capability}"
+    ))
+}
+
+// ---- Common functions (FMI 2.0 §2.1) ----
+
+#[no_mangle]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instanceName: fmi2String,
+    fmuType: fmi2Type,
+    fmuGUID: fmi2String,
+    fmuResourceLocation: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    loggingOn: fmi2Boolean,
+) -> fmi2Component {
+    let created = catch_unwind(|| {
+        if functions.is_null() {
+            eprintln!(
+                "{MODEL_IDENTIFIER}: fmi2Instantiate: functions is NULL; no instance created"
+            );
+            return std::ptr::null_mut();
+        }
+        // SAFETY: non-NULL, and the struct is valid during this call; it is copied, not kept (FMI-NOTES item 9).
+        let callbacks = unsafe { *functions };
+        if callbacks.logger.is_none() {
+            eprintln!("{MODEL_IDENTIFIER}: fmi2Instantiate: functions->logger is NULL; no instance created");
+            return std::ptr::null_mut();
+        }
+        // SAFETY: the three strings are NULL or NUL-terminated, valid during this call.
+        let (name, guid, resources) =
+            unsafe { (text(instanceName), text(fmuGUID), text(fmuResourceLocation)) };
+        let logger = Logger::new(
+            callbacks.logger,
+            callbacks.componentEnvironment,
+            name.as_deref().unwrap_or(""),
+            loggingOn != 0,
+        );
+        match instantiate(logger, name, fmuType, guid, resources) {
+            Ok(instance) => Box::into_raw(Box::new(instance)) as fmi2Component,
+            Err((logger, message)) => {
+                logger.log(
+                    Category::Error,
+                    &format!("fmi2Instantiate: {message}; no instance created"),
+                );
+                std::ptr::null_mut()
+            }
+        }
+    });
+    created.unwrap_or(std::ptr::null_mut())
+}
+
+fn instantiate(
+    logger: Logger,
+    name: Option<String>,
+    fmu_type: fmi2Type,
+    guid: Option<String>,
+    resources: Option<String>,
+) -> Result<Instance, (Logger, String)> {
+    if name.as_deref().is_none_or(str::is_empty) {
+        return Err((logger, "instanceName is NULL or empty".to_owned()));
+    }
+    if fmu_type != fmi2Type_fmi2CoSimulation {
+        return Err((
+            logger,
+            format!(
+                "fmuType = {fmu_type} refused: {MODEL_IDENTIFIER} implements Co-Simulation only"
+            ),
+        ));
+    }
+    if guid.as_deref() != Some(GUID) {
+        return Err((
+            logger,
+            format!("fmuGUID = {:?} does not match this binary's {GUID}: the modelDescription.xml belongs to another build", guid.unwrap_or_default()),
+        ));
+    }
+    let resource_dir = match resources.as_deref().map(resource::directory_from_uri) {
+        Some(Ok(dir)) => Some(dir),
+        Some(Err(message)) => {
+            logger.log(
+                Category::Warning,
+                &format!("fmi2Instantiate: {message}; the FMU needs no resources and goes on"),
+            );
+            None
+        }
+        None => None,
+    };
+    let instance = Instance::new(logger, resource_dir);
+    instance.trace(|| {
+        format!(
+            "fmi2Instantiate: Co-Simulation instance created (resources: {:?})",
+            instance.resource_dir()
+        )
+    });
+    Ok(instance)
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+    if c.is_null() {
+        return;
+    }
+    // SAFETY: a non-NULL component is a live `Box<Instance>` from fmi2Instantiate, freed exactly once here.
+    let instance = unsafe { Box::from_raw(c as *mut Instance) };
+    // Dropping runs no code of ours that can panic, but a panic must not escape even so.
+    let _ = catch_unwind(AssertUnwindSafe(move || drop(instance)));
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    loggingOn: fmi2Boolean,
+    nCategories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    // SAFETY: `categories` is valid for nCategories strings (the importer's contract).
+    unsafe {
+        with_instance(c, Call::SetDebugLogging, |inst| {
+            let pointers = input(categories, nCategories, "categories")?;
+            let names = pointers
+                .iter()
+                .enumerate()
+                .map(|(i, &p)| {
+                    text(p).ok_or_else(|| Problem::error(format!("categories[{i}] is NULL")))
+                })
+                .collect::<Result<Vec<String>, Problem>>()?;
+            let names: Vec<&str> = names.iter().map(String::as_str).collect();
+            inst.set_debug_logging(loggingOn != 0, &names)
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: fmi2Component,
+    toleranceDefined: fmi2Boolean,
+    tolerance: fmi2Real,
+    startTime: fmi2Real,
+    stopTimeDefined: fmi2Boolean,
+    stopTime: fmi2Real,
+) -> fmi2Status {
+    let tolerance = (toleranceDefined != 0).then_some(tolerance);
+    let stop = (stopTimeDefined != 0).then_some(stopTime);
+    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    unsafe {
+        with_instance(c, Call::SetupExperiment, |inst| {
+            inst.setup_experiment(tolerance, startTime, stop)
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    unsafe {
+        with_instance(
+            c,
+            Call::EnterInitializationMode,
+            Instance::enter_initialization_mode,
+        )
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    unsafe {
+        with_instance(
+            c,
+            Call::ExitInitializationMode,
+            Instance::exit_initialization_mode,
+        )
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    unsafe { with_instance(c, Call::Terminate, Instance::terminate) }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    unsafe { with_instance(c, Call::Reset, Instance::reset) }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    // SAFETY: `vr` and `value` are valid for nvr elements (the importer's contract).
+    unsafe {
+        with_instance(c, Call::GetReal, |inst| {
+            inst.get_real(input(vr, nvr, "vr")?, output(value, nvr, "value")?)
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    // SAFETY: `vr` and `value` are valid for nvr elements (the importer's contract).
+    unsafe {
+        with_instance(c, Call::GetInteger, |inst| {
+            inst.get_integer(input(vr, nvr, "vr")?, output(value, nvr, "value")?)
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    _value: *mut fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: `vr` is valid for nvr elements (the importer's contract); nothing is written.
+    unsafe {
+        with_instance(c, Call::GetBoolean, |inst| {
+            inst.no_variables_of_type("Boolean", input(vr, nvr, "vr")?)
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    _value: *mut fmi2String,
+) -> fmi2Status {
+    // SAFETY: `vr` is valid for nvr elements (the importer's contract); nothing is written.
+    unsafe {
+        with_instance(c, Call::GetString, |inst| {
+            inst.no_variables_of_type("String", input(vr, nvr, "vr")?)
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    // SAFETY: `vr` and `value` are valid for nvr elements (the importer's contract).
+    unsafe {
+        with_instance(c, Call::SetReal, |inst| {
+            inst.set_real(input(vr, nvr, "vr")?, input(value, nvr, "value")?)
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    // SAFETY: `vr` and `value` are valid for nvr elements (the importer's contract).
+    unsafe {
+        with_instance(c, Call::SetInteger, |inst| {
+            inst.set_integer(input(vr, nvr, "vr")?, input(value, nvr, "value")?)
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    _value: *const fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: `vr` is valid for nvr elements (the importer's contract); the values are not read.
+    unsafe {
+        with_instance(c, Call::SetBoolean, |inst| {
+            inst.no_variables_of_type("Boolean", input(vr, nvr, "vr")?)
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    _value: *const fmi2String,
+) -> fmi2Status {
+    // SAFETY: `vr` is valid for nvr elements (the importer's contract); the values are not read.
+    unsafe {
+        with_instance(c, Call::SetString, |inst| {
+            inst.no_variables_of_type("String", input(vr, nvr, "vr")?)
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetFMUstate(
+    c: fmi2Component,
+    _FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    unsafe {
+        with_instance(c, Call::GetFMUstate, |_| {
+            Err(unsupported("canGetAndSetFMUstate=\"false\""))
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, _FMUstate: fmi2FMUstate) -> fmi2Status {
+    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    unsafe {
+        with_instance(c, Call::SetFMUstate, |_| {
+            Err(unsupported("canGetAndSetFMUstate=\"false\""))
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    // SAFETY: `FMUstate` is NULL or points to a state handle (the importer's contract); `c` as above.
+    unsafe {
+        with_instance(c, Call::FreeFMUstate, |_| {
+            // Freeing nothing is a no-op (FMI-NOTES item 2); this FMU never hands out a state to free.
+            if FMUstate.is_null() || (*FMUstate).is_null() {
+                Ok(())
+            } else {
+                Err(unsupported(
+                    "canGetAndSetFMUstate=\"false\", so this state is not one of ours",
+                ))
+            }
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    _FMUstate: fmi2FMUstate,
+    _size: *mut usize,
+) -> fmi2Status {
+    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    unsafe {
+        with_instance(c, Call::SerializedFMUstateSize, |_| {
+            Err(unsupported("canSerializeFMUstate=\"false\""))
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    _FMUstate: fmi2FMUstate,
+    _serializedState: *mut fmi2Byte,
+    _size: usize,
+) -> fmi2Status {
+    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    unsafe {
+        with_instance(c, Call::SerializeFMUstate, |_| {
+            Err(unsupported("canSerializeFMUstate=\"false\""))
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    _serializedState: *const fmi2Byte,
+    _size: usize,
+    _FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    unsafe {
+        with_instance(c, Call::DeSerializeFMUstate, |_| {
+            Err(unsupported("canSerializeFMUstate=\"false\""))
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+    c: fmi2Component,
+    _vUnknown_ref: *const fmi2ValueReference,
+    _nUnknown: usize,
+    _vKnown_ref: *const fmi2ValueReference,
+    _nKnown: usize,
+    _dvKnown: *const fmi2Real,
+    _dvUnknown: *mut fmi2Real,
+) -> fmi2Status {
+    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    unsafe {
+        with_instance(c, Call::GetDirectionalDerivative, |_| {
+            Err(unsupported("providesDirectionalDerivative=\"false\""))
+        })
+    }
+}
+
+// ---- Co-Simulation functions (FMI 2.0 §4.2) ----
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    _order: *const fmi2Integer,
+    _value: *const fmi2Real,
+) -> fmi2Status {
+    // SAFETY: `vr` is valid for nvr elements (the importer's contract).
+    unsafe {
+        with_instance(c, Call::SetRealInputDerivatives, |_| {
+            match input(vr, nvr, "vr")? {
+                [] => Ok(()),
+                _ => Err(unsupported("canInterpolateInputs=\"false\"")),
+            }
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    _order: *const fmi2Integer,
+    _value: *mut fmi2Real,
+) -> fmi2Status {
+    // SAFETY: `vr` is valid for nvr elements (the importer's contract).
+    unsafe {
+        with_instance(c, Call::GetRealOutputDerivatives, |_| {
+            match input(vr, nvr, "vr")? {
+                [] => Ok(()),
+                _ => Err(unsupported("maxOutputDerivativeOrder=\"0\"")),
+            }
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DoStep(
+    c: fmi2Component,
+    currentCommunicationPoint: fmi2Real,
+    communicationStepSize: fmi2Real,
+    _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    unsafe {
+        with_instance(c, Call::DoStep, |inst| {
+            inst.do_step(currentCommunicationPoint, communicationStepSize)
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    unsafe { with_instance(c, Call::CancelStep, |_| Ok(())) }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    _value: *mut fmi2Status,
+) -> fmi2Status {
+    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    unsafe {
+        with_instance(c, Call::GetStatus, |_| {
+            Err(instance::status_not_provided(status_kind(s)?, "fmi2Status"))
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    // SAFETY: `value` is valid for one element (the importer's contract).
+    unsafe {
+        with_instance(c, Call::GetRealStatus, |inst| {
+            let out = output(value, 1, "value")?;
+            out[0] = inst.real_status(status_kind(s)?)?;
+            Ok(())
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    _value: *mut fmi2Integer,
+) -> fmi2Status {
+    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    unsafe {
+        with_instance(c, Call::GetIntegerStatus, |_| {
+            Err(instance::status_not_provided(status_kind(s)?, "Integer"))
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: `value` is valid for one element (the importer's contract).
+    unsafe {
+        with_instance(c, Call::GetBooleanStatus, |inst| {
+            let out = output(value, 1, "value")?;
+            out[0] = fmi2Boolean::from(inst.boolean_status(status_kind(s)?)?);
+            Ok(())
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    _value: *mut fmi2String,
+) -> fmi2Status {
+    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    unsafe {
+        with_instance(c, Call::GetStringStatus, |_| {
+            Err(instance::status_not_provided(status_kind(s)?, "String"))
+        })
+    }
+}
+
+/// Every export against its type in the official headers (through fmi-sys): a wrong signature fails the build.
+const _: () = {
+    let _: fmi2GetTypesPlatformTYPE = Some(fmi2GetTypesPlatform);
+    let _: fmi2GetVersionTYPE = Some(fmi2GetVersion);
+    let _: fmi2SetDebugLoggingTYPE = Some(fmi2SetDebugLogging);
+    let _: fmi2InstantiateTYPE = Some(fmi2Instantiate);
+    let _: fmi2FreeInstanceTYPE = Some(fmi2FreeInstance);
+    let _: fmi2SetupExperimentTYPE = Some(fmi2SetupExperiment);
+    let _: fmi2EnterInitializationModeTYPE = Some(fmi2EnterInitializationMode);
+    let _: fmi2ExitInitializationModeTYPE = Some(fmi2ExitInitializationMode);
+    let _: fmi2TerminateTYPE = Some(fmi2Terminate);
+    let _: fmi2ResetTYPE = Some(fmi2Reset);
+    let _: fmi2GetRealTYPE = Some(fmi2GetReal);
+    let _: fmi2GetIntegerTYPE = Some(fmi2GetInteger);
+    let _: fmi2GetBooleanTYPE = Some(fmi2GetBoolean);
+    let _: fmi2GetStringTYPE = Some(fmi2GetString);
+    let _: fmi2SetRealTYPE = Some(fmi2SetReal);
+    let _: fmi2SetIntegerTYPE = Some(fmi2SetInteger);
+    let _: fmi2SetBooleanTYPE = Some(fmi2SetBoolean);
+    let _: fmi2SetStringTYPE = Some(fmi2SetString);
+    let _: fmi2GetFMUstateTYPE = Some(fmi2GetFMUstate);
+    let _: fmi2SetFMUstateTYPE = Some(fmi2SetFMUstate);
+    let _: fmi2FreeFMUstateTYPE = Some(fmi2FreeFMUstate);
+    let _: fmi2SerializedFMUstateSizeTYPE = Some(fmi2SerializedFMUstateSize);
+    let _: fmi2SerializeFMUstateTYPE = Some(fmi2SerializeFMUstate);
+    let _: fmi2DeSerializeFMUstateTYPE = Some(fmi2DeSerializeFMUstate);
+    let _: fmi2GetDirectionalDerivativeTYPE = Some(fmi2GetDirectionalDerivative);
+    let _: fmi2SetRealInputDerivativesTYPE = Some(fmi2SetRealInputDerivatives);
+    let _: fmi2GetRealOutputDerivativesTYPE = Some(fmi2GetRealOutputDerivatives);
+    let _: fmi2DoStepTYPE = Some(fmi2DoStep);
+    let _: fmi2CancelStepTYPE = Some(fmi2CancelStep);
+    let _: fmi2GetStatusTYPE = Some(fmi2GetStatus);
+    let _: fmi2GetRealStatusTYPE = Some(fmi2GetRealStatus);
+    let _: fmi2GetIntegerStatusTYPE = Some(fmi2GetIntegerStatus);
+    let _: fmi2GetBooleanStatusTYPE = Some(fmi2GetBooleanStatus);
+    let _: fmi2GetStringStatusTYPE = Some(fmi2GetStringStatus);
+};

@@ -1,0 +1,735 @@
+//! One FMU instance in safe Rust: the Co-Simulation state machine, the variables as the importer sees them, and
+//! `fmi2DoStep`. The C entry points in [`super`] convert pointers to slices and call these methods; every method
+//! answers with a `Result` whose error carries the status and the message to log.
+
+use std::path::PathBuf;
+
+use crate::dynamics::{State, QL};
+use crate::params::Parameters;
+use crate::simulation::{Event, Simulation};
+use crate::tyre::Region;
+use crate::variables::{
+    start_speed, start_state, state_index, Causality, IntegerVar, RealVar, ValueSource,
+    DEFAULT_START_TIME, DEFAULT_TOLERANCE,
+};
+
+use super::logger::{Category, Logger};
+use super::state_machine::{list_states, Call, ModelState};
+
+/// A communication point within this relative distance of the FMU's own time is accepted as that time: masters
+/// that accumulate `t += h` drift by a few ulps per step (FMI-NOTES.md item 5).
+pub const TIME_TOLERANCE: f64 = 1e-9;
+
+/// Tolerances outside this range are clamped: below it round-off dominates DOP853's error estimate, above it the
+/// event location and the dense output are too coarse to be of use.
+pub const TOLERANCE_RANGE: (f64, f64) = (1e-13, 1e-2);
+
+/// The status of a call that did not simply succeed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    /// Done, with something the importer should know.
+    Warning,
+    /// The step was not completed; status queries say why.
+    Discard,
+    /// The call was refused or failed; the instance is as before unless the state says otherwise.
+    Error,
+    /// The instance cannot be used any more.
+    Fatal,
+}
+
+/// What a call reports back instead of success: a status and the message that is logged with it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Problem {
+    /// The status returned to the importer.
+    pub status: Status,
+    /// The log message (the entry point prefixes the function name).
+    pub message: String,
+}
+
+impl Problem {
+    /// A refused or failed call.
+    pub fn error(message: impl Into<String>) -> Problem {
+        Problem {
+            status: Status::Error,
+            message: message.into(),
+        }
+    }
+
+    /// A call that was carried out with a caveat.
+    pub fn warning(message: impl Into<String>) -> Problem {
+        Problem {
+            status: Status::Warning,
+            message: message.into(),
+        }
+    }
+
+    /// A step that could not be completed.
+    pub fn discard(message: impl Into<String>) -> Problem {
+        Problem {
+            status: Status::Discard,
+            message: message.into(),
+        }
+    }
+
+    /// The log category the message goes to.
+    pub fn category(&self) -> Category {
+        match self.status {
+            Status::Warning => Category::Warning,
+            Status::Discard => Category::Discard,
+            Status::Error => Category::Error,
+            Status::Fatal => Category::Fatal,
+        }
+    }
+}
+
+/// What `fmi2SetupExperiment` fixed (or the DefaultExperiment when it was not called).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Experiment {
+    /// Start time, s.
+    pub start: f64,
+    /// Stop time, s, when the importer defined one.
+    pub stop: Option<f64>,
+    /// Relative tolerance of the integrator.
+    pub tolerance: f64,
+}
+
+impl Default for Experiment {
+    fn default() -> Experiment {
+        Experiment {
+            start: DEFAULT_START_TIME,
+            stop: None,
+            tolerance: DEFAULT_TOLERANCE,
+        }
+    }
+}
+
+/// The kinds of `fmi2StatusKind`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StatusKind {
+    /// fmi2DoStepStatus.
+    DoStepStatus,
+    /// fmi2PendingStatus.
+    PendingStatus,
+    /// fmi2LastSuccessfulTime.
+    LastSuccessfulTime,
+    /// fmi2Terminated.
+    Terminated,
+}
+
+/// Everything that starts over at `fmi2Reset`.
+#[derive(Clone, Debug)]
+struct Setup {
+    params: Parameters,
+    x0: State,
+    speed: f64,
+    experiment: Experiment,
+}
+
+impl Default for Setup {
+    fn default() -> Setup {
+        Setup {
+            params: Parameters::default(),
+            x0: start_state(),
+            speed: start_speed(),
+            experiment: Experiment::default(),
+        }
+    }
+}
+
+/// One instance of the FMU.
+#[derive(Debug)]
+pub struct Instance {
+    logger: Logger,
+    state: ModelState,
+    setup: Setup,
+    sim: Option<Simulation>,
+    last_successful_time: f64,
+    terminated: bool,
+    resource_dir: Option<PathBuf>,
+}
+
+impl Instance {
+    /// A freshly instantiated FMU with the start values of modelDescription.xml.
+    pub fn new(logger: Logger, resource_dir: Option<PathBuf>) -> Instance {
+        Instance {
+            logger,
+            state: ModelState::Instantiated,
+            setup: Setup::default(),
+            sim: None,
+            last_successful_time: DEFAULT_START_TIME,
+            terminated: false,
+            resource_dir,
+        }
+    }
+
+    /// The logger, for messages the entry points write themselves.
+    pub fn logger(&self) -> &Logger {
+        &self.logger
+    }
+
+    /// The state of the state machine.
+    pub fn state(&self) -> ModelState {
+        self.state
+    }
+
+    /// The directory of the unpacked `resources/` folder, if the importer gave a usable URI.
+    pub fn resource_dir(&self) -> Option<&PathBuf> {
+        self.resource_dir.as_ref()
+    }
+
+    /// The simulation, once initialization has ended.
+    pub fn simulation(&self) -> Option<&Simulation> {
+        self.sim.as_ref()
+    }
+
+    /// Refuses a call that is illegal in the current state; the state is left as it is, so the master can go on
+    /// with a legal call (nothing is lost to a misordered call).
+    pub fn check(&self, call: Call) -> Result<(), Problem> {
+        if call.allowed_in(self.state) {
+            return Ok(());
+        }
+        Err(Problem::error(format!(
+            "not allowed in state {}; it is allowed in {}",
+            self.state,
+            list_states(call.allowed_states())
+        )))
+    }
+
+    /// Logs `message()` under logAll when that category is on (the closure keeps formatting off the hot path).
+    pub fn trace(&self, message: impl FnOnce() -> String) {
+        if self.logger.enabled(Category::All) {
+            self.logger.log(Category::All, &message());
+        }
+    }
+
+    /// A caught panic: the instance may be half-updated, so only `fmi2Reset` and reads remain.
+    pub fn poison(&mut self, call: Call, panic_message: &str) -> Problem {
+        self.state = ModelState::Error;
+        Problem::error(format!(
+            "{}: internal error (panic: {panic_message}); the instance is in the error state, call fmi2Reset",
+            call.name()
+        ))
+    }
+
+    /// `fmi2SetDebugLogging`.
+    pub fn set_debug_logging(
+        &mut self,
+        logging_on: bool,
+        categories: &[&str],
+    ) -> Result<(), Problem> {
+        self.logger
+            .set_debug_logging(logging_on, categories)
+            .map_err(Problem::error)
+    }
+
+    /// `fmi2SetupExperiment`.
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Result<(), Problem> {
+        if !start.is_finite() {
+            return Err(Problem::error(format!(
+                "startTime = {start} refused: it must be finite"
+            )));
+        }
+        if let Some(stop) = stop {
+            if !stop.is_finite() || stop < start {
+                return Err(Problem::error(format!(
+                    "stopTime = {stop} refused: it must be finite and not before startTime = {start}"
+                )));
+            }
+        }
+        let requested = tolerance.unwrap_or(DEFAULT_TOLERANCE);
+        if !(requested.is_finite() && requested > 0.0) {
+            return Err(Problem::error(format!(
+                "tolerance = {requested} refused: it must be finite and > 0"
+            )));
+        }
+        let (lo, hi) = TOLERANCE_RANGE;
+        let used = requested.clamp(lo, hi);
+        self.setup.experiment = Experiment {
+            start,
+            stop,
+            tolerance: used,
+        };
+        self.last_successful_time = start;
+        if used != requested {
+            return Err(Problem::warning(format!(
+                "tolerance = {requested:e} is outside [{lo:e}, {hi:e}]; using {used:e}"
+            )));
+        }
+        Ok(())
+    }
+
+    /// `fmi2EnterInitializationMode`.
+    pub fn enter_initialization_mode(&mut self) -> Result<(), Problem> {
+        self.state = ModelState::InitializationMode;
+        Ok(())
+    }
+
+    /// `fmi2ExitInitializationMode`: validates the parameters and the initial state as a whole, then starts the
+    /// simulation. On a refusal the instance stays in initialization mode, so the master can correct the values.
+    pub fn exit_initialization_mode(&mut self) -> Result<(), Problem> {
+        let Setup {
+            params,
+            x0,
+            speed,
+            experiment,
+        } = self.setup.clone();
+        params
+            .validate()
+            .map_err(|e| Problem::error(format!("parameters refused: {e}")))?;
+        let limit = crate::dynamics::Dynamics::new(params).ql_limit();
+        if x0[QL].abs() >= limit {
+            return Err(Problem::error(format!(
+                "qL = {} refused: |qL| must be below {limit} m (100 relaxation lengths sigma), the model's domain",
+                x0[QL]
+            )));
+        }
+        self.sim = Some(Simulation::new(
+            params,
+            speed,
+            x0,
+            experiment.start,
+            experiment.tolerance,
+        ));
+        self.last_successful_time = experiment.start;
+        self.terminated = false;
+        self.state = ModelState::StepComplete;
+        Ok(())
+    }
+
+    /// `fmi2Terminate`.
+    pub fn terminate(&mut self) -> Result<(), Problem> {
+        self.state = ModelState::Terminated;
+        self.terminated = true;
+        Ok(())
+    }
+
+    /// `fmi2Reset`: back to the state after `fmi2Instantiate`, with every variable at its start value. The
+    /// logging settings are kept: they are the importer's, not the model's.
+    pub fn reset(&mut self) -> Result<(), Problem> {
+        self.setup = Setup::default();
+        self.sim = None;
+        self.last_successful_time = DEFAULT_START_TIME;
+        self.terminated = false;
+        self.state = ModelState::Instantiated;
+        Ok(())
+    }
+
+    fn values(&self) -> ValueSource<'_> {
+        match &self.sim {
+            Some(sim) => ValueSource {
+                params: &sim.dynamics().params,
+                speed: sim.speed(),
+                state: sim.state(),
+                region: sim.region(),
+            },
+            None => {
+                let s = &self.setup;
+                ValueSource {
+                    params: &s.params,
+                    speed: s.speed,
+                    state: &s.x0,
+                    region: Region::of(s.x0[QL], s.params.q_crit()),
+                }
+            }
+        }
+    }
+
+    /// `fmi2GetReal`.
+    pub fn get_real(&self, vrs: &[u32], values: &mut [f64]) -> Result<(), Problem> {
+        let vars = resolve(vrs, RealVar::from_vr, "Real")?;
+        let source = self.values();
+        for (value, var) in values.iter_mut().zip(vars) {
+            *value = source.real(var);
+        }
+        Ok(())
+    }
+
+    /// `fmi2GetInteger`.
+    pub fn get_integer(&self, vrs: &[u32], values: &mut [i32]) -> Result<(), Problem> {
+        let vars = resolve(vrs, IntegerVar::from_vr, "Integer")?;
+        let source = self.values();
+        for (value, var) in values.iter_mut().zip(vars) {
+            *value = source.integer(var);
+        }
+        Ok(())
+    }
+
+    /// `fmi2SetReal`: all or nothing. Every value is checked before any is applied, so a refused call leaves the
+    /// instance exactly as it was.
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), Problem> {
+        let vars = resolve(vrs, RealVar::from_vr, "Real")?;
+        for (&var, &value) in vars.iter().zip(values) {
+            self.check_settable(var, value)?;
+        }
+        for (&var, &value) in vars.iter().zip(values) {
+            match var.causality() {
+                Causality::Parameter => {
+                    self.setup.params.set(var, value);
+                }
+                Causality::Input => {
+                    self.setup.speed = value;
+                    if let Some(sim) = &mut self.sim {
+                        sim.set_speed(value);
+                    }
+                }
+                _ => {
+                    let index = state_index(var)
+                        .expect("check_settable admits only states among the outputs");
+                    self.setup.x0[index] = value;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn check_settable(&self, var: RealVar, value: f64) -> Result<(), Problem> {
+        let name = var.name();
+        let before_init = matches!(
+            self.state,
+            ModelState::Instantiated | ModelState::InitializationMode
+        );
+        match var.causality() {
+            Causality::Parameter if !before_init => Err(Problem::error(format!(
+                "{name} = {value} refused: {name} is a fixed parameter, settable only before \
+                 fmi2ExitInitializationMode (the instance is in state {})",
+                self.state
+            ))),
+            Causality::Parameter => Parameters::check_one(var, value).map_err(|e| {
+                Problem::error(format!("{name} = {value} refused: {name} {}", e.rule))
+            }),
+            Causality::Input if value.is_finite() && value >= 0.0 => Ok(()),
+            Causality::Input => Err(Problem::error(format!(
+                "{name} = {value} refused: the towing speed must be finite and >= 0 m/s"
+            ))),
+            Causality::Output if state_index(var).is_some() => {
+                if !before_init {
+                    Err(Problem::error(format!(
+                        "{name} = {value} refused: {name} is a state with initial=\"exact\", settable only before \
+                         fmi2ExitInitializationMode (the instance is in state {})",
+                        self.state
+                    )))
+                } else if !value.is_finite() {
+                    Err(Problem::error(format!(
+                        "{name} = {value} refused: the initial state must be finite"
+                    )))
+                } else {
+                    Ok(())
+                }
+            }
+            Causality::Output | Causality::CalculatedParameter => Err(Problem::error(format!(
+                "{name} = {value} refused: {name} is computed by the FMU and cannot be set"
+            ))),
+        }
+    }
+
+    /// `fmi2SetInteger`: the only Integer variable, `regime`, is an output.
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), Problem> {
+        let vars = resolve(vrs, IntegerVar::from_vr, "Integer")?;
+        match vars.iter().zip(values).next() {
+            Some((var, value)) => Err(Problem::error(format!(
+                "{} = {value} refused: {} is computed by the FMU and cannot be set",
+                var.name(),
+                var.name()
+            ))),
+            None => Ok(()),
+        }
+    }
+
+    /// `fmi2GetBoolean`, `fmi2SetBoolean`, `fmi2GetString`, `fmi2SetString`: the model has no such variables.
+    pub fn no_variables_of_type(&self, type_name: &str, vrs: &[u32]) -> Result<(), Problem> {
+        match vrs.first() {
+            Some(&vr) => Err(unknown_reference(vr, type_name)),
+            None => Ok(()),
+        }
+    }
+
+    /// `fmi2DoStep`: integrates from the communication point `tc` to exactly `tc + h`.
+    pub fn do_step(&mut self, tc: f64, h: f64) -> Result<(), Problem> {
+        self.trace(|| {
+            format!("fmi2DoStep(currentCommunicationPoint = {tc}, communicationStepSize = {h})")
+        });
+        let Some(sim) = self.sim.as_mut() else {
+            return Err(Problem::error(
+                "no simulation although the state is stepComplete (internal error)",
+            ));
+        };
+        if !(h.is_finite() && h > 0.0) {
+            return Err(Problem::error(format!(
+                "communicationStepSize = {h} refused: it must be finite and > 0"
+            )));
+        }
+        let now = sim.time();
+        if !tc.is_finite() || (tc - now).abs() > TIME_TOLERANCE * now.abs().max(1.0) {
+            return Err(Problem::error(format!(
+                "currentCommunicationPoint = {tc} refused: the FMU is at t = {now}; a step must start where the \
+                 last one ended"
+            )));
+        }
+        let target = tc + h;
+        if let Some(stop) = self.setup.experiment.stop {
+            if target > stop + TIME_TOLERANCE * stop.abs().max(1.0) {
+                return Err(Problem::error(format!(
+                    "step to t = {target} refused: it goes past stopTime = {stop} of fmi2SetupExperiment"
+                )));
+            }
+        }
+        let logger = &self.logger;
+        let log_events = logger.enabled(Category::Events);
+        let mut on_event = |e: &Event| {
+            if log_events {
+                logger.log(Category::Events, &describe_event(e));
+            }
+        };
+        // A communication point a few ulps ahead of the FMU's time can make tc + h fall behind it.
+        let result = sim.advance_to(target.max(now), &mut on_event);
+        self.last_successful_time = sim.time();
+        match result {
+            Ok(()) => Ok(()),
+            Err(e) => {
+                self.terminated = true;
+                self.state = ModelState::StepFailed;
+                Err(Problem::discard(format!(
+                    "step from t = {tc} to {target} discarded: {e}. The outputs hold the last valid state, at \
+                     t = {} (fmi2LastSuccessfulTime); fmi2Terminated is true",
+                    sim.time()
+                )))
+            }
+        }
+    }
+
+    /// `fmi2GetRealStatus`.
+    pub fn real_status(&self, kind: StatusKind) -> Result<f64, Problem> {
+        match kind {
+            StatusKind::LastSuccessfulTime => Ok(self.last_successful_time),
+            other => Err(status_not_provided(other, "Real")),
+        }
+    }
+
+    /// `fmi2GetBooleanStatus`.
+    pub fn boolean_status(&self, kind: StatusKind) -> Result<bool, Problem> {
+        match kind {
+            StatusKind::Terminated => Ok(self.terminated),
+            other => Err(status_not_provided(other, "Boolean")),
+        }
+    }
+}
+
+/// The message of a located event, under logEvents.
+fn describe_event(e: &Event) -> String {
+    format!(
+        "t = {:.15} s: crossed {}, regime {} -> {} (psi = {:.6e} rad, Omega = {:.6e} rad/s)",
+        e.time,
+        e.surface.describe(),
+        e.from.code(),
+        e.to.code(),
+        e.state[0],
+        e.state[1]
+    )
+}
+
+/// `fmi2GetStatus`, `fmi2GetIntegerStatus`, `fmi2GetStringStatus` and the kinds the other two do not answer:
+/// no step ever runs asynchronously, so there is nothing to report (FMI 2.0 §4.2.3: fmi2Discard).
+pub fn status_not_provided(kind: StatusKind, type_name: &str) -> Problem {
+    Problem::discard(format!(
+        "status kind {kind:?} is not provided as {type_name} (steps always complete synchronously; \
+         fmi2LastSuccessfulTime and fmi2Terminated are)"
+    ))
+}
+
+/// Maps value references to variables, refusing the whole call on the first unknown one.
+fn resolve<V>(
+    vrs: &[u32],
+    from_vr: fn(u32) -> Option<V>,
+    type_name: &str,
+) -> Result<Vec<V>, Problem> {
+    vrs.iter()
+        .map(|&vr| from_vr(vr).ok_or_else(|| unknown_reference(vr, type_name)))
+        .collect()
+}
+
+fn unknown_reference(vr: u32, type_name: &str) -> Problem {
+    let actually = if let Some(v) = RealVar::from_vr(vr) {
+        format!("it belongs to the Real variable {}", v.name())
+    } else if let Some(v) = IntegerVar::from_vr(vr) {
+        format!("it belongs to the Integer variable {}", v.name())
+    } else {
+        "no variable has it".to_owned()
+    };
+    Problem::error(format!(
+        "value reference {vr} is not a {type_name} variable of this model: {actually}"
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn instance() -> Instance {
+        Instance::new(Logger::new(None, std::ptr::null_mut(), "test", false), None)
+    }
+
+    fn initialized() -> Instance {
+        let mut i = instance();
+        i.setup_experiment(None, 0.0, Some(10.0)).unwrap();
+        i.enter_initialization_mode().unwrap();
+        i.exit_initialization_mode().unwrap();
+        i
+    }
+
+    fn real(i: &Instance, var: RealVar) -> f64 {
+        let mut v = [0.0];
+        i.get_real(&[var.vr()], &mut v).unwrap();
+        v[0]
+    }
+
+    #[test]
+    fn set_real_is_all_or_nothing() {
+        let mut i = instance();
+        let err = i
+            .set_real(&[RealVar::d_t.vr(), RealVar::m.vr()], &[2.0, -1.0])
+            .unwrap_err();
+        assert_eq!(err.status, Status::Error);
+        assert!(err.message.contains("m = -1"), "{}", err.message);
+        i.enter_initialization_mode().unwrap();
+        assert_eq!(
+            real(&i, RealVar::d_t),
+            0.61,
+            "the valid value before the bad one must not be applied"
+        );
+    }
+
+    #[test]
+    fn fixed_parameters_and_states_are_refused_after_initialization_but_the_input_is_not() {
+        let mut i = initialized();
+        for var in [RealVar::d_t, RealVar::psi] {
+            let err = i.set_real(&[var.vr()], &[0.5]).unwrap_err();
+            assert!(
+                err.message.contains("before fmi2ExitInitializationMode"),
+                "{}",
+                err.message
+            );
+        }
+        i.set_real(&[RealVar::V.vr()], &[1.5]).unwrap();
+        assert_eq!(real(&i, RealVar::V), 1.5);
+        for bad in [-0.1, f64::NAN, f64::INFINITY] {
+            assert!(i
+                .set_real(&[RealVar::V.vr()], &[bad])
+                .unwrap_err()
+                .message
+                .starts_with("V = "));
+        }
+        assert!(i
+            .set_real(&[RealVar::F.vr()], &[1.0])
+            .unwrap_err()
+            .message
+            .contains("computed by the FMU"));
+    }
+
+    #[test]
+    fn unknown_references_name_what_they_are() {
+        let i = initialized();
+        let mut out = [0.0];
+        let err = i
+            .get_real(&[IntegerVar::regime.vr()], &mut out)
+            .unwrap_err();
+        assert!(
+            err.message.contains("Integer variable regime"),
+            "{}",
+            err.message
+        );
+        assert!(i
+            .get_real(&[999], &mut out)
+            .unwrap_err()
+            .message
+            .contains("no variable has it"));
+    }
+
+    #[test]
+    fn do_step_ends_exactly_at_tc_plus_h_and_checks_its_arguments() {
+        let mut i = initialized();
+        let mut t = 0.0;
+        for h in [1e-3, 0.37, 1e-9, 2.0] {
+            i.do_step(t, h).unwrap();
+            t += h;
+            assert_eq!(i.simulation().unwrap().time(), t);
+        }
+        assert_eq!(i.real_status(StatusKind::LastSuccessfulTime).unwrap(), t);
+        for (tc, h) in [
+            (t, 0.0),
+            (t, -1.0),
+            (t, f64::NAN),
+            (t + 0.1, 0.1),
+            (t, 100.0),
+        ] {
+            assert_eq!(
+                i.do_step(tc, h).unwrap_err().status,
+                Status::Error,
+                "tc = {tc}, h = {h}"
+            );
+        }
+        assert_eq!(
+            i.simulation().unwrap().time(),
+            t,
+            "refused steps leave the time as it was"
+        );
+        // A drifted communication point is accepted and the step still ends at tc + h.
+        let drifted = t * (1.0 + 1e-12);
+        i.do_step(drifted, 0.25).unwrap();
+        assert_eq!(i.simulation().unwrap().time(), drifted + 0.25);
+    }
+
+    #[test]
+    fn blow_up_is_a_discard_with_terminated_and_the_last_valid_time() {
+        let mut i = instance();
+        i.set_real(
+            &[RealVar::psi.vr(), RealVar::Omega.vr(), RealVar::V.vr()],
+            &[1.5, 10.0, 6.0],
+        )
+        .unwrap();
+        i.enter_initialization_mode().unwrap();
+        i.exit_initialization_mode().unwrap();
+        let err = i.do_step(0.0, 5.0).unwrap_err();
+        assert_eq!(err.status, Status::Discard);
+        assert_eq!(i.state(), ModelState::StepFailed);
+        assert!(i.boolean_status(StatusKind::Terminated).unwrap());
+        let last = i.real_status(StatusKind::LastSuccessfulTime).unwrap();
+        assert!(last > 0.0 && last < 5.0, "{last}");
+        assert!(real(&i, RealVar::qL).is_finite());
+        assert_eq!(i.check(Call::DoStep).unwrap_err().status, Status::Error);
+        i.check(Call::Reset).unwrap();
+    }
+
+    #[test]
+    fn reset_restores_every_start_value() {
+        let mut i = instance();
+        i.set_real(&[RealVar::d_t.vr(), RealVar::psi.vr()], &[3.0, 0.2])
+            .unwrap();
+        i.reset().unwrap();
+        i.enter_initialization_mode().unwrap();
+        assert_eq!(real(&i, RealVar::d_t), 0.61);
+        assert_eq!(real(&i, RealVar::psi), 0.01);
+    }
+
+    #[test]
+    fn tolerance_outside_the_range_is_clamped_with_a_warning() {
+        let mut i = instance();
+        assert_eq!(
+            i.setup_experiment(Some(1e-20), 0.0, None)
+                .unwrap_err()
+                .status,
+            Status::Warning
+        );
+        assert_eq!(i.setup.experiment.tolerance, TOLERANCE_RANGE.0);
+        assert_eq!(
+            i.setup_experiment(Some(-1.0), 0.0, None)
+                .unwrap_err()
+                .status,
+            Status::Error
+        );
+    }
+}

@@ -1,0 +1,240 @@
+//! The Co-Simulation state machine of FMI 2.0 (§4.2.4): which function may be called in which state.
+
+use std::fmt;
+
+/// The states of a Co-Simulation instance (FMI 2.0 §4.2.4). `stepInProgress` is absent: `fmi2DoStep` always
+/// completes before it returns (this FMU never answers fmi2Pending).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ModelState {
+    /// After `fmi2Instantiate` or `fmi2Reset`.
+    Instantiated,
+    /// Between `fmi2EnterInitializationMode` and `fmi2ExitInitializationMode`.
+    InitializationMode,
+    /// At a communication point, ready for `fmi2DoStep`.
+    StepComplete,
+    /// A step was discarded; only status queries, reads, `fmi2Terminate` and `fmi2Reset` remain.
+    StepFailed,
+    /// A step was cancelled (unreachable here, kept for the standard's table).
+    StepCanceled,
+    /// After `fmi2Terminate`.
+    Terminated,
+    /// After a call failed in a way that leaves the instance unusable until `fmi2Reset` (a caught panic).
+    Error,
+    /// Unrecoverable; only `fmi2FreeInstance` is allowed.
+    Fatal,
+}
+
+impl fmt::Display for ModelState {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let name = match self {
+            ModelState::Instantiated => "instantiated",
+            ModelState::InitializationMode => "initializationMode",
+            ModelState::StepComplete => "stepComplete",
+            ModelState::StepFailed => "stepFailed",
+            ModelState::StepCanceled => "stepCanceled",
+            ModelState::Terminated => "terminated",
+            ModelState::Error => "error",
+            ModelState::Fatal => "fatal",
+        };
+        f.write_str(name)
+    }
+}
+
+/// The exported functions whose legality depends on the state (`fmi2FreeInstance` is legal everywhere and the
+/// FMU-state and directional-derivative functions are refused as unsupported).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Call {
+    SetDebugLogging,
+    SetupExperiment,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    Terminate,
+    Reset,
+    GetReal,
+    GetInteger,
+    GetBoolean,
+    GetString,
+    SetReal,
+    SetInteger,
+    SetBoolean,
+    SetString,
+    SetRealInputDerivatives,
+    GetRealOutputDerivatives,
+    DoStep,
+    CancelStep,
+    GetStatus,
+    GetRealStatus,
+    GetIntegerStatus,
+    GetBooleanStatus,
+    GetStringStatus,
+    GetFMUstate,
+    SetFMUstate,
+    FreeFMUstate,
+    SerializedFMUstateSize,
+    SerializeFMUstate,
+    DeSerializeFMUstate,
+    GetDirectionalDerivative,
+}
+
+use ModelState as S;
+
+const AFTER_INIT: &[ModelState] = &[
+    S::StepComplete,
+    S::StepFailed,
+    S::StepCanceled,
+    S::Terminated,
+    S::Error,
+];
+const READABLE: &[ModelState] = &[
+    S::InitializationMode,
+    S::StepComplete,
+    S::StepFailed,
+    S::StepCanceled,
+    S::Terminated,
+    S::Error,
+];
+const WRITABLE: &[ModelState] = &[S::Instantiated, S::InitializationMode, S::StepComplete];
+const ALIVE: &[ModelState] = &[
+    S::Instantiated,
+    S::InitializationMode,
+    S::StepComplete,
+    S::StepFailed,
+    S::StepCanceled,
+    S::Terminated,
+    S::Error,
+];
+
+impl Call {
+    /// The C name, for log messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            Call::SetDebugLogging => "fmi2SetDebugLogging",
+            Call::SetupExperiment => "fmi2SetupExperiment",
+            Call::EnterInitializationMode => "fmi2EnterInitializationMode",
+            Call::ExitInitializationMode => "fmi2ExitInitializationMode",
+            Call::Terminate => "fmi2Terminate",
+            Call::Reset => "fmi2Reset",
+            Call::GetReal => "fmi2GetReal",
+            Call::GetInteger => "fmi2GetInteger",
+            Call::GetBoolean => "fmi2GetBoolean",
+            Call::GetString => "fmi2GetString",
+            Call::SetReal => "fmi2SetReal",
+            Call::SetInteger => "fmi2SetInteger",
+            Call::SetBoolean => "fmi2SetBoolean",
+            Call::SetString => "fmi2SetString",
+            Call::SetRealInputDerivatives => "fmi2SetRealInputDerivatives",
+            Call::GetRealOutputDerivatives => "fmi2GetRealOutputDerivatives",
+            Call::DoStep => "fmi2DoStep",
+            Call::CancelStep => "fmi2CancelStep",
+            Call::GetStatus => "fmi2GetStatus",
+            Call::GetRealStatus => "fmi2GetRealStatus",
+            Call::GetIntegerStatus => "fmi2GetIntegerStatus",
+            Call::GetBooleanStatus => "fmi2GetBooleanStatus",
+            Call::GetStringStatus => "fmi2GetStringStatus",
+            Call::GetFMUstate => "fmi2GetFMUstate",
+            Call::SetFMUstate => "fmi2SetFMUstate",
+            Call::FreeFMUstate => "fmi2FreeFMUstate",
+            Call::SerializedFMUstateSize => "fmi2SerializedFMUstateSize",
+            Call::SerializeFMUstate => "fmi2SerializeFMUstate",
+            Call::DeSerializeFMUstate => "fmi2DeSerializeFMUstate",
+            Call::GetDirectionalDerivative => "fmi2GetDirectionalDerivative",
+        }
+    }
+
+    /// The states in which the standard allows the call (FMI 2.0 §4.2.4, the table of the CS state machine).
+    /// SetXXX is allowed where *some* variable may be set; which ones is decided per variable.
+    pub fn allowed_states(self) -> &'static [ModelState] {
+        match self {
+            Call::SetDebugLogging | Call::Reset => ALIVE,
+            Call::SetupExperiment | Call::EnterInitializationMode => &[S::Instantiated],
+            Call::ExitInitializationMode => &[S::InitializationMode],
+            Call::Terminate => &[S::StepComplete, S::StepFailed],
+            Call::GetReal | Call::GetInteger | Call::GetBoolean | Call::GetString => READABLE,
+            Call::SetReal | Call::SetInteger | Call::SetBoolean | Call::SetString => WRITABLE,
+            Call::SetRealInputDerivatives => WRITABLE,
+            Call::GetRealOutputDerivatives => AFTER_INIT,
+            Call::DoStep => &[S::StepComplete],
+            // Only legal while a step is in progress, which never happens here.
+            Call::CancelStep => &[],
+            Call::GetStatus
+            | Call::GetRealStatus
+            | Call::GetIntegerStatus
+            | Call::GetBooleanStatus
+            | Call::GetStringStatus => &[
+                S::StepComplete,
+                S::StepFailed,
+                S::StepCanceled,
+                S::Terminated,
+            ],
+            Call::GetFMUstate
+            | Call::SetFMUstate
+            | Call::FreeFMUstate
+            | Call::SerializedFMUstateSize
+            | Call::SerializeFMUstate
+            | Call::DeSerializeFMUstate
+            | Call::GetDirectionalDerivative => ALIVE,
+        }
+    }
+
+    /// Whether the call is legal in `state`.
+    pub fn allowed_in(self, state: ModelState) -> bool {
+        self.allowed_states().contains(&state)
+    }
+}
+
+/// "a, b or c", for the message that lists where a call would have been legal.
+pub fn list_states(states: &[ModelState]) -> String {
+    match states {
+        [] => "no state this FMU reaches".to_owned(),
+        [one] => one.to_string(),
+        [init @ .., last] => {
+            let init: Vec<String> = init.iter().map(ModelState::to_string).collect();
+            format!("{} or {last}", init.join(", "))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_standard_sequence_is_legal_and_do_step_is_not_legal_before_initialization() {
+        let sequence = [
+            (Call::SetupExperiment, S::Instantiated),
+            (Call::EnterInitializationMode, S::Instantiated),
+            (Call::SetReal, S::InitializationMode),
+            (Call::ExitInitializationMode, S::InitializationMode),
+            (Call::DoStep, S::StepComplete),
+            (Call::GetReal, S::StepComplete),
+            (Call::GetBooleanStatus, S::StepFailed),
+            (Call::Terminate, S::StepComplete),
+            (Call::Reset, S::Terminated),
+        ];
+        for (call, state) in sequence {
+            assert!(call.allowed_in(state), "{call:?} in {state}");
+        }
+        for state in [
+            S::Instantiated,
+            S::InitializationMode,
+            S::StepFailed,
+            S::Terminated,
+            S::Error,
+            S::Fatal,
+        ] {
+            assert!(!Call::DoStep.allowed_in(state), "DoStep in {state}");
+        }
+        assert!(!Call::GetReal.allowed_in(S::Instantiated));
+        assert!(!Call::Reset.allowed_in(S::Fatal));
+        assert!(!Call::Terminate.allowed_in(S::Instantiated));
+    }
+
+    #[test]
+    fn state_lists_read_as_english() {
+        assert_eq!(list_states(&[S::StepComplete]), "stepComplete");
+        assert_eq!(
+            list_states(&[S::StepComplete, S::StepFailed, S::Terminated]),
+            "stepComplete, stepFailed or terminated"
+        );
+    }
+}
