@@ -104,6 +104,8 @@ struct Variable {
     variability: String,
     initial: Option<String>,
     start: Option<String>,
+    description: String,
+    unit: Option<String>,
 }
 
 /// The `initial` an FMI 2.0 variable gets when the attribute is absent (standard, table in section 2.2.7).
@@ -261,6 +263,8 @@ fn collect_variables(root: &Element) -> Vec<Variable> {
             variability,
             initial,
             start,
+            description: sv.attr("description").unwrap_or_default().to_owned(),
+            unit: ty.attr("unit").map(str::to_owned),
         };
         check_combination(&v);
         out.push(v);
@@ -379,6 +383,19 @@ fn generate_enum(code: &mut String, enum_name: &str, value_type: &str, vars: &[&
         code,
         "    /// The name in modelDescription.xml.\n    pub const fn name(self) -> &'static str {{\n        match self {{\n{}        }}\n    }}\n",
         arms(&|v| format!("{:?}", v.name))
+    );
+    let _ = writeln!(
+        code,
+        "    /// The description in modelDescription.xml.\n    pub const fn description(self) -> &'static str {{\n        match self {{\n{}        }}\n    }}\n",
+        arms(&|v| format!("{:?}", v.description))
+    );
+    let _ = writeln!(
+        code,
+        "    /// The unit, where the XML gives one.\n    pub const fn unit(self) -> Option<&'static str> {{\n        match self {{\n{}        }}\n    }}\n",
+        arms(&|v| match &v.unit {
+            Some(u) => format!("Some({u:?})"),
+            None => "None".to_owned(),
+        })
     );
     let _ = writeln!(
         code,

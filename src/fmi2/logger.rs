@@ -76,15 +76,24 @@ pub struct Logger {
     environment: fmi2ComponentEnvironment,
     instance_name: CString,
     enabled: u8,
-    logging_on: bool,
 }
 
-fn all_bits() -> u8 {
-    Category::ALL.iter().fold(0, |acc, c| acc | c.bit())
+fn bits(categories: &[Category]) -> u8 {
+    categories.iter().fold(0, |acc, c| acc | c.bit())
 }
+
+/// What a call that did not return fmi2OK explains: on even with debug logging off, because a master needs to
+/// know why a call failed. Naming a category in `fmi2SetDebugLogging(c, false, ...)` still turns it off.
+const STATUS_CATEGORIES: [Category; 4] = [
+    Category::Warning,
+    Category::Discard,
+    Category::Error,
+    Category::Fatal,
+];
 
 impl Logger {
-    /// A logger for `instance_name`; with `logging_on` every category is enabled, else only errors are logged.
+    /// A logger for `instance_name`; with `logging_on` every category is enabled, else only the status
+    /// categories.
     pub fn new(
         callback: fmi2CallbackLogger,
         environment: fmi2ComponentEnvironment,
@@ -94,12 +103,16 @@ impl Logger {
         debug_assert!(LOG_CATEGORIES
             .iter()
             .all(|n| Category::from_name(n).is_some()));
+        let enabled = if logging_on {
+            bits(&Category::ALL)
+        } else {
+            bits(&STATUS_CATEGORIES)
+        };
         Logger {
             callback,
             environment,
             instance_name: to_cstring(instance_name),
-            enabled: all_bits(),
-            logging_on,
+            enabled,
         }
     }
 
@@ -108,45 +121,37 @@ impl Logger {
         self.instance_name.to_str().unwrap_or("")
     }
 
-    /// `fmi2SetDebugLogging`: an empty list means every category.
+    /// `fmi2SetDebugLogging`: the named categories are switched on or off, the others keep their setting (as in
+    /// the Reference FMUs). With no names, on means every category and off leaves only errors, which must
+    /// be named to be silenced.
     pub fn set_debug_logging(
         &mut self,
         logging_on: bool,
         categories: &[&str],
     ) -> Result<(), String> {
-        let mut bits = 0;
-        for name in categories {
-            bits |= Category::from_name(name)
-                .ok_or_else(|| {
+        let named = categories
+            .iter()
+            .map(|name| {
+                Category::from_name(name).ok_or_else(|| {
                     format!(
                         "unknown log category \"{name}\" (known: {})",
                         LOG_CATEGORIES.join(", ")
                     )
-                })?
-                .bit();
-        }
-        self.logging_on = logging_on;
-        if categories.is_empty() {
-            self.enabled = all_bits();
-        } else if logging_on {
-            self.enabled = bits;
-        } else {
-            self.enabled &= !bits;
-        }
+                })
+            })
+            .collect::<Result<Vec<Category>, String>>()?;
+        self.enabled = match (categories.is_empty(), logging_on) {
+            (true, true) => bits(&Category::ALL),
+            (true, false) => bits(&[Category::Error, Category::Fatal]),
+            (false, true) => self.enabled | bits(&named),
+            (false, false) => self.enabled & !bits(&named),
+        };
         Ok(())
     }
 
     /// Whether a message of this category would reach the importer (so callers can skip formatting it).
     pub fn enabled(&self, category: Category) -> bool {
-        if self.callback.is_none() {
-            return false;
-        }
-        // Errors are reported even with debug logging off: a master needs to know why a call failed.
-        let always = matches!(
-            category,
-            Category::Error | Category::Fatal | Category::Discard
-        );
-        (self.logging_on || always) && (self.enabled & category.bit() != 0 || !self.logging_on)
+        self.callback.is_some() && self.enabled & category.bit() != 0
     }
 
     /// Sends `message` under `category`.
@@ -177,4 +182,52 @@ impl Logger {
 /// A C string of `s` with interior NULs replaced, so no message is lost to a stray byte.
 pub fn to_cstring(s: &str) -> CString {
     CString::new(s.replace('\0', "\u{FFFD}")).unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn logger(logging_on: bool) -> Logger {
+        // Any non-NULL callback: `enabled` never calls it.
+        Logger::new(
+            Some(fmi_sys::fmi2::logger::callback_logger_handler),
+            std::ptr::null_mut(),
+            "t",
+            logging_on,
+        )
+    }
+
+    #[test]
+    fn errors_reach_the_importer_with_logging_off_but_events_do_not() {
+        let l = logger(false);
+        assert!(
+            l.enabled(Category::Error)
+                && l.enabled(Category::Warning)
+                && l.enabled(Category::Discard)
+        );
+        assert!(!l.enabled(Category::Events) && !l.enabled(Category::All));
+        assert!(Category::ALL.iter().all(|&c| logger(true).enabled(c)));
+    }
+
+    #[test]
+    fn named_categories_switch_alone_and_unknown_names_are_refused() {
+        let mut l = logger(false);
+        l.set_debug_logging(true, &["logEvents"]).unwrap();
+        assert!(
+            l.enabled(Category::Events) && !l.enabled(Category::All) && l.enabled(Category::Error)
+        );
+        l.set_debug_logging(false, &["logStatusWarning"]).unwrap();
+        assert!(!l.enabled(Category::Warning) && l.enabled(Category::Events));
+        l.set_debug_logging(false, &[]).unwrap();
+        assert!(!l.enabled(Category::Events) && l.enabled(Category::Error));
+        let err = l
+            .set_debug_logging(true, &["logEvents", "logNothing"])
+            .unwrap_err();
+        assert!(err.contains("logNothing"));
+        assert!(
+            !l.enabled(Category::Events),
+            "a refused call changes nothing"
+        );
+    }
 }
