@@ -10,6 +10,7 @@
 //! - [`dynamics`]: the right-hand side and its Jacobian.
 //! - [`integrator`]: DOP853 with dense output and event bisection.
 //! - [`simulation`]: time stepping across the switching surfaces (what `fmi2DoStep` calls).
+//! - [`signal`]: amplitude and frequency of a simulated shimmy.
 //! - [`stability`]: linear stability of the straight-line motion.
 //! - [`variables`]: the variables of modelDescription.xml (generated) mapped to the model.
 //! - `fmi2`: the C ABI, the only module that touches raw pointers.
@@ -18,6 +19,7 @@ pub mod dynamics;
 pub mod fmi2;
 pub mod integrator;
 pub mod params;
+pub mod signal;
 pub mod simulation;
 pub mod stability;
 pub mod tyre;

@@ -1,1 +1,87 @@
-fn main() {}
+//! `cargo xtask <command>`: the project's automation.
+//!
+//! - `bundle`: release build of the cdylib, packaged as `target/fmu/CasterWheel.fmu`.
+//! - `demo`: bundle, then run the default experiment through the FMU's C ABI (the README's first command).
+//! - `test`: set the machine up, bundle, then run every Rust and Python test (the README's second command).
+//!
+//! Every command installs what it needs first (libclang for fmi-sys's bindgen, a `.venv` with fmpy), so each
+//! works on a fresh machine.
+
+mod bundle;
+mod docs;
+mod setup;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+
+/// The workspace root (the directory of the model crate).
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace")
+        .to_path_buf()
+}
+
+/// Cargo's target directory.
+fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root().join("target"))
+}
+
+/// Runs a command in the workspace root, failing with the command line if it fails.
+fn run(cmd: &mut Command) -> Result<(), String> {
+    let line = format!("{cmd:?}");
+    eprintln!("xtask: {line}");
+    let status = cmd
+        .current_dir(root())
+        .status()
+        .map_err(|e| format!("cannot start {line}: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{line} failed with {status}"))
+    }
+}
+
+fn cargo() -> Command {
+    Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
+}
+
+fn demo() -> Result<(), String> {
+    let fmu = bundle::bundle()?;
+    let csv = target_dir().join("demo").join("CasterWheel.csv");
+    run(cargo()
+        .args(["run", "--quiet", "--release", "--example", "demo", "--"])
+        .arg(&fmu)
+        .arg(&csv))
+}
+
+fn test() -> Result<(), String> {
+    let fmu = bundle::bundle()?;
+    let python = setup::python_venv()?;
+    run(cargo().args(["test", "--workspace", "--release"]))?;
+    run(Command::new(python)
+        .args(["-m", "pytest", "-q", "tests/python"])
+        .env("CASTER_WHEEL_FMU", &fmu))
+}
+
+fn main() -> ExitCode {
+    let command = std::env::args().nth(1).unwrap_or_default();
+    let result = match command.as_str() {
+        "bundle" => bundle::bundle().map(|fmu| println!("{}", fmu.display())),
+        "demo" => demo(),
+        "test" => test(),
+        "setup" => setup::libclang()
+            .and_then(|()| setup::python_venv())
+            .map(|_| ()),
+        _ => Err("usage: cargo xtask <bundle|demo|test|setup>".to_owned()),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("xtask {command}: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}

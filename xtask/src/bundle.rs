@@ -1,0 +1,66 @@
+//! `cargo xtask bundle`: the FMU archive (FMI 2.0 §2.3): modelDescription.xml at the top, the shared library
+//! under `binaries/linux64/<modelIdentifier>.so`, and `documentation/index.html`.
+
+use std::io::Write as _;
+use std::path::PathBuf;
+
+use zip::write::SimpleFileOptions;
+use zip::CompressionMethod;
+
+use crate::{cargo, docs, root, run, setup, target_dir};
+
+/// Builds the release cdylib and writes `target/fmu/<modelIdentifier>.fmu`; returns its path.
+pub fn bundle() -> Result<PathBuf, String> {
+    setup::libclang()?;
+    run(cargo().args([
+        "build",
+        "--quiet",
+        "--release",
+        "--package",
+        "caster-wheel",
+        "--lib",
+    ]))?;
+    let xml_path = root().join("modelDescription.xml");
+    let xml =
+        std::fs::read_to_string(&xml_path).map_err(|e| format!("{}: {e}", xml_path.display()))?;
+    let description = docs::ModelDescription::parse(&xml)?;
+    let library = target_dir().join("release").join("libcaster_wheel.so");
+    let binary = std::fs::read(&library).map_err(|e| format!("{}: {e}", library.display()))?;
+    let html = docs::index_html(&description);
+
+    let id = &description.model_identifier;
+    let entries: [(String, &[u8]); 3] = [
+        ("modelDescription.xml".to_owned(), xml.as_bytes()),
+        (format!("binaries/linux64/{id}.so"), &binary),
+        ("documentation/index.html".to_owned(), html.as_bytes()),
+    ];
+    let dir = target_dir().join("fmu");
+    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let fmu = dir.join(format!("{id}.fmu"));
+    // Written aside and renamed, so an importer never sees half an archive.
+    let partial = dir.join(format!(".{id}.fmu.partial"));
+    write_zip(&partial, &entries).map_err(|e| format!("{}: {e}", partial.display()))?;
+    std::fs::rename(&partial, &fmu).map_err(|e| format!("{}: {e}", fmu.display()))?;
+    eprintln!(
+        "xtask: wrote {} ({} bytes)",
+        fmu.display(),
+        std::fs::metadata(&fmu).map(|m| m.len()).unwrap_or(0)
+    );
+    Ok(fmu)
+}
+
+fn write_zip(
+    path: &std::path::Path,
+    entries: &[(String, &[u8])],
+) -> Result<(), Box<dyn std::error::Error>> {
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(path)?);
+    let options = SimpleFileOptions::default()
+        .compression_method(CompressionMethod::Deflated)
+        .unix_permissions(0o644);
+    for (name, bytes) in entries {
+        zip.start_file(name.as_str(), options)?;
+        zip.write_all(bytes)?;
+    }
+    zip.finish()?;
+    Ok(())
+}

@@ -1,0 +1,212 @@
+//! `documentation/index.html`, rendered from modelDescription.xml so that the documented variables are the ones
+//! the FMU has.
+
+use quick_xml::events::{BytesStart, Event};
+use quick_xml::{Reader, XmlVersion};
+
+/// One ScalarVariable, as far as the documentation needs it.
+#[derive(Debug, Default)]
+pub struct Variable {
+    pub name: String,
+    pub value_reference: String,
+    pub causality: String,
+    pub variability: String,
+    pub description: String,
+    pub type_name: String,
+    pub unit: String,
+    pub start: String,
+}
+
+/// What the documentation shows of modelDescription.xml.
+#[derive(Debug, Default)]
+pub struct ModelDescription {
+    pub model_name: String,
+    pub model_identifier: String,
+    pub guid: String,
+    pub description: String,
+    pub default_experiment: Vec<(String, String)>,
+    pub variables: Vec<Variable>,
+}
+
+fn attributes(e: &BytesStart) -> Result<Vec<(String, String)>, String> {
+    e.attributes()
+        .map(|a| {
+            let a = a.map_err(|e| e.to_string())?;
+            let key = a.key.as_ref().to_owned();
+            let value = a
+                .normalized_value(XmlVersion::Implicit1_0)
+                .map_err(|e| e.to_string())?
+                .into_owned();
+            Ok((key, value))
+        })
+        .collect()
+}
+
+fn get(attrs: &[(String, String)], key: &str) -> String {
+    attrs
+        .iter()
+        .find(|(k, _)| k == key)
+        .map(|(_, v)| v.clone())
+        .unwrap_or_default()
+}
+
+impl ModelDescription {
+    /// Reads the parts of the XML the documentation shows.
+    pub fn parse(xml: &str) -> Result<ModelDescription, String> {
+        let mut reader = Reader::from_str(xml);
+        let mut md = ModelDescription::default();
+        loop {
+            let event = reader
+                .read_event()
+                .map_err(|e| format!("modelDescription.xml: {e}"))?;
+            let (Event::Start(e) | Event::Empty(e)) = event else {
+                if matches!(event, Event::Eof) {
+                    break;
+                }
+                continue;
+            };
+            let attrs = attributes(&e)?;
+            match e.local_name().as_ref() {
+                "fmiModelDescription" => {
+                    md.model_name = get(&attrs, "modelName");
+                    md.guid = get(&attrs, "guid");
+                    md.description = get(&attrs, "description");
+                }
+                "CoSimulation" => md.model_identifier = get(&attrs, "modelIdentifier"),
+                "DefaultExperiment" => md.default_experiment = attrs,
+                "ScalarVariable" => md.variables.push(Variable {
+                    name: get(&attrs, "name"),
+                    value_reference: get(&attrs, "valueReference"),
+                    causality: get(&attrs, "causality"),
+                    variability: get(&attrs, "variability"),
+                    description: get(&attrs, "description"),
+                    ..Variable::default()
+                }),
+                name @ ("Real" | "Integer" | "Boolean" | "String") => {
+                    if let Some(v) = md.variables.last_mut().filter(|v| v.type_name.is_empty()) {
+                        v.type_name = name.to_owned();
+                        v.unit = get(&attrs, "unit");
+                        v.start = get(&attrs, "start");
+                    }
+                }
+                _ => {}
+            }
+        }
+        if md.model_identifier.is_empty() {
+            return Err(
+                "modelDescription.xml has no <CoSimulation modelIdentifier=...>".to_owned(),
+            );
+        }
+        Ok(md)
+    }
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn variable_rows(md: &ModelDescription, causalities: &[&str]) -> String {
+    md.variables
+        .iter()
+        .filter(|v| causalities.contains(&v.causality.as_str()))
+        .map(|v| {
+            format!(
+                "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+                escape(&v.name),
+                escape(&v.value_reference),
+                escape(&v.type_name),
+                escape(&v.unit),
+                escape(&v.start),
+                escape(&v.variability),
+                escape(&v.description)
+            )
+        })
+        .collect()
+}
+
+const STYLE: &str = "body{font-family:sans-serif;max-width:60em;margin:2em auto;line-height:1.45;padding:0 1em}\
+table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:.25em .6em;text-align:left}\
+th{background:#eee}pre{background:#f6f6f6;padding:.8em;overflow-x:auto}";
+
+/// The documentation page.
+pub fn index_html(md: &ModelDescription) -> String {
+    let experiment: String = md
+        .default_experiment
+        .iter()
+        .map(|(k, v)| format!("<code>{}</code> = {}; ", escape(k), escape(v)))
+        .collect();
+    let header =
+        "<tr><th>name</th><th>vr</th><th>type</th><th>unit</th><th>start</th><th>variability</th>\
+                  <th>description</th></tr>\n";
+    format!(
+        r#"<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{name}</title><style>{STYLE}</style></head>
+<body>
+<h1>{name}: a towed caster wheel that shimmies</h1>
+<p>{description}</p>
+<p>FMI 2.0 Co-Simulation, <code>modelIdentifier</code> <code>{id}</code>, GUID <code>{guid}</code>.</p>
+
+<h2>The model</h2>
+<p>From <em>Nonlinear analysis of a shimmying wheel with contact-force characteristics featuring higher-order
+discontinuities</em> (Nonlinear Dynamics). A caster is attached to a king pin towed along a straight line at speed
+<i>V</i>; its yaw angle &psi; is the one degree of freedom. The tyre is semi-stationary (stretched string): the
+lateral deformation <i>q<sub>L</sub></i> of the leading edge of the contact patch is a second state with a
+first-order ODE. States <i>x</i> = (&psi;, &Omega;, <i>q<sub>L</sub></i>), &Omega; = d&psi;/dt:</p>
+<pre>(J_C + m l_C²) dΩ/dt = M(q_L) − l F(q_L) − d_t Ω − k_t ψ          (paper eq. 1)
+dψ/dt   = Ω
+dq_L/dt = V sin ψ − (a − l) Ω + (q_L/σ)(q_L Ω − V cos ψ)             (paper eq. 4)</pre>
+<p>The lateral force <i>F</i> and aligning torque <i>M</i> are odd piecewise polynomials of <i>q<sub>L</sub></i>
+(paper eqs. 5, 6):</p>
+<table>
+<tr><th>region (<code>regime</code>)</th><th>F(q)</th><th>M(q)</th></tr>
+<tr><td>q &lt; −q_crit (−2)</td><td>−μF_z</td><td>0</td></tr>
+<tr><td>−q_crit ≤ q &lt; 0 (−1)</td><td>f3 q³ + f2 q² + f1 q</td><td>−m4 q⁴ − m3 q³ − m2 q² − m1 q</td></tr>
+<tr><td>0 ≤ q &lt; q_crit (1)</td><td>f3 q³ − f2 q² + f1 q</td><td>m4 q⁴ − m3 q³ + m2 q² − m1 q</td></tr>
+<tr><td>q_crit ≤ q (2)</td><td>μF_z</td><td>0</td></tr>
+</table>
+<p>with <i>q</i><sub>crit</sub> = f2/(3 f3) and μF<sub>z</sub> = F(q<sub>crit</sub>). At <i>q<sub>L</sub></i> = 0
+the second derivatives jump (F″ by 4 f2, M″ by 4 m2): a system with higher-order discontinuities.</p>
+
+<h2>How it is integrated</h2>
+<p>Inside <code>fmi2DoStep</code> an adaptive Dormand–Prince 8(5,3) method (DOP853) with dense output integrates
+the active region's polynomial. The three switching functions <i>q<sub>L</sub></i>, <i>q<sub>L</sub></i> −
+q<sub>crit</sub> and <i>q<sub>L</sub></i> + q<sub>crit</sub> are watched on the dense output; each crossing is
+located to 1e-13 s, the step is cut there and integration restarts with the other polynomial, so the method keeps
+its order. Each event is logged under <code>logEvents</code>. Steps end exactly at <i>t<sub>c</sub></i> + <i>h</i>
+for any <i>h</i>; the internal steps do not depend on the communication steps. The relative tolerance is the one
+passed to <code>fmi2SetupExperiment</code> (else the DefaultExperiment's); the absolute tolerance is that times
+the nominal scale of each state (0.1 rad, 1 rad/s, 0.01 m).</p>
+<p>The model has a finite-time blow-up (<i>q<sub>L</sub></i> grows without bound when <i>q<sub>L</sub></i>&Omega;
+exceeds <i>V</i> cos &psi;). A step that leaves the domain |<i>q<sub>L</sub></i>| &lt; 100&sigma; returns
+<code>fmi2Discard</code> with a log message; <code>fmi2GetBooleanStatus(fmi2Terminated)</code> is then true,
+<code>fmi2GetRealStatus(fmi2LastSuccessfulTime)</code> gives the last valid time and the outputs hold the last
+valid state.</p>
+
+<h2>Default experiment</h2>
+<p>{experiment}</p>
+
+<h2>Parameters (paper Table 1 as start values)</h2>
+<table>{header}{parameters}</table>
+<h2>Input</h2>
+<table>{header}{inputs}</table>
+<h2>Outputs</h2>
+<p><code>psi</code>, <code>Omega</code> and <code>qL</code> are the states: set them before
+<code>fmi2ExitInitializationMode</code> as initial conditions.</p>
+<table>{header}{outputs}</table>
+<h2>Calculated parameters</h2>
+<table>{header}{calculated}</table>
+</body></html>
+"#,
+        name = escape(&md.model_name),
+        description = escape(&md.description),
+        id = escape(&md.model_identifier),
+        guid = escape(&md.guid),
+        parameters = variable_rows(md, &["parameter"]),
+        inputs = variable_rows(md, &["input"]),
+        outputs = variable_rows(md, &["output"]),
+        calculated = variable_rows(md, &["calculatedParameter"]),
+    )
+}
