@@ -1,0 +1,164 @@
+//! The packaged FMU through its C ABI, with rust-fmi's importer: the full Co-Simulation sequence, independence
+//! of the communication steps, and agreement with the same model called as a Rust library.
+//!
+//! Needs `target/fmu/CasterWheel.fmu` (`cargo xtask bundle`; `cargo xtask test` bundles first).
+
+mod support;
+
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+use caster_wheel::params::Parameters;
+use caster_wheel::simulation::Simulation;
+use caster_wheel::variables::{start_speed, start_state, RealVar, DEFAULT_TOLERANCE};
+use fmi::fmi2::import::Fmi2Import;
+use support::{Options, Steps, Trajectory};
+
+fn fmu() -> &'static Fmi2Import {
+    static IMPORT: OnceLock<Fmi2Import> = OnceLock::new();
+    IMPORT.get_or_init(|| {
+        let path = std::env::var_os("CASTER_WHEEL_FMU")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| {
+                PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/fmu/CasterWheel.fmu")
+            });
+        assert!(
+            path.exists(),
+            "{} is missing: run `cargo xtask bundle` (or `cargo xtask test`)",
+            path.display()
+        );
+        support::import(&path).unwrap()
+    })
+}
+
+fn default_run(steps: Steps) -> Trajectory {
+    let traj = support::simulate(
+        fmu(),
+        &Options {
+            steps,
+            tolerance: Some(DEFAULT_TOLERANCE),
+            ..Options::default()
+        },
+    )
+    .unwrap();
+    assert!(traj.stopped.is_none(), "{:?}", traj.stopped);
+    traj
+}
+
+/// The state (psi, Omega, qL) at the end of a run.
+fn final_state(t: &Trajectory) -> [f64; 3] {
+    let r = t.last();
+    [r[0], r[1], r[2]]
+}
+
+/// atol of the FMU's error control for each state at the default tolerance (tol × nominal).
+fn state_tolerance() -> [f64; 3] {
+    caster_wheel::simulation::NOMINALS.map(|n| n * DEFAULT_TOLERANCE)
+}
+
+#[test]
+fn full_sequence_runs_the_default_experiment_without_complaint() {
+    let traj = default_run(Steps::Fixed(1e-3));
+    assert_eq!(traj.time.len(), 10_001);
+    assert_eq!(*traj.time.last().unwrap(), 10.0);
+    let errors: Vec<_> = traj
+        .log
+        .iter()
+        .filter(|(l, _)| *l <= log::Level::Warn)
+        .collect();
+    assert!(errors.is_empty(), "{errors:?}");
+    // V = 1 m/s lies in the unstable band: the 0.01 rad disturbance grows into a shimmy that crosses qL = 0.
+    let max_psi = traj.values.iter().map(|r| r[0].abs()).fold(0.0, f64::max);
+    assert!(max_psi > 0.05, "{max_psi}");
+    assert!(traj.events().len() >= 10, "{} events", traj.events().len());
+    // The regime output follows qL.
+    for (row, regime) in traj.values.iter().zip(&traj.regime) {
+        let q_crit = Parameters::default().q_crit();
+        assert_eq!(
+            *regime,
+            caster_wheel::tyre::Region::of(row[2], q_crit).code()
+        );
+    }
+}
+
+#[test]
+fn results_do_not_depend_on_how_the_run_is_cut_into_communication_steps() {
+    let reference = final_state(&default_run(Steps::Fixed(1e-3)));
+    // A reproducible pseudo-random sequence of step lengths between 0.1 ms and 50 ms.
+    let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+    let random: Vec<f64> = (0..2000)
+        .map(|_| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            1e-4 + 0.05 * (seed >> 11) as f64 / (1u64 << 53) as f64
+        })
+        .collect();
+    let tol = state_tolerance();
+    for steps in [
+        Steps::Fixed(7e-3),
+        Steps::Fixed(10.0),
+        Steps::Lengths(random),
+    ] {
+        let got = final_state(&default_run(steps.clone()));
+        for i in 0..3 {
+            // The internal steps are the same; only the point at which the dense output is read differs.
+            assert!(
+                (got[i] - reference[i]).abs() <= tol[i],
+                "{steps:?}: state {i}: {} vs {}",
+                got[i],
+                reference[i]
+            );
+        }
+    }
+}
+
+#[test]
+fn the_fmu_equals_the_rust_library_called_directly() {
+    let traj = default_run(Steps::Fixed(1e-3));
+    let mut sim = Simulation::new(
+        Parameters::default(),
+        start_speed(),
+        start_state(),
+        0.0,
+        DEFAULT_TOLERANCE,
+    );
+    let mut events = 0;
+    for (k, row) in traj.values.iter().enumerate().skip(1) {
+        sim.advance_to(k as f64 * 1e-3, &mut |_| events += 1)
+            .unwrap();
+        let x = sim.state();
+        let (f, m, alpha) = sim.outputs();
+        let want = [x[0], x[1], x[2], f, m, alpha];
+        for (i, (got, want)) in row.iter().zip(want).enumerate() {
+            assert!(
+                (got - want).abs() <= 1e-12 * want.abs().max(1e-3),
+                "t = {}, {}: {got} vs {want}",
+                k,
+                i
+            );
+        }
+    }
+    assert_eq!(traj.events().len(), events);
+}
+
+#[test]
+fn start_values_set_before_initialization_take_effect() {
+    let base = default_run(Steps::Fixed(1e-2));
+    let opts = Options {
+        start_values: vec![(RealVar::psi, 0.05), (RealVar::d_t, 2.0)],
+        steps: Steps::Fixed(1e-2),
+        ..Options::default()
+    };
+    let damped = support::simulate(fmu(), &opts).unwrap();
+    assert_eq!(damped.values[0][0], 0.05);
+    let tail = |t: &Trajectory| {
+        t.values[900..]
+            .iter()
+            .map(|r| r[0].abs())
+            .fold(0.0, f64::max)
+    };
+    // Heavy king-pin damping moves V = 1 m/s out of the unstable band: the disturbance dies out.
+    assert!(tail(&damped) < 0.1 * 0.05, "{}", tail(&damped));
+    assert!(tail(&base) > 0.05);
+}
