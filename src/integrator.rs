@@ -18,6 +18,7 @@ const SAFETY: f64 = 0.9;
 const MIN_FACTOR: f64 = 0.2;
 const MAX_FACTOR: f64 = 10.0;
 
+#[allow(clippy::excessive_precision)] // the published digits, kept as published
 const C: [f64; STAGES_DENSE] = [
     0.0,
     0.526001519587677318785587544488e-01,
@@ -38,6 +39,7 @@ const C: [f64; STAGES_DENSE] = [
 ];
 
 /// The Butcher matrix, row s holding the coefficients of stages 0..s; row 12 is the solution weights b.
+#[allow(clippy::excessive_precision)] // the published digits, kept as published
 const A: [[f64; STAGES_DENSE]; STAGES_DENSE] = {
     let mut a = [[0.0; STAGES_DENSE]; STAGES_DENSE];
     a[1][0] = 5.26001519587677318785587544488e-2;
@@ -126,6 +128,7 @@ const A: [[f64; STAGES_DENSE]; STAGES_DENSE] = {
 };
 
 /// Third-order error weights: b minus the embedded 3rd-order weights.
+#[allow(clippy::excessive_precision)] // the published digits, kept as published
 const E3: [f64; STAGES] = {
     let mut e = [0.0; STAGES];
     let mut j = 0;
@@ -140,6 +143,7 @@ const E3: [f64; STAGES] = {
 };
 
 /// Fifth-order error weights.
+#[allow(clippy::excessive_precision)] // the published digits, kept as published
 const E5: [f64; STAGES] = [
     0.1312004499419488073250102996e-1,
     0.0,
@@ -156,6 +160,7 @@ const E5: [f64; STAGES] = [
 ];
 
 /// Weights of the four highest dense-output coefficients (the first three follow from the step's end points).
+#[allow(clippy::excessive_precision)] // the published digits, kept as published
 const D: [[f64; STAGES_DENSE]; 4] = [
     [
         -0.84289382761090128651353491142e1,
@@ -437,7 +442,7 @@ impl<const N: usize> Dop853<N> {
         loop {
             let h = self.h;
             let min_h = 16.0 * f64::EPSILON * self.t.abs().max(h.abs().min(1.0));
-            if !(h > min_h) {
+            if h.is_nan() || h <= min_h {
                 return Err(StepError::StepSizeUnderflow { t: self.t, h });
             }
             k[0] = self.f;

@@ -107,7 +107,7 @@ pub struct Simulation {
     dynamics: Dynamics,
     speed: f64,
     /// The region the integrator integrates with, at its own time.
-    region: Region,
+    active_region: Region,
     /// The region of the polynomial the current dense output was computed with.
     dense_region: Region,
     integrator: Dop853<3>,
@@ -134,7 +134,7 @@ impl Simulation {
         Simulation {
             dynamics,
             speed,
-            region,
+            active_region: region,
             dense_region: region,
             integrator: Dop853::new(t0, x0, f0, tol),
             disarmed: None,
@@ -198,8 +198,8 @@ impl Simulation {
             self.disarmed = None;
             self.domain_exit = None;
         }
-        self.region = self.state_region;
-        let f = self.dynamics.rhs(self.region, speed, &self.state);
+        self.active_region = self.state_region;
+        let f = self.dynamics.rhs(self.active_region, speed, &self.state);
         self.integrator.restart(self.time, self.state, f);
     }
 
@@ -214,12 +214,12 @@ impl Simulation {
             if let Some(exit) = self.domain_exit {
                 return Err(self.fail_at(exit));
             }
-            let (dynamics, region, speed) = (self.dynamics, self.region, self.speed);
+            let (dynamics, region, speed) = (self.dynamics, self.active_region, self.speed);
             let mut rhs = |_t: f64, x: &State| dynamics.rhs(region, speed, x);
             if let Err(StepError::StepSizeUnderflow { t, h }) = self.integrator.step(&mut rhs) {
                 return Err(self.fail_at(SimError::Stalled { time: t, h }));
             }
-            self.dense_region = self.region;
+            self.dense_region = self.active_region;
             let dense = *self
                 .integrator
                 .dense()
@@ -232,7 +232,7 @@ impl Simulation {
                 continue;
             }
             if let Some(event) = self.find_event(&dense) {
-                self.region = event.to;
+                self.active_region = event.to;
                 let f = self.dynamics.rhs(event.to, speed, &event.state);
                 self.integrator.restart(event.time, event.state, f);
                 self.events += 1;
@@ -242,7 +242,7 @@ impl Simulation {
         self.time = target;
         if target == self.integrator.t() {
             self.state = *self.integrator.y();
-            self.state_region = self.region;
+            self.state_region = self.active_region;
         } else {
             let dense = self
                 .integrator
@@ -273,7 +273,7 @@ impl Simulation {
         let limit = self.dynamics.ql_limit();
         let outside = |t: f64| {
             let q = dense.eval_component(t, QL);
-            !(q.abs() <= limit)
+            q.is_nan() || q.abs() > limit
         };
         if !outside(dense.t_end()) {
             return None;
@@ -299,13 +299,13 @@ impl Simulation {
             Some(d) if d.level == level => -d.side * REARM_DISTANCE,
             _ => 0.0,
         };
-        if let Some((s, beyond)) = self.region.lower() {
+        if let Some((s, beyond)) = self.active_region.lower() {
             let level = s.level(qc);
             if q < level + shift(level) {
                 return Some((s, beyond));
             }
         }
-        if let Some((s, beyond)) = self.region.upper() {
+        if let Some((s, beyond)) = self.active_region.upper() {
             let level = s.level(qc);
             if q >= level + shift(level) {
                 return Some((s, beyond));
@@ -331,7 +331,7 @@ impl Simulation {
                     self.exit(dense.eval_component(s, QL), disarmed).is_some()
                 });
                 let level = surface.level(self.dynamics.tyre.q_crit);
-                let side = if to.code() > self.region.code() {
+                let side = if to.code() > self.active_region.code() {
                     1.0
                 } else {
                     -1.0
@@ -340,7 +340,7 @@ impl Simulation {
                 return Some(Event {
                     time: t_hit,
                     surface,
-                    from: self.region,
+                    from: self.active_region,
                     to,
                     state: dense.eval(t_hit),
                 });

@@ -158,7 +158,7 @@ fn start_values_set_before_initialization_take_effect() {
             .map(|r| r[0].abs())
             .fold(0.0, f64::max)
     };
-    // Heavy king-pin damping moves V = 1 m/s out of the unstable band: the disturbance dies out.
+    // With d_t = 2 the Routh-Hurwitz quadratic has no real root: no unstable band, the disturbance dies out.
     assert!(tail(&damped) < 0.1 * 0.05, "{}", tail(&damped));
     assert!(tail(&base) > 0.05);
 }

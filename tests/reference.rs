@@ -55,6 +55,9 @@ fn dop853_with_events_agrees_with_extrapolated_rk4_to_1e_9_over_10_s() {
     let f = |x: &State| dynamics.rhs(region, v, x);
     y = richardson(&f, y, t, t_end, 2e-4);
     worst = worst.max((y - sim.state()).amax());
-    eprintln!("DOP853 (tol 1e-12) vs RK4+Richardson over {} events: largest difference {worst:e}", events.len());
+    eprintln!(
+        "DOP853 (tol 1e-12) vs RK4+Richardson over {} events: largest difference {worst:e}",
+        events.len()
+    );
     assert!(worst < 1e-9, "largest difference {worst:e}");
 }

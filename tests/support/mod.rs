@@ -71,7 +71,7 @@ pub struct Trajectory {
     /// `regime` at each time.
     pub regime: Vec<i32>,
     /// Every message the FMU logged, with its level.
-    pub log: Vec<(log::Level, String)>,
+    pub log: Log,
     /// The status of the step that ended the run early, with fmi2LastSuccessfulTime and fmi2Terminated.
     pub stopped: Option<(Fmi2Error, f64, bool)>,
 }
@@ -97,7 +97,10 @@ impl Trajectory {
 
 /// Messages by instance name: the importer's logger forwards to the `log` crate with the instance name as target,
 /// and tests run in parallel, so each run uses its own name.
-static MESSAGES: Mutex<Option<HashMap<String, Vec<(log::Level, String)>>>> = Mutex::new(None);
+static MESSAGES: Mutex<Option<HashMap<String, Log>>> = Mutex::new(None);
+
+/// Messages with their level, in the order they were logged.
+pub type Log = Vec<(log::Level, String)>;
 
 struct Capture;
 
@@ -129,7 +132,7 @@ fn install_capture() {
     });
 }
 
-fn take_messages(name: &str) -> Vec<(log::Level, String)> {
+fn take_messages(name: &str) -> Log {
     let mut map = MESSAGES.lock().unwrap_or_else(|e| e.into_inner());
     map.get_or_insert_with(HashMap::new)
         .remove(name)

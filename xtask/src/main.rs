@@ -50,20 +50,60 @@ fn cargo() -> Command {
 
 fn demo() -> Result<(), String> {
     let fmu = bundle::bundle()?;
+    run_demo(&fmu).map(|_| ())
+}
+
+/// The default experiment through the FMU's C ABI; returns the CSV it wrote.
+fn run_demo(fmu: &Path) -> Result<PathBuf, String> {
     let csv = target_dir().join("demo").join("CasterWheel.csv");
     run(cargo()
         .args(["run", "--quiet", "--release", "--example", "demo", "--"])
-        .arg(&fmu)
-        .arg(&csv))
+        .arg(fmu)
+        .arg(&csv))?;
+    Ok(csv)
+}
+
+/// Formatting and lints, where the toolchain has the components (they are not needed to build the FMU).
+fn lint() -> Result<(), String> {
+    let has = |tool: &str| {
+        cargo()
+            .args([tool, "--version"])
+            .output()
+            .map(|o| o.status.success())
+            .unwrap_or(false)
+    };
+    if has("fmt") {
+        run(cargo().args(["fmt", "--all", "--check"]))?;
+    } else {
+        eprintln!("xtask: rustfmt is not installed; formatting not checked");
+    }
+    if has("clippy") {
+        run(cargo().args([
+            "clippy",
+            "--quiet",
+            "--workspace",
+            "--all-targets",
+            "--",
+            "-D",
+            "warnings",
+        ]))?;
+    } else {
+        eprintln!("xtask: clippy is not installed; lints not checked");
+    }
+    Ok(())
 }
 
 fn test() -> Result<(), String> {
     let fmu = bundle::bundle()?;
     let python = setup::python_venv()?;
-    run(cargo().args(["test", "--workspace", "--release"]))?;
+    lint()?;
+    run(cargo().args(["test", "--quiet", "--workspace", "--release"]))?;
+    // The main job doubles as the native reference the fmpy tests compare with.
+    let csv = run_demo(&fmu)?;
     run(Command::new(python)
         .args(["-m", "pytest", "-q", "tests/python"])
-        .env("CASTER_WHEEL_FMU", &fmu))
+        .env("CASTER_WHEEL_FMU", &fmu)
+        .env("CASTER_WHEEL_NATIVE_CSV", &csv))
 }
 
 fn main() -> ExitCode {

@@ -1,0 +1,110 @@
+"""The packaged FMU in FMPy: validation, the default experiment against the native Rust harness, start values,
+the output formulas of MODEL.md, and the finite-time blow-up ending the run cleanly.
+
+`cargo xtask test` runs this with CASTER_WHEEL_FMU (the bundled FMU) and CASTER_WHEEL_NATIVE_CSV (the demo's
+output: the same experiment driven through the C ABI by rust-fmi).
+"""
+
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+from fmpy import read_model_description, simulate_fmu
+from fmpy.validation import validate_fmu
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+FMU = os.environ.get("CASTER_WHEEL_FMU", str(ROOT / "target" / "fmu" / "CasterWheel.fmu"))
+
+# Paper Table 1, typed in independently of modelDescription.xml.
+TABLE_1 = dict(m=5.236, J_C=0.164, k_t=0.0, d_t=0.61, a=0.04, sigma=0.12, f1=1502.64, f2=4181.35, f3=3878.44,
+               m1=19.78, m2=165.16, m3=459.60, m4=426.30, l=0.069, l_C=0.069)
+STATES = ["psi", "Omega", "qL"]
+
+
+@pytest.fixture(scope="session")
+def fmu():
+    if not os.path.exists(FMU):
+        pytest.fail(f"{FMU} is missing: run `cargo xtask bundle` (or `cargo xtask test`)")
+    return FMU
+
+
+@pytest.fixture(scope="session")
+def default_run(fmu):
+    return simulate_fmu(fmu, fmi_type="CoSimulation", stop_time=10.0, output_interval=1e-3,
+                        output=STATES + ["F", "M", "alpha", "regime"])
+
+
+@pytest.fixture(scope="session")
+def native(fmu, tmp_path_factory):
+    csv = os.environ.get("CASTER_WHEEL_NATIVE_CSV")
+    if not csv:
+        csv = str(tmp_path_factory.mktemp("native") / "native.csv")
+        subprocess.run(["cargo", "run", "--quiet", "--release", "--example", "demo", "--", fmu, csv],
+                       cwd=ROOT, check=True)
+    return np.genfromtxt(csv, delimiter=",", names=True)
+
+
+def test_fmpy_validation_finds_no_problem(fmu):
+    assert validate_fmu(fmu) == []
+
+
+def test_model_description_offers_co_simulation_with_the_documented_variables(fmu):
+    md = read_model_description(fmu)
+    assert md.coSimulation.modelIdentifier == "CasterWheel"
+    assert md.coSimulation.canHandleVariableCommunicationStepSize
+    names = {v.name: v for v in md.modelVariables}
+    for name, value in TABLE_1.items():
+        assert names[name].causality == "parameter" and float(names[name].start) == value, name
+    assert names["V"].causality == "input" and float(names["V"].start) == 1.0
+    assert md.defaultExperiment.stopTime == "10" or float(md.defaultExperiment.stopTime) == 10.0
+
+
+def test_default_experiment_in_fmpy_equals_the_native_harness(default_run, native):
+    assert len(default_run) == len(native)
+    np.testing.assert_allclose(default_run["time"], native["time"], rtol=0, atol=1e-12)
+    for name in STATES:
+        # Same binary, same internal steps: only the last bits of the communication times can differ.
+        np.testing.assert_allclose(default_run[name], native[name], rtol=1e-9, atol=1e-12, err_msg=name)
+    np.testing.assert_array_equal(default_run["regime"], native["regime"])
+
+
+def tyre(q):
+    """F(q) and M(q) of MODEL.md (paper eqs. 5-6), with q_crit = f2/(3 f3) and muFz = F(q_crit)."""
+    p = TABLE_1
+    q_crit = p["f2"] / (3 * p["f3"])
+    mu_fz = p["f3"] * q_crit**3 - p["f2"] * q_crit**2 + p["f1"] * q_crit
+    s, a = np.sign(q), np.abs(q)
+    inside = a < q_crit
+    force = np.where(inside, s * (p["f3"] * a**3 - p["f2"] * a**2 + p["f1"] * a), s * mu_fz)
+    torque = np.where(inside, s * (p["m4"] * a**4 - p["m3"] * a**3 + p["m2"] * a**2 - p["m1"] * a), 0.0)
+    return force, torque
+
+
+def test_outputs_F_M_alpha_follow_the_model_md_formulas(default_run):
+    q = default_run["qL"]
+    force, torque = tyre(q)
+    np.testing.assert_allclose(default_run["F"], force, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(default_run["M"], torque, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(default_run["alpha"], np.arctan(q / TABLE_1["sigma"]), rtol=1e-13, atol=0)
+    assert np.any(q < 0) and np.any(q > 0), "the shimmy visits both adhesion regions"
+
+
+def test_larger_king_pin_damping_set_through_fmpy_makes_the_shimmy_decay(fmu, default_run):
+    damped = simulate_fmu(fmu, fmi_type="CoSimulation", stop_time=10.0, output_interval=1e-2,
+                          start_values={"d_t": 2.0}, output=["psi"])
+    last_second = lambda r: np.max(np.abs(r["psi"][r["time"] >= 9.0]))
+    assert last_second(default_run) > 0.05, "the default run shimmies"
+    assert last_second(damped) < 0.1 * 0.01, "with d_t = 2 the 0.01 rad disturbance dies out"
+
+
+def test_a_blow_up_ends_the_fmpy_run_at_the_last_valid_time(fmu):
+    # psi = 1.5 rad, Omega = 10 rad/s at V = 6 m/s: qL*Omega exceeds V cos(psi) and eq. (4) blows up.
+    result = simulate_fmu(fmu, fmi_type="CoSimulation", stop_time=5.0, output_interval=1e-2,
+                          start_values={"psi": 1.5, "Omega": 10.0, "V": 6.0}, output=STATES)
+    t_end = result["time"][-1]
+    assert 0.0 < t_end < 5.0
+    for name in STATES:
+        assert np.all(np.isfinite(result[name])), name
+    assert abs(result["qL"][-1]) > 0.5, "the run ends where qL leaves the model's domain"
