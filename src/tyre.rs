@@ -236,12 +236,12 @@ mod tests {
             (n.force, n.torque, n.dforce, n.dtorque),
             (p.force, p.torque, p.dforce, p.dtorque)
         );
-        // At q_crit F meets μF_z by construction with slope f1 − 2 f2 q_c + 3 f3 q_c² ≈ 0 (to the rounding of
-        // Table 1); M leaves the residual MODEL.md states (≈ 1.04e-3 N m).
+        // At q_crit F meets μF_z by construction with slope f1 − 2 f2 q_c + 3 f3 q_c² = f1 (1 − f2²/(3 f1 f3)),
+        // zero but for Table 1's rounding (5e-7 relative, MODEL.md); M leaves the stated residual (≈ 1.04e-3 N m).
         let inner = t.forces(Region::AdhesionPos, qc);
         let outer = t.forces(Region::SlidingPos, qc);
         assert!((inner.force - outer.force).abs() < 1e-10);
-        assert!(inner.dforce.abs() < 2e-3 * t.f[0], "slope {}", inner.dforce);
+        assert!(inner.dforce.abs() < 1e-6 * t.f[0], "slope {}", inner.dforce);
         assert!(
             (inner.torque - 1.04e-3).abs() < 1e-4,
             "M(q_crit) = {}",
