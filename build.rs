@@ -106,6 +106,10 @@ struct Variable {
     start: Option<String>,
     description: String,
     unit: Option<String>,
+    /// The Rust variant name: the XML name, with `der(x)` spelled `der_x`.
+    ident: String,
+    /// For a derivative, the 1-based index of its state.
+    derivative: Option<usize>,
 }
 
 /// The `initial` an FMI 2.0 variable gets when the attribute is absent (standard, table in section 2.2.7).
@@ -128,7 +132,7 @@ fn check_combination(v: &Variable) {
             matches!(initial, Some("calculated" | "approx"))
         }
         ("input", "discrete" | "continuous") => initial.is_none(),
-        ("output", "discrete" | "continuous") => {
+        ("output" | "local", "discrete" | "continuous") => {
             matches!(initial, Some("calculated" | "exact" | "approx"))
         }
         _ => false,
@@ -189,9 +193,13 @@ fn collect_variables(root: &Element) -> Vec<Variable> {
         let name = sv
             .attr("name")
             .unwrap_or_else(|| fail("a ScalarVariable has no name"));
-        if !is_rust_identifier(name) {
-            fail(&format!("variable name {name} is not a plain identifier"));
-        }
+        let ident = match name.strip_prefix("der(").and_then(|n| n.strip_suffix(')')) {
+            Some(state) if is_rust_identifier(state) => format!("der_{state}"),
+            _ if is_rust_identifier(name) => name.to_owned(),
+            _ => fail(&format!(
+                "variable name {name} is neither a plain identifier nor der(identifier)"
+            )),
+        };
         if !names.insert(name.to_owned()) {
             fail(&format!("duplicate variable name {name}"));
         }
@@ -265,6 +273,14 @@ fn collect_variables(root: &Element) -> Vec<Variable> {
             start,
             description: sv.attr("description").unwrap_or_default().to_owned(),
             unit: ty.attr("unit").map(str::to_owned),
+            ident,
+            derivative: ty.attr("derivative").map(|d| {
+                d.parse().unwrap_or_else(|_| {
+                    fail(&format!(
+                        "variable {name} has a bad derivative attribute {d}"
+                    ))
+                })
+            }),
         };
         check_combination(&v);
         out.push(v);
@@ -304,11 +320,38 @@ fn check_model_structure(root: &Element, vars: &[Variable]) {
             "<Outputs> lists {outputs:?}, the outputs are {expected:?}"
         ));
     }
+    let derivatives: Vec<usize> = vars
+        .iter()
+        .filter(|v| v.derivative.is_some())
+        .map(|v| v.index)
+        .collect();
+    let listed = unknown_indices(structure, "Derivatives");
+    if listed != derivatives {
+        fail(&format!(
+            "<Derivatives> lists {listed:?}, the derivatives are {derivatives:?}"
+        ));
+    }
+    for v in vars {
+        if let Some(state) = v.derivative {
+            let ok = vars.get(state.wrapping_sub(1)).is_some_and(|s| {
+                s.type_name == "Real"
+                    && s.variability == "continuous"
+                    && format!("der({})", s.name) == v.name
+            });
+            if !ok {
+                fail(&format!(
+                    "{} has derivative=\"{state}\", which is not the index of its continuous state",
+                    v.name
+                ));
+            }
+        }
+    }
     let initial = unknown_indices(structure, "InitialUnknowns");
     let expected: Vec<usize> = vars
         .iter()
         .filter(|v| {
-            (v.causality == "output"
+            (matches!(v.causality.as_str(), "output" | "local")
+                && (v.causality == "output" || v.derivative.is_some())
                 && matches!(v.initial.as_deref(), Some("approx" | "calculated")))
                 || v.causality == "calculatedParameter"
         })
@@ -327,6 +370,7 @@ fn rust_causality(c: &str) -> &'static str {
         "calculatedParameter" => "Causality::CalculatedParameter",
         "input" => "Causality::Input",
         "output" => "Causality::Output",
+        "local" => "Causality::Local",
         other => fail(&format!("causality {other} is not supported by the model")),
     }
 }
@@ -357,7 +401,7 @@ fn generate_enum(code: &mut String, enum_name: &str, value_type: &str, vars: &[&
         let _ = writeln!(
             code,
             "    /// `{}`, value reference {}.\n    {},",
-            v.name, v.vr, v.name
+            v.name, v.vr, v.ident
         );
     }
     let _ = writeln!(code, "}}\n\nimpl {enum_name} {{");
@@ -366,12 +410,12 @@ fn generate_enum(code: &mut String, enum_name: &str, value_type: &str, vars: &[&
         "    /// Every variable of this type.\n    pub const ALL: [{enum_name}; {n}] = ["
     );
     for v in vars {
-        let _ = writeln!(code, "        {enum_name}::{},", v.name);
+        let _ = writeln!(code, "        {enum_name}::{},", v.ident);
     }
     let _ = writeln!(code, "    ];\n");
     let arms = |f: &dyn Fn(&Variable) -> String| -> String {
         vars.iter()
-            .map(|v| format!("            {enum_name}::{} => {},\n", v.name, f(v)))
+            .map(|v| format!("            {enum_name}::{} => {},\n", v.ident, f(v)))
             .collect()
     };
     let _ = writeln!(
@@ -418,7 +462,7 @@ fn generate_enum(code: &mut String, enum_name: &str, value_type: &str, vars: &[&
     );
     let from_vr: String = vars
         .iter()
-        .map(|v| format!("            {} => Some({enum_name}::{}),\n", v.vr, v.name))
+        .map(|v| format!("            {} => Some({enum_name}::{}),\n", v.vr, v.ident))
         .collect();
     let _ = writeln!(
         code,
@@ -436,9 +480,23 @@ fn generate(root: &Element, vars: &[Variable]) -> String {
             "CoSimulation modelIdentifier must be {MODEL_IDENTIFIER}"
         ));
     }
-    if cs.attr("canNotUseMemoryManagementFunctions") != Some("true") {
-        fail("a Rust FMU allocates with Rust's allocator: canNotUseMemoryManagementFunctions must be true");
+    let me = root
+        .child("ModelExchange")
+        .unwrap_or_else(|| fail("no <ModelExchange> element"));
+    for (kind, el) in [("CoSimulation", cs), ("ModelExchange", me)] {
+        if el.attr("modelIdentifier") != Some(MODEL_IDENTIFIER) {
+            fail(&format!(
+                "{kind} modelIdentifier must be {MODEL_IDENTIFIER}"
+            ));
+        }
+        if el.attr("canNotUseMemoryManagementFunctions") != Some("true") {
+            fail("a Rust FMU allocates with Rust's allocator: canNotUseMemoryManagementFunctions must be true");
+        }
     }
+    let indicators: usize = root
+        .attr("numberOfEventIndicators")
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| fail("numberOfEventIndicators is missing"));
     let exp = root
         .child("DefaultExperiment")
         .unwrap_or_else(|| fail("no <DefaultExperiment>"));
@@ -462,6 +520,7 @@ fn generate(root: &Element, vars: &[Variable]) -> String {
     let _ = writeln!(code, "/// The GUID the importer must pass to `fmi2Instantiate`.\npub const GUID: &str = {guid:?};");
     let _ = writeln!(code, "/// The modelDescription.xml the FMU was built from, byte for byte.\npub const MODEL_DESCRIPTION: &str = include_str!({:?});",
         Path::new(&std::env::var("CARGO_MANIFEST_DIR").unwrap()).join("modelDescription.xml").display().to_string());
+    let _ = writeln!(code, "/// `numberOfEventIndicators`.\npub const NUMBER_OF_EVENT_INDICATORS: usize = {indicators};");
     let _ = writeln!(code, "/// The log categories of `<LogCategories>`, in order.\npub const LOG_CATEGORIES: [&str; {}] = {categories:?};", categories.len());
     for (key, name) in [
         ("startTime", "DEFAULT_START_TIME"),

@@ -7,7 +7,17 @@
   author="CasterWheel FMU developers"
   version="0.1.0"
   generationTool="caster-wheel build.rs"
-  variableNamingConvention="flat">
+  variableNamingConvention="flat"
+  numberOfEventIndicators="3">
+
+  <ModelExchange
+    modelIdentifier="CasterWheel"
+    completedIntegratorStepNotNeeded="true"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="false"
+    canSerializeFMUstate="false"
+    providesDirectionalDerivative="true"/>
 
   <CoSimulation
     modelIdentifier="CasterWheel"
@@ -19,7 +29,7 @@
     canNotUseMemoryManagementFunctions="true"
     canGetAndSetFMUstate="false"
     canSerializeFMUstate="false"
-    providesDirectionalDerivative="false"/>
+    providesDirectionalDerivative="true"/>
 
   <UnitDefinitions>
     <Unit name="kg"><BaseUnit kg="1"/></Unit>
@@ -38,6 +48,7 @@
       <DisplayUnit name="deg" factor="57.29577951308232"/>
     </Unit>
     <Unit name="rad/s"><BaseUnit s="-1" rad="1"/></Unit>
+    <Unit name="rad/s2"><BaseUnit s="-2" rad="1"/></Unit>
   </UnitDefinitions>
 
   <LogCategories>
@@ -177,6 +188,21 @@
       description="Saturated lateral force mu*Fz = F(q_crit)">
       <Real unit="N"/>
     </ScalarVariable>
+    <!-- index 26 -->
+    <ScalarVariable name="der(psi)" valueReference="25" causality="local" variability="continuous" initial="calculated"
+      description="Time derivative of psi (equals Omega)">
+      <Real unit="rad/s" derivative="17"/>
+    </ScalarVariable>
+    <!-- index 27 -->
+    <ScalarVariable name="der(Omega)" valueReference="26" causality="local" variability="continuous" initial="calculated"
+      description="Yaw acceleration from the moment balance, paper eq. (1)">
+      <Real unit="rad/s2" derivative="18"/>
+    </ScalarVariable>
+    <!-- index 28 -->
+    <ScalarVariable name="der(qL)" valueReference="27" causality="local" variability="continuous" initial="calculated"
+      description="Rate of the leading-edge tyre deformation, paper eq. (4)">
+      <Real unit="m/s" derivative="19"/>
+    </ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -189,6 +215,11 @@
       <Unknown index="22"/>
       <Unknown index="23"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="26" dependencies="18"/>
+      <Unknown index="27" dependencies="17 18 19"/>
+      <Unknown index="28" dependencies="16 17 18 19"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="20"/>
       <Unknown index="21"/>
@@ -196,6 +227,9 @@
       <Unknown index="23"/>
       <Unknown index="24"/>
       <Unknown index="25"/>
+      <Unknown index="26"/>
+      <Unknown index="27"/>
+      <Unknown index="28"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

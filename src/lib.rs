@@ -9,6 +9,7 @@
 //! - [`tyre`]: F(q_L), M(q_L), the regions and the switching surfaces.
 //! - [`dynamics`]: the right-hand side and its Jacobian.
 //! - [`integrator`]: DOP853 with dense output and event bisection.
+//! - [`model_exchange`]: the continuous state and the region as a discrete state, for importers' solvers.
 //! - [`simulation`]: time stepping across the switching surfaces (what `fmi2DoStep` calls).
 //! - [`signal`]: amplitude and frequency of a simulated shimmy.
 //! - [`stability`]: linear stability of the straight-line motion.
@@ -18,6 +19,7 @@
 pub mod dynamics;
 pub mod fmi2;
 pub mod integrator;
+pub mod model_exchange;
 pub mod params;
 pub mod signal;
 pub mod simulation;

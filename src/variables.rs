@@ -2,7 +2,7 @@
 //! maps each of them to the model. The matches below are exhaustive on purpose: a variable added to the XML that
 //! the model does not know is a compile error here.
 
-use crate::dynamics::{State, OMEGA, PSI, QL};
+use crate::dynamics::{Dynamics, State, OMEGA, PSI, QL};
 use crate::params::Parameters;
 use crate::tyre::{Region, Tyre};
 
@@ -17,6 +17,8 @@ pub enum Causality {
     Input,
     /// Computed by the FMU.
     Output,
+    /// Computed by the FMU and not meant for connections (here: the state derivatives).
+    Local,
 }
 
 /// Variability of a variable (FMI 2.0 §2.2.7), the subset this FMU uses.
@@ -77,6 +79,10 @@ impl ValueSource<'_> {
             RealVar::alpha => (self.state[QL] / p.sigma).atan(),
             RealVar::q_crit => p.q_crit(),
             RealVar::muFz => p.mu_fz(),
+            RealVar::der_psi | RealVar::der_Omega | RealVar::der_qL => {
+                let index = derivative_index(var).expect("a derivative variable");
+                Dynamics::new(*p).rhs(self.region, self.speed, self.state)[index]
+            }
         }
     }
 
@@ -94,6 +100,16 @@ pub fn state_index(var: RealVar) -> Option<usize> {
         RealVar::psi => Some(PSI),
         RealVar::Omega => Some(OMEGA),
         RealVar::qL => Some(QL),
+        _ => None,
+    }
+}
+
+/// The state component whose time derivative a Real variable is, if it is one.
+pub fn derivative_index(var: RealVar) -> Option<usize> {
+    match var {
+        RealVar::der_psi => Some(PSI),
+        RealVar::der_Omega => Some(OMEGA),
+        RealVar::der_qL => Some(QL),
         _ => None,
     }
 }

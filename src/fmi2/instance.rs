@@ -1,20 +1,21 @@
-//! One FMU instance in safe Rust: the Co-Simulation state machine, the variables as the importer sees them, and
+//! One FMU instance in safe Rust: the state machines of Co-Simulation and Model Exchange, the variables as the importer sees them, and
 //! `fmi2DoStep`. The C entry points in [`super`] convert pointers to slices and call these methods; every method
 //! answers with a `Result` whose error carries the status and the message to log.
 
 use std::path::PathBuf;
 
-use crate::dynamics::{State, QL};
+use crate::dynamics::{Dynamics, State, PSI, QL};
+use crate::model_exchange::ContinuousModel;
 use crate::params::Parameters;
-use crate::simulation::{Event, Simulation};
-use crate::tyre::Region;
+use crate::simulation::{Event, Simulation, NOMINALS};
+use crate::tyre::{Region, Tyre};
 use crate::variables::{
-    start_speed, start_state, state_index, Causality, IntegerVar, RealVar, ValueSource,
-    DEFAULT_START_TIME, DEFAULT_TOLERANCE,
+    derivative_index, start_speed, start_state, state_index, Causality, IntegerVar, RealVar,
+    ValueSource, DEFAULT_START_TIME, DEFAULT_TOLERANCE, NUMBER_OF_EVENT_INDICATORS,
 };
 
 use super::logger::{Category, Logger};
-use super::state_machine::{list_states, Call, ModelState};
+use super::state_machine::{list_states, Call, FmuKind, ModelState};
 
 /// A communication point within this relative distance of the FMU's own time is accepted as that time: masters
 /// that accumulate `t += h` drift by a few ulps per step (FMI-NOTES.md item 5).
@@ -140,9 +141,11 @@ impl Default for Setup {
 #[derive(Debug)]
 pub struct Instance {
     logger: Logger,
+    kind: FmuKind,
     state: ModelState,
     setup: Setup,
     sim: Option<Simulation>,
+    me: Option<ContinuousModel>,
     last_successful_time: f64,
     terminated: bool,
     resource_dir: Option<PathBuf>,
@@ -150,12 +153,14 @@ pub struct Instance {
 
 impl Instance {
     /// A freshly instantiated FMU with the start values of modelDescription.xml.
-    pub fn new(logger: Logger, resource_dir: Option<PathBuf>) -> Instance {
+    pub fn new(logger: Logger, kind: FmuKind, resource_dir: Option<PathBuf>) -> Instance {
         Instance {
             logger,
+            kind,
             state: ModelState::Instantiated,
             setup: Setup::default(),
             sim: None,
+            me: None,
             last_successful_time: DEFAULT_START_TIME,
             terminated: false,
             resource_dir,
@@ -185,13 +190,17 @@ impl Instance {
     /// Refuses a call that is illegal in the current state; the state is left as it is, so the master can go on
     /// with a legal call (nothing is lost to a misordered call).
     pub fn check(&self, call: Call) -> Result<(), Problem> {
-        if call.allowed_in(self.state) {
+        if call.allowed_in(self.kind, self.state) {
             return Ok(());
         }
+        let interface = match self.kind {
+            FmuKind::CoSimulation => "Co-Simulation",
+            FmuKind::ModelExchange => "Model Exchange",
+        };
         Err(Problem::error(format!(
-            "not allowed in state {}; it is allowed in {}",
+            "not allowed in state {} of a {interface} instance; it is allowed in {}",
             self.state,
-            list_states(call.allowed_states())
+            list_states(call.allowed_states(self.kind))
         )))
     }
 
@@ -281,23 +290,27 @@ impl Instance {
         params
             .validate()
             .map_err(|e| Problem::error(format!("parameters refused: {e}")))?;
-        let limit = crate::dynamics::Dynamics::new(params).ql_limit();
+        let limit = Dynamics::new(params).ql_limit();
         if x0[QL].abs() >= limit {
             return Err(Problem::error(format!(
                 "qL = {} refused: |qL| must be below {limit} m (100 relaxation lengths sigma), the model's domain",
                 x0[QL]
             )));
         }
-        self.sim = Some(Simulation::new(
-            params,
-            speed,
-            x0,
-            experiment.start,
-            experiment.tolerance,
-        ));
         self.last_successful_time = experiment.start;
         self.terminated = false;
-        self.state = ModelState::StepComplete;
+        match self.kind {
+            FmuKind::CoSimulation => {
+                let sim =
+                    Simulation::new(params, speed, x0, experiment.start, experiment.tolerance);
+                self.sim = Some(sim);
+                self.state = ModelState::StepComplete;
+            }
+            FmuKind::ModelExchange => {
+                self.me = Some(ContinuousModel::new(params, speed, x0, experiment.start));
+                self.state = ModelState::EventMode;
+            }
+        }
         Ok(())
     }
 
@@ -313,6 +326,7 @@ impl Instance {
     pub fn reset(&mut self) -> Result<(), Problem> {
         self.setup = Setup::default();
         self.sim = None;
+        self.me = None;
         self.last_successful_time = DEFAULT_START_TIME;
         self.terminated = false;
         self.state = ModelState::Instantiated;
@@ -320,6 +334,14 @@ impl Instance {
     }
 
     fn values(&self) -> ValueSource<'_> {
+        if let Some(me) = &self.me {
+            return ValueSource {
+                params: &me.dynamics().params,
+                speed: me.speed,
+                state: &me.state,
+                region: me.region(),
+            };
+        }
         match &self.sim {
             Some(sim) => ValueSource {
                 params: &sim.dynamics().params,
@@ -376,6 +398,9 @@ impl Instance {
                     if let Some(sim) = &mut self.sim {
                         sim.set_speed(value);
                     }
+                    if let Some(me) = &mut self.me {
+                        me.speed = value;
+                    }
                 }
                 _ => {
                     let index = state_index(var)
@@ -421,9 +446,11 @@ impl Instance {
                     Ok(())
                 }
             }
-            Causality::Output | Causality::CalculatedParameter => Err(Problem::error(format!(
-                "{name} = {value} refused: {name} is computed by the FMU and cannot be set"
-            ))),
+            Causality::Output | Causality::CalculatedParameter | Causality::Local => {
+                Err(Problem::error(format!(
+                    "{name} = {value} refused: {name} is computed by the FMU and cannot be set"
+                )))
+            }
         }
     }
 
@@ -502,6 +529,203 @@ impl Instance {
         }
     }
 
+    fn model(&self) -> Result<&ContinuousModel, Problem> {
+        self.me.as_ref().ok_or_else(|| {
+            Problem::error("the model is not initialized yet (call fmi2ExitInitializationMode)")
+        })
+    }
+
+    fn model_mut(&mut self) -> Result<&mut ContinuousModel, Problem> {
+        self.me.as_mut().ok_or_else(|| {
+            Problem::error("the model is not initialized yet (call fmi2ExitInitializationMode)")
+        })
+    }
+
+    /// `fmi2EnterEventMode`.
+    pub fn enter_event_mode(&mut self) -> Result<(), Problem> {
+        self.state = ModelState::EventMode;
+        Ok(())
+    }
+
+    /// `fmi2NewDiscreteStates`: the region becomes the one q_L is in; returns whether the simulation must end
+    /// (the state left the model's domain).
+    pub fn new_discrete_states(&mut self) -> Result<bool, Problem> {
+        let me = self
+            .me
+            .as_mut()
+            .ok_or_else(|| Problem::error("the model is not initialized"))?;
+        if let Some((from, to)) = me.update_region() {
+            if self.logger.enabled(Category::Events) {
+                self.logger.log(
+                    Category::Events,
+                    &format!(
+                        "t = {:.15} s: regime {} -> {} (qL = {:.6e} m)",
+                        me.time,
+                        from.code(),
+                        to.code(),
+                        me.state[QL]
+                    ),
+                );
+            }
+        }
+        Ok(self.check_domain())
+    }
+
+    /// Logs and reports a state outside the model's domain (terminateSimulation for the importer).
+    fn check_domain(&self) -> bool {
+        let Some(me) = &self.me else { return false };
+        let outside = me.outside_domain();
+        if outside {
+            self.logger.log(
+                Category::Warning,
+                &format!(
+                    "t = {}: qL = {} left the model's domain (|qL| < {} m, the finite-time blow-up of eq. (4)); \
+                     terminateSimulation is set",
+                    me.time,
+                    me.state[QL],
+                    me.dynamics().ql_limit()
+                ),
+            );
+        }
+        outside
+    }
+
+    /// `fmi2EnterContinuousTimeMode`.
+    pub fn enter_continuous_time_mode(&mut self) -> Result<(), Problem> {
+        self.state = ModelState::ContinuousTimeMode;
+        Ok(())
+    }
+
+    /// `fmi2CompletedIntegratorStep`: no step event is ever needed; returns terminateSimulation.
+    pub fn completed_integrator_step(&mut self) -> Result<bool, Problem> {
+        Ok(self.check_domain())
+    }
+
+    /// `fmi2SetTime`.
+    pub fn set_time(&mut self, time: f64) -> Result<(), Problem> {
+        if !time.is_finite() {
+            return Err(Problem::error(format!(
+                "time = {time} refused: it must be finite"
+            )));
+        }
+        self.model_mut()?.time = time;
+        Ok(())
+    }
+
+    fn check_length(what: &str, n: usize, want: usize) -> Result<(), Problem> {
+        if n == want {
+            Ok(())
+        } else {
+            Err(Problem::error(format!(
+                "{what} = {n} refused: the model has {want}"
+            )))
+        }
+    }
+
+    /// `fmi2SetContinuousStates`.
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), Problem> {
+        Self::check_length("nx", x.len(), 3)?;
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            let name = [RealVar::psi, RealVar::Omega, RealVar::qL][i].name();
+            return Err(Problem::error(format!(
+                "{name} = {} refused: the state must be finite",
+                x[i]
+            )));
+        }
+        self.model_mut()?.state = State::from_column_slice(x);
+        Ok(())
+    }
+
+    /// `fmi2GetContinuousStates`.
+    pub fn get_continuous_states(&self, x: &mut [f64]) -> Result<(), Problem> {
+        Self::check_length("nx", x.len(), 3)?;
+        x.copy_from_slice(self.model()?.state.as_slice());
+        Ok(())
+    }
+
+    /// `fmi2GetDerivatives`.
+    pub fn get_derivatives(&self, dx: &mut [f64]) -> Result<(), Problem> {
+        Self::check_length("nx", dx.len(), 3)?;
+        dx.copy_from_slice(self.model()?.derivatives().as_slice());
+        Ok(())
+    }
+
+    /// `fmi2GetEventIndicators`.
+    pub fn get_event_indicators(&self, z: &mut [f64]) -> Result<(), Problem> {
+        Self::check_length("ni", z.len(), NUMBER_OF_EVENT_INDICATORS)?;
+        z.copy_from_slice(&self.model()?.event_indicators());
+        Ok(())
+    }
+
+    /// `fmi2GetNominalsOfContinuousStates`: the scales of [`NOMINALS`], which the FMU's own error control uses
+    /// too (a shimmy reaches about 0.1 rad, 1 rad/s and 0.01 m), so that an importer's absolute tolerance means
+    /// the same for all three states.
+    pub fn get_nominals(&self, nominals: &mut [f64]) -> Result<(), Problem> {
+        Self::check_length("nx", nominals.len(), 3)?;
+        nominals.copy_from_slice(&NOMINALS);
+        Ok(())
+    }
+
+    /// `fmi2GetDirectionalDerivative`: dv_unknown = (∂unknowns/∂knowns) dv_known from the analytic Jacobian,
+    /// with the states ψ, Ω, q_L and the input V as knowns.
+    pub fn directional_derivative(
+        &self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> Result<(), Problem> {
+        let knowns = resolve(knowns, RealVar::from_vr, "Real")?;
+        let unknowns = resolve(unknowns, RealVar::from_vr, "Real")?;
+        for &k in &knowns {
+            if state_index(k).is_none() && k != RealVar::V {
+                return Err(Problem::error(format!(
+                    "{} refused as a known: directional derivatives are with respect to psi, Omega, qL and V",
+                    k.name()
+                )));
+            }
+        }
+        let src = self.values();
+        let dynamics = Dynamics::new(*src.params);
+        let jacobian = dynamics.jacobian(src.region, src.speed, src.state);
+        let d_speed = dynamics.d_rhs_d_speed(src.state);
+        let tyre = Tyre::new(src.params).forces(src.region, src.state[QL]);
+        let q_over_sigma = src.state[QL] / src.params.sigma;
+        let d_alpha = 1.0 / (src.params.sigma * (1.0 + q_over_sigma * q_over_sigma));
+        // ∂(unknown)/∂(known), row by row.
+        let partial = |u: RealVar, k: RealVar| -> Result<f64, Problem> {
+            let column = state_index(k);
+            let on_ql = if column == Some(QL) { 1.0 } else { 0.0 };
+            Ok(match u {
+                _ if derivative_index(u).is_some() => {
+                    let row = derivative_index(u).unwrap_or(PSI);
+                    column.map_or(d_speed[row], |c| jacobian[(row, c)])
+                }
+                RealVar::psi | RealVar::Omega | RealVar::qL => f64::from(u8::from(state_index(u) == column)),
+                RealVar::F => tyre.dforce * on_ql,
+                RealVar::M => tyre.dtorque * on_ql,
+                RealVar::alpha => d_alpha * on_ql,
+                _ => {
+                    return Err(Problem::error(format!(
+                        "{} refused as an unknown: directional derivatives are provided for the outputs and the \
+                         state derivatives",
+                        u.name()
+                    )))
+                }
+            })
+        };
+        let mut out = Vec::with_capacity(unknowns.len());
+        for &u in &unknowns {
+            let mut sum = 0.0;
+            for (&k, &dv) in knowns.iter().zip(dv_known) {
+                sum += partial(u, k)? * dv;
+            }
+            out.push(sum);
+        }
+        dv_unknown.copy_from_slice(&out);
+        Ok(())
+    }
+
     /// `fmi2GetRealStatus`.
     pub fn real_status(&self, kind: StatusKind) -> Result<f64, Problem> {
         match kind {
@@ -570,7 +794,11 @@ mod tests {
     use super::*;
 
     fn instance() -> Instance {
-        Instance::new(Logger::new(None, std::ptr::null_mut(), "test", false), None)
+        Instance::new(
+            Logger::new(None, std::ptr::null_mut(), "test", false),
+            FmuKind::CoSimulation,
+            None,
+        )
     }
 
     fn initialized() -> Instance {

@@ -1,4 +1,4 @@
-//! The FMI 2.0 C ABI: every common and Co-Simulation `fmi2*` function, exported unmangled.
+//! The FMI 2.0 C ABI: every common, Model Exchange and Co-Simulation `fmi2*` function, exported unmangled.
 //!
 //! This is the only module that touches raw pointers. Each entry point checks its pointers, turns them into
 //! slices, runs the safe [`instance::Instance`] method inside `catch_unwind` (no panic crosses the C boundary)
@@ -20,7 +20,7 @@ use fmi_sys::fmi2::*;
 use crate::variables::{GUID, MODEL_IDENTIFIER};
 use instance::{Instance, Problem, Status, StatusKind};
 use logger::{Category, Logger};
-use state_machine::Call;
+use state_machine::{Call, FmuKind};
 
 const OK: fmi2Status = fmi2Status_fmi2OK;
 
@@ -199,14 +199,19 @@ fn instantiate(
     if name.as_deref().is_none_or(str::is_empty) {
         return Err((logger, "instanceName is NULL or empty".to_owned()));
     }
-    if fmu_type != fmi2Type_fmi2CoSimulation {
-        return Err((
-            logger,
-            format!(
-                "fmuType = {fmu_type} refused: {MODEL_IDENTIFIER} implements Co-Simulation only"
-            ),
-        ));
-    }
+    #[allow(non_upper_case_globals)]
+    let kind = match fmu_type {
+        fmi2Type_fmi2CoSimulation => FmuKind::CoSimulation,
+        fmi2Type_fmi2ModelExchange => FmuKind::ModelExchange,
+        other => {
+            return Err((
+                logger,
+                format!(
+                    "fmuType = {other} refused: it is neither Model Exchange nor Co-Simulation"
+                ),
+            ))
+        }
+    };
     if guid.as_deref() != Some(GUID) {
         return Err((
             logger,
@@ -224,7 +229,7 @@ fn instantiate(
         }
         None => None,
     };
-    let instance = Instance::new(logger, resource_dir);
+    let instance = Instance::new(logger, kind, resource_dir);
     instance.trace(|| {
         format!(
             "fmi2Instantiate: Co-Simulation instance created (resources: {:?})",
@@ -534,17 +539,160 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: fmi2Component,
-    _vUnknown_ref: *const fmi2ValueReference,
-    _nUnknown: usize,
-    _vKnown_ref: *const fmi2ValueReference,
-    _nKnown: usize,
-    _dvKnown: *const fmi2Real,
-    _dvUnknown: *mut fmi2Real,
+    vUnknown_ref: *const fmi2ValueReference,
+    nUnknown: usize,
+    vKnown_ref: *const fmi2ValueReference,
+    nKnown: usize,
+    dvKnown: *const fmi2Real,
+    dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
+    // SAFETY: the four arrays are valid for their lengths (the importer's contract).
+    unsafe {
+        with_instance(c, Call::GetDirectionalDerivative, |inst| {
+            inst.directional_derivative(
+                input(vUnknown_ref, nUnknown, "vUnknown_ref")?,
+                input(vKnown_ref, nKnown, "vKnown_ref")?,
+                input(dvKnown, nKnown, "dvKnown")?,
+                output(dvUnknown, nUnknown, "dvUnknown")?,
+            )
+        })
+    }
+}
+
+// ---- Model Exchange functions (FMI 2.0 §3.2) ----
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    unsafe { with_instance(c, Call::EnterEventMode, Instance::enter_event_mode) }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2NewDiscreteStates(
+    c: fmi2Component,
+    eventInfo: *mut fmi2EventInfo,
+) -> fmi2Status {
+    // SAFETY: `eventInfo` is NULL or points to one writable struct (the importer's contract).
+    unsafe {
+        with_instance(c, Call::NewDiscreteStates, |inst| {
+            let info = output(eventInfo, 1, "eventInfo")?;
+            let terminate = inst.new_discrete_states()?;
+            info[0] = fmi2EventInfo {
+                newDiscreteStatesNeeded: 0,
+                terminateSimulation: fmi2Boolean::from(terminate),
+                nominalsOfContinuousStatesChanged: 0,
+                valuesOfContinuousStatesChanged: 0,
+                nextEventTimeDefined: 0,
+                nextEventTime: 0.0,
+            };
+            Ok(())
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
     // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
     unsafe {
-        with_instance(c, Call::GetDirectionalDerivative, |_| {
-            Err(unsupported("providesDirectionalDerivative=\"false\""))
+        with_instance(
+            c,
+            Call::EnterContinuousTimeMode,
+            Instance::enter_continuous_time_mode,
+        )
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+    c: fmi2Component,
+    _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+    enterEventMode: *mut fmi2Boolean,
+    terminateSimulation: *mut fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: both flags point to one writable fmi2Boolean each (the importer's contract).
+    unsafe {
+        with_instance(c, Call::CompletedIntegratorStep, |inst| {
+            let enter = output(enterEventMode, 1, "enterEventMode")?;
+            let terminate = output(terminateSimulation, 1, "terminateSimulation")?;
+            terminate[0] = fmi2Boolean::from(inst.completed_integrator_step()?);
+            enter[0] = 0;
+            Ok(())
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    unsafe { with_instance(c, Call::SetTime, |inst| inst.set_time(time)) }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetContinuousStates(
+    c: fmi2Component,
+    x: *const fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    // SAFETY: `x` is valid for nx elements (the importer's contract).
+    unsafe {
+        with_instance(c, Call::SetContinuousStates, |inst| {
+            inst.set_continuous_states(input(x, nx, "x")?)
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetDerivatives(
+    c: fmi2Component,
+    derivatives: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    // SAFETY: `derivatives` is valid for nx elements (the importer's contract).
+    unsafe {
+        with_instance(c, Call::GetDerivatives, |inst| {
+            inst.get_derivatives(output(derivatives, nx, "derivatives")?)
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetEventIndicators(
+    c: fmi2Component,
+    eventIndicators: *mut fmi2Real,
+    ni: usize,
+) -> fmi2Status {
+    // SAFETY: `eventIndicators` is valid for ni elements (the importer's contract).
+    unsafe {
+        with_instance(c, Call::GetEventIndicators, |inst| {
+            inst.get_event_indicators(output(eventIndicators, ni, "eventIndicators")?)
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetContinuousStates(
+    c: fmi2Component,
+    x: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    // SAFETY: `x` is valid for nx elements (the importer's contract).
+    unsafe {
+        with_instance(c, Call::GetContinuousStates, |inst| {
+            inst.get_continuous_states(output(x, nx, "x")?)
+        })
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+    c: fmi2Component,
+    x_nominal: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    // SAFETY: `x_nominal` is valid for nx elements (the importer's contract).
+    unsafe {
+        with_instance(c, Call::GetNominalsOfContinuousStates, |inst| {
+            inst.get_nominals(output(x_nominal, nx, "x_nominal")?)
         })
     }
 }
@@ -711,6 +859,16 @@ const _: () = {
     let _: fmi2SerializeFMUstateTYPE = Some(fmi2SerializeFMUstate);
     let _: fmi2DeSerializeFMUstateTYPE = Some(fmi2DeSerializeFMUstate);
     let _: fmi2GetDirectionalDerivativeTYPE = Some(fmi2GetDirectionalDerivative);
+    let _: fmi2EnterEventModeTYPE = Some(fmi2EnterEventMode);
+    let _: fmi2NewDiscreteStatesTYPE = Some(fmi2NewDiscreteStates);
+    let _: fmi2EnterContinuousTimeModeTYPE = Some(fmi2EnterContinuousTimeMode);
+    let _: fmi2CompletedIntegratorStepTYPE = Some(fmi2CompletedIntegratorStep);
+    let _: fmi2SetTimeTYPE = Some(fmi2SetTime);
+    let _: fmi2SetContinuousStatesTYPE = Some(fmi2SetContinuousStates);
+    let _: fmi2GetDerivativesTYPE = Some(fmi2GetDerivatives);
+    let _: fmi2GetEventIndicatorsTYPE = Some(fmi2GetEventIndicators);
+    let _: fmi2GetContinuousStatesTYPE = Some(fmi2GetContinuousStates);
+    let _: fmi2GetNominalsOfContinuousStatesTYPE = Some(fmi2GetNominalsOfContinuousStates);
     let _: fmi2SetRealInputDerivativesTYPE = Some(fmi2SetRealInputDerivatives);
     let _: fmi2GetRealOutputDerivativesTYPE = Some(fmi2GetRealOutputDerivatives);
     let _: fmi2DoStepTYPE = Some(fmi2DoStep);

@@ -1,4 +1,5 @@
-//! The Co-Simulation state machine of FMI 2.0 (§4.2.4): which function may be called in which state.
+//! The state machines of FMI 2.0 (Model Exchange §3.2.3, Co-Simulation §4.2.4): which function may be called in
+//! which state.
 
 use std::fmt;
 
@@ -10,6 +11,10 @@ pub enum ModelState {
     Instantiated,
     /// Between `fmi2EnterInitializationMode` and `fmi2ExitInitializationMode`.
     InitializationMode,
+    /// Model Exchange: at an event (after initialization or `fmi2EnterEventMode`).
+    EventMode,
+    /// Model Exchange: the importer integrates (after `fmi2EnterContinuousTimeMode`).
+    ContinuousTimeMode,
     /// At a communication point, ready for `fmi2DoStep`.
     StepComplete,
     /// A step was discarded; only status queries, reads, `fmi2Terminate` and `fmi2Reset` remain.
@@ -29,6 +34,8 @@ impl fmt::Display for ModelState {
         let name = match self {
             ModelState::Instantiated => "instantiated",
             ModelState::InitializationMode => "initializationMode",
+            ModelState::EventMode => "eventMode",
+            ModelState::ContinuousTimeMode => "continuousTimeMode",
             ModelState::StepComplete => "stepComplete",
             ModelState::StepFailed => "stepFailed",
             ModelState::StepCanceled => "stepCanceled",
@@ -74,6 +81,25 @@ pub enum Call {
     SerializeFMUstate,
     DeSerializeFMUstate,
     GetDirectionalDerivative,
+    EnterEventMode,
+    NewDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
+    SetTime,
+    SetContinuousStates,
+    GetDerivatives,
+    GetEventIndicators,
+    GetContinuousStates,
+    GetNominalsOfContinuousStates,
+}
+
+/// The interface an instance was created for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FmuKind {
+    /// fmi2ModelExchange.
+    ModelExchange,
+    /// fmi2CoSimulation.
+    CoSimulation,
 }
 
 use ModelState as S;
@@ -94,6 +120,27 @@ const READABLE: &[ModelState] = &[
     S::Error,
 ];
 const WRITABLE: &[ModelState] = &[S::Instantiated, S::InitializationMode, S::StepComplete];
+const ME_READABLE: &[ModelState] = &[
+    S::InitializationMode,
+    S::EventMode,
+    S::ContinuousTimeMode,
+    S::Terminated,
+    S::Error,
+];
+const ME_WRITABLE: &[ModelState] = &[
+    S::Instantiated,
+    S::InitializationMode,
+    S::EventMode,
+    S::ContinuousTimeMode,
+];
+const ME_ALIVE: &[ModelState] = &[
+    S::Instantiated,
+    S::InitializationMode,
+    S::EventMode,
+    S::ContinuousTimeMode,
+    S::Terminated,
+    S::Error,
+];
 const ALIVE: &[ModelState] = &[
     S::Instantiated,
     S::InitializationMode,
@@ -138,12 +185,68 @@ impl Call {
             Call::SerializeFMUstate => "fmi2SerializeFMUstate",
             Call::DeSerializeFMUstate => "fmi2DeSerializeFMUstate",
             Call::GetDirectionalDerivative => "fmi2GetDirectionalDerivative",
+            Call::EnterEventMode => "fmi2EnterEventMode",
+            Call::NewDiscreteStates => "fmi2NewDiscreteStates",
+            Call::EnterContinuousTimeMode => "fmi2EnterContinuousTimeMode",
+            Call::CompletedIntegratorStep => "fmi2CompletedIntegratorStep",
+            Call::SetTime => "fmi2SetTime",
+            Call::SetContinuousStates => "fmi2SetContinuousStates",
+            Call::GetDerivatives => "fmi2GetDerivatives",
+            Call::GetEventIndicators => "fmi2GetEventIndicators",
+            Call::GetContinuousStates => "fmi2GetContinuousStates",
+            Call::GetNominalsOfContinuousStates => "fmi2GetNominalsOfContinuousStates",
         }
     }
 
-    /// The states in which the standard allows the call (FMI 2.0 §4.2.4, the table of the CS state machine).
-    /// SetXXX is allowed where *some* variable may be set; which ones is decided per variable.
-    pub fn allowed_states(self) -> &'static [ModelState] {
+    /// The states in which the standard allows the call for this interface. SetXXX is allowed where *some*
+    /// variable may be set; which ones is decided per variable.
+    pub fn allowed_states(self, kind: FmuKind) -> &'static [ModelState] {
+        match kind {
+            FmuKind::CoSimulation => self.cs_states(),
+            FmuKind::ModelExchange => self.me_states(),
+        }
+    }
+
+    /// FMI 2.0 §3.2.3, the table of the ME state machine; lenient where FMPy and CVode-based importers read
+    /// states and derivatives one mode early.
+    fn me_states(self) -> &'static [ModelState] {
+        match self {
+            Call::SetDebugLogging | Call::Reset => ME_ALIVE,
+            Call::SetupExperiment | Call::EnterInitializationMode => &[S::Instantiated],
+            Call::ExitInitializationMode => &[S::InitializationMode],
+            Call::Terminate | Call::EnterEventMode | Call::SetTime => {
+                &[S::EventMode, S::ContinuousTimeMode]
+            }
+            Call::GetReal | Call::GetInteger | Call::GetBoolean | Call::GetString => ME_READABLE,
+            Call::GetDerivatives | Call::GetEventIndicators | Call::GetContinuousStates => {
+                ME_READABLE
+            }
+            Call::GetNominalsOfContinuousStates => ME_ALIVE,
+            Call::SetReal | Call::SetInteger | Call::SetBoolean | Call::SetString => ME_WRITABLE,
+            Call::NewDiscreteStates | Call::EnterContinuousTimeMode => &[S::EventMode],
+            Call::CompletedIntegratorStep => &[S::ContinuousTimeMode],
+            Call::SetContinuousStates => &[S::EventMode, S::ContinuousTimeMode],
+            Call::GetFMUstate
+            | Call::SetFMUstate
+            | Call::FreeFMUstate
+            | Call::SerializedFMUstateSize
+            | Call::SerializeFMUstate
+            | Call::DeSerializeFMUstate
+            | Call::GetDirectionalDerivative => ME_ALIVE,
+            Call::SetRealInputDerivatives
+            | Call::GetRealOutputDerivatives
+            | Call::DoStep
+            | Call::CancelStep
+            | Call::GetStatus
+            | Call::GetRealStatus
+            | Call::GetIntegerStatus
+            | Call::GetBooleanStatus
+            | Call::GetStringStatus => &[],
+        }
+    }
+
+    /// FMI 2.0 §4.2.4, the table of the CS state machine.
+    fn cs_states(self) -> &'static [ModelState] {
         match self {
             Call::SetDebugLogging | Call::Reset => ALIVE,
             Call::SetupExperiment | Call::EnterInitializationMode => &[S::Instantiated],
@@ -173,12 +276,22 @@ impl Call {
             | Call::SerializeFMUstate
             | Call::DeSerializeFMUstate
             | Call::GetDirectionalDerivative => ALIVE,
+            Call::EnterEventMode
+            | Call::NewDiscreteStates
+            | Call::EnterContinuousTimeMode
+            | Call::CompletedIntegratorStep
+            | Call::SetTime
+            | Call::SetContinuousStates
+            | Call::GetDerivatives
+            | Call::GetEventIndicators
+            | Call::GetContinuousStates
+            | Call::GetNominalsOfContinuousStates => &[],
         }
     }
 
-    /// Whether the call is legal in `state`.
-    pub fn allowed_in(self, state: ModelState) -> bool {
-        self.allowed_states().contains(&state)
+    /// Whether the call is legal in `state` for this interface.
+    pub fn allowed_in(self, kind: FmuKind, state: ModelState) -> bool {
+        self.allowed_states(kind).contains(&state)
     }
 }
 
@@ -212,7 +325,10 @@ mod tests {
             (Call::Reset, S::Terminated),
         ];
         for (call, state) in sequence {
-            assert!(call.allowed_in(state), "{call:?} in {state}");
+            assert!(
+                call.allowed_in(FmuKind::CoSimulation, state),
+                "{call:?} in {state}"
+            );
         }
         for state in [
             S::Instantiated,
@@ -222,11 +338,42 @@ mod tests {
             S::Error,
             S::Fatal,
         ] {
-            assert!(!Call::DoStep.allowed_in(state), "DoStep in {state}");
+            assert!(
+                !Call::DoStep.allowed_in(FmuKind::CoSimulation, state),
+                "DoStep in {state}"
+            );
         }
-        assert!(!Call::GetReal.allowed_in(S::Instantiated));
-        assert!(!Call::Reset.allowed_in(S::Fatal));
-        assert!(!Call::Terminate.allowed_in(S::Instantiated));
+        let cs = FmuKind::CoSimulation;
+        assert!(!Call::GetReal.allowed_in(cs, S::Instantiated));
+        assert!(!Call::Reset.allowed_in(cs, S::Fatal));
+        assert!(!Call::Terminate.allowed_in(cs, S::Instantiated));
+        assert!(
+            !Call::GetDerivatives.allowed_in(cs, S::StepComplete),
+            "ME calls are illegal in a CS instance"
+        );
+    }
+
+    #[test]
+    fn the_model_exchange_sequence_is_legal_and_cs_calls_are_not() {
+        let me = FmuKind::ModelExchange;
+        let sequence = [
+            (Call::EnterInitializationMode, S::Instantiated),
+            (Call::ExitInitializationMode, S::InitializationMode),
+            (Call::NewDiscreteStates, S::EventMode),
+            (Call::EnterContinuousTimeMode, S::EventMode),
+            (Call::SetTime, S::ContinuousTimeMode),
+            (Call::SetContinuousStates, S::ContinuousTimeMode),
+            (Call::GetDerivatives, S::ContinuousTimeMode),
+            (Call::CompletedIntegratorStep, S::ContinuousTimeMode),
+            (Call::EnterEventMode, S::ContinuousTimeMode),
+            (Call::Terminate, S::EventMode),
+        ];
+        for (call, state) in sequence {
+            assert!(call.allowed_in(me, state), "{call:?} in {state}");
+        }
+        assert!(!Call::NewDiscreteStates.allowed_in(me, S::ContinuousTimeMode));
+        assert!(!Call::CompletedIntegratorStep.allowed_in(me, S::EventMode));
+        assert!(!Call::DoStep.allowed_in(me, S::EventMode));
     }
 
     #[test]

@@ -147,7 +147,8 @@ pub fn index_html(md: &ModelDescription) -> String {
 <body>
 <h1>{name}: a towed caster wheel that shimmies</h1>
 <p>{description}</p>
-<p>FMI 2.0 Co-Simulation, <code>modelIdentifier</code> <code>{id}</code>, GUID <code>{guid}</code>.</p>
+<p>FMI 2.0 Co-Simulation and Model Exchange (three event indicators; directional derivatives),
+<code>modelIdentifier</code> <code>{id}</code>, GUID <code>{guid}</code>.</p>
 
 <h2>The model</h2>
 <p>From <em>Nonlinear analysis of a shimmying wheel with contact-force characteristics featuring higher-order

@@ -1,0 +1,107 @@
+"""The Model Exchange interface of the same FMU in FMPy: CVode against our Co-Simulation result, forward Euler
+converging at first order, and directional derivatives against central differences of fmi2GetDerivatives."""
+
+import ctypes
+import os
+import pathlib
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi2 import FMU2Model
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+FMU = os.environ.get("CASTER_WHEEL_FMU", str(ROOT / "target" / "fmu" / "CasterWheel.fmu"))
+STATES = ["psi", "Omega", "qL"]
+
+
+def regime_changes(result):
+    return int(np.count_nonzero(np.diff(result["regime"])))
+
+
+@pytest.fixture(scope="module")
+def cs_run():
+    return simulate_fmu(FMU, fmi_type="CoSimulation", stop_time=10.0, output_interval=1e-3,
+                        relative_tolerance=1e-10, output=STATES + ["regime"])
+
+
+def test_cvode_on_model_exchange_agrees_with_co_simulation(cs_run):
+    me = simulate_fmu(FMU, fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-10, stop_time=10.0,
+                      output_interval=1e-3, output=STATES + ["regime"])
+    # fmpy records the event points too: read the ME run on the CS grid.
+    for name in STATES:
+        on_grid = np.interp(cs_run["time"], me["time"], me[name])
+        # Both solvers at 1e-10 relative: what is left is CVode's global error over 10 s of shimmy.
+        np.testing.assert_allclose(on_grid, cs_run[name], rtol=0, atol=1e-6, err_msg=name)
+    assert regime_changes(me) == regime_changes(cs_run) > 10
+
+
+def test_forward_euler_on_model_exchange_converges_at_first_order():
+    stop = 2.0
+    reference = simulate_fmu(FMU, fmi_type="CoSimulation", stop_time=stop, output_interval=1e-2,
+                             relative_tolerance=1e-12, output=STATES)
+    errors = []
+    for h in [4e-4, 2e-4, 1e-4]:
+        # fmpy's Euler takes one step per output interval.
+        r = simulate_fmu(FMU, fmi_type="ModelExchange", solver="Euler", step_size=h, stop_time=stop,
+                         output_interval=h, output=STATES)
+        errors.append(abs(r["psi"][-1] - reference["psi"][-1]))
+    ratios = [errors[i] / errors[i + 1] for i in range(2)]
+    assert all(1.7 < q < 2.3 for q in ratios), (errors, ratios)
+
+
+def model_at(x, speed=1.0):
+    md = read_model_description(FMU)
+    fmu = FMU2Model(guid=md.guid, unzipDirectory=extract(FMU), modelIdentifier="CasterWheel",
+                    instanceName="dirder")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu.setReal([vr["V"]], [speed])
+    fmu.enterContinuousTimeMode()
+    set_states(fmu, x)
+    # The region follows q_L at an event.
+    fmu.enterEventMode()
+    fmu.newDiscreteStates()
+    fmu.enterContinuousTimeMode()
+    return fmu, vr
+
+
+def set_states(fmu, x):
+    fmu.setContinuousStates((ctypes.c_double * 3)(*x), 3)
+
+
+def derivatives(fmu):
+    dx = (ctypes.c_double * 3)()
+    fmu.getDerivatives(dx, 3)
+    return np.array(dx)
+
+
+@pytest.mark.parametrize("q", [-0.5, -0.1, 0.1, 0.5])
+def test_directional_derivatives_equal_central_differences_in_every_region(q):
+    x = np.array([0.05, 0.3, q])
+    fmu, vr = model_at(x)
+    regime = fmu.getInteger([vr["regime"]])[0]
+    assert regime == {-0.5: -2, -0.1: -1, 0.1: 1, 0.5: 2}[q]
+    unknowns = [vr["der(psi)"], vr["der(Omega)"], vr["der(qL)"]]
+    nominal = np.array([0.1, 1.0, 0.01])
+    for j, name in enumerate(STATES):
+        analytic = np.array(fmu.getDirectionalDerivative(unknowns, [vr[name]], [1.0]))
+        h = 1e-6 * nominal[j]
+        e = np.eye(3)[j] * h
+        set_states(fmu, x + e)
+        plus = derivatives(fmu)
+        set_states(fmu, x - e)
+        minus = derivatives(fmu)
+        set_states(fmu, x)
+        np.testing.assert_allclose(analytic, (plus - minus) / (2 * h), rtol=1e-6, atol=1e-6, err_msg=name)
+    analytic = np.array(fmu.getDirectionalDerivative(unknowns, [vr["V"]], [1.0]))
+    fmu.setReal([vr["V"]], [1.0 + 1e-6])
+    plus = derivatives(fmu)
+    fmu.setReal([vr["V"]], [1.0 - 1e-6])
+    minus = derivatives(fmu)
+    np.testing.assert_allclose(analytic, (plus - minus) / 2e-6, rtol=1e-6, atol=1e-6, err_msg="V")
+    fmu.terminate()
+    fmu.freeInstance()
