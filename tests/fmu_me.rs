@@ -1,0 +1,189 @@
+//! The Model Exchange interface of the packaged FMU through its C ABI, driven by an importer of our own: RK4 at
+//! a fixed step, event detection on the sign of the event indicators, crossings located by bisection on the
+//! step, event mode at each crossing. Its result must match the Co-Simulation run.
+
+mod support;
+
+use std::path::PathBuf;
+
+use caster_wheel::params::Parameters;
+use caster_wheel::simulation::Simulation;
+use caster_wheel::variables::{start_speed, start_state, IntegerVar};
+use fmi::fmi2::instance::{Common as _, InstanceME, ModelExchange as _};
+use fmi::EventFlags;
+
+fn instance(name: &str) -> InstanceME {
+    let path = std::env::var_os("CASTER_WHEEL_FMU")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/fmu/CasterWheel.fmu")
+        });
+    assert!(
+        path.exists(),
+        "{} is missing: run `cargo xtask bundle`",
+        path.display()
+    );
+    // The import owns the unpacked directory; keeping it alive for the test's duration is what a leak buys.
+    let import = Box::leak(Box::new(support::import(&path).unwrap()));
+    let mut inst = import
+        .instantiate_me(&support::unique_name(name), false, false)
+        .unwrap();
+    inst.setup_experiment(None, 0.0, Some(10.0)).unwrap();
+    inst.enter_initialization_mode().unwrap();
+    inst.exit_initialization_mode().unwrap();
+    event_iteration(&mut inst);
+    inst.enter_continuous_time_mode().unwrap();
+    inst
+}
+
+fn event_iteration(inst: &mut InstanceME) {
+    let mut flags = EventFlags::default();
+    loop {
+        flags.reset();
+        inst.new_discrete_states(&mut flags).unwrap();
+        assert!(!flags.terminate_simulation);
+        if !flags.discrete_states_need_update {
+            break;
+        }
+    }
+}
+
+fn regime(inst: &mut InstanceME) -> i32 {
+    let mut r = [0];
+    inst.get_integer(&[IntegerVar::regime.vr()], &mut r)
+        .unwrap();
+    r[0]
+}
+
+fn indicators(inst: &mut InstanceME, t: f64, x: &[f64; 3]) -> [f64; 3] {
+    inst.set_time(t).unwrap();
+    inst.set_continuous_states(x).unwrap();
+    let mut z = [0.0; 3];
+    inst.get_event_indicators(&mut z).unwrap();
+    z
+}
+
+fn derivatives(inst: &mut InstanceME, t: f64, x: &[f64; 3]) -> [f64; 3] {
+    inst.set_time(t).unwrap();
+    inst.set_continuous_states(x).unwrap();
+    let mut dx = [0.0; 3];
+    inst.get_derivatives(&mut dx).unwrap();
+    dx
+}
+
+/// One classical RK4 step of the importer, through fmi2GetDerivatives.
+fn rk4(inst: &mut InstanceME, t: f64, x: [f64; 3], h: f64) -> [f64; 3] {
+    let add =
+        |x: [f64; 3], k: [f64; 3], s: f64| [x[0] + s * k[0], x[1] + s * k[1], x[2] + s * k[2]];
+    let k1 = derivatives(inst, t, &x);
+    let k2 = derivatives(inst, t + h / 2.0, &add(x, k1, h / 2.0));
+    let k3 = derivatives(inst, t + h / 2.0, &add(x, k2, h / 2.0));
+    let k4 = derivatives(inst, t + h, &add(x, k3, h));
+    std::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+}
+
+fn sign_changed(a: &[f64; 3], b: &[f64; 3]) -> bool {
+    a.iter().zip(b).any(|(a, b)| (*a >= 0.0) != (*b >= 0.0))
+}
+
+#[test]
+fn an_rk4_importer_with_event_location_matches_co_simulation() {
+    let mut inst = instance("me-rk4");
+    let (t_end, h): (f64, f64) = (10.0, 1e-3);
+    let s = start_state();
+    let (mut t, mut x) = (0.0, [s[0], s[1], s[2]]);
+    let mut z = indicators(&mut inst, t, &x);
+    let mut changes = 0;
+    while t < t_end - 1e-12 {
+        let step = h.min(t_end - t);
+        let next = rk4(&mut inst, t, x, step);
+        let z_next = indicators(&mut inst, t + step, &next);
+        if !sign_changed(&z, &z_next) {
+            let mut enter = false;
+            let mut terminate = false;
+            inst.completed_integrator_step(true, &mut enter, &mut terminate)
+                .unwrap();
+            assert!(!enter && !terminate);
+            (t, x, z) = (t + step, next, z_next);
+            continue;
+        }
+        // Bisect the step length until the crossing is bracketed to 1e-12 s, then take the step past it.
+        let (mut lo, mut hi) = (0.0, step);
+        while hi - lo > 1e-12 {
+            let mid = 0.5 * (lo + hi);
+            let xm = rk4(&mut inst, t, x, mid);
+            if sign_changed(&z, &indicators(&mut inst, t + mid, &xm)) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        let before = regime(&mut inst);
+        x = rk4(&mut inst, t, x, hi);
+        t += hi;
+        z = indicators(&mut inst, t, &x);
+        inst.enter_event_mode().unwrap();
+        event_iteration(&mut inst);
+        inst.enter_continuous_time_mode().unwrap();
+        assert_ne!(
+            regime(&mut inst),
+            before,
+            "the region changes at the located crossing, t = {t}"
+        );
+        changes += 1;
+    }
+
+    let mut sim = Simulation::new(
+        Parameters::default(),
+        start_speed(),
+        start_state(),
+        0.0,
+        1e-11,
+    );
+    let mut events = 0;
+    sim.advance_to(t_end, &mut |_| events += 1).unwrap();
+    assert_eq!(changes, events);
+    for (i, (got, want)) in x.iter().zip(sim.state().iter()).enumerate() {
+        // RK4 at 1 ms: a global error of order h^4 times the shimmy's frequency scale, ~1e-9.
+        eprintln!(
+            "ME (RK4, 1 ms) vs CS, state {i}: difference {:e}",
+            got - want
+        );
+        assert!((got - want).abs() < 1e-7, "state {i}: {got} vs {want}");
+    }
+}
+
+#[test]
+fn crossings_an_importer_step_skips_over_leave_the_region_consistent_with_ql() {
+    let mut inst = instance("me-double");
+    let at = |inst: &mut InstanceME, q: f64| -> i32 {
+        indicators(inst, 0.0, &[0.01, 0.0, q]);
+        inst.enter_event_mode().unwrap();
+        event_iteration(inst);
+        inst.enter_continuous_time_mode().unwrap();
+        regime(inst)
+    };
+    assert_eq!(at(&mut inst, 0.01), 1);
+    // One crossing seen by the importer: the indicator changed sign, the region follows.
+    assert_eq!(at(&mut inst, -0.01), -1);
+    // Two crossings within one importer step: the sign at the step's ends is the same and so is the region,
+    // which is still the one that contains qL.
+    indicators(&mut inst, 0.0, &[0.01, 0.0, 0.02]);
+    assert_eq!(at(&mut inst, -0.02), -1);
+    // And a jump across q_crit and zero at once lands in the sliding region.
+    assert_eq!(at(&mut inst, 0.5), 2);
+    let dx = derivatives(&mut inst, 0.0, &[0.01, 0.0, 0.5]);
+    let want = caster_wheel::dynamics::Dynamics::new(Parameters::default()).rhs(
+        caster_wheel::tyre::Region::SlidingPos,
+        start_speed(),
+        &caster_wheel::dynamics::State::new(0.01, 0.0, 0.5),
+    );
+    for i in 0..3 {
+        assert!(
+            (dx[i] - want[i]).abs() <= 1e-12 * want[i].abs().max(1.0),
+            "{i}: {} vs {}",
+            dx[i],
+            want[i]
+        );
+    }
+}
