@@ -8,6 +8,8 @@
 
 use nalgebra::SVector;
 
+use crate::snapshot::{Persist, Reader, SnapshotError, Writer};
+
 /// Number of stages of the 8th-order step (the 13th, f(t+h, y_new), is the next step's first: FSAL).
 const STAGES: usize = 12;
 /// Stages including the three extra ones of the dense output.
@@ -572,6 +574,87 @@ pub fn bisect(
         }
     }
     (t_in, t_out)
+}
+
+impl Persist for Stats {
+    fn save(&self, w: &mut Writer) {
+        [self.rhs_evals, self.accepted, self.rejected]
+            .iter()
+            .for_each(|n| n.save(w));
+    }
+    fn load(r: &mut Reader) -> Result<Stats, SnapshotError> {
+        Ok(Stats {
+            rhs_evals: u64::load(r)?,
+            accepted: u64::load(r)?,
+            rejected: u64::load(r)?,
+        })
+    }
+}
+
+impl<const N: usize> Persist for Tolerances<N> {
+    fn save(&self, w: &mut Writer) {
+        self.rtol.save(w);
+        self.atol.save(w);
+    }
+    fn load(r: &mut Reader) -> Result<Self, SnapshotError> {
+        Ok(Tolerances {
+            rtol: f64::load(r)?,
+            atol: SVector::load(r)?,
+        })
+    }
+}
+
+impl<const N: usize> Persist for DenseOutput<N> {
+    fn save(&self, w: &mut Writer) {
+        [self.t_old, self.h, self.t_end]
+            .iter()
+            .for_each(|x| x.save(w));
+        self.y_old.save(w);
+        self.coeffs.iter().for_each(|c| c.save(w));
+    }
+    fn load(r: &mut Reader) -> Result<Self, SnapshotError> {
+        let (t_old, h, t_end, y_old) = (
+            f64::load(r)?,
+            f64::load(r)?,
+            f64::load(r)?,
+            SVector::load(r)?,
+        );
+        let mut coeffs = [SVector::zeros(); 7];
+        for c in coeffs.iter_mut() {
+            *c = SVector::load(r)?;
+        }
+        Ok(DenseOutput {
+            t_old,
+            h,
+            t_end,
+            y_old,
+            coeffs,
+        })
+    }
+}
+
+/// Everything, so that a restored integrator takes the same steps as the one that was saved.
+impl<const N: usize> Persist for Dop853<N> {
+    fn save(&self, w: &mut Writer) {
+        self.t.save(w);
+        self.y.save(w);
+        self.f.save(w);
+        self.h.save(w);
+        self.tol.save(w);
+        self.dense.save(w);
+        self.stats.save(w);
+    }
+    fn load(r: &mut Reader) -> Result<Self, SnapshotError> {
+        Ok(Dop853 {
+            t: f64::load(r)?,
+            y: SVector::load(r)?,
+            f: SVector::load(r)?,
+            h: f64::load(r)?,
+            tol: Tolerances::load(r)?,
+            dense: Option::load(r)?,
+            stats: Stats::load(r)?,
+        })
+    }
 }
 
 #[cfg(test)]

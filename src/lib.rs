@@ -12,6 +12,7 @@
 //! - [`model_exchange`]: the continuous state and the region as a discrete state, for importers' solvers.
 //! - [`simulation`]: time stepping across the switching surfaces (what `fmi2DoStep` calls).
 //! - [`signal`]: amplitude and frequency of a simulated shimmy.
+//! - [`snapshot`]: the byte encoding of FMU states.
 //! - [`stability`]: linear stability of the straight-line motion.
 //! - [`variables`]: the variables of modelDescription.xml (generated) mapped to the model.
 //! - `fmi2`: the C ABI, the only module that touches raw pointers.
@@ -23,6 +24,7 @@ pub mod model_exchange;
 pub mod params;
 pub mod signal;
 pub mod simulation;
+pub mod snapshot;
 pub mod stability;
 pub mod tyre;
 pub mod variables;

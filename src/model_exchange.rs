@@ -4,6 +4,7 @@
 
 use crate::dynamics::{Dynamics, State, QL};
 use crate::params::Parameters;
+use crate::snapshot::{Persist, Reader, SnapshotError, Writer};
 use crate::tyre::{switching_functions, Region};
 
 /// What the importer sees of the model between `fmi2ExitInitializationMode` and `fmi2Terminate`.
@@ -74,6 +75,27 @@ impl ContinuousModel {
     pub fn outside_domain(&self) -> bool {
         let q = self.state[QL];
         !self.state.iter().all(|x| x.is_finite()) || q.abs() > self.dynamics.ql_limit()
+    }
+}
+
+impl Persist for ContinuousModel {
+    fn save(&self, w: &mut Writer) {
+        self.dynamics.params.save(w);
+        self.speed.save(w);
+        self.time.save(w);
+        self.state.save(w);
+        self.region.save(w);
+        self.events.save(w);
+    }
+    fn load(r: &mut Reader) -> Result<ContinuousModel, SnapshotError> {
+        Ok(ContinuousModel {
+            dynamics: Dynamics::new(Parameters::load(r)?),
+            speed: f64::load(r)?,
+            time: f64::load(r)?,
+            state: State::load(r)?,
+            region: Region::load(r)?,
+            events: u64::load(r)?,
+        })
     }
 }
 

@@ -12,6 +12,7 @@ use nalgebra::Vector3;
 use crate::dynamics::{Dynamics, State, QL};
 use crate::integrator::{bisect, DenseOutput, Dop853, Stats, StepError, Tolerances};
 use crate::params::Parameters;
+use crate::snapshot::{Persist, Reader, SnapshotError, Writer};
 use crate::tyre::{Region, Surface};
 
 /// Events are located to this many seconds (the bracket width of the bisection).
@@ -354,6 +355,91 @@ impl Simulation {
         }
         self.disarmed = disarmed;
         None
+    }
+}
+
+impl Persist for Disarmed {
+    fn save(&self, w: &mut Writer) {
+        self.level.save(w);
+        self.side.save(w);
+    }
+    fn load(r: &mut Reader) -> Result<Disarmed, SnapshotError> {
+        Ok(Disarmed {
+            level: f64::load(r)?,
+            side: f64::load(r)?,
+        })
+    }
+}
+
+impl Persist for SimError {
+    fn save(&self, w: &mut Writer) {
+        match *self {
+            SimError::LeftDomain {
+                time,
+                state,
+                ql_limit,
+            } => {
+                w.put_u8(0);
+                time.save(w);
+                state.save(w);
+                ql_limit.save(w);
+            }
+            SimError::Stalled { time, h } => {
+                w.put_u8(1);
+                time.save(w);
+                h.save(w);
+            }
+        }
+    }
+    fn load(r: &mut Reader) -> Result<SimError, SnapshotError> {
+        match r.u8("a simulation error")? {
+            0 => Ok(SimError::LeftDomain {
+                time: f64::load(r)?,
+                state: State::load(r)?,
+                ql_limit: f64::load(r)?,
+            }),
+            1 => Ok(SimError::Stalled {
+                time: f64::load(r)?,
+                h: f64::load(r)?,
+            }),
+            v => Err(SnapshotError::BadValue {
+                what: "a simulation error",
+                value: v.into(),
+            }),
+        }
+    }
+}
+
+/// The whole simulation, integrator included: a restored one continues exactly as the saved one would have.
+/// The equations are rebuilt from the parameters, which gives the same bits.
+impl Persist for Simulation {
+    fn save(&self, w: &mut Writer) {
+        self.dynamics.params.save(w);
+        self.speed.save(w);
+        self.active_region.save(w);
+        self.dense_region.save(w);
+        self.integrator.save(w);
+        self.disarmed.save(w);
+        self.domain_exit.save(w);
+        self.time.save(w);
+        self.state.save(w);
+        self.state_region.save(w);
+        self.events.save(w);
+    }
+    fn load(r: &mut Reader) -> Result<Simulation, SnapshotError> {
+        Ok(Simulation {
+            dynamics: Dynamics::new(Parameters::load(r)?),
+            speed: f64::load(r)?,
+            active_region: Region::load(r)?,
+            dense_region: Region::load(r)?,
+            integrator: Dop853::load(r)?,
+            disarmed: Option::load(r)?,
+            domain_exit: Option::load(r)?,
+            time: f64::load(r)?,
+            state: State::load(r)?,
+            state_region: Region::load(r)?,
+            events: u64::load(r)?,
+        })
     }
 }
 

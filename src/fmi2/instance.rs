@@ -8,6 +8,7 @@ use crate::dynamics::{Dynamics, State, PSI, QL};
 use crate::model_exchange::ContinuousModel;
 use crate::params::Parameters;
 use crate::simulation::{Event, Simulation, NOMINALS};
+use crate::snapshot::{Persist, Reader, SnapshotError, Writer};
 use crate::tyre::{Region, Tyre};
 use crate::variables::{
     derivative_index, start_speed, start_state, state_index, Causality, IntegerVar, RealVar,
@@ -170,6 +171,11 @@ impl Instance {
     /// The logger, for messages the entry points write themselves.
     pub fn logger(&self) -> &Logger {
         &self.logger
+    }
+
+    /// The interface the instance was created for.
+    pub fn kind(&self) -> FmuKind {
+        self.kind
     }
 
     /// The state of the state machine.
@@ -740,6 +746,132 @@ impl Instance {
             StatusKind::Terminated => Ok(self.terminated),
             other => Err(status_not_provided(other, "Boolean")),
         }
+    }
+}
+
+/// What an FMU state holds: everything of an instance but the importer's logger and resource directory.
+#[derive(Clone, Debug)]
+pub struct Saved {
+    kind: FmuKind,
+    state: ModelState,
+    setup: Setup,
+    sim: Option<Simulation>,
+    me: Option<ContinuousModel>,
+    last_successful_time: f64,
+    terminated: bool,
+}
+
+impl Saved {
+    /// The interface of the instance it was taken from.
+    pub fn kind(&self) -> FmuKind {
+        self.kind
+    }
+}
+
+const MODEL_STATES: [ModelState; 10] = [
+    ModelState::Instantiated,
+    ModelState::InitializationMode,
+    ModelState::EventMode,
+    ModelState::ContinuousTimeMode,
+    ModelState::StepComplete,
+    ModelState::StepFailed,
+    ModelState::StepCanceled,
+    ModelState::Terminated,
+    ModelState::Error,
+    ModelState::Fatal,
+];
+
+impl Persist for Saved {
+    fn save(&self, w: &mut Writer) {
+        w.put_u8(u8::from(self.kind == FmuKind::CoSimulation));
+        w.put_u8(
+            MODEL_STATES
+                .iter()
+                .position(|s| *s == self.state)
+                .expect("every state is listed") as u8,
+        );
+        let Setup {
+            params,
+            x0,
+            speed,
+            experiment,
+        } = &self.setup;
+        params.save(w);
+        x0.save(w);
+        speed.save(w);
+        experiment.start.save(w);
+        experiment.stop.save(w);
+        experiment.tolerance.save(w);
+        self.sim.save(w);
+        self.me.save(w);
+        self.last_successful_time.save(w);
+        self.terminated.save(w);
+    }
+
+    fn load(r: &mut Reader) -> Result<Saved, SnapshotError> {
+        let kind = if r.bool("the interface")? {
+            FmuKind::CoSimulation
+        } else {
+            FmuKind::ModelExchange
+        };
+        let index = r.u8("the state-machine state")?;
+        let state = *MODEL_STATES
+            .get(usize::from(index))
+            .ok_or(SnapshotError::BadValue {
+                what: "the state-machine state",
+                value: index.into(),
+            })?;
+        let setup = Setup {
+            params: Parameters::load(r)?,
+            x0: State::load(r)?,
+            speed: f64::load(r)?,
+            experiment: Experiment {
+                start: f64::load(r)?,
+                stop: Option::load(r)?,
+                tolerance: f64::load(r)?,
+            },
+        };
+        Ok(Saved {
+            kind,
+            state,
+            setup,
+            sim: Option::load(r)?,
+            me: Option::load(r)?,
+            last_successful_time: f64::load(r)?,
+            terminated: bool::load(r)?,
+        })
+    }
+}
+
+impl Instance {
+    /// `fmi2GetFMUstate`: a copy of everything the model is.
+    pub fn save_state(&self) -> Saved {
+        Saved {
+            kind: self.kind,
+            state: self.state,
+            setup: self.setup.clone(),
+            sim: self.sim.clone(),
+            me: self.me,
+            last_successful_time: self.last_successful_time,
+            terminated: self.terminated,
+        }
+    }
+
+    /// `fmi2SetFMUstate`: the instance becomes exactly what it was when `saved` was taken.
+    pub fn restore_state(&mut self, saved: &Saved) -> Result<(), Problem> {
+        if saved.kind != self.kind {
+            return Err(Problem::error(format!(
+                "the FMU state was taken from a {:?} instance; this one is {:?}",
+                saved.kind, self.kind
+            )));
+        }
+        self.state = saved.state;
+        self.setup = saved.setup.clone();
+        self.sim = saved.sim.clone();
+        self.me = saved.me;
+        self.last_successful_time = saved.last_successful_time;
+        self.terminated = saved.terminated;
+        Ok(())
     }
 }
 

@@ -7,6 +7,7 @@
 //! and an array is valid for the length passed with it.
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
+pub mod fmu_state;
 pub mod instance;
 pub mod logger;
 pub mod resource;
@@ -449,25 +450,53 @@ pub unsafe extern "C" fn fmi2SetString(
     }
 }
 
+/// The handle behind an `fmi2FMUstate`, refusing NULL and pointers without our tag.
+unsafe fn handle<'a>(state: fmi2FMUstate) -> Result<&'a mut fmu_state::Handle, Problem> {
+    if state.is_null() {
+        return Err(Problem::error("FMUstate is NULL"));
+    }
+    // SAFETY: a non-NULL FMUstate is one this library returned and the importer has not freed (its contract);
+    // the tag check catches some violations of that contract.
+    let handle = unsafe { &mut *(state as *mut fmu_state::Handle) };
+    if handle.is_valid() {
+        Ok(handle)
+    } else {
+        Err(Problem::error("FMUstate is not a live state of this FMU"))
+    }
+}
+
+/// Stores `saved` in `*slot`: a new handle if it is NULL, else the existing handle is overwritten (FMI-NOTES
+/// item 8).
+unsafe fn store(slot: *mut fmi2FMUstate, saved: instance::Saved) -> Result<(), Problem> {
+    let slot = unsafe { output(slot, 1, "FMUstate") }?;
+    if slot[0].is_null() {
+        slot[0] = Box::into_raw(Box::new(fmu_state::Handle::new(saved))) as fmi2FMUstate;
+    } else {
+        // SAFETY: a non-NULL *FMUstate passed to be overwritten is one of ours (the importer's contract).
+        unsafe { handle(slot[0]) }?.saved = saved;
+    }
+    Ok(())
+}
+
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(
     c: fmi2Component,
-    _FMUstate: *mut fmi2FMUstate,
+    FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    // SAFETY: `FMUstate` points to one writable handle slot (the importer's contract).
     unsafe {
-        with_instance(c, Call::GetFMUstate, |_| {
-            Err(unsupported("canGetAndSetFMUstate=\"false\""))
+        with_instance(c, Call::GetFMUstate, |inst| {
+            store(FMUstate, inst.save_state())
         })
     }
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, _FMUstate: fmi2FMUstate) -> fmi2Status {
-    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
+    // SAFETY: `FMUstate` is a handle of ours (the importer's contract; checked by its tag).
     unsafe {
-        with_instance(c, Call::SetFMUstate, |_| {
-            Err(unsupported("canGetAndSetFMUstate=\"false\""))
+        with_instance(c, Call::SetFMUstate, |inst| {
+            inst.restore_state(&handle(FMUstate)?.saved)
         })
     }
 }
@@ -477,17 +506,17 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    // SAFETY: `FMUstate` is NULL or points to a state handle (the importer's contract); `c` as above.
+    // SAFETY: `FMUstate` is NULL or points to a handle slot (the importer's contract).
     unsafe {
         with_instance(c, Call::FreeFMUstate, |_| {
-            // Freeing nothing is a no-op (FMI-NOTES item 2); this FMU never hands out a state to free.
+            // Freeing nothing is a no-op (FMI-NOTES item 2).
             if FMUstate.is_null() || (*FMUstate).is_null() {
-                Ok(())
-            } else {
-                Err(unsupported(
-                    "canGetAndSetFMUstate=\"false\", so this state is not one of ours",
-                ))
+                return Ok(());
             }
+            handle(*FMUstate)?.invalidate();
+            drop(Box::from_raw(*FMUstate as *mut fmu_state::Handle));
+            *FMUstate = std::ptr::null_mut();
+            Ok(())
         })
     }
 }
@@ -495,13 +524,15 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     c: fmi2Component,
-    _FMUstate: fmi2FMUstate,
-    _size: *mut usize,
+    FMUstate: fmi2FMUstate,
+    size: *mut usize,
 ) -> fmi2Status {
-    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    // SAFETY: `FMUstate` is a handle of ours and `size` one writable usize (the importer's contract).
     unsafe {
         with_instance(c, Call::SerializedFMUstateSize, |_| {
-            Err(unsupported("canSerializeFMUstate=\"false\""))
+            let bytes = fmu_state::encode(&handle(FMUstate)?.saved);
+            output(size, 1, "size")?[0] = bytes.len();
+            Ok(())
         })
     }
 }
@@ -509,14 +540,23 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SerializeFMUstate(
     c: fmi2Component,
-    _FMUstate: fmi2FMUstate,
-    _serializedState: *mut fmi2Byte,
-    _size: usize,
+    FMUstate: fmi2FMUstate,
+    serializedState: *mut fmi2Byte,
+    size: usize,
 ) -> fmi2Status {
-    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    // SAFETY: `FMUstate` is a handle of ours and `serializedState` valid for `size` bytes (the importer's contract).
     unsafe {
         with_instance(c, Call::SerializeFMUstate, |_| {
-            Err(unsupported("canSerializeFMUstate=\"false\""))
+            let bytes = fmu_state::encode(&handle(FMUstate)?.saved);
+            if size < bytes.len() {
+                return Err(Problem::error(format!(
+                    "size = {size} refused: the state needs {} bytes (fmi2SerializedFMUstateSize)",
+                    bytes.len()
+                )));
+            }
+            let out = output(serializedState as *mut u8, bytes.len(), "serializedState")?;
+            out.copy_from_slice(&bytes);
+            Ok(())
         })
     }
 }
@@ -524,14 +564,22 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     c: fmi2Component,
-    _serializedState: *const fmi2Byte,
-    _size: usize,
-    _FMUstate: *mut fmi2FMUstate,
+    serializedState: *const fmi2Byte,
+    size: usize,
+    FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    // SAFETY: `serializedState` is valid for `size` bytes and `FMUstate` one handle slot (the importer's contract).
     unsafe {
-        with_instance(c, Call::DeSerializeFMUstate, |_| {
-            Err(unsupported("canSerializeFMUstate=\"false\""))
+        with_instance(c, Call::DeSerializeFMUstate, |inst| {
+            let bytes = input(serializedState as *const u8, size, "serializedState")?;
+            let saved = fmu_state::decode(bytes).map_err(Problem::error)?;
+            if saved.kind() != inst.kind() {
+                return Err(Problem::error(format!(
+                    "the FMU state was taken from a {:?} instance; this one is not",
+                    saved.kind()
+                )));
+            }
+            store(FMUstate, saved)
         })
     }
 }

@@ -108,3 +108,43 @@ def test_a_blow_up_ends_the_fmpy_run_at_the_last_valid_time(fmu):
     for name in STATES:
         assert np.all(np.isfinite(result[name])), name
     assert abs(result["qL"][-1]) > 0.5, "the run ends where qL leaves the model's domain"
+
+
+def test_fmpy_serializes_at_0_6_s_and_a_fresh_instance_continues_bit_for_bit(fmu):
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave
+
+    md = read_model_description(fmu)
+    directory = extract(fmu)
+    vrs = [v.valueReference for v in md.modelVariables if v.name in STATES]
+
+    def instance(name):
+        slave = FMU2Slave(guid=md.guid, unzipDirectory=directory, modelIdentifier="CasterWheel", instanceName=name)
+        slave.instantiate()
+        return slave
+
+    def steps(slave, ks):
+        rows = []
+        for k in ks:
+            slave.doStep(currentCommunicationPoint=k * 0.01, communicationStepSize=(k + 1) * 0.01 - k * 0.01)
+            rows.append(slave.getReal(vrs))
+        return rows
+
+    first = instance("first")
+    first.setupExperiment(startTime=0.0)
+    first.enterInitializationMode()
+    first.exitInitializationMode()
+    steps(first, range(60))
+    state = first.getFMUstate()
+    serialized = first.serializeFMUstate(state)
+    first.freeFMUstate(state)
+    uninterrupted = steps(first, range(60, 200))
+
+    second = instance("second")
+    restored = second.deSerializeFMUstate(serialized)
+    second.setFMUstate(restored)
+    second.freeFMUstate(restored)
+    assert steps(second, range(60, 200)) == uninterrupted
+    for slave in (first, second):
+        slave.terminate()
+        slave.freeInstance()

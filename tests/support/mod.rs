@@ -132,7 +132,8 @@ fn install_capture() {
     });
 }
 
-fn take_messages(name: &str) -> Log {
+/// Takes the messages an instance has logged so far.
+pub fn take_messages(name: &str) -> Log {
     let mut map = MESSAGES.lock().unwrap_or_else(|e| e.into_inner());
     map.get_or_insert_with(HashMap::new)
         .remove(name)

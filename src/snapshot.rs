@@ -1,0 +1,316 @@
+//! A self-contained byte encoding of the model's state (for `fmi2SerializeFMUstate`): little-endian numbers in
+//! a fixed order, no pointers, every read bounds-checked. Each type that is part of an FMU state says how it is
+//! written in [`Persist`]; the FMI layer adds the header and checksum.
+
+use std::fmt;
+
+use nalgebra::SVector;
+
+use crate::params::Parameters;
+use crate::tyre::{Region, Surface};
+use crate::variables::{Causality, RealVar};
+
+/// Why bytes could not be read back.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum SnapshotError {
+    /// The bytes end before `what` is complete.
+    Truncated {
+        /// What was being read.
+        what: &'static str,
+        /// Offset at which it started.
+        at: usize,
+    },
+    /// A tag or flag with a value no writer produces.
+    BadValue {
+        /// What was being read.
+        what: &'static str,
+        /// The value found.
+        value: u64,
+    },
+    /// Bytes left over after the last field.
+    TrailingBytes(usize),
+}
+
+impl fmt::Display for SnapshotError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SnapshotError::Truncated { what, at } => {
+                write!(f, "the bytes end inside {what} (offset {at})")
+            }
+            SnapshotError::BadValue { what, value } => {
+                write!(f, "{what} has the impossible value {value}")
+            }
+            SnapshotError::TrailingBytes(n) => write!(f, "{n} bytes are left over after the state"),
+        }
+    }
+}
+
+impl std::error::Error for SnapshotError {}
+
+/// Appends fields.
+#[derive(Debug, Default)]
+pub struct Writer {
+    bytes: Vec<u8>,
+}
+
+impl Writer {
+    /// An empty buffer.
+    pub fn new() -> Writer {
+        Writer::default()
+    }
+
+    /// The bytes written.
+    pub fn into_bytes(self) -> Vec<u8> {
+        self.bytes
+    }
+
+    /// Raw bytes.
+    pub fn put_bytes(&mut self, b: &[u8]) {
+        self.bytes.extend_from_slice(b);
+    }
+
+    /// A u64, little-endian.
+    pub fn put_u64(&mut self, v: u64) {
+        self.put_bytes(&v.to_le_bytes());
+    }
+
+    /// An f64 by its bits, so NaN payloads and signed zeros survive.
+    pub fn put_f64(&mut self, v: f64) {
+        self.put_u64(v.to_bits());
+    }
+
+    /// One byte.
+    pub fn put_u8(&mut self, v: u8) {
+        self.bytes.push(v);
+    }
+}
+
+/// Reads fields back in the order they were written.
+#[derive(Debug)]
+pub struct Reader<'a> {
+    bytes: &'a [u8],
+    pos: usize,
+}
+
+impl<'a> Reader<'a> {
+    /// A reader at the start of `bytes`.
+    pub fn new(bytes: &'a [u8]) -> Reader<'a> {
+        Reader { bytes, pos: 0 }
+    }
+
+    /// How many bytes have been read.
+    pub fn position(&self) -> usize {
+        self.pos
+    }
+
+    /// `n` raw bytes.
+    pub fn bytes(&mut self, n: usize, what: &'static str) -> Result<&'a [u8], SnapshotError> {
+        let end = self.pos.checked_add(n).filter(|&e| e <= self.bytes.len());
+        let end = end.ok_or(SnapshotError::Truncated { what, at: self.pos })?;
+        let out = &self.bytes[self.pos..end];
+        self.pos = end;
+        Ok(out)
+    }
+
+    /// A little-endian u64.
+    pub fn u64(&mut self, what: &'static str) -> Result<u64, SnapshotError> {
+        let b = self.bytes(8, what)?;
+        Ok(u64::from_le_bytes(b.try_into().expect("8 bytes")))
+    }
+
+    /// An f64 from its bits.
+    pub fn f64(&mut self, what: &'static str) -> Result<f64, SnapshotError> {
+        self.u64(what).map(f64::from_bits)
+    }
+
+    /// One byte.
+    pub fn u8(&mut self, what: &'static str) -> Result<u8, SnapshotError> {
+        Ok(self.bytes(1, what)?[0])
+    }
+
+    /// A flag written as 0 or 1.
+    pub fn bool(&mut self, what: &'static str) -> Result<bool, SnapshotError> {
+        match self.u8(what)? {
+            0 => Ok(false),
+            1 => Ok(true),
+            v => Err(SnapshotError::BadValue {
+                what,
+                value: v.into(),
+            }),
+        }
+    }
+
+    /// Fails unless every byte was read.
+    pub fn finish(self) -> Result<(), SnapshotError> {
+        match self.bytes.len() - self.pos {
+            0 => Ok(()),
+            n => Err(SnapshotError::TrailingBytes(n)),
+        }
+    }
+}
+
+/// A value that is part of an FMU state.
+pub trait Persist: Sized {
+    /// Appends the value.
+    fn save(&self, w: &mut Writer);
+    /// Reads a value written by [`Persist::save`].
+    fn load(r: &mut Reader) -> Result<Self, SnapshotError>;
+}
+
+impl Persist for f64 {
+    fn save(&self, w: &mut Writer) {
+        w.put_f64(*self);
+    }
+    fn load(r: &mut Reader) -> Result<f64, SnapshotError> {
+        r.f64("a real number")
+    }
+}
+
+impl Persist for u64 {
+    fn save(&self, w: &mut Writer) {
+        w.put_u64(*self);
+    }
+    fn load(r: &mut Reader) -> Result<u64, SnapshotError> {
+        r.u64("a counter")
+    }
+}
+
+impl Persist for bool {
+    fn save(&self, w: &mut Writer) {
+        w.put_u8(u8::from(*self));
+    }
+    fn load(r: &mut Reader) -> Result<bool, SnapshotError> {
+        r.bool("a flag")
+    }
+}
+
+impl<const N: usize> Persist for SVector<f64, N> {
+    fn save(&self, w: &mut Writer) {
+        self.iter().for_each(|x| w.put_f64(*x));
+    }
+    fn load(r: &mut Reader) -> Result<Self, SnapshotError> {
+        let mut v = SVector::<f64, N>::zeros();
+        for x in v.iter_mut() {
+            *x = r.f64("a vector")?;
+        }
+        Ok(v)
+    }
+}
+
+impl<T: Persist> Persist for Option<T> {
+    fn save(&self, w: &mut Writer) {
+        match self {
+            None => w.put_u8(0),
+            Some(v) => {
+                w.put_u8(1);
+                v.save(w);
+            }
+        }
+    }
+    fn load(r: &mut Reader) -> Result<Self, SnapshotError> {
+        Ok(if r.bool("an optional value's flag")? {
+            Some(T::load(r)?)
+        } else {
+            None
+        })
+    }
+}
+
+impl Persist for Region {
+    fn save(&self, w: &mut Writer) {
+        w.put_u8(self.code() as i8 as u8);
+    }
+    fn load(r: &mut Reader) -> Result<Region, SnapshotError> {
+        let byte = r.u8("a tyre region")?;
+        Region::from_code(i32::from(byte as i8)).ok_or(SnapshotError::BadValue {
+            what: "a tyre region",
+            value: byte.into(),
+        })
+    }
+}
+
+impl Persist for Surface {
+    fn save(&self, w: &mut Writer) {
+        let index = Surface::ALL
+            .iter()
+            .position(|s| s == self)
+            .expect("every surface is in ALL");
+        w.put_u8(index as u8);
+    }
+    fn load(r: &mut Reader) -> Result<Surface, SnapshotError> {
+        let byte = r.u8("a switching surface")?;
+        Surface::ALL
+            .get(usize::from(byte))
+            .copied()
+            .ok_or(SnapshotError::BadValue {
+                what: "a switching surface",
+                value: byte.into(),
+            })
+    }
+}
+
+/// The parameters, in the order of modelDescription.xml.
+fn parameter_vars() -> impl Iterator<Item = RealVar> {
+    RealVar::ALL
+        .into_iter()
+        .filter(|v| v.causality() == Causality::Parameter)
+}
+
+impl Persist for Parameters {
+    fn save(&self, w: &mut Writer) {
+        for v in parameter_vars() {
+            w.put_f64(self.get(v).expect("a parameter"));
+        }
+    }
+    fn load(r: &mut Reader) -> Result<Parameters, SnapshotError> {
+        let mut p = Parameters::default();
+        for v in parameter_vars() {
+            p.set(v, r.f64("a parameter")?);
+        }
+        Ok(p)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn values_round_trip_bit_for_bit_and_short_input_is_refused() {
+        let mut w = Writer::new();
+        let p = Parameters {
+            d_t: -0.0,
+            ..Parameters::default()
+        };
+        p.save(&mut w);
+        Some(Region::SlidingNeg).save(&mut w);
+        Surface::CritNeg.save(&mut w);
+        f64::NAN.save(&mut w);
+        let bytes = w.into_bytes();
+        let mut r = Reader::new(&bytes);
+        let q = Parameters::load(&mut r).unwrap();
+        assert_eq!(q.d_t.to_bits(), (-0.0f64).to_bits());
+        assert_eq!(
+            Option::<Region>::load(&mut r).unwrap(),
+            Some(Region::SlidingNeg)
+        );
+        assert_eq!(Surface::load(&mut r).unwrap(), Surface::CritNeg);
+        assert!(f64::load(&mut r).unwrap().is_nan());
+        r.finish().unwrap();
+        for cut in 0..bytes.len() {
+            let mut r = Reader::new(&bytes[..cut]);
+            let result = Parameters::load(&mut r)
+                .and_then(|_| Option::<Region>::load(&mut r))
+                .and_then(|_| Surface::load(&mut r))
+                .and_then(|_| f64::load(&mut r));
+            assert!(
+                matches!(result, Err(SnapshotError::Truncated { .. })),
+                "cut at {cut}"
+            );
+        }
+        assert!(matches!(
+            Region::load(&mut Reader::new(&[7])),
+            Err(SnapshotError::BadValue { .. })
+        ));
+    }
+}

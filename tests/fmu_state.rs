@@ -1,0 +1,221 @@
+//! FMU states through the C ABI: restoring and continuing equals the uninterrupted run bit for bit, in the same
+//! instance, a new instance and a new process; bad bytes are refused and change nothing.
+
+mod support;
+
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+use caster_wheel::variables::RealVar;
+use fmi::fmi2::import::Fmi2Import;
+use fmi::fmi2::instance::{CoSimulation as _, Common as _, InstanceCS};
+use fmi::traits::FmiStatus as _;
+
+const H: f64 = 1e-3;
+const STATES: [u32; 3] = [RealVar::psi.vr(), RealVar::Omega.vr(), RealVar::qL.vr()];
+
+fn fmu() -> &'static Fmi2Import {
+    static IMPORT: OnceLock<Fmi2Import> = OnceLock::new();
+    IMPORT.get_or_init(|| {
+        let path = std::env::var_os("CASTER_WHEEL_FMU")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| {
+                PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/fmu/CasterWheel.fmu")
+            });
+        assert!(
+            path.exists(),
+            "{} is missing: run `cargo xtask bundle`",
+            path.display()
+        );
+        support::import(&path).unwrap()
+    })
+}
+
+/// A fresh instance, initialized when `initialize`; returns it with its name (for its log).
+fn instance(initialize: bool) -> (InstanceCS, String) {
+    let name = support::unique_name("state");
+    let mut inst = fmu().instantiate_cs(&name, false, false).unwrap();
+    if initialize {
+        inst.setup_experiment(None, 0.0, Some(10.0)).unwrap();
+        inst.enter_initialization_mode().unwrap();
+        inst.exit_initialization_mode().unwrap();
+    }
+    (inst, name)
+}
+
+/// Steps k = from..to (communication points k·H) and returns the state bits after each.
+fn run(inst: &mut InstanceCS, from: usize, to: usize) -> Vec<[u64; 3]> {
+    (from..to)
+        .map(|k| {
+            inst.do_step(k as f64 * H, (k + 1) as f64 * H - k as f64 * H, true)
+                .unwrap();
+            read(inst)
+        })
+        .collect()
+}
+
+fn read(inst: &mut InstanceCS) -> [u64; 3] {
+    let mut x = [0.0; 3];
+    inst.get_real(&STATES, &mut x).unwrap();
+    x.map(f64::to_bits)
+}
+
+#[test]
+fn restore_and_continue_equals_the_uninterrupted_run_in_the_same_and_a_new_instance() {
+    let (mut inst, _) = instance(true);
+    run(&mut inst, 0, 3000);
+    let saved = inst.get_fmu_state().unwrap();
+    let bytes = inst.serialize_fmu_state(&saved).unwrap();
+    let uninterrupted = run(&mut inst, 3000, 10_000);
+
+    inst.set_fmu_state(&saved).ok().unwrap();
+    assert_eq!(run(&mut inst, 3000, 10_000), uninterrupted, "same instance");
+
+    let (mut other, _) = instance(false);
+    let restored = other.deserialize_fmu_state(&bytes).unwrap();
+    other.set_fmu_state(&restored).ok().unwrap();
+    assert_eq!(run(&mut other, 3000, 10_000), uninterrupted, "new instance");
+}
+
+#[test]
+fn get_fmu_state_into_an_existing_state_overwrites_it() {
+    let (mut inst, _) = instance(true);
+    run(&mut inst, 0, 1000);
+    let saved = inst.get_fmu_state().unwrap();
+    run(&mut inst, 1000, 2500);
+    inst.update_fmu_state(&saved).ok().unwrap();
+    let later = run(&mut inst, 2500, 4000);
+    inst.set_fmu_state(&saved).ok().unwrap();
+    assert_eq!(
+        run(&mut inst, 2500, 4000),
+        later,
+        "the state now holds t = 2.5 s, not 1 s"
+    );
+}
+
+const CHILD_STATE: &str = "CASTER_WHEEL_TEST_STATE";
+const CHILD_OUT: &str = "CASTER_WHEEL_TEST_OUT";
+
+#[test]
+fn restore_in_another_process_equals_the_uninterrupted_run() {
+    let (mut inst, _) = instance(true);
+    run(&mut inst, 0, 3000);
+    let saved = inst.get_fmu_state().unwrap();
+    let bytes = inst.serialize_fmu_state(&saved).unwrap();
+    let uninterrupted = run(&mut inst, 3000, 10_000);
+
+    let dir = std::env::temp_dir().join(support::unique_name(&format!(
+        "cw-state-{}",
+        std::process::id()
+    )));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (state_file, out_file) = (dir.join("state.bin"), dir.join("out.bin"));
+    std::fs::write(&state_file, &bytes).unwrap();
+    let status = std::process::Command::new(std::env::current_exe().unwrap())
+        .args([
+            "--ignored",
+            "--exact",
+            "child_process_restores_a_state",
+            "--test-threads",
+            "1",
+        ])
+        .env(CHILD_STATE, &state_file)
+        .env(CHILD_OUT, &out_file)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let out = std::fs::read(&out_file).unwrap();
+    let got: Vec<[u64; 3]> = out
+        .chunks_exact(24)
+        .map(|c| {
+            std::array::from_fn(|i| u64::from_le_bytes(c[8 * i..8 * i + 8].try_into().unwrap()))
+        })
+        .collect();
+    std::fs::remove_dir_all(&dir).ok();
+    assert_eq!(got, uninterrupted);
+}
+
+#[test]
+#[ignore = "the other process of restore_in_another_process_equals_the_uninterrupted_run"]
+fn child_process_restores_a_state() {
+    let (Some(state_file), Some(out_file)) =
+        (std::env::var_os(CHILD_STATE), std::env::var_os(CHILD_OUT))
+    else {
+        panic!("run by restore_in_another_process_equals_the_uninterrupted_run, which sets {CHILD_STATE}");
+    };
+    let bytes = std::fs::read(state_file).unwrap();
+    let (mut inst, _) = instance(false);
+    let state = inst.deserialize_fmu_state(&bytes).unwrap();
+    inst.set_fmu_state(&state).ok().unwrap();
+    let out: Vec<u8> = run(&mut inst, 3000, 10_000)
+        .iter()
+        .flatten()
+        .flat_map(|b| b.to_le_bytes())
+        .collect();
+    std::fs::write(out_file, out).unwrap();
+}
+
+/// FNV-1a 64, written again here to forge bytes whose only fault is the one under test.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x100_0000_01b3);
+    }
+    h
+}
+
+fn reseal(mut bytes: Vec<u8>) -> Vec<u8> {
+    let n = bytes.len() - 8;
+    let sum = fnv1a(&bytes[..n]);
+    bytes[n..].copy_from_slice(&sum.to_le_bytes());
+    bytes
+}
+
+#[test]
+fn bad_bytes_are_refused_with_a_reason_and_leave_the_instance_unchanged() {
+    let (mut inst, name) = instance(true);
+    run(&mut inst, 0, 3000);
+    let saved = inst.get_fmu_state().unwrap();
+    let good = inst.serialize_fmu_state(&saved).unwrap();
+    let before = read(&mut inst);
+    support::take_messages(&name);
+
+    let mut other_version = good.clone();
+    other_version[8] ^= 0x02;
+    let mut other_model = good.clone();
+    other_model[24 + 1] ^= 0x01;
+    let mut cases: Vec<(Vec<u8>, &str)> = vec![
+        (reseal(other_version), "format version"),
+        (reseal(other_model), "GUID"),
+        (good[..good.len() - 1].to_vec(), "truncated"),
+        (good[..40].to_vec(), "truncated"),
+        ([good.as_slice(), &[0]].concat(), "too long"),
+        (Vec::new(), "truncated"),
+        (b"not a state at all, just text".to_vec(), "magic"),
+    ];
+    for i in 40..good.len() - 8 {
+        let mut flipped = good.clone();
+        flipped[i] ^= 0x10;
+        cases.push((flipped, ""));
+    }
+    for (bytes, reason) in &cases {
+        assert!(
+            inst.deserialize_fmu_state(bytes).is_err(),
+            "accepted bytes of length {}",
+            bytes.len()
+        );
+        let log = support::take_messages(&name);
+        let line = log
+            .iter()
+            .find(|(l, _)| *l == log::Level::Error)
+            .map(|(_, m)| m.as_str())
+            .unwrap_or("");
+        assert!(
+            line.starts_with("fmi2DeSerializeFMUstate: ") && line.contains(reason),
+            "{line:?} lacks {reason:?}"
+        );
+    }
+    assert_eq!(read(&mut inst), before);
+    inst.do_step(3.0, H, true).unwrap();
+}
