@@ -162,3 +162,29 @@ fn start_values_set_before_initialization_take_effect() {
     assert!(tail(&damped) < 0.1 * 0.05, "{}", tail(&damped));
     assert!(tail(&base) > 0.05);
 }
+
+#[test]
+fn eight_threads_with_their_own_instances_give_the_sequential_results_bit_for_bit() {
+    let opts = |i: usize| Options {
+        start_values: vec![
+            (RealVar::V, 0.5 + 0.15 * i as f64),
+            (RealVar::psi, 0.01 + 0.01 * i as f64),
+        ],
+        steps: Steps::Fixed(1e-3),
+        ..Options::default()
+    };
+    let bits =
+        |t: &Trajectory| -> Vec<u64> { t.values.iter().flatten().map(|x| x.to_bits()).collect() };
+    let sequential: Vec<Vec<u64>> = (0..8)
+        .map(|i| bits(&support::simulate(fmu(), &opts(i)).unwrap()))
+        .collect();
+    let parallel: Vec<Vec<u64>> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..8)
+            .map(|i| s.spawn(move || bits(&support::simulate(fmu(), &opts(i)).unwrap())))
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for (i, (p, q)) in parallel.iter().zip(&sequential).enumerate() {
+        assert!(p == q, "thread {i} differs from its sequential run");
+    }
+}

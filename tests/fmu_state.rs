@@ -219,3 +219,36 @@ fn bad_bytes_are_refused_with_a_reason_and_leave_the_instance_unchanged() {
     assert_eq!(read(&mut inst), before);
     inst.do_step(3.0, H, true).unwrap();
 }
+
+#[test]
+fn after_a_blow_up_set_fmu_state_lets_the_master_continue() {
+    let name = support::unique_name("blowup");
+    let mut inst = fmu().instantiate_cs(&name, false, false).unwrap();
+    inst.setup_experiment(None, 0.0, Some(10.0)).unwrap();
+    inst.set_real(
+        &[RealVar::psi.vr(), RealVar::Omega.vr(), RealVar::V.vr()],
+        &[1.5, 10.0, 6.0],
+    )
+    .unwrap();
+    inst.enter_initialization_mode().unwrap();
+    inst.exit_initialization_mode().unwrap();
+    let saved = inst.get_fmu_state().unwrap();
+    assert!(matches!(
+        inst.do_step(0.0, 5.0, true),
+        Err(fmi::fmi2::Fmi2Error::Discard)
+    ));
+    assert!(inst.terminated().unwrap());
+    let last = inst.last_successful_time().unwrap();
+    assert!(last > 0.0 && last < 5.0);
+    assert!(read(&mut inst)
+        .iter()
+        .all(|b| f64::from_bits(*b).is_finite()));
+    // Back to t = 0, where the master can take smaller steps (or change V) and go on.
+    inst.set_fmu_state(&saved).ok().unwrap();
+    assert!(!inst.terminated().unwrap());
+    let mut t = 0.0;
+    while t + 0.01 < last {
+        inst.do_step(t, 0.01, true).unwrap();
+        t += 0.01;
+    }
+}

@@ -55,6 +55,8 @@ unsafe fn with_instance(
     // the standard forbids calling one instance from two threads at once, so this is the only reference.
     let inst = unsafe { &mut *(c as *mut Instance) };
     let outcome = catch_unwind(AssertUnwindSafe(|| {
+        #[cfg(test)]
+        tests::panic_if_asked();
         let result = inst.check(call).and_then(|()| body(inst));
         report(inst, call, result)
     }));
@@ -927,3 +929,78 @@ const _: () = {
     let _: fmi2GetBooleanStatusTYPE = Some(fmi2GetBooleanStatus);
     let _: fmi2GetStringStatusTYPE = Some(fmi2GetStringStatus);
 };
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::variables::RealVar;
+    use std::cell::Cell;
+
+    thread_local! {
+        static PANIC_NEXT: Cell<bool> = const { Cell::new(false) };
+    }
+
+    /// The test-only path into a panic inside an entry point.
+    pub(super) fn panic_if_asked() {
+        if PANIC_NEXT.with(|p| p.replace(false)) {
+            panic!("provoked by a test");
+        }
+    }
+
+    fn instantiate() -> fmi2Component {
+        let callbacks = fmi2CallbackFunctions {
+            logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: std::ptr::null_mut(),
+        };
+        let guid = std::ffi::CString::new(GUID).unwrap();
+        // SAFETY: every pointer is valid for the call.
+        unsafe {
+            fmi2Instantiate(
+                c"panic".as_ptr(),
+                fmi2Type_fmi2CoSimulation,
+                guid.as_ptr(),
+                std::ptr::null(),
+                &callbacks,
+                0,
+                0,
+            )
+        }
+    }
+
+    #[test]
+    fn a_panic_inside_an_entry_point_is_an_error_status_and_reset_recovers() {
+        let c = instantiate();
+        assert!(!c.is_null());
+        // SAFETY: `c` is live until fmi2FreeInstance; arrays are valid for their lengths.
+        unsafe {
+            assert_eq!(fmi2EnterInitializationMode(c), OK);
+            assert_eq!(fmi2ExitInitializationMode(c), OK);
+            PANIC_NEXT.with(|p| p.set(true));
+            assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), fmi2Status_fmi2Error);
+            assert_eq!(
+                (*(c as *mut Instance)).state(),
+                state_machine::ModelState::Error
+            );
+            assert_eq!(
+                fmi2DoStep(c, 0.0, 0.1, 1),
+                fmi2Status_fmi2Error,
+                "no stepping in the error state"
+            );
+            let (vr, mut psi) = ([RealVar::psi.vr()], [f64::NAN]);
+            assert_eq!(
+                fmi2GetReal(c, vr.as_ptr(), 1, psi.as_mut_ptr()),
+                OK,
+                "reads stay possible"
+            );
+            assert_eq!(psi[0], 0.01);
+            assert_eq!(fmi2Reset(c), OK);
+            assert_eq!(fmi2EnterInitializationMode(c), OK);
+            assert_eq!(fmi2ExitInitializationMode(c), OK);
+            assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), OK);
+            fmi2FreeInstance(c);
+        }
+    }
+}
