@@ -231,8 +231,8 @@ impl Call {
             | Call::FreeFMUstate
             | Call::SerializedFMUstateSize
             | Call::SerializeFMUstate
-            | Call::DeSerializeFMUstate
-            | Call::GetDirectionalDerivative => ME_ALIVE,
+            | Call::DeSerializeFMUstate => ME_ALIVE,
+            Call::GetDirectionalDerivative => ME_READABLE,
             Call::SetRealInputDerivatives
             | Call::GetRealOutputDerivatives
             | Call::DoStep
@@ -274,8 +274,8 @@ impl Call {
             | Call::FreeFMUstate
             | Call::SerializedFMUstateSize
             | Call::SerializeFMUstate
-            | Call::DeSerializeFMUstate
-            | Call::GetDirectionalDerivative => ALIVE,
+            | Call::DeSerializeFMUstate => ALIVE,
+            Call::GetDirectionalDerivative => READABLE,
             Call::EnterEventMode
             | Call::NewDiscreteStates
             | Call::EnterContinuousTimeMode
