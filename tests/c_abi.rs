@@ -10,6 +10,7 @@ use std::ptr::{null, null_mut};
 use std::sync::OnceLock;
 
 use caster_wheel::variables::{IntegerVar, RealVar, GUID};
+use fmi::fmi2::import::Fmi2Import;
 use fmi::traits::FmiImport as _;
 use fmi_sys::fmi2::*;
 
@@ -18,8 +19,9 @@ const DISCARD: fmi2Status = fmi2Status_fmi2Discard;
 const ERROR: fmi2Status = fmi2Status_fmi2Error;
 
 fn lib() -> &'static Fmi2Binding {
-    static LIB: OnceLock<Fmi2Binding> = OnceLock::new();
-    LIB.get_or_init(|| {
+    // The import owns the unpacked directory the library is loaded from: it lives as long as the binding.
+    static LIB: OnceLock<(Fmi2Import, Fmi2Binding)> = OnceLock::new();
+    &LIB.get_or_init(|| {
         let path = std::env::var_os("CASTER_WHEEL_FMU")
             .map(PathBuf::from)
             .unwrap_or_else(|| {
@@ -30,14 +32,15 @@ fn lib() -> &'static Fmi2Binding {
             "{} is missing: run `cargo xtask bundle`",
             path.display()
         );
-        // The import owns the unpacked directory the library is loaded from: it must outlive the tests.
-        let import = Box::leak(Box::new(support::import(&path).unwrap()));
+        let import = support::import(&path).unwrap();
         let so = import
             .archive_path()
             .join(import.shared_lib_path("CasterWheel").unwrap());
         // SAFETY: the library is this project's FMU, whose symbols have the fmi2 signatures (checked at its build).
-        unsafe { Fmi2Binding::new(so) }.unwrap()
+        let binding = unsafe { Fmi2Binding::new(so) }.unwrap();
+        (import, binding)
     })
+    .1
 }
 
 fn callbacks() -> fmi2CallbackFunctions {
@@ -809,4 +812,38 @@ fn model_exchange_functions_follow_the_me_state_machine() {
             );
         }
     }
+}
+
+/// Resident set size of this process, bytes (Linux).
+fn resident_bytes() -> u64 {
+    let statm = std::fs::read_to_string("/proc/self/statm").unwrap();
+    let pages: u64 = statm.split_whitespace().nth(1).unwrap().parse().unwrap();
+    pages * 4096
+}
+
+#[test]
+fn ten_thousand_instantiate_free_cycles_do_not_grow_resident_memory() {
+    let cycle = || {
+        let inst = Inst::new(false);
+        assert_eq!(inst.setup(None), OK);
+        assert_eq!(inst.enter_init(), OK);
+        assert_eq!(inst.exit_init(), OK);
+        assert_eq!(inst.do_step(0.0, 0.01), OK);
+        let mut s: fmi2FMUstate = null_mut();
+        // SAFETY: `c` is live; the state is freed in the same cycle.
+        unsafe {
+            assert_eq!(lib().fmi2GetFMUstate(inst.c, &mut s), OK);
+            assert_eq!(lib().fmi2FreeFMUstate(inst.c, &mut s), OK);
+        }
+    };
+    // Warm up: allocator arenas, the log capture's map, lazily loaded pages of the library.
+    (0..1000).for_each(|_| cycle());
+    let before = resident_bytes();
+    (0..10_000).for_each(|_| cycle());
+    let grown = resident_bytes().saturating_sub(before);
+    // A leak of even 100 bytes a cycle would show as 1 MB.
+    assert!(
+        grown < 512 * 1024,
+        "resident memory grew by {grown} bytes over 10,000 cycles"
+    );
 }

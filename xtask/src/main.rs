@@ -2,7 +2,9 @@
 //!
 //! - `bundle`: release build of the cdylib, packaged as `target/fmu/CasterWheel.fmu`.
 //! - `demo`: bundle, then run the default experiment through the FMU's C ABI (the README's first command).
-//! - `test`: set the machine up, bundle, then run every Rust and Python test (the README's second command).
+//! - `test`: set the machine up, bundle, then run every Rust and Python test (the README's second command),
+//!   the native harness once more under valgrind memcheck included.
+//! - `memcheck`: only the valgrind run.
 //!
 //! Every command installs what it needs first (libclang for fmi-sys's bindgen, a `.venv` with fmpy), so each
 //! works on a fresh machine.
@@ -93,11 +95,39 @@ fn lint() -> Result<(), String> {
     Ok(())
 }
 
+/// The native harness again under valgrind memcheck: any memory error or definitely lost block fails it. The
+/// resident-memory test is left out (valgrind's own bookkeeping grows the process).
+fn memcheck() -> Result<(), String> {
+    setup::program("valgrind", "valgrind")?;
+    let runner =
+        "valgrind --quiet --leak-check=full --show-leak-kinds=definite --errors-for-leak-kinds=definite --error-exitcode=3";
+    let var = format!(
+        "CARGO_TARGET_{}_UNKNOWN_LINUX_GNU_RUNNER",
+        std::env::consts::ARCH.to_uppercase()
+    );
+    let tests = [
+        "--test",
+        "c_abi",
+        "--test",
+        "fmu_state",
+        "--test",
+        "fmu_me",
+        "--test",
+        "fmu_cs",
+    ];
+    run(cargo()
+        .args(["test", "--quiet", "--release"])
+        .args(tests)
+        .args(["--", "--test-threads=1", "--skip", "ten_thousand"])
+        .env(var, runner))
+}
+
 fn test() -> Result<(), String> {
     let fmu = bundle::bundle()?;
     let python = setup::python_venv()?;
     lint()?;
     run(cargo().args(["test", "--quiet", "--workspace", "--release"]))?;
+    memcheck()?;
     // The main job doubles as the native reference the fmpy tests compare with.
     let csv = run_demo(&fmu)?;
     run(Command::new(python)
@@ -112,10 +142,11 @@ fn main() -> ExitCode {
         "bundle" => bundle::bundle().map(|fmu| println!("{}", fmu.display())),
         "demo" => demo(),
         "test" => test(),
+        "memcheck" => bundle::bundle().and_then(|_| memcheck()),
         "setup" => setup::libclang()
             .and_then(|()| setup::python_venv())
             .map(|_| ()),
-        _ => Err("usage: cargo xtask <bundle|demo|test|setup>".to_owned()),
+        _ => Err("usage: cargo xtask <bundle|demo|test|memcheck|setup>".to_owned()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -61,6 +61,19 @@ pub fn libclang() -> Result<(), String> {
     apt_get(&install).or_else(|_| apt_get(&["update", "-q"]).and_then(|()| apt_get(&install)))
 }
 
+/// Installs `package` with apt when `program` is not on the PATH.
+pub fn program(program: &str, package: &str) -> Result<(), String> {
+    let found = Command::new("sh")
+        .args(["-c", &format!("command -v {program}")])
+        .output();
+    if found.map(|o| o.status.success()).unwrap_or(false) {
+        return Ok(());
+    }
+    apt_get(&["install", "-y", "-q", package]).or_else(|_| {
+        apt_get(&["update", "-q"]).and_then(|()| apt_get(&["install", "-y", "-q", package]))
+    })
+}
+
 /// The project's `.venv` with [`PYTHON_PACKAGES`], created on first use; returns its interpreter.
 pub fn python_venv() -> Result<PathBuf, String> {
     let venv = root().join(".venv");
