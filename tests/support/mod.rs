@@ -2,6 +2,8 @@
 //! the native test harness and `cargo xtask demo` (which includes this file by path).
 #![allow(dead_code)]
 
+pub mod raw;
+
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
