@@ -700,6 +700,7 @@ fn ten_thousand_instantiate_free_cycles_do_not_grow_resident_memory() {
     let before = resident_bytes();
     (0..10_000).for_each(|_| cycle());
     let grown = resident_bytes().saturating_sub(before);
+    eprintln!("resident memory: {before} bytes before 10,000 cycles, grown by {grown}");
     // A leak of even 100 bytes a cycle would show as 1 MB.
     assert!(
         grown < 512 * 1024,

@@ -6,8 +6,9 @@ use std::process::Command;
 
 use crate::{root, run};
 
-/// Python packages of the test suite; fmpy is pinned to the version FMI-NOTES.md was checked against.
-const PYTHON_PACKAGES: [&str; 3] = ["fmpy==0.3.32", "numpy", "pytest"];
+/// Python packages of the test suite: fmpy pinned to the version FMI-NOTES.md was checked against, and
+/// libcosimpy (the Open Simulation Platform's libcosim) as a second importer.
+const PYTHON_PACKAGES: [&str; 4] = ["fmpy==0.3.32", "libcosimpy==0.0.6", "numpy", "pytest"];
 
 fn libclang_present() -> bool {
     if std::env::var_os("LIBCLANG_PATH").is_some() {
@@ -84,7 +85,7 @@ pub fn python_venv() -> Result<PathBuf, String> {
     let ready = Command::new(&python)
         .args([
             "-c",
-            "import fmpy, numpy, pytest; assert fmpy.__version__ == '0.3.32'",
+            "import fmpy, libcosimpy, numpy, pytest; assert fmpy.__version__ == '0.3.32'",
         ])
         .output()
         .map(|o| o.status.success())
