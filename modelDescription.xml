@@ -57,6 +57,7 @@
     <Category name="logStatusDiscard" description="Steps that return fmi2Discard (the model left its domain)"/>
     <Category name="logStatusError" description="Calls that return fmi2Error: illegal call sequence, bad value, unknown variable"/>
     <Category name="logStatusFatal" description="Calls that return fmi2Fatal"/>
+    <Category name="logStatistics" description="Integrator work at fmi2Terminate: right-hand-side evaluations, steps, events"/>
     <Category name="logAll" description="Every call and its arguments"/>
   </LogCategories>
 

@@ -150,6 +150,8 @@ pub struct Instance {
     last_successful_time: f64,
     terminated: bool,
     resource_dir: Option<PathBuf>,
+    /// fmi2GetDerivatives calls (the importer's right-hand-side evaluations), for logStatistics.
+    derivative_calls: u64,
 }
 
 impl Instance {
@@ -165,6 +167,7 @@ impl Instance {
             last_successful_time: DEFAULT_START_TIME,
             terminated: false,
             resource_dir,
+            derivative_calls: 0,
         }
     }
 
@@ -324,7 +327,34 @@ impl Instance {
     pub fn terminate(&mut self) -> Result<(), Problem> {
         self.state = ModelState::Terminated;
         self.terminated = true;
+        if self.logger.enabled(Category::Statistics) {
+            self.logger.log(Category::Statistics, &self.statistics());
+        }
         Ok(())
+    }
+
+    /// The integrator work so far, as logged under logStatistics.
+    pub fn statistics(&self) -> String {
+        if let Some(sim) = &self.sim {
+            let s = sim.stats();
+            format!(
+                "statistics at t = {} s: {} right-hand-side evaluations, {} accepted steps, {} rejected steps, {} events",
+                sim.time(),
+                s.rhs_evals,
+                s.accepted,
+                s.rejected,
+                sim.event_count()
+            )
+        } else if let Some(me) = &self.me {
+            format!(
+                "statistics at t = {} s: {} right-hand-side evaluations (fmi2GetDerivatives), {} region changes",
+                me.time,
+                self.derivative_calls,
+                me.event_count()
+            )
+        } else {
+            "statistics: not initialized".to_owned()
+        }
     }
 
     /// `fmi2Reset`: back to the state after `fmi2Instantiate`, with every variable at its start value. The
@@ -333,6 +363,7 @@ impl Instance {
         self.setup = Setup::default();
         self.sim = None;
         self.me = None;
+        self.derivative_calls = 0;
         self.last_successful_time = DEFAULT_START_TIME;
         self.terminated = false;
         self.state = ModelState::Instantiated;
@@ -391,10 +422,10 @@ impl Instance {
     /// instance exactly as it was.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), Problem> {
         let vars = resolve(vrs, RealVar::from_vr, "Real")?;
-        for (&var, &value) in vars.iter().zip(values) {
+        for (var, &value) in vars.clone().zip(values) {
             self.check_settable(var, value)?;
         }
-        for (&var, &value) in vars.iter().zip(values) {
+        for (var, &value) in vars.zip(values) {
             match var.causality() {
                 Causality::Parameter => {
                     self.setup.params.set(var, value);
@@ -462,8 +493,8 @@ impl Instance {
 
     /// `fmi2SetInteger`: the only Integer variable, `regime`, is an output.
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), Problem> {
-        let vars = resolve(vrs, IntegerVar::from_vr, "Integer")?;
-        match vars.iter().zip(values).next() {
+        let mut vars = resolve(vrs, IntegerVar::from_vr, "Integer")?;
+        match vars.next().zip(values.first()) {
             Some((var, value)) => Err(Problem::error(format!(
                 "{} = {value} refused: {} is computed by the FMU and cannot be set",
                 var.name(),
@@ -650,8 +681,9 @@ impl Instance {
     }
 
     /// `fmi2GetDerivatives`.
-    pub fn get_derivatives(&self, dx: &mut [f64]) -> Result<(), Problem> {
+    pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Result<(), Problem> {
         Self::check_length("nx", dx.len(), 3)?;
+        self.derivative_calls += 1;
         dx.copy_from_slice(self.model()?.derivatives().as_slice());
         Ok(())
     }
@@ -681,8 +713,8 @@ impl Instance {
         dv_known: &[f64],
         dv_unknown: &mut [f64],
     ) -> Result<(), Problem> {
-        let knowns = resolve(knowns, RealVar::from_vr, "Real")?;
-        let unknowns = resolve(unknowns, RealVar::from_vr, "Real")?;
+        let knowns: Vec<RealVar> = resolve(knowns, RealVar::from_vr, "Real")?.collect();
+        let unknowns: Vec<RealVar> = resolve(unknowns, RealVar::from_vr, "Real")?.collect();
         for &k in &knowns {
             if state_index(k).is_none() && k != RealVar::V {
                 return Err(Problem::error(format!(
@@ -897,15 +929,17 @@ pub fn status_not_provided(kind: StatusKind, type_name: &str) -> Problem {
     ))
 }
 
-/// Maps value references to variables, refusing the whole call on the first unknown one.
-fn resolve<V>(
-    vrs: &[u32],
+/// Checks every value reference first, so that an unknown one refuses the whole call, then yields the
+/// variables (without allocating: GetReal is on the master's hot path).
+fn resolve<'a, V: 'a>(
+    vrs: &'a [u32],
     from_vr: fn(u32) -> Option<V>,
     type_name: &str,
-) -> Result<Vec<V>, Problem> {
-    vrs.iter()
-        .map(|&vr| from_vr(vr).ok_or_else(|| unknown_reference(vr, type_name)))
-        .collect()
+) -> Result<impl Iterator<Item = V> + Clone + 'a, Problem> {
+    if let Some(&vr) = vrs.iter().find(|&&vr| from_vr(vr).is_none()) {
+        return Err(unknown_reference(vr, type_name));
+    }
+    Ok(vrs.iter().filter_map(move |&vr| from_vr(vr)))
 }
 
 fn unknown_reference(vr: u32, type_name: &str) -> Problem {

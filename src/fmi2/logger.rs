@@ -22,17 +22,20 @@ pub enum Category {
     Error,
     /// Calls that return fmi2Fatal.
     Fatal,
+    /// Integrator work, at fmi2Terminate.
+    Statistics,
     /// Every call.
     All,
 }
 
 impl Category {
-    const ALL: [Category; 6] = [
+    const ALL: [Category; 7] = [
         Category::Events,
         Category::Warning,
         Category::Discard,
         Category::Error,
         Category::Fatal,
+        Category::Statistics,
         Category::All,
     ];
 
@@ -44,13 +47,14 @@ impl Category {
             Category::Discard => "logStatusDiscard",
             Category::Error => "logStatusError",
             Category::Fatal => "logStatusFatal",
+            Category::Statistics => "logStatistics",
             Category::All => "logAll",
         }
     }
 
     fn status(self) -> fmi2Status {
         match self {
-            Category::Events | Category::All => fmi2Status_fmi2OK,
+            Category::Events | Category::Statistics | Category::All => fmi2Status_fmi2OK,
             Category::Warning => fmi2Status_fmi2Warning,
             Category::Discard => fmi2Status_fmi2Discard,
             Category::Error => fmi2Status_fmi2Error,
