@@ -166,17 +166,19 @@ impl Logger {
         let Some(callback) = self.callback else {
             return;
         };
-        let message = to_cstring(message);
+        // The message argument is a printf format (FMI 2.0 §2.1.5). Passing the text itself with every '%'
+        // doubled, and no variadic arguments, is as safe as "%s" + text and also reaches loggers that cannot
+        // read variadic arguments (FMPy's Python callbacks print the format string as it is).
+        let message = to_cstring(&message.replace('%', "%%"));
         let category_name = to_cstring(category.name());
         // SAFETY: the callback came from the importer's fmi2CallbackFunctions; every string is NUL-terminated
-        // and lives for the call; "%s" makes the message data, not a format string.
+        // and lives for the call; the format has no conversion left, so no argument is read.
         unsafe {
             callback(
                 self.environment,
                 self.instance_name.as_ptr(),
                 category.status(),
                 category_name.as_ptr(),
-                c"%s".as_ptr(),
                 message.as_ptr(),
             );
         }
