@@ -2,7 +2,7 @@
 //! fixed-step forward-Euler co-simulation as the FMI Reference FMUs step; plus the reference solution, the cost
 //! of a communication step that needs no new internal step, and the cost of one right-hand-side evaluation.
 //!
-//! Usage: `bench <CasterWheel.fmu> <out.json> [repeats]`. Writes JSON records; `bench/report.py` makes the table.
+//! Usage: `bench <CasterWheel.fmu> <out.json> [repeats]`, or `bench <CasterWheel.fmu> --profile` for a profiler. Writes JSON records; `bench/report.py` makes the table.
 
 #[path = "../tests/support/mod.rs"]
 mod support;
@@ -208,8 +208,19 @@ fn main() -> Result<(), String> {
         [fmu, out, ..] => (fmu, out),
         _ => return Err("usage: bench <CasterWheel.fmu> <out.json> [repeats]".to_owned()),
     };
-    let repeats: usize = args.get(2).and_then(|r| r.parse().ok()).unwrap_or(7);
     let import = support::import(fmu.as_ref())?;
+    if args.get(1).map(String::as_str) == Some("--profile") {
+        // For `valgrind --tool=callgrind`: only the C-ABI run at 1 ms steps, V = 1.6 m/s, tol 1e-10.
+        for _ in 0..20 {
+            black_box(fmu_run(&import, 1.6, 1e-3, 1e-10));
+        }
+        return Ok(());
+    }
+    let repeats: usize = args.get(2).and_then(|r| r.parse().ok()).unwrap_or(21);
+    // Warm up (page cache, CPU frequency) before anything is timed.
+    for _ in 0..50 {
+        black_box(fmu_run(&import, 1.0, 1e-3, 1e-8));
+    }
     let mut records = Vec::new();
     let mut references = String::new();
     for speed in SPEEDS {
@@ -281,14 +292,14 @@ fn main() -> Result<(), String> {
 
     let mut json = String::from("{\n  \"references\": {");
     json.push_str(&references);
-    let _ = write!(
+    let _ = writeln!(
         json,
         "}},\n  \"do_step_without_new_internal_step_s\": {no_step:e},\n  \"rhs_evaluation_s\": {rhs_cost:e},\n  \"records\": [\n"
     );
     for (i, r) in records.iter().enumerate() {
         let _ = write!(
             json,
-            "    {{\"contender\": \"{}\", \"speed\": {}, \"comm_step\": {}, \"tol\": {}, \"wall_s\": {:e}, \"rhs_evals\": {}, \"events\": {}, \"final_state\": {}}}{}\n",
+            "    {{\"contender\": \"{}\", \"speed\": {}, \"comm_step\": {}, \"tol\": {}, \"wall_s\": {:e}, \"rhs_evals\": {}, \"events\": {}, \"final_state\": {}}}{}",
             r.contender,
             r.speed,
             r.comm_step,

@@ -398,11 +398,11 @@ impl Instance {
         }
     }
 
-    /// `fmi2GetReal`.
+    /// `fmi2GetReal`. One pass: on an unknown reference the call fails and the values are unspecified.
     pub fn get_real(&self, vrs: &[u32], values: &mut [f64]) -> Result<(), Problem> {
-        let vars = resolve(vrs, RealVar::from_vr, "Real")?;
         let source = self.values();
-        for (value, var) in values.iter_mut().zip(vars) {
+        for (value, &vr) in values.iter_mut().zip(vrs) {
+            let var = RealVar::from_vr(vr).ok_or_else(|| unknown_reference(vr, "Real"))?;
             *value = source.real(var);
         }
         Ok(())
@@ -410,9 +410,9 @@ impl Instance {
 
     /// `fmi2GetInteger`.
     pub fn get_integer(&self, vrs: &[u32], values: &mut [i32]) -> Result<(), Problem> {
-        let vars = resolve(vrs, IntegerVar::from_vr, "Integer")?;
         let source = self.values();
-        for (value, var) in values.iter_mut().zip(vars) {
+        for (value, &vr) in values.iter_mut().zip(vrs) {
+            let var = IntegerVar::from_vr(vr).ok_or_else(|| unknown_reference(vr, "Integer"))?;
             *value = source.integer(var);
         }
         Ok(())

@@ -104,44 +104,80 @@ pub enum FmuKind {
 
 use ModelState as S;
 
-const AFTER_INIT: &[ModelState] = &[
+/// A set of states, one bit each: the state-machine check runs on every call, twice per communication step.
+pub type StateSet = u16;
+
+const ALL_STATES: [ModelState; 10] = [
+    S::Instantiated,
+    S::InitializationMode,
+    S::EventMode,
+    S::ContinuousTimeMode,
     S::StepComplete,
     S::StepFailed,
     S::StepCanceled,
     S::Terminated,
     S::Error,
+    S::Fatal,
 ];
-const READABLE: &[ModelState] = &[
+
+const fn bit(state: ModelState) -> StateSet {
+    1 << state as u16
+}
+
+/// The set of these states.
+pub const fn set(states: &[ModelState]) -> StateSet {
+    let (mut mask, mut i) = (0, 0);
+    while i < states.len() {
+        mask |= bit(states[i]);
+        i += 1;
+    }
+    mask
+}
+
+const AFTER_INIT: StateSet = set(&[
+    S::StepComplete,
+    S::StepFailed,
+    S::StepCanceled,
+    S::Terminated,
+    S::Error,
+]);
+const READABLE: StateSet = set(&[
     S::InitializationMode,
     S::StepComplete,
     S::StepFailed,
     S::StepCanceled,
     S::Terminated,
     S::Error,
-];
-const WRITABLE: &[ModelState] = &[S::Instantiated, S::InitializationMode, S::StepComplete];
-const ME_READABLE: &[ModelState] = &[
+]);
+const STATUS_QUERIES: StateSet = set(&[
+    S::StepComplete,
+    S::StepFailed,
+    S::StepCanceled,
+    S::Terminated,
+]);
+const WRITABLE: StateSet = set(&[S::Instantiated, S::InitializationMode, S::StepComplete]);
+const ME_READABLE: StateSet = set(&[
     S::InitializationMode,
     S::EventMode,
     S::ContinuousTimeMode,
     S::Terminated,
     S::Error,
-];
-const ME_WRITABLE: &[ModelState] = &[
+]);
+const ME_WRITABLE: StateSet = set(&[
     S::Instantiated,
     S::InitializationMode,
     S::EventMode,
     S::ContinuousTimeMode,
-];
-const ME_ALIVE: &[ModelState] = &[
+]);
+const ME_ALIVE: StateSet = set(&[
     S::Instantiated,
     S::InitializationMode,
     S::EventMode,
     S::ContinuousTimeMode,
     S::Terminated,
     S::Error,
-];
-const ALIVE: &[ModelState] = &[
+]);
+const ALIVE: StateSet = set(&[
     S::Instantiated,
     S::InitializationMode,
     S::StepComplete,
@@ -149,7 +185,7 @@ const ALIVE: &[ModelState] = &[
     S::StepCanceled,
     S::Terminated,
     S::Error,
-];
+]);
 
 impl Call {
     /// The C name, for log messages.
@@ -200,7 +236,7 @@ impl Call {
 
     /// The states in which the standard allows the call for this interface. SetXXX is allowed where *some*
     /// variable may be set; which ones is decided per variable.
-    pub fn allowed_states(self, kind: FmuKind) -> &'static [ModelState] {
+    pub fn allowed_states(self, kind: FmuKind) -> StateSet {
         match kind {
             FmuKind::CoSimulation => self.cs_states(),
             FmuKind::ModelExchange => self.me_states(),
@@ -209,13 +245,13 @@ impl Call {
 
     /// FMI 2.0 §3.2.3, the table of the ME state machine; lenient where FMPy and CVode-based importers read
     /// states and derivatives one mode early.
-    fn me_states(self) -> &'static [ModelState] {
+    fn me_states(self) -> StateSet {
         match self {
             Call::SetDebugLogging | Call::Reset => ME_ALIVE,
-            Call::SetupExperiment | Call::EnterInitializationMode => &[S::Instantiated],
-            Call::ExitInitializationMode => &[S::InitializationMode],
+            Call::SetupExperiment | Call::EnterInitializationMode => set(&[S::Instantiated]),
+            Call::ExitInitializationMode => set(&[S::InitializationMode]),
             Call::Terminate | Call::EnterEventMode | Call::SetTime => {
-                &[S::EventMode, S::ContinuousTimeMode]
+                set(&[S::EventMode, S::ContinuousTimeMode])
             }
             Call::GetReal | Call::GetInteger | Call::GetBoolean | Call::GetString => ME_READABLE,
             Call::GetDerivatives | Call::GetEventIndicators | Call::GetContinuousStates => {
@@ -223,9 +259,9 @@ impl Call {
             }
             Call::GetNominalsOfContinuousStates => ME_ALIVE,
             Call::SetReal | Call::SetInteger | Call::SetBoolean | Call::SetString => ME_WRITABLE,
-            Call::NewDiscreteStates | Call::EnterContinuousTimeMode => &[S::EventMode],
-            Call::CompletedIntegratorStep => &[S::ContinuousTimeMode],
-            Call::SetContinuousStates => &[S::EventMode, S::ContinuousTimeMode],
+            Call::NewDiscreteStates | Call::EnterContinuousTimeMode => set(&[S::EventMode]),
+            Call::CompletedIntegratorStep => set(&[S::ContinuousTimeMode]),
+            Call::SetContinuousStates => set(&[S::EventMode, S::ContinuousTimeMode]),
             Call::GetFMUstate
             | Call::SetFMUstate
             | Call::FreeFMUstate
@@ -241,34 +277,29 @@ impl Call {
             | Call::GetRealStatus
             | Call::GetIntegerStatus
             | Call::GetBooleanStatus
-            | Call::GetStringStatus => &[],
+            | Call::GetStringStatus => 0,
         }
     }
 
     /// FMI 2.0 §4.2.4, the table of the CS state machine.
-    fn cs_states(self) -> &'static [ModelState] {
+    fn cs_states(self) -> StateSet {
         match self {
             Call::SetDebugLogging | Call::Reset => ALIVE,
-            Call::SetupExperiment | Call::EnterInitializationMode => &[S::Instantiated],
-            Call::ExitInitializationMode => &[S::InitializationMode],
-            Call::Terminate => &[S::StepComplete, S::StepFailed],
+            Call::SetupExperiment | Call::EnterInitializationMode => set(&[S::Instantiated]),
+            Call::ExitInitializationMode => set(&[S::InitializationMode]),
+            Call::Terminate => set(&[S::StepComplete, S::StepFailed]),
             Call::GetReal | Call::GetInteger | Call::GetBoolean | Call::GetString => READABLE,
             Call::SetReal | Call::SetInteger | Call::SetBoolean | Call::SetString => WRITABLE,
             Call::SetRealInputDerivatives => WRITABLE,
             Call::GetRealOutputDerivatives => AFTER_INIT,
-            Call::DoStep => &[S::StepComplete],
+            Call::DoStep => set(&[S::StepComplete]),
             // Only legal while a step is in progress, which never happens here.
-            Call::CancelStep => &[],
+            Call::CancelStep => 0,
             Call::GetStatus
             | Call::GetRealStatus
             | Call::GetIntegerStatus
             | Call::GetBooleanStatus
-            | Call::GetStringStatus => &[
-                S::StepComplete,
-                S::StepFailed,
-                S::StepCanceled,
-                S::Terminated,
-            ],
+            | Call::GetStringStatus => STATUS_QUERIES,
             Call::GetFMUstate
             | Call::SetFMUstate
             | Call::FreeFMUstate
@@ -285,19 +316,23 @@ impl Call {
             | Call::GetDerivatives
             | Call::GetEventIndicators
             | Call::GetContinuousStates
-            | Call::GetNominalsOfContinuousStates => &[],
+            | Call::GetNominalsOfContinuousStates => 0,
         }
     }
 
     /// Whether the call is legal in `state` for this interface.
     pub fn allowed_in(self, kind: FmuKind, state: ModelState) -> bool {
-        self.allowed_states(kind).contains(&state)
+        self.allowed_states(kind) & bit(state) != 0
     }
 }
 
 /// "a, b or c", for the message that lists where a call would have been legal.
-pub fn list_states(states: &[ModelState]) -> String {
-    match states {
+pub fn list_states(states: StateSet) -> String {
+    let states: Vec<ModelState> = ALL_STATES
+        .into_iter()
+        .filter(|s| states & bit(*s) != 0)
+        .collect();
+    match states.as_slice() {
         [] => "no state this FMU reaches".to_owned(),
         [one] => one.to_string(),
         [init @ .., last] => {
@@ -378,9 +413,9 @@ mod tests {
 
     #[test]
     fn state_lists_read_as_english() {
-        assert_eq!(list_states(&[S::StepComplete]), "stepComplete");
+        assert_eq!(list_states(set(&[S::StepComplete])), "stepComplete");
         assert_eq!(
-            list_states(&[S::StepComplete, S::StepFailed, S::Terminated]),
+            list_states(set(&[S::StepComplete, S::StepFailed, S::Terminated])),
             "stepComplete, stepFailed or terminated"
         );
     }

@@ -5,6 +5,7 @@
 //! - `test`: set the machine up, bundle, then run every Rust and Python test (the README's second command),
 //!   the native harness once more under valgrind memcheck included.
 //! - `memcheck`: only the valgrind run.
+//! - `bench`: speed and accuracy of the FMU against the alternatives (`docs/performance.md`).
 //!
 //! Every command installs what it needs first (libclang for fmi-sys's bindgen, a `.venv` with fmpy), so each
 //! works on a fresh machine.
@@ -136,6 +137,29 @@ fn test() -> Result<(), String> {
         .env("CASTER_WHEEL_NATIVE_CSV", &csv))
 }
 
+/// `cargo xtask bench`: every contender on every scenario, one table, JSON and a work-precision plot in
+/// `target/bench/`.
+fn bench() -> Result<(), String> {
+    let fmu = bundle::bundle()?;
+    let python = setup::bench_venv()?;
+    let out = target_dir().join("bench");
+    std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let (rust, py) = (out.join("rust.json"), out.join("python.json"));
+    run(cargo()
+        .args(["run", "--quiet", "--release", "--example", "bench", "--"])
+        .arg(&fmu)
+        .arg(&rust))?;
+    run(Command::new(&python)
+        .arg("bench/contenders.py")
+        .arg(&fmu)
+        .arg(&py))?;
+    run(Command::new(&python)
+        .arg("bench/report.py")
+        .arg(&rust)
+        .arg(&py)
+        .arg(&out))
+}
+
 fn main() -> ExitCode {
     let command = std::env::args().nth(1).unwrap_or_default();
     let result = match command.as_str() {
@@ -143,10 +167,11 @@ fn main() -> ExitCode {
         "demo" => demo(),
         "test" => test(),
         "memcheck" => bundle::bundle().and_then(|_| memcheck()),
+        "bench" => bench(),
         "setup" => setup::libclang()
             .and_then(|()| setup::python_venv())
             .map(|_| ()),
-        _ => Err("usage: cargo xtask <bundle|demo|test|memcheck|setup>".to_owned()),
+        _ => Err("usage: cargo xtask <bundle|demo|test|memcheck|bench|setup>".to_owned()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

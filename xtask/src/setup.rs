@@ -75,6 +75,23 @@ pub fn program(program: &str, package: &str) -> Result<(), String> {
     })
 }
 
+/// What `cargo xtask bench` needs on top of the test suite's packages.
+const BENCH_PACKAGES: [&str; 2] = ["scipy", "matplotlib"];
+
+/// The venv of [`python_venv`] with the benchmark's packages too.
+pub fn bench_venv() -> Result<PathBuf, String> {
+    let python = python_venv()?;
+    let ready = Command::new(&python)
+        .args(["-c", "import scipy, matplotlib"])
+        .output();
+    if !ready.map(|o| o.status.success()).unwrap_or(false) {
+        run(Command::new(&python)
+            .args(["-m", "pip", "install", "-q", "--disable-pip-version-check"])
+            .args(BENCH_PACKAGES))?;
+    }
+    Ok(python)
+}
+
 /// The project's `.venv` with [`PYTHON_PACKAGES`], created on first use; returns its interpreter.
 pub fn python_venv() -> Result<PathBuf, String> {
     let venv = root().join(".venv");
