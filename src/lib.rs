@@ -5,6 +5,7 @@
 //! discontinuities" (Nonlinear Dynamics): eq. (1) for the yaw, eq. (4) for the leading-edge tyre deformation, and
 //! the piecewise-polynomial force and aligning torque of eqs. (5)-(6).
 //!
+//! - [`analysis`]: the paper's normal form, Galerkin cycles and periodic orbits with Floquet multipliers.
 //! - [`params`]: the parameters of Table 1, validated once.
 //! - [`tyre`]: F(q_L), M(q_L), the regions and the switching surfaces.
 //! - [`dynamics`]: the right-hand side and its Jacobian.
@@ -17,6 +18,7 @@
 //! - [`variables`]: the variables of modelDescription.xml (generated) mapped to the model.
 //! - `fmi2`: the C ABI, the only module that touches raw pointers.
 
+pub mod analysis;
 pub mod dynamics;
 pub mod fmi2;
 pub mod integrator;
