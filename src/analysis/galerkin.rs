@@ -145,6 +145,48 @@ impl Cycle {
     }
 }
 
+/// The exact periodic solution of the normal form (the reference of the paper's Fig. 6). With u = 1/r the
+/// half-plane equation −ω r′ = μ r − r² f becomes linear, u′ = (μ u − f)/ω, whose solution with
+/// u(φ0 − π) = u(φ0) is found by quadrature. Returns r at `points` angles spread over the half-plane
+/// (φ0 − π, φ0), or `None` where no cycle exists.
+pub fn exact_cycle(nf: &NormalForm, mu: f64, points: usize) -> Option<Vec<(f64, f64)>> {
+    let (a, k) = (nf.phi0 - PI, mu / nf.omega);
+    // u(a + s) = e^{k s} (u(a) − ∫_0^s e^{−k σ} f(a + σ)/ω dσ), integrated by the trapezoidal rule on a fine grid.
+    let fine = 64 * NODES;
+    let hf = PI / fine as f64;
+    let mut integral = vec![0.0; fine + 1];
+    for i in 1..=fine {
+        let g = |j: usize| (-k * j as f64 * hf).exp() * nf.f(a + j as f64 * hf) / nf.omega;
+        integral[i] = integral[i - 1] + 0.5 * hf * (g(i - 1) + g(i));
+    }
+    let growth = (k * PI).exp();
+    let u0 = growth * integral[fine] / (growth - 1.0);
+    let u = |i: usize| (k * i as f64 * hf).exp() * (u0 - integral[i]);
+    if !(0..=fine).all(|i| u(i) > 0.0) {
+        return None;
+    }
+    let stride = fine / points.max(1);
+    Some(
+        (0..=fine)
+            .step_by(stride.max(1))
+            .map(|i| (a + i as f64 * hf, 1.0 / u(i)))
+            .collect(),
+    )
+}
+
+/// max |ψ| along the exact normal-form cycle.
+pub fn exact_psi_amplitude(nf: &NormalForm, mu: f64) -> Option<f64> {
+    let (u, v) = (nf.t[(0, 0)], nf.t[(0, 1)]);
+    let cycle = exact_cycle(nf, mu, 3600)?;
+    // The other half-plane is the same curve turned by π: |ψ| is the same there.
+    Some(
+        cycle
+            .iter()
+            .map(|(phi, r)| (r * (u * phi.cos() + v * phi.sin())).abs())
+            .fold(0.0, f64::max),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -186,5 +228,23 @@ mod tests {
             (lin.a1 - fh.a1).hypot(lin.b1 - fh.b1) < 0.01 * harmonic,
             "{lin:?} vs {fh:?}"
         );
+    }
+
+    #[test]
+    fn the_first_harmonic_is_closer_to_the_exact_normal_form_cycle_than_the_constant_radius() {
+        // The paper's Fig. 6 claim, at both boundaries and small amplitudes.
+        let p = Parameters::default();
+        for v in hopf_speeds(&p) {
+            let nf = NormalForm::at(&p, v, Complex::new(1.0, 0.0)).unwrap();
+            for mu in [1e-3, 1e-2, 5e-2].map(|m| m * nf.delta().signum()) {
+                let exact = exact_psi_amplitude(&nf, mu).unwrap();
+                let cr = Cycle::constant_radius(&nf, mu).psi_amplitude(&nf);
+                let fh = Cycle::first_harmonic(&nf, mu).unwrap().psi_amplitude(&nf);
+                assert!(
+                    (fh - exact).abs() < (cr - exact).abs(),
+                    "V = {v}, mu = {mu}: exact {exact}, cr {cr}, fh {fh}"
+                );
+            }
+        }
     }
 }

@@ -220,6 +220,30 @@ pub fn settle(p: &Parameters, v: f64, duration: f64) -> Result<(Vector2<f64>, f6
     }
 }
 
+/// Natural-parameter continuation: the orbit at each of `speeds` in turn, each started from the one before.
+/// Stops at the first speed where Newton fails (the branch ends or turns) and returns what it found.
+pub fn continue_branch(
+    p: &Parameters,
+    from: &PeriodicOrbit,
+    speeds: &[f64],
+    progress: &mut dyn FnMut(&PeriodicOrbit),
+) -> Vec<PeriodicOrbit> {
+    let mut last = *from;
+    let mut out = Vec::with_capacity(speeds.len());
+    for &v in speeds {
+        let guess = Vector2::new(last.start[PSI], last.start[OMEGA]);
+        match shoot(p, v, guess, last.period) {
+            Ok(orbit) => {
+                progress(&orbit);
+                out.push(orbit);
+                last = orbit;
+            }
+            Err(_) => break,
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
