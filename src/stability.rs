@@ -51,6 +51,13 @@ pub fn hopf_speeds(p: &Parameters) -> Vec<f64> {
         .collect()
 }
 
+/// The caster length of the static (non-oscillatory) stability boundary: a0 = V (k_t/σ + f1 l + m1)/J vanishes
+/// at V = 0 and at l = −(m1 + k_t/σ)/f1, where a real eigenvalue crosses zero. (The paper quotes l = −σ; the
+/// model's own a0 puts it here.)
+pub fn static_boundary_caster_length(p: &Parameters) -> f64 {
+    -(p.m1 + p.k_t / p.sigma) / p.f1
+}
+
 /// Eigenvalues of the Jacobian at the origin at speed `v`.
 pub fn eigenvalues(p: &Parameters, v: f64) -> [Complex<f64>; 3] {
     let jac = Dynamics::new(*p).jacobian(Region::AdhesionPos, v, &State::zeros());
@@ -105,6 +112,37 @@ mod tests {
             if hopf.iter().all(|h| (h - v).abs() > 1e-3) {
                 assert_eq!(is_stable(&p, v), max_real(&p, v) < 0.0, "V = {v}");
             }
+        }
+    }
+
+    #[test]
+    fn the_papers_figure_7_speeds_are_stable_with_table_1() {
+        // MODEL.md: Table 1 as printed does not reproduce the paper's Fig. 7 (V = 6.5 and 8.0 m/s).
+        let p = Parameters::default();
+        assert!(is_stable(&p, 6.5) && is_stable(&p, 8.0));
+        assert!(max_real(&p, 6.5) < 0.0 && max_real(&p, 8.0) < 0.0);
+    }
+
+    #[test]
+    fn a_real_eigenvalue_crosses_zero_at_the_static_boundary() {
+        let p = Parameters::default();
+        let l = static_boundary_caster_length(&p);
+        for (dl, sign) in [(-1e-4, 1.0), (1e-4, -1.0)] {
+            let q = Parameters {
+                l: l + dl,
+                l_c: l + dl,
+                ..p
+            };
+            let real = eigenvalues(&q, 1.0)
+                .iter()
+                .filter(|z| z.im.abs() < 1e-12)
+                .map(|z| z.re)
+                .fold(f64::NEG_INFINITY, f64::max);
+            assert!(
+                real * sign > 0.0 && real.abs() < 1e-1,
+                "l = {}: {real}",
+                l + dl
+            );
         }
     }
 }

@@ -26,14 +26,37 @@ pub fn bundle() -> Result<PathBuf, String> {
     let description = docs::ModelDescription::parse(&xml)?;
     let library = target_dir().join("release").join("libcaster_wheel.so");
     let binary = std::fs::read(&library).map_err(|e| format!("{}: {e}", library.display()))?;
-    let html = docs::index_html(&description);
+    // The analysis figures committed under docs/analysis (made by `cargo xtask analyse`) go into the FMU's
+    // documentation next to the page that shows them.
+    let figure_dir = root().join("docs").join("analysis");
+    let mut figures: Vec<(String, Vec<u8>)> = std::fs::read_dir(&figure_dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "png"))
+        .filter_map(|p| {
+            Some((
+                p.file_name()?.to_string_lossy().into_owned(),
+                std::fs::read(&p).ok()?,
+            ))
+        })
+        .collect();
+    figures.sort();
+    let names: Vec<&str> = figures.iter().map(|(n, _)| n.as_str()).collect();
+    let html = docs::index_html(&description, &names);
 
     let id = &description.model_identifier;
-    let entries: [(String, &[u8]); 3] = [
+    let mut entries: Vec<(String, &[u8])> = vec![
         ("modelDescription.xml".to_owned(), xml.as_bytes()),
         (format!("binaries/linux64/{id}.so"), &binary),
         ("documentation/index.html".to_owned(), html.as_bytes()),
     ];
+    entries.extend(
+        figures
+            .iter()
+            .map(|(n, b)| (format!("documentation/{n}"), b.as_slice())),
+    );
     let dir = target_dir().join("fmu");
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let fmu = dir.join(format!("{id}.fmu"));

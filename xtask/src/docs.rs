@@ -132,7 +132,26 @@ table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:
 th{background:#eee}pre{background:#f6f6f6;padding:.8em;overflow-x:auto}";
 
 /// The documentation page.
-pub fn index_html(md: &ModelDescription) -> String {
+pub fn index_html(md: &ModelDescription, figures: &[&str]) -> String {
+    let caption = |name: &str| {
+        match name {
+        "bifurcation.png" => "Shimmy amplitude against towing speed: periodic orbits of the full model (shooting, Floquet stability), normal-form predictions and long FMU simulations.",
+        "stability_chart.png" => "Stability of the straight-line motion in the (V, l) plane (paper Fig. 5).",
+        "normal_form.png" => "Near each boundary: constant-radius, first-harmonic and exact normal-form cycles against the full model (Fig. 6).",
+        "phase_portraits.png" => "Phase portraits at two speeds: an FMU run converging to the limit cycle, with the approximations (Fig. 7).",
+        "tyre.png" => "Tyre force and aligning torque with their second derivatives (Figs. 2–3).",
+        _ => "",
+    }
+    };
+    let figures: String = figures
+        .iter()
+        .map(|f| format!("<figure><img src=\"{f}\" alt=\"{f}\" style=\"max-width:100%\"><figcaption>{}</figcaption></figure>\n", caption(f)))
+        .collect();
+    let figures = if figures.is_empty() {
+        String::new()
+    } else {
+        format!("<h2>Analysis</h2>\n{figures}")
+    };
     let experiment: String = md
         .default_experiment
         .iter()
@@ -199,6 +218,7 @@ valid state.</p>
 <table>{header}{outputs}</table>
 <h2>Calculated parameters</h2>
 <table>{header}{calculated}</table>
+{figures}
 </body></html>
 "#,
         name = escape(&md.model_name),

@@ -5,6 +5,7 @@
 //! - `test`: set the machine up, bundle, then run every Rust and Python test (the README's second command),
 //!   the native harness once more under valgrind memcheck included.
 //! - `memcheck`: only the valgrind run.
+//! - `analyse`: stability chart, normal form, Galerkin cycles, periodic orbits and figures (`target/analysis/`).
 //! - `bench`: speed and accuracy of the FMU against the alternatives (`docs/performance.md`).
 //!
 //! Every command installs what it needs first (libclang for fmi-sys's bindgen, a `.venv` with fmpy), so each
@@ -160,6 +161,24 @@ fn bench() -> Result<(), String> {
         .arg(&out))
 }
 
+/// `cargo xtask analyse`: the paper's analysis from the model into `target/analysis/` (analysis.json and the
+/// figures), checked against long runs of the packaged FMU.
+fn analyse() -> Result<(), String> {
+    let fmu = bundle::bundle()?;
+    let python = setup::bench_venv()?;
+    let out = target_dir().join("analysis");
+    std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let json = out.join("analysis.json");
+    run(cargo()
+        .args(["run", "--quiet", "--release", "--example", "analyse", "--"])
+        .arg(&fmu)
+        .arg(&json))?;
+    run(Command::new(&python)
+        .arg("analysis/plots.py")
+        .arg(&json)
+        .arg(&out))
+}
+
 fn main() -> ExitCode {
     let command = std::env::args().nth(1).unwrap_or_default();
     let result = match command.as_str() {
@@ -168,10 +187,11 @@ fn main() -> ExitCode {
         "test" => test(),
         "memcheck" => bundle::bundle().and_then(|_| memcheck()),
         "bench" => bench(),
+        "analyse" => analyse(),
         "setup" => setup::libclang()
             .and_then(|()| setup::python_venv())
             .map(|_| ()),
-        _ => Err("usage: cargo xtask <bundle|demo|test|memcheck|bench|setup>".to_owned()),
+        _ => Err("usage: cargo xtask <bundle|demo|test|memcheck|bench|analyse|setup>".to_owned()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
