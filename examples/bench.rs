@@ -240,46 +240,39 @@ fn main() -> Result<(), String> {
             (x - check).amax()
         );
         for comm in COMM_STEPS {
+            let mut record =
+                |contender: String, tol: Option<f64>, measured: (f64, (State, u64, u64))| {
+                    let (wall, (final_state, rhs_evals, events)) = measured;
+                    records.push(Record {
+                        contender,
+                        speed,
+                        comm_step: comm,
+                        tol,
+                        wall,
+                        rhs_evals,
+                        events,
+                        final_state,
+                    });
+                };
             for tol in TOLERANCES {
-                let (wall, (state, rhs, ev)) =
-                    timed(repeats, || fmu_run(&import, speed, comm, tol));
-                records.push(Record {
-                    contender: "FMU via C ABI (Rust)".into(),
-                    speed,
-                    comm_step: comm,
-                    tol: Some(tol),
-                    wall,
-                    rhs_evals: rhs,
-                    events: ev,
-                    final_state: state,
-                });
-                let (wall, (state, rhs, ev)) = timed(repeats, || rlib_run(speed, comm, tol));
-                records.push(Record {
-                    contender: "rlib (Rust)".into(),
-                    speed,
-                    comm_step: comm,
-                    tol: Some(tol),
-                    wall,
-                    rhs_evals: rhs,
-                    events: ev,
-                    final_state: state,
-                });
+                record(
+                    "FMU via C ABI (Rust)".into(),
+                    Some(tol),
+                    timed(repeats, || fmu_run(&import, speed, comm, tol)),
+                );
+                record(
+                    "rlib (Rust)".into(),
+                    Some(tol),
+                    timed(repeats, || rlib_run(speed, comm, tol)),
+                );
             }
-            for h in [1e-3, 1e-4] {
-                if comm < h {
-                    continue;
-                }
-                let (wall, (state, rhs, ev)) = timed(repeats, || euler_run(speed, comm, h));
-                records.push(Record {
-                    contender: format!("forward Euler co-sim h={h:e}"),
-                    speed,
-                    comm_step: comm,
-                    tol: None,
-                    wall,
-                    rhs_evals: rhs,
-                    events: ev,
-                    final_state: state,
-                });
+            for h in [1e-3, 1e-4].into_iter().filter(|&h| comm >= h) {
+                let contender = format!("forward Euler co-sim h={h:e}");
+                record(
+                    contender,
+                    None,
+                    timed(repeats, || euler_run(speed, comm, h)),
+                );
             }
         }
     }

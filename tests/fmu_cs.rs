@@ -5,35 +5,14 @@
 
 mod support;
 
-use std::path::PathBuf;
-use std::sync::OnceLock;
-
 use caster_wheel::params::Parameters;
 use caster_wheel::simulation::Simulation;
 use caster_wheel::variables::{start_speed, start_state, RealVar, DEFAULT_TOLERANCE};
-use fmi::fmi2::import::Fmi2Import;
 use support::{Options, Steps, Trajectory};
-
-fn fmu() -> &'static Fmi2Import {
-    static IMPORT: OnceLock<Fmi2Import> = OnceLock::new();
-    IMPORT.get_or_init(|| {
-        let path = std::env::var_os("CASTER_WHEEL_FMU")
-            .map(PathBuf::from)
-            .unwrap_or_else(|| {
-                PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/fmu/CasterWheel.fmu")
-            });
-        assert!(
-            path.exists(),
-            "{} is missing: run `cargo xtask bundle` (or `cargo xtask test`)",
-            path.display()
-        );
-        support::import(&path).unwrap()
-    })
-}
 
 fn default_run(steps: Steps) -> Trajectory {
     let traj = support::simulate(
-        fmu(),
+        support::packaged(),
         &Options {
             steps,
             tolerance: Some(DEFAULT_TOLERANCE),
@@ -150,7 +129,7 @@ fn start_values_set_before_initialization_take_effect() {
         steps: Steps::Fixed(1e-2),
         ..Options::default()
     };
-    let damped = support::simulate(fmu(), &opts).unwrap();
+    let damped = support::simulate(support::packaged(), &opts).unwrap();
     assert_eq!(damped.values[0][0], 0.05);
     let tail = |t: &Trajectory| {
         t.values[900..]
@@ -176,11 +155,13 @@ fn eight_threads_with_their_own_instances_give_the_sequential_results_bit_for_bi
     let bits =
         |t: &Trajectory| -> Vec<u64> { t.values.iter().flatten().map(|x| x.to_bits()).collect() };
     let sequential: Vec<Vec<u64>> = (0..8)
-        .map(|i| bits(&support::simulate(fmu(), &opts(i)).unwrap()))
+        .map(|i| bits(&support::simulate(support::packaged(), &opts(i)).unwrap()))
         .collect();
     let parallel: Vec<Vec<u64>> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..8)
-            .map(|i| s.spawn(move || bits(&support::simulate(fmu(), &opts(i)).unwrap())))
+            .map(|i| {
+                s.spawn(move || bits(&support::simulate(support::packaged(), &opts(i)).unwrap()))
+            })
             .collect();
         handles.into_iter().map(|h| h.join().unwrap()).collect()
     });

@@ -4,35 +4,14 @@
 
 mod support;
 
-use std::path::PathBuf;
-use std::sync::OnceLock;
-
 use caster_wheel::params::Parameters;
 use caster_wheel::simulation::Simulation;
 use caster_wheel::variables::{start_speed, start_state, IntegerVar};
-use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{Common as _, InstanceME, ModelExchange as _};
 use fmi::EventFlags;
 
-fn import() -> &'static Fmi2Import {
-    static IMPORT: OnceLock<Fmi2Import> = OnceLock::new();
-    IMPORT.get_or_init(|| {
-        let path = std::env::var_os("CASTER_WHEEL_FMU")
-            .map(PathBuf::from)
-            .unwrap_or_else(|| {
-                PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/fmu/CasterWheel.fmu")
-            });
-        assert!(
-            path.exists(),
-            "{} is missing: run `cargo xtask bundle`",
-            path.display()
-        );
-        support::import(&path).unwrap()
-    })
-}
-
 fn instance(name: &str) -> InstanceME {
-    let mut inst = import()
+    let mut inst = support::packaged()
         .instantiate_me(&support::unique_name(name), false, false)
         .unwrap();
     inst.setup_experiment(None, 0.0, Some(10.0)).unwrap();

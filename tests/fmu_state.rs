@@ -3,38 +3,19 @@
 
 mod support;
 
-use std::path::PathBuf;
-use std::sync::OnceLock;
-
 use caster_wheel::variables::RealVar;
-use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation as _, Common as _, InstanceCS};
 use fmi::traits::FmiStatus as _;
 
 const H: f64 = 1e-3;
 const STATES: [u32; 3] = [RealVar::psi.vr(), RealVar::Omega.vr(), RealVar::qL.vr()];
 
-fn fmu() -> &'static Fmi2Import {
-    static IMPORT: OnceLock<Fmi2Import> = OnceLock::new();
-    IMPORT.get_or_init(|| {
-        let path = std::env::var_os("CASTER_WHEEL_FMU")
-            .map(PathBuf::from)
-            .unwrap_or_else(|| {
-                PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/fmu/CasterWheel.fmu")
-            });
-        assert!(
-            path.exists(),
-            "{} is missing: run `cargo xtask bundle`",
-            path.display()
-        );
-        support::import(&path).unwrap()
-    })
-}
-
 /// A fresh instance, initialized when `initialize`; returns it with its name (for its log).
 fn instance(initialize: bool) -> (InstanceCS, String) {
     let name = support::unique_name("state");
-    let mut inst = fmu().instantiate_cs(&name, false, false).unwrap();
+    let mut inst = support::packaged()
+        .instantiate_cs(&name, false, false)
+        .unwrap();
     if initialize {
         inst.setup_experiment(None, 0.0, Some(10.0)).unwrap();
         inst.enter_initialization_mode().unwrap();
@@ -223,7 +204,9 @@ fn bad_bytes_are_refused_with_a_reason_and_leave_the_instance_unchanged() {
 #[test]
 fn after_a_blow_up_set_fmu_state_lets_the_master_continue() {
     let name = support::unique_name("blowup");
-    let mut inst = fmu().instantiate_cs(&name, false, false).unwrap();
+    let mut inst = support::packaged()
+        .instantiate_cs(&name, false, false)
+        .unwrap();
     inst.setup_experiment(None, 0.0, Some(10.0)).unwrap();
     inst.set_real(
         &[RealVar::psi.vr(), RealVar::Omega.vr(), RealVar::V.vr()],

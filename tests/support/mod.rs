@@ -148,6 +148,27 @@ pub fn unique_name(prefix: &str) -> String {
     format!("{prefix}-{}", COUNT.fetch_add(1, Ordering::Relaxed))
 }
 
+/// The packaged FMU: `$CASTER_WHEEL_FMU`, else `target/fmu/CasterWheel.fmu` (made by `cargo xtask bundle`).
+pub fn packaged_path() -> std::path::PathBuf {
+    let path = std::env::var_os("CASTER_WHEEL_FMU")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| {
+            std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/fmu/CasterWheel.fmu")
+        });
+    assert!(
+        path.exists(),
+        "{} is missing: run `cargo xtask bundle` (or `cargo xtask test`)",
+        path.display()
+    );
+    path
+}
+
+/// The packaged FMU, imported once per process (the import owns the unpacked directory).
+pub fn packaged() -> &'static Fmi2Import {
+    static IMPORT: std::sync::OnceLock<Fmi2Import> = std::sync::OnceLock::new();
+    IMPORT.get_or_init(|| import(&packaged_path()).unwrap())
+}
+
 /// Loads the FMU (unzipped into a temporary directory by rust-fmi).
 pub fn import(fmu: &Path) -> Result<Fmi2Import, String> {
     install_capture();

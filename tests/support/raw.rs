@@ -2,7 +2,6 @@
 //! would not (NULL pointers, wrong GUIDs, calls in any state).
 
 use std::ffi::CString;
-use std::path::PathBuf;
 use std::ptr::{null, null_mut};
 use std::sync::OnceLock;
 
@@ -15,17 +14,7 @@ pub fn lib() -> &'static Fmi2Binding {
     // The import owns the unpacked directory the library is loaded from: it lives as long as the binding.
     static LIB: OnceLock<(Fmi2Import, Fmi2Binding)> = OnceLock::new();
     &LIB.get_or_init(|| {
-        let path = std::env::var_os("CASTER_WHEEL_FMU")
-            .map(PathBuf::from)
-            .unwrap_or_else(|| {
-                PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/fmu/CasterWheel.fmu")
-            });
-        assert!(
-            path.exists(),
-            "{} is missing: run `cargo xtask bundle`",
-            path.display()
-        );
-        let import = super::import(&path).unwrap();
+        let import = super::import(&super::packaged_path()).unwrap();
         let so = import
             .archive_path()
             .join(import.shared_lib_path("CasterWheel").unwrap());
