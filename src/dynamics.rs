@@ -44,6 +44,11 @@ impl Dynamics {
         QL_LIMIT_IN_SIGMA * self.params.sigma
     }
 
+    /// Whether q_L lies in the model's domain (false for NaN): beyond it eq. (4) is in its finite-time blow-up.
+    pub fn ql_in_domain(&self, q: f64) -> bool {
+        q.abs() <= self.ql_limit()
+    }
+
     fn yaw_acceleration(&self, x: &State, t: &TyreForces) -> f64 {
         let p = &self.params;
         (t.torque - p.l * t.force - p.d_t * x[OMEGA] - p.k_t * x[PSI]) / self.inertia

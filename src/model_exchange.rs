@@ -73,8 +73,7 @@ impl ContinuousModel {
 
     /// Whether the state has left the model's domain (|q_L| beyond [`Dynamics::ql_limit`], or not finite).
     pub fn outside_domain(&self) -> bool {
-        let q = self.state[QL];
-        !self.state.iter().all(|x| x.is_finite()) || q.abs() > self.dynamics.ql_limit()
+        !self.state.iter().all(|x| x.is_finite()) || !self.dynamics.ql_in_domain(self.state[QL])
     }
 }
 

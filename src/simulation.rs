@@ -271,11 +271,7 @@ impl Simulation {
 
     /// The first time in the step where |q_L| passes the domain limit or the interpolant stops being finite.
     fn find_domain_exit(&self, dense: &DenseOutput<3>) -> Option<SimError> {
-        let limit = self.dynamics.ql_limit();
-        let outside = |t: f64| {
-            let q = dense.eval_component(t, QL);
-            q.is_nan() || q.abs() > limit
-        };
+        let outside = |t: f64| !self.dynamics.ql_in_domain(dense.eval_component(t, QL));
         if !outside(dense.t_end()) {
             return None;
         }
@@ -288,7 +284,7 @@ impl Simulation {
         Some(SimError::LeftDomain {
             time: t_in,
             state: dense.eval(t_in),
-            ql_limit: limit,
+            ql_limit: self.dynamics.ql_limit(),
         })
     }
 

@@ -16,7 +16,7 @@ use crate::variables::{
 };
 
 use super::logger::{Category, Logger};
-use super::state_machine::{list_states, Call, FmuKind, ModelState};
+use super::state_machine::{list_states, Call, FmuKind, ModelState, ALL_STATES};
 
 /// A communication point within this relative distance of the FMU's own time is accepted as that time: masters
 /// that accumulate `t += h` drift by a few ulps per step (FMI-NOTES.md item 5).
@@ -147,8 +147,6 @@ pub struct Instance {
     setup: Setup,
     sim: Option<Simulation>,
     me: Option<ContinuousModel>,
-    last_successful_time: f64,
-    terminated: bool,
     resource_dir: Option<PathBuf>,
     /// fmi2GetDerivatives calls (the importer's right-hand-side evaluations), for logStatistics.
     derivative_calls: u64,
@@ -164,8 +162,6 @@ impl Instance {
             setup: Setup::default(),
             sim: None,
             me: None,
-            last_successful_time: DEFAULT_START_TIME,
-            terminated: false,
             resource_dir,
             derivative_calls: 0,
         }
@@ -272,7 +268,6 @@ impl Instance {
             stop,
             tolerance: used,
         };
-        self.last_successful_time = start;
         if used != requested {
             return Err(Problem::warning(format!(
                 "tolerance = {requested:e} is outside [{lo:e}, {hi:e}]; using {used:e}"
@@ -299,15 +294,14 @@ impl Instance {
         params
             .validate()
             .map_err(|e| Problem::error(format!("parameters refused: {e}")))?;
-        let limit = Dynamics::new(params).ql_limit();
-        if x0[QL].abs() >= limit {
+        let dynamics = Dynamics::new(params);
+        if !dynamics.ql_in_domain(x0[QL]) {
+            let limit = dynamics.ql_limit();
             return Err(Problem::error(format!(
-                "qL = {} refused: |qL| must be below {limit} m (100 relaxation lengths sigma), the model's domain",
+                "qL = {} refused: |qL| must not exceed {limit} m (100 relaxation lengths sigma), the model's domain",
                 x0[QL]
             )));
         }
-        self.last_successful_time = experiment.start;
-        self.terminated = false;
         match self.kind {
             FmuKind::CoSimulation => {
                 let sim =
@@ -326,7 +320,6 @@ impl Instance {
     /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> Result<(), Problem> {
         self.state = ModelState::Terminated;
-        self.terminated = true;
         if self.logger.enabled(Category::Statistics) {
             self.logger.log(Category::Statistics, &self.statistics());
         }
@@ -364,8 +357,6 @@ impl Instance {
         self.sim = None;
         self.me = None;
         self.derivative_calls = 0;
-        self.last_successful_time = DEFAULT_START_TIME;
-        self.terminated = false;
         self.state = ModelState::Instantiated;
         Ok(())
     }
@@ -551,11 +542,9 @@ impl Instance {
         };
         // A communication point a few ulps ahead of the FMU's time can make tc + h fall behind it.
         let result = sim.advance_to(target.max(now), &mut on_event);
-        self.last_successful_time = sim.time();
         match result {
             Ok(()) => Ok(()),
             Err(e) => {
-                self.terminated = true;
                 self.state = ModelState::StepFailed;
                 Err(Problem::discard(format!(
                     "step from t = {tc} to {target} discarded: {e}. The outputs hold the last valid state, at \
@@ -767,7 +756,11 @@ impl Instance {
     /// `fmi2GetRealStatus`.
     pub fn real_status(&self, kind: StatusKind) -> Result<f64, Problem> {
         match kind {
-            StatusKind::LastSuccessfulTime => Ok(self.last_successful_time),
+            // The simulation's time is where the last step ended, or the last valid point of a discarded one.
+            StatusKind::LastSuccessfulTime => Ok(self
+                .sim
+                .as_ref()
+                .map_or(self.setup.experiment.start, Simulation::time)),
             other => Err(status_not_provided(other, "Real")),
         }
     }
@@ -775,7 +768,11 @@ impl Instance {
     /// `fmi2GetBooleanStatus`.
     pub fn boolean_status(&self, kind: StatusKind) -> Result<bool, Problem> {
         match kind {
-            StatusKind::Terminated => Ok(self.terminated),
+            // Only a discarded step (stepFailed) or fmi2Terminate ends the simulation for good.
+            StatusKind::Terminated => Ok(matches!(
+                self.state,
+                ModelState::StepFailed | ModelState::Terminated
+            )),
             other => Err(status_not_provided(other, "Boolean")),
         }
     }
@@ -789,8 +786,6 @@ pub struct Saved {
     setup: Setup,
     sim: Option<Simulation>,
     me: Option<ContinuousModel>,
-    last_successful_time: f64,
-    terminated: bool,
 }
 
 impl Saved {
@@ -800,24 +795,11 @@ impl Saved {
     }
 }
 
-const MODEL_STATES: [ModelState; 10] = [
-    ModelState::Instantiated,
-    ModelState::InitializationMode,
-    ModelState::EventMode,
-    ModelState::ContinuousTimeMode,
-    ModelState::StepComplete,
-    ModelState::StepFailed,
-    ModelState::StepCanceled,
-    ModelState::Terminated,
-    ModelState::Error,
-    ModelState::Fatal,
-];
-
 impl Persist for Saved {
     fn save(&self, w: &mut Writer) {
         w.put_u8(u8::from(self.kind == FmuKind::CoSimulation));
         w.put_u8(
-            MODEL_STATES
+            ALL_STATES
                 .iter()
                 .position(|s| *s == self.state)
                 .expect("every state is listed") as u8,
@@ -836,8 +818,6 @@ impl Persist for Saved {
         experiment.tolerance.save(w);
         self.sim.save(w);
         self.me.save(w);
-        self.last_successful_time.save(w);
-        self.terminated.save(w);
     }
 
     fn load(r: &mut Reader) -> Result<Saved, SnapshotError> {
@@ -847,7 +827,7 @@ impl Persist for Saved {
             FmuKind::ModelExchange
         };
         let index = r.u8("the state-machine state")?;
-        let state = *MODEL_STATES
+        let state = *ALL_STATES
             .get(usize::from(index))
             .ok_or(SnapshotError::BadValue {
                 what: "the state-machine state",
@@ -869,8 +849,6 @@ impl Persist for Saved {
             setup,
             sim: Option::load(r)?,
             me: Option::load(r)?,
-            last_successful_time: f64::load(r)?,
-            terminated: bool::load(r)?,
         })
     }
 }
@@ -884,8 +862,6 @@ impl Instance {
             setup: self.setup.clone(),
             sim: self.sim.clone(),
             me: self.me,
-            last_successful_time: self.last_successful_time,
-            terminated: self.terminated,
         }
     }
 
@@ -901,8 +877,6 @@ impl Instance {
         self.setup = saved.setup.clone();
         self.sim = saved.sim.clone();
         self.me = saved.me;
-        self.last_successful_time = saved.last_successful_time;
-        self.terminated = saved.terminated;
         Ok(())
     }
 }

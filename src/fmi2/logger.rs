@@ -1,6 +1,6 @@
 //! Messages to the importer's logger callback, filtered by the log categories of modelDescription.xml.
 
-use std::ffi::CString;
+use std::ffi::{CStr, CString};
 
 use fmi_sys::fmi2::{
     fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status, fmi2Status_fmi2Discard,
@@ -39,17 +39,22 @@ impl Category {
         Category::All,
     ];
 
+    /// The name in modelDescription.xml, NUL-terminated for the logger callback.
+    fn c_name(self) -> &'static CStr {
+        match self {
+            Category::Events => c"logEvents",
+            Category::Warning => c"logStatusWarning",
+            Category::Discard => c"logStatusDiscard",
+            Category::Error => c"logStatusError",
+            Category::Fatal => c"logStatusFatal",
+            Category::Statistics => c"logStatistics",
+            Category::All => c"logAll",
+        }
+    }
+
     /// The name in modelDescription.xml.
     pub fn name(self) -> &'static str {
-        match self {
-            Category::Events => "logEvents",
-            Category::Warning => "logStatusWarning",
-            Category::Discard => "logStatusDiscard",
-            Category::Error => "logStatusError",
-            Category::Fatal => "logStatusFatal",
-            Category::Statistics => "logStatistics",
-            Category::All => "logAll",
-        }
+        self.c_name().to_str().unwrap_or_default()
     }
 
     fn status(self) -> fmi2Status {
@@ -170,7 +175,6 @@ impl Logger {
         // doubled, and no variadic arguments, is as safe as "%s" + text and also reaches loggers that cannot
         // read variadic arguments (FMPy's Python callbacks print the format string as it is).
         let message = to_cstring(&message.replace('%', "%%"));
-        let category_name = to_cstring(category.name());
         // SAFETY: the callback came from the importer's fmi2CallbackFunctions; every string is NUL-terminated
         // and lives for the call; the format has no conversion left, so no argument is read.
         unsafe {
@@ -178,7 +182,7 @@ impl Logger {
                 self.environment,
                 self.instance_name.as_ptr(),
                 category.status(),
-                category_name.as_ptr(),
+                category.c_name().as_ptr(),
                 message.as_ptr(),
             );
         }

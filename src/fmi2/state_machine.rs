@@ -107,7 +107,8 @@ use ModelState as S;
 /// A set of states, one bit each: the state-machine check runs on every call, twice per communication step.
 pub type StateSet = u16;
 
-const ALL_STATES: [ModelState; 10] = [
+/// Every state, in declaration order (also the order of their codes in serialized FMU states).
+pub const ALL_STATES: [ModelState; 10] = [
     S::Instantiated,
     S::InitializationMode,
     S::EventMode,

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use zip::write::SimpleFileOptions;
 use zip::CompressionMethod;
 
-use crate::{cargo, docs, root, run, setup, target_dir};
+use crate::{cargo, docs, output_dir, root, run, setup, target_dir};
 
 /// Builds the release cdylib and writes `target/fmu/<modelIdentifier>.fmu`; returns its path.
 pub fn bundle() -> Result<PathBuf, String> {
@@ -57,8 +57,7 @@ pub fn bundle() -> Result<PathBuf, String> {
             .iter()
             .map(|(n, b)| (format!("documentation/{n}"), b.as_slice())),
     );
-    let dir = target_dir().join("fmu");
-    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let dir = output_dir("fmu")?;
     let fmu = dir.join(format!("{id}.fmu"));
     // Written aside and renamed, so an importer never sees half an archive.
     let partial = dir.join(format!(".{id}.fmu.partial"));

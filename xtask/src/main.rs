@@ -57,13 +57,25 @@ fn demo() -> Result<(), String> {
     run_demo(&fmu).map(|_| ())
 }
 
+/// Runs one of the model crate's examples (release build) on the FMU, writing `out`.
+fn run_example(name: &str, fmu: &Path, out: &Path) -> Result<(), String> {
+    run(cargo()
+        .args(["run", "--quiet", "--release", "--example", name, "--"])
+        .arg(fmu)
+        .arg(out))
+}
+
+/// A `target/` subdirectory, created.
+fn output_dir(name: &str) -> Result<PathBuf, String> {
+    let dir = target_dir().join(name);
+    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    Ok(dir)
+}
+
 /// The default experiment through the FMU's C ABI; returns the CSV it wrote.
 fn run_demo(fmu: &Path) -> Result<PathBuf, String> {
-    let csv = target_dir().join("demo").join("CasterWheel.csv");
-    run(cargo()
-        .args(["run", "--quiet", "--release", "--example", "demo", "--"])
-        .arg(fmu)
-        .arg(&csv))?;
+    let csv = output_dir("demo")?.join("CasterWheel.csv");
+    run_example("demo", fmu, &csv)?;
     Ok(csv)
 }
 
@@ -143,13 +155,9 @@ fn test() -> Result<(), String> {
 fn bench() -> Result<(), String> {
     let fmu = bundle::bundle()?;
     let python = setup::bench_venv()?;
-    let out = target_dir().join("bench");
-    std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let out = output_dir("bench")?;
     let (rust, py) = (out.join("rust.json"), out.join("python.json"));
-    run(cargo()
-        .args(["run", "--quiet", "--release", "--example", "bench", "--"])
-        .arg(&fmu)
-        .arg(&rust))?;
+    run_example("bench", &fmu, &rust)?;
     run(Command::new(&python)
         .arg("bench/contenders.py")
         .arg(&fmu)
@@ -166,13 +174,9 @@ fn bench() -> Result<(), String> {
 fn analyse() -> Result<(), String> {
     let fmu = bundle::bundle()?;
     let python = setup::bench_venv()?;
-    let out = target_dir().join("analysis");
-    std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let out = output_dir("analysis")?;
     let json = out.join("analysis.json");
-    run(cargo()
-        .args(["run", "--quiet", "--release", "--example", "analyse", "--"])
-        .arg(&fmu)
-        .arg(&json))?;
+    run_example("analyse", &fmu, &json)?;
     run(Command::new(&python)
         .arg("analysis/plots.py")
         .arg(&json)

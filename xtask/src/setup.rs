@@ -58,7 +58,12 @@ pub fn libclang() -> Result<(), String> {
     if libclang_present() {
         return Ok(());
     }
-    let install = ["install", "-y", "-q", "libclang-dev"];
+    apt_install("libclang-dev")
+}
+
+/// `apt-get install`, refreshing the package lists first if a fresh machine has none.
+fn apt_install(package: &str) -> Result<(), String> {
+    let install = ["install", "-y", "-q", package];
     apt_get(&install).or_else(|_| apt_get(&["update", "-q"]).and_then(|()| apt_get(&install)))
 }
 
@@ -70,9 +75,7 @@ pub fn program(program: &str, package: &str) -> Result<(), String> {
     if found.map(|o| o.status.success()).unwrap_or(false) {
         return Ok(());
     }
-    apt_get(&["install", "-y", "-q", package]).or_else(|_| {
-        apt_get(&["update", "-q"]).and_then(|()| apt_get(&["install", "-y", "-q", package]))
-    })
+    apt_install(package)
 }
 
 /// What `cargo xtask bench` needs on top of the test suite's packages.
