@@ -123,7 +123,7 @@ fn default_initial(causality: &str, variability: &str) -> Option<&'static str> {
     }
 }
 
-/// Rule 6 of FMI-NOTES.md: the causality/variability/initial combinations this FMU may use.
+/// FMI 2.0 §2.2.7 (the table of legal combinations): the causality/variability/initial combinations this FMU may use.
 fn check_combination(v: &Variable) {
     let initial = v.initial.as_deref();
     let ok = match (v.causality.as_str(), v.variability.as_str()) {
@@ -303,7 +303,7 @@ fn unknown_indices(structure: &Element, section: &str) -> Vec<usize> {
         .unwrap_or_default()
 }
 
-/// Rule 7 of FMI-NOTES.md: Outputs lists every output once; InitialUnknowns is exactly the outputs with initial
+/// FMI 2.0 §2.2.8: Outputs lists every output once; InitialUnknowns is exactly the outputs with initial
 /// approx/calculated plus the calculated parameters, sorted.
 fn check_model_structure(root: &Element, vars: &[Variable]) {
     let structure = root

@@ -61,7 +61,7 @@
     <Category name="logAll" description="Every call and its arguments"/>
   </LogCategories>
 
-  <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="1e-3" tolerance="1e-9"/>
+  <DefaultExperiment startTime="0.0" stopTime="40.0" stepSize="1e-3" tolerance="1e-9"/>
 
   <ModelVariables>
     <!-- index 1 -->

@@ -67,7 +67,7 @@ impl Dynamics {
         )
     }
 
-    /// The Jacobian ∂(dx/dt)/∂x of [`Dynamics::rhs`]; at the origin it is the matrix of MODEL.md (paper eq. 8 with
+    /// The Jacobian ∂(dx/dt)/∂x of [`Dynamics::rhs`]; at the origin it is the matrix of docs/model.md (paper eq. 8 with
     /// the sign of the last entry corrected to −V/σ).
     pub fn jacobian(&self, region: Region, v: f64, x: &State) -> Matrix3<f64> {
         let p = &self.params;

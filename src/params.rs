@@ -248,7 +248,7 @@ mod tests {
     #[test]
     fn derived_saturation_matches_model_md() {
         let p = Parameters::default();
-        // MODEL.md: q_crit ≈ 0.3594 m, μF_z ≈ 180.0 N, and f2² ≈ 3 f1 f3 to 5e-7 relative.
+        // docs/model.md: q_crit ≈ 0.3594 m, μF_z ≈ 180.0 N, and f2² ≈ 3 f1 f3 to 5e-7 relative.
         assert!((p.q_crit() - 0.3594).abs() < 5e-5, "{}", p.q_crit());
         assert!((p.mu_fz() - 180.0).abs() < 0.05, "{}", p.mu_fz());
         let rel = (p.f2 * p.f2 - 3.0 * p.f1 * p.f3).abs() / (p.f2 * p.f2);

@@ -503,7 +503,7 @@ mod tests {
 
     #[test]
     fn blow_up_is_reported_with_the_last_valid_state() {
-        // MODEL.md: from (1.5, 10, 0) at V between 4 and 8 m/s q_L grows without bound.
+        // docs/model.md: from (1.5, 10, 0) at V between 4 and 8 m/s q_L grows without bound.
         let mut sim = Simulation::new(
             Parameters::default(),
             6.0,

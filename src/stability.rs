@@ -7,7 +7,7 @@ use crate::params::Parameters;
 use crate::tyre::Region;
 
 /// Coefficients (a2, a1, a0) of the characteristic polynomial λ³ + a2 λ² + a1 λ + a0 of the Jacobian at the
-/// origin (MODEL.md's matrix, paper eq. 8 corrected), at towing speed `v`.
+/// origin (docs/model.md's matrix, paper eq. 8 corrected), at towing speed `v`.
 pub fn characteristic_polynomial(p: &Parameters, v: f64) -> [f64; 3] {
     let j = p.inertia();
     let c = p.f1 * p.l + p.m1;
@@ -87,7 +87,7 @@ mod tests {
         let p = Parameters::default();
         let hopf = hopf_speeds(&p);
         assert_eq!(hopf.len(), 2, "{hopf:?}");
-        // MODEL.md: an unstable band below about 2 m/s.
+        // docs/model.md: an unstable band below about 2 m/s.
         assert!(hopf[0] > 0.0 && hopf[1] < 2.0, "{hopf:?}");
         for (k, &v) in hopf.iter().enumerate() {
             let dv = 1e-6;
@@ -117,7 +117,7 @@ mod tests {
 
     #[test]
     fn the_papers_figure_7_speeds_are_stable_with_table_1() {
-        // MODEL.md: Table 1 as printed does not reproduce the paper's Fig. 7 (V = 6.5 and 8.0 m/s).
+        // docs/model.md: Table 1 as printed does not reproduce the paper's Fig. 7 (V = 6.5 and 8.0 m/s).
         let p = Parameters::default();
         assert!(is_stable(&p, 6.5) && is_stable(&p, 8.0));
         assert!(max_real(&p, 6.5) < 0.0 && max_real(&p, 8.0) < 0.0);

@@ -237,7 +237,7 @@ mod tests {
             (p.force, p.torque, p.dforce, p.dtorque)
         );
         // At q_crit F meets μF_z by construction with slope f1 − 2 f2 q_c + 3 f3 q_c² = f1 (1 − f2²/(3 f1 f3)),
-        // zero but for Table 1's rounding (5e-7 relative, MODEL.md); M leaves the stated residual (≈ 1.04e-3 N m).
+        // zero but for Table 1's rounding (5e-7 relative, docs/model.md); M leaves the stated residual (≈ 1.04e-3 N m).
         let inner = t.forces(Region::AdhesionPos, qc);
         let outer = t.forces(Region::SlidingPos, qc);
         assert!((inner.force - outer.force).abs() < 1e-10);

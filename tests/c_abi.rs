@@ -32,7 +32,7 @@ const ALL: [St; 5] = [Instantiated, Init, StepComplete, StepFailed, Terminated];
 fn reach(state: St) -> Inst {
     let inst = Inst::new(false);
     if state == StepFailed {
-        // The finite-time blow-up of MODEL.md.
+        // The finite-time blow-up of docs/model.md.
         let vr = [RealVar::psi.vr(), RealVar::Omega.vr(), RealVar::V.vr()];
         assert_eq!(inst.set_real(&vr, &[1.5, 10.0, 6.0]), OK);
     }

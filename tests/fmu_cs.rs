@@ -5,9 +5,14 @@
 
 mod support;
 
+use caster_wheel::analysis::periodic::limit_cycle;
 use caster_wheel::params::Parameters;
+use caster_wheel::signal::oscillation;
 use caster_wheel::simulation::Simulation;
-use caster_wheel::variables::{start_speed, start_state, RealVar, DEFAULT_TOLERANCE};
+use caster_wheel::variables::{
+    start_speed, start_state, RealVar, DEFAULT_START_TIME, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME,
+    DEFAULT_TOLERANCE,
+};
 use support::{Options, Steps, Trajectory};
 
 fn default_run(steps: Steps) -> Trajectory {
@@ -49,7 +54,15 @@ fn full_sequence_runs_the_default_experiment_without_complaint() {
     // V = 1 m/s lies in the unstable band: the 0.01 rad disturbance grows into a shimmy that crosses qL = 0.
     let max_psi = traj.values.iter().map(|r| r[0].abs()).fold(0.0, f64::max);
     assert!(max_psi > 0.05, "{max_psi}");
-    assert!(traj.events().len() >= 10, "{} events", traj.events().len());
+    // The README's figures for the first 10 s: 23 located events, max|psi| over the last second 0.169 rad and
+    // still growing.
+    assert_eq!(traj.events().len(), 23);
+    let late = traj.time.partition_point(|&t| t < 9.0);
+    let late_psi = traj.values[late..]
+        .iter()
+        .map(|r| r[0].abs())
+        .fold(0.0, f64::max);
+    assert!((late_psi - 0.1686).abs() < 5e-4, "{late_psi}");
     // The regime output follows qL.
     for (row, regime) in traj.values.iter().zip(&traj.regime) {
         let q_crit = Parameters::default().q_crit();
@@ -168,4 +181,37 @@ fn eight_threads_with_their_own_instances_give_the_sequential_results_bit_for_bi
     for (i, (p, q)) in parallel.iter().zip(&sequential).enumerate() {
         assert!(p == q, "thread {i} differs from its sequential run");
     }
+}
+
+#[test]
+fn the_default_experiment_ends_on_the_limit_cycle_the_analysis_finds() {
+    let opts = Options {
+        tolerance: Some(DEFAULT_TOLERANCE),
+        start: DEFAULT_START_TIME,
+        stop: DEFAULT_STOP_TIME,
+        steps: Steps::Fixed(DEFAULT_STEP_SIZE),
+        ..Options::default()
+    };
+    let traj = support::simulate(support::packaged(), &opts).unwrap();
+    assert!(traj.stopped.is_none(), "{:?}", traj.stopped);
+    let psi: Vec<f64> = traj.values.iter().map(|r| r[0]).collect();
+    let reached = oscillation(&traj.time, &psi, 5).unwrap();
+    // The cycle by shooting on the model itself, not through the FMU.
+    let cycle = limit_cycle(&Parameters::default(), start_speed()).unwrap();
+    // README: within 1e-4 after 35 s; the 1 ms samples resolve the peak to about 1e-6 relative.
+    assert!(
+        (reached.amplitude - cycle.max_psi).abs() < 1e-4 * cycle.max_psi,
+        "{} vs {}",
+        reached.amplitude,
+        cycle.max_psi
+    );
+    assert!(
+        (reached.frequency * cycle.period - 1.0).abs() < 1e-3,
+        "{} Hz vs period {} s",
+        reached.frequency,
+        cycle.period
+    );
+    assert!((cycle.max_psi - 0.6712).abs() < 5e-5, "{}", cycle.max_psi);
+    assert_eq!(traj.events().len(), 89);
+    assert_eq!(traj.event_times().len(), 89);
 }

@@ -220,6 +220,26 @@ pub fn settle(p: &Parameters, v: f64, duration: f64) -> Result<(Vector2<f64>, f6
     }
 }
 
+/// The limit cycle at speed `v`: [`settle`] for 60 s from a small disturbance, then [`shoot`].
+pub fn limit_cycle(p: &Parameters, v: f64) -> Result<PeriodicOrbit, String> {
+    let (guess, period) = settle(p, v, 60.0)?;
+    shoot(p, v, guess, period)
+}
+
+impl PeriodicOrbit {
+    /// `points` states evenly spaced in time over one period, from [`PeriodicOrbit::start`].
+    pub fn trace(&self, p: &Parameters, points: usize) -> Result<Vec<State>, String> {
+        let mut sim = Simulation::new(*p, self.speed, self.start, 0.0, SHOOTING_TOLERANCE);
+        let mut out = vec![self.start];
+        for k in 1..points {
+            let t = self.period * k as f64 / (points - 1).max(1) as f64;
+            sim.advance_to(t, &mut |_| {}).map_err(|e| e.to_string())?;
+            out.push(*sim.state());
+        }
+        Ok(out)
+    }
+}
+
 /// Natural-parameter continuation: the orbit at each of `speeds` in turn, each started from the one before.
 /// Stops at the first speed where Newton fails (the branch ends or turns) and returns what it found.
 pub fn continue_branch(

@@ -19,7 +19,7 @@ use super::logger::{Category, Logger};
 use super::state_machine::{list_states, Call, FmuKind, ModelState, ALL_STATES};
 
 /// A communication point within this relative distance of the FMU's own time is accepted as that time: masters
-/// that accumulate `t += h` drift by a few ulps per step (FMI-NOTES.md item 5).
+/// that accumulate `t += h` drift by a few ulps per step (OMSimulator, for one: docs/importers.md).
 pub const TIME_TOLERANCE: f64 = 1e-9;
 
 /// Tolerances outside this range are clamped: below it round-off dominates DOP853's error estimate, above it the

@@ -163,7 +163,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
             );
             return std::ptr::null_mut();
         }
-        // SAFETY: non-NULL, and the struct is valid during this call; it is copied, not kept (FMI-NOTES item 9).
+        // SAFETY: non-NULL, and the struct is valid during this call; it is copied, not kept (FMI 2.0 §2.1.5: the callbacks are valid only during fmi2Instantiate).
         let callbacks = unsafe { *functions };
         if callbacks.logger.is_none() {
             eprintln!("{MODEL_IDENTIFIER}: fmi2Instantiate: functions->logger is NULL; no instance created");
@@ -467,8 +467,8 @@ unsafe fn handle<'a>(state: fmi2FMUstate) -> Result<&'a mut fmu_state::Handle, P
     }
 }
 
-/// Stores `saved` in `*slot`: a new handle if it is NULL, else the existing handle is overwritten (FMI-NOTES
-/// item 8).
+/// Stores `saved` in `*slot`: a new handle if it is NULL, else the existing handle is overwritten (FMI 2.0
+/// §2.1.8: "If *FMUstate is not NULL, the state is overwritten").
 unsafe fn store(slot: *mut fmi2FMUstate, saved: instance::Saved) -> Result<(), Problem> {
     let slot = unsafe { output(slot, 1, "FMUstate") }?;
     if slot[0].is_null() {
@@ -511,7 +511,7 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
     // SAFETY: `FMUstate` is NULL or points to a handle slot (the importer's contract).
     unsafe {
         with_instance(c, Call::FreeFMUstate, |_| {
-            // Freeing nothing is a no-op (FMI-NOTES item 2).
+            // Freeing nothing is a no-op (FMI 2.0 §2.1.5, §2.1.8: NULL is allowed and ignored).
             if FMUstate.is_null() || (*FMUstate).is_null() {
                 return Ok(());
             }

@@ -1,5 +1,5 @@
 """The packaged FMU in FMPy: validation, the default experiment against the native Rust harness, start values,
-the output formulas of MODEL.md, and the finite-time blow-up ending the run cleanly.
+the output formulas of docs/model.md, and the finite-time blow-up ending the run cleanly.
 
 `cargo xtask test` runs this with CASTER_WHEEL_FMU (the bundled FMU) and CASTER_WHEEL_NATIVE_CSV (the demo's
 output: the same experiment driven through the C ABI by rust-fmi).
@@ -32,8 +32,8 @@ def fmu():
 
 @pytest.fixture(scope="session")
 def default_run(fmu):
-    return simulate_fmu(fmu, fmi_type="CoSimulation", stop_time=10.0, output_interval=1e-3,
-                        output=STATES + ["F", "M", "alpha", "regime"])
+    """The DefaultExperiment as fmpy reads it from the XML (the native CSV is the same experiment)."""
+    return simulate_fmu(fmu, fmi_type="CoSimulation", output=STATES + ["F", "M", "alpha", "regime"])
 
 
 @pytest.fixture(scope="session")
@@ -58,7 +58,9 @@ def test_model_description_offers_co_simulation_with_the_documented_variables(fm
     for name, value in TABLE_1.items():
         assert names[name].causality == "parameter" and float(names[name].start) == value, name
     assert names["V"].causality == "input" and float(names["V"].start) == 1.0
-    assert md.defaultExperiment.stopTime == "10" or float(md.defaultExperiment.stopTime) == 10.0
+    # Long enough for the default run to settle on its limit cycle (README: "The default experiment").
+    assert float(md.defaultExperiment.stopTime) == 40.0
+    assert float(md.defaultExperiment.stepSize) == 1e-3
 
 
 def test_default_experiment_in_fmpy_equals_the_native_harness(default_run, native):
@@ -71,7 +73,7 @@ def test_default_experiment_in_fmpy_equals_the_native_harness(default_run, nativ
 
 
 def tyre(q):
-    """F(q) and M(q) of MODEL.md (paper eqs. 5-6), with q_crit = f2/(3 f3) and muFz = F(q_crit)."""
+    """F(q) and M(q) of docs/model.md (paper eqs. 5-6), with q_crit = f2/(3 f3) and muFz = F(q_crit)."""
     p = TABLE_1
     q_crit = p["f2"] / (3 * p["f3"])
     mu_fz = p["f3"] * q_crit**3 - p["f2"] * q_crit**2 + p["f1"] * q_crit
@@ -94,7 +96,7 @@ def test_outputs_F_M_alpha_follow_the_model_md_formulas(default_run):
 def test_larger_king_pin_damping_set_through_fmpy_makes_the_shimmy_decay(fmu, default_run):
     damped = simulate_fmu(fmu, fmi_type="CoSimulation", stop_time=10.0, output_interval=1e-2,
                           start_values={"d_t": 2.0}, output=["psi"])
-    last_second = lambda r: np.max(np.abs(r["psi"][r["time"] >= 9.0]))
+    last_second = lambda r: np.max(np.abs(r["psi"][r["time"] >= r["time"][-1] - 1.0]))
     assert last_second(default_run) > 0.05, "the default run shimmies"
     assert last_second(damped) < 0.1 * 0.01, "with d_t = 2 the 0.01 rad disturbance dies out"
 

@@ -88,6 +88,14 @@ impl Trajectory {
             .collect()
     }
 
+    /// The times of the located events, read from their log lines ("t = <time> s: crossed ...").
+    pub fn event_times(&self) -> Vec<f64> {
+        self.events()
+            .iter()
+            .filter_map(|m| m.strip_prefix("t = ")?.split(' ').next()?.parse().ok())
+            .collect()
+    }
+
     /// The last recorded row.
     pub fn last(&self) -> [f64; 6] {
         *self

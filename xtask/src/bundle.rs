@@ -11,7 +11,7 @@ use crate::{cargo, docs, output_dir, root, run, setup, target_dir};
 
 /// Builds the release cdylib and writes `target/fmu/<modelIdentifier>.fmu`; returns its path.
 pub fn bundle() -> Result<PathBuf, String> {
-    setup::libclang()?;
+    setup::system(setup::Stage::Build)?;
     run(cargo().args([
         "build",
         "--quiet",

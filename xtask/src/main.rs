@@ -53,16 +53,18 @@ fn cargo() -> Command {
 }
 
 fn demo() -> Result<(), String> {
+    setup::system(setup::Stage::Demo)?;
     let fmu = bundle::bundle()?;
     run_demo(&fmu).map(|_| ())
 }
 
-/// Runs one of the model crate's examples (release build) on the FMU, writing `out`.
-fn run_example(name: &str, fmu: &Path, out: &Path) -> Result<(), String> {
+/// Runs one of the model crate's examples (release build) on the FMU, writing `out`; `extra` follows.
+fn run_example(name: &str, fmu: &Path, out: &Path, extra: &[&str]) -> Result<(), String> {
     run(cargo()
         .args(["run", "--quiet", "--release", "--example", name, "--"])
         .arg(fmu)
-        .arg(out))
+        .arg(out)
+        .args(extra))
 }
 
 /// A `target/` subdirectory, created.
@@ -72,10 +74,10 @@ fn output_dir(name: &str) -> Result<PathBuf, String> {
     Ok(dir)
 }
 
-/// The default experiment through the FMU's C ABI; returns the CSV it wrote.
+/// The default experiment through the FMU's C ABI, with its figure beside the CSV; returns the CSV.
 fn run_demo(fmu: &Path) -> Result<PathBuf, String> {
     let csv = output_dir("demo")?.join("CasterWheel.csv");
-    run_example("demo", fmu, &csv)?;
+    run_example("demo", fmu, &csv, &[setup::FONT])?;
     Ok(csv)
 }
 
@@ -112,7 +114,7 @@ fn lint() -> Result<(), String> {
 /// The native harness again under valgrind memcheck: any memory error or definitely lost block fails it. The
 /// resident-memory test is left out (valgrind's own bookkeeping grows the process).
 fn memcheck() -> Result<(), String> {
-    setup::program("valgrind", "valgrind")?;
+    setup::system(setup::Stage::Test)?;
     let runner =
         "valgrind --quiet --leak-check=full --show-leak-kinds=definite --errors-for-leak-kinds=definite --error-exitcode=3";
     let var = format!(
@@ -137,6 +139,8 @@ fn memcheck() -> Result<(), String> {
 }
 
 fn test() -> Result<(), String> {
+    // Everything in one apt call, before the build needs the first of it.
+    setup::system(setup::Stage::Test)?;
     let fmu = bundle::bundle()?;
     let python = setup::python_venv()?;
     lint()?;
@@ -157,7 +161,7 @@ fn bench() -> Result<(), String> {
     let python = setup::bench_venv()?;
     let out = output_dir("bench")?;
     let (rust, py) = (out.join("rust.json"), out.join("python.json"));
-    run_example("bench", &fmu, &rust)?;
+    run_example("bench", &fmu, &rust, &[])?;
     run(Command::new(&python)
         .arg("bench/contenders.py")
         .arg(&fmu)
@@ -176,7 +180,7 @@ fn analyse() -> Result<(), String> {
     let python = setup::bench_venv()?;
     let out = output_dir("analysis")?;
     let json = out.join("analysis.json");
-    run_example("analyse", &fmu, &json)?;
+    run_example("analyse", &fmu, &json, &[])?;
     run(Command::new(&python)
         .arg("analysis/plots.py")
         .arg(&json)
@@ -192,10 +196,18 @@ fn main() -> ExitCode {
         "memcheck" => bundle::bundle().and_then(|_| memcheck()),
         "bench" => bench(),
         "analyse" => analyse(),
-        "setup" => setup::libclang()
-            .and_then(|()| setup::python_venv())
-            .map(|_| ()),
-        _ => Err("usage: cargo xtask <bundle|demo|test|memcheck|bench|analyse|setup>".to_owned()),
+        "setup" if std::env::args().nth(2).as_deref() == Some("--check") => {
+            if setup::check() {
+                Ok(())
+            } else {
+                Err("some requirements are absent: `cargo xtask setup` installs them".to_owned())
+            }
+        }
+        "setup" => setup::python_venv().map(|_| ()),
+        _ => Err(
+            "usage: cargo xtask <bundle|demo|test|memcheck|bench|analyse|setup [--check]>"
+                .to_owned(),
+        ),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

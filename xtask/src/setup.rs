@@ -1,119 +1,321 @@
-//! What a fresh machine lacks: libclang (fmi-sys runs bindgen on the FMI headers) and a Python venv with the
-//! importers the tests use.
+//! What the machine needs, in one list: the system packages the build, the demo and the tests load, each with the
+//! file or program that proves it present, and the Python venv of the tests.
+//!
+//! A package counts as present only when the thing the build really loads is there. bindgen (through clang-sys)
+//! loads `libclang.so`, `libclang-N.so`, `libclang.so.N` or `libclang-N.so.N`; a fresh Debian image ships only
+//! `libclang-cpp.so.14` (the C++ API, package libclang-cpp14), which bindgen never loads.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use crate::{root, run};
 
-/// Python packages of the test suite: fmpy pinned to the version FMI-NOTES.md was checked against, and
-/// libcosimpy (the Open Simulation Platform's libcosim) as a second importer.
+/// The stage of the project that needs a requirement; each stage needs its own and those of the stages before.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Stage {
+    /// Building the FMU (`cargo xtask bundle`).
+    Build,
+    /// The main job (`cargo xtask demo`), which draws its figure.
+    Demo,
+    /// The test suite (`cargo xtask test`).
+    Test,
+}
+
+/// How a requirement is proved present.
+#[derive(Clone, Copy, Debug)]
+enum Proof {
+    /// A shared library clang-sys would load, in the directories it searches.
+    Libclang,
+    /// A program on the PATH.
+    Program(&'static str),
+    /// A file at this path.
+    File(&'static str),
+    /// A command that exits 0.
+    Command(&'static [&'static str]),
+}
+
+/// One system package the project needs.
+struct Requirement {
+    package: &'static str,
+    purpose: &'static str,
+    stage: Stage,
+    proof: Proof,
+}
+
+/// Everything the project installs with apt, in one place.
+const REQUIREMENTS: [Requirement; 4] = [
+    Requirement {
+        package: "libclang-dev",
+        purpose: "libclang, which fmi-sys's bindgen loads to read the FMI headers",
+        stage: Stage::Build,
+        proof: Proof::Libclang,
+    },
+    Requirement {
+        package: "fonts-dejavu-core",
+        purpose: "the font the demo's figure is drawn with",
+        stage: Stage::Demo,
+        proof: Proof::File(FONT),
+    },
+    Requirement {
+        package: "python3-venv",
+        purpose: "the venv that holds fmpy, libcosimpy and pytest",
+        stage: Stage::Test,
+        proof: Proof::Command(&["python3", "-c", "import venv, ensurepip"]),
+    },
+    Requirement {
+        package: "valgrind",
+        purpose: "memcheck of the native test harness",
+        stage: Stage::Test,
+        proof: Proof::Program("valgrind"),
+    },
+];
+
+/// The TrueType font of the demo's figure (package fonts-dejavu-core).
+pub const FONT: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
+
+/// Python packages of the test suite: fmpy pinned to the version the FMU was checked against, and libcosimpy
+/// (the Open Simulation Platform's libcosim) as a second importer.
 const PYTHON_PACKAGES: [&str; 4] = ["fmpy==0.3.32", "libcosimpy==0.0.6", "numpy", "pytest"];
 
-fn libclang_present() -> bool {
-    if std::env::var_os("LIBCLANG_PATH").is_some() {
-        return true;
+/// What `cargo xtask bench` and `cargo xtask analyse` need on top of the test suite's packages.
+const BENCH_PACKAGES: [&str; 2] = ["scipy", "matplotlib"];
+
+/// Whether `name` is a file clang-sys would load as libclang: `libclang`, an optional `-VERSION`, `.so`, and
+/// an optional `.VERSION`, where a version is digits and dots (so `libclang-cpp.so.14` is not one).
+pub fn is_loadable_libclang(name: &str) -> bool {
+    let is_version = |s: &str| {
+        !s.is_empty()
+            && s.chars().all(|c| c.is_ascii_digit() || c == '.')
+            && s.starts_with(|c: char| c.is_ascii_digit())
+    };
+    let Some(rest) = name.strip_prefix("libclang") else {
+        return false;
+    };
+    let Some(at) = rest.find(".so") else {
+        return false;
+    };
+    let (version, suffix) = (&rest[..at], &rest[at + 3..]);
+    let version_ok = version.is_empty() || version.strip_prefix('-').is_some_and(is_version);
+    let suffix_ok = suffix.is_empty() || suffix.strip_prefix('.').is_some_and(is_version);
+    version_ok && suffix_ok
+}
+
+/// The directories clang-sys searches for libclang on Linux: `LIBCLANG_PATH`, `llvm-config --libdir`, then the
+/// system library directories and every `/usr/lib/llvm-*/lib`.
+fn libclang_directories() -> Vec<PathBuf> {
+    let mut dirs = Vec::new();
+    if let Some(path) = std::env::var_os("LIBCLANG_PATH") {
+        let path = PathBuf::from(path);
+        // LIBCLANG_PATH may name the library itself.
+        dirs.push(if path.is_file() {
+            path.parent().map(Path::to_path_buf).unwrap_or_default()
+        } else {
+            path
+        });
     }
-    let dirs = [
-        "/usr/lib",
-        "/usr/lib/x86_64-linux-gnu",
-        "/usr/lib/aarch64-linux-gnu",
-        "/usr/local/lib",
-    ];
-    let llvm: Vec<PathBuf> = std::fs::read_dir("/usr/lib")
-        .into_iter()
-        .flatten()
-        .flatten()
-        .filter(|e| e.file_name().to_string_lossy().starts_with("llvm-"))
-        .map(|e| e.path().join("lib"))
-        .collect();
-    dirs.iter().map(PathBuf::from).chain(llvm).any(|dir| {
+    if let Ok(out) = Command::new("llvm-config").arg("--libdir").output() {
+        if out.status.success() {
+            dirs.push(PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()));
+        }
+    }
+    let children = |dir: &str, prefix: &str| -> Vec<PathBuf> {
         std::fs::read_dir(dir)
             .into_iter()
             .flatten()
             .flatten()
-            .any(|e| e.file_name().to_string_lossy().starts_with("libclang"))
+            .filter(|e| e.file_name().to_string_lossy().starts_with(prefix))
+            .map(|e| e.path())
+            .collect()
+    };
+    for dir in ["/usr/local/lib", "/usr/lib", "/usr/lib64"] {
+        dirs.push(PathBuf::from(dir));
+    }
+    // Multiarch directories (/usr/lib/x86_64-linux-gnu, ...) and the versioned LLVM trees.
+    dirs.extend(children("/usr/lib", "").into_iter().filter(|p| p.is_dir()));
+    dirs.extend(
+        children("/usr/lib", "llvm-")
+            .into_iter()
+            .chain(children("/usr/local", "llvm"))
+            .map(|p| p.join("lib")),
+    );
+    dirs
+}
+
+fn libclang_present() -> bool {
+    libclang_directories().iter().any(|dir| {
+        std::fs::read_dir(dir)
+            .into_iter()
+            .flatten()
+            .flatten()
+            .any(|e| is_loadable_libclang(&e.file_name().to_string_lossy()))
     })
+}
+
+fn succeeds(cmd: &mut Command) -> bool {
+    cmd.output().map(|o| o.status.success()).unwrap_or(false)
+}
+
+impl Requirement {
+    fn present(&self) -> bool {
+        match self.proof {
+            Proof::Libclang => libclang_present(),
+            Proof::Program(p) => {
+                succeeds(Command::new("sh").args(["-c", &format!("command -v {p}")]))
+            }
+            Proof::File(f) => Path::new(f).is_file(),
+            Proof::Command([program, args @ ..]) => succeeds(Command::new(program).args(args)),
+            Proof::Command([]) => true,
+        }
+    }
+
+    fn proof(&self) -> String {
+        match self.proof {
+            Proof::Libclang => "a libclang clang-sys loads (libclang[-N].so[.N])".to_owned(),
+            Proof::Program(p) => format!("`{p}` on the PATH"),
+            Proof::File(f) => f.to_owned(),
+            Proof::Command(c) => format!("`{}` succeeds", c.join(" ")),
+        }
+    }
 }
 
 fn apt_get(args: &[&str]) -> Result<(), String> {
     let is_root = Command::new("id")
         .arg("-u")
         .output()
-        .map(|o| o.stdout.starts_with(b"0"))
+        .map(|o| o.stdout.starts_with(b"0\n"))
         .unwrap_or(false);
     let mut cmd = if is_root {
         Command::new("apt-get")
     } else {
-        Command::new("sudo")
+        let mut sudo = Command::new("sudo");
+        sudo.arg("apt-get");
+        sudo
     };
-    if !is_root {
-        cmd.arg("apt-get");
-    }
     run(cmd.args(args).env("DEBIAN_FRONTEND", "noninteractive"))
 }
 
-/// Installs libclang with apt when bindgen would not find it.
-pub fn libclang() -> Result<(), String> {
-    if libclang_present() {
-        return Ok(());
-    }
-    apt_install("libclang-dev")
-}
-
-/// `apt-get install`, refreshing the package lists first if a fresh machine has none.
-fn apt_install(package: &str) -> Result<(), String> {
-    let install = ["install", "-y", "-q", package];
+/// `apt-get install`, refreshing the package lists first if the install fails (a fresh machine has none).
+fn apt_install(packages: &[&str]) -> Result<(), String> {
+    let mut install = vec!["install", "-y", "-q", "--no-install-recommends"];
+    install.extend_from_slice(packages);
     apt_get(&install).or_else(|_| apt_get(&["update", "-q"]).and_then(|()| apt_get(&install)))
 }
 
-/// Installs `package` with apt when `program` is not on the PATH.
-pub fn program(program: &str, package: &str) -> Result<(), String> {
-    let found = Command::new("sh")
-        .args(["-c", &format!("command -v {program}")])
-        .output();
-    if found.map(|o| o.status.success()).unwrap_or(false) {
+/// Installs, in one apt call, every requirement of `stage` and the stages before it that is absent, and checks
+/// afterwards that each is present by its proof.
+pub fn system(stage: Stage) -> Result<(), String> {
+    let missing: Vec<&Requirement> = REQUIREMENTS
+        .iter()
+        .filter(|r| r.stage <= stage && !r.present())
+        .collect();
+    if missing.is_empty() {
         return Ok(());
     }
-    apt_install(package)
+    for r in &missing {
+        eprintln!(
+            "xtask: {} is missing ({}): installing",
+            r.package, r.purpose
+        );
+    }
+    let packages: Vec<&str> = missing.iter().map(|r| r.package).collect();
+    apt_install(&packages)?;
+    match missing.iter().find(|r| !r.present()) {
+        Some(r) => Err(format!(
+            "{} was installed but {} is still absent",
+            r.package,
+            r.proof()
+        )),
+        None => Ok(()),
+    }
 }
 
-/// What `cargo xtask bench` needs on top of the test suite's packages.
-const BENCH_PACKAGES: [&str; 2] = ["scipy", "matplotlib"];
-
-/// The venv of [`python_venv`] with the benchmark's packages too.
-pub fn bench_venv() -> Result<PathBuf, String> {
-    let python = python_venv()?;
-    let ready = Command::new(&python)
-        .args(["-c", "import scipy, matplotlib"])
-        .output();
-    if !ready.map(|o| o.status.success()).unwrap_or(false) {
-        run(Command::new(&python)
-            .args(["-m", "pip", "install", "-q", "--disable-pip-version-check"])
-            .args(BENCH_PACKAGES))?;
+/// `cargo xtask setup --check`: each requirement as present or absent; true when all are present.
+pub fn check() -> bool {
+    let mut all = true;
+    for r in &REQUIREMENTS {
+        let present = r.present();
+        all &= present;
+        println!(
+            "{:8} {:18} {:?}: {} (proof: {})",
+            if present { "present" } else { "absent" },
+            r.package,
+            r.stage,
+            r.purpose,
+            r.proof()
+        );
     }
-    Ok(python)
+    let venv = venv_ready(&venv_python(), TEST_IMPORTS);
+    all &= venv;
+    println!(
+        "{:8} {:18} Test: {} (proof: `{}` in .venv)",
+        if venv { "present" } else { "absent" },
+        ".venv",
+        PYTHON_PACKAGES.join(", "),
+        TEST_IMPORTS
+    );
+    all
+}
+
+const TEST_IMPORTS: &str =
+    "import fmpy, libcosimpy, numpy, pytest; assert fmpy.__version__ == '0.3.32'";
+
+fn venv_python() -> PathBuf {
+    root().join(".venv").join("bin").join("python")
+}
+
+fn venv_ready(python: &Path, imports: &str) -> bool {
+    succeeds(Command::new(python).args(["-c", imports]))
+}
+
+fn pip_install(python: &Path, packages: &[&str]) -> Result<(), String> {
+    run(Command::new(python)
+        .args(["-m", "pip", "install", "-q", "--disable-pip-version-check"])
+        .args(packages))
 }
 
 /// The project's `.venv` with [`PYTHON_PACKAGES`], created on first use; returns its interpreter.
 pub fn python_venv() -> Result<PathBuf, String> {
-    let venv = root().join(".venv");
-    let python = venv.join("bin").join("python");
+    system(Stage::Test)?;
+    let python = venv_python();
     if !python.exists() {
-        run(Command::new("python3").arg("-m").arg("venv").arg(&venv))?;
+        run(Command::new("python3")
+            .arg("-m")
+            .arg("venv")
+            .arg(root().join(".venv")))?;
     }
-    let ready = Command::new(&python)
-        .args([
-            "-c",
-            "import fmpy, libcosimpy, numpy, pytest; assert fmpy.__version__ == '0.3.32'",
-        ])
-        .output()
-        .map(|o| o.status.success())
-        .unwrap_or(false);
-    if !ready {
-        run(Command::new(&python)
-            .args(["-m", "pip", "install", "-q", "--disable-pip-version-check"])
-            .args(PYTHON_PACKAGES))?;
+    if !venv_ready(&python, TEST_IMPORTS) {
+        pip_install(&python, &PYTHON_PACKAGES)?;
     }
     Ok(python)
+}
+
+/// The venv of [`python_venv`] with the benchmark's and the analysis's packages too.
+pub fn bench_venv() -> Result<PathBuf, String> {
+    let python = python_venv()?;
+    if !venv_ready(&python, "import scipy, matplotlib") {
+        pip_install(&python, &BENCH_PACKAGES)?;
+    }
+    Ok(python)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::is_loadable_libclang;
+
+    #[test]
+    fn only_the_c_api_counts_as_libclang() {
+        let present = |names: &[&str]| names.iter().any(|n| is_loadable_libclang(n));
+        assert!(!present(&["libclang-cpp.so.14"]));
+        assert!(!present(&[
+            "libclang-cpp.so",
+            "libclang-cpp.so.14.0",
+            "libclangBasic.a"
+        ]));
+        assert!(!present(&["libclang.a", "libclang-14.a", "libclang.so.x"]));
+        assert!(present(&["libclang-cpp.so.14", "libclang.so.1"]));
+        assert!(present(&["libclang-14.so.1"]));
+        assert!(present(&["libclang.so"]));
+        assert!(present(&["libclang-14.so"]));
+        assert!(present(&["libclang-14.0.6.so.14.0.6"]));
+    }
 }
