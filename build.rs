@@ -10,6 +10,10 @@ use std::path::{Path, PathBuf};
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::{Reader, XmlVersion};
 
+/// The statement of the model's structure that `<ModelStructure>` must match.
+#[path = "src/structure.rs"]
+mod structure;
+
 /// The model identifier the crate is built for; the bundled library is `<MODEL_IDENTIFIER>.so`.
 const MODEL_IDENTIFIER: &str = "CasterWheel";
 
@@ -288,19 +292,97 @@ fn collect_variables(root: &Element) -> Vec<Variable> {
     out
 }
 
-fn unknown_indices(structure: &Element, section: &str) -> Vec<usize> {
+/// The `<Unknown>`s of one section: index and, where given, the dependencies.
+fn unknowns(structure: &Element, section: &str) -> Vec<(usize, Option<Vec<usize>>)> {
+    let bad = || fail(&format!("<{section}> has a bad Unknown"));
     structure
         .child(section)
         .map(|s| {
             s.children_named("Unknown")
                 .map(|u| {
-                    u.attr("index")
+                    let index = u
+                        .attr("index")
                         .and_then(|i| i.parse().ok())
-                        .unwrap_or_else(|| fail(&format!("<{section}> has a bad Unknown index")))
+                        .unwrap_or_else(bad);
+                    let deps = u.attr("dependencies").map(|d| {
+                        d.split_whitespace()
+                            .map(|i| i.parse().unwrap_or_else(|_| bad()))
+                            .collect()
+                    });
+                    (index, deps)
                 })
                 .collect()
         })
         .unwrap_or_default()
+}
+
+fn unknown_indices(structure: &Element, section: &str) -> Vec<usize> {
+    unknowns(structure, section)
+        .into_iter()
+        .map(|(i, _)| i)
+        .collect()
+}
+
+/// The `<section>` that `statement` gives for `members`, as XML, and checks the XML's against it: every member
+/// declares exactly its dependencies, by index in ascending order, and each dependency is a legal known.
+fn check_dependencies(
+    structure: &Element,
+    vars: &[Variable],
+    section: &str,
+    statement: &[(&str, &[&str])],
+    is_known: &dyn Fn(&Variable) -> bool,
+) {
+    let by_name = |name: &str| -> &Variable {
+        vars.iter().find(|v| v.name == name).unwrap_or_else(|| {
+            fail(&format!(
+                "src/structure.rs names {name}, which the XML lacks"
+            ))
+        })
+    };
+    let declared = unknowns(structure, section);
+    let mut expected_xml = format!("    <{section}>\n");
+    let mut wrong = Vec::new();
+    for (index, deps) in &declared {
+        let var = &vars[index - 1];
+        let stated = statement
+            .iter()
+            .find(|(n, _)| *n == var.name)
+            .unwrap_or_else(|| {
+                fail(&format!(
+                    "src/structure.rs does not state what {} depends on",
+                    var.name
+                ))
+            });
+        let mut want: Vec<usize> = stated.1.iter().map(|n| by_name(n).index).collect();
+        want.sort_unstable();
+        for &k in &want {
+            if !is_known(&vars[k - 1]) {
+                fail(&format!(
+                    "{} is not a known {} may depend on in <{section}>",
+                    vars[k - 1].name,
+                    var.name
+                ));
+            }
+        }
+        let list = want
+            .iter()
+            .map(usize::to_string)
+            .collect::<Vec<_>>()
+            .join(" ");
+        let _ = writeln!(
+            expected_xml,
+            "      <Unknown index=\"{index}\" dependencies=\"{list}\"/>"
+        );
+        if deps.as_ref() != Some(&want) {
+            wrong.push(var.name.clone());
+        }
+    }
+    let _ = writeln!(expected_xml, "    </{section}>");
+    if !wrong.is_empty() {
+        fail(&format!(
+            "the dependencies of {wrong:?} in <{section}> differ from src/structure.rs; it gives\n{expected_xml}"
+        ));
+    }
 }
 
 /// FMI 2.0 §2.2.8: Outputs lists every output once; InitialUnknowns is exactly the outputs with initial
@@ -362,6 +444,34 @@ fn check_model_structure(root: &Element, vars: &[Variable]) {
             "<InitialUnknowns> lists {initial:?}, expected {expected:?}"
         ));
     }
+    let is_state = |v: &Variable| vars.iter().any(|d| d.derivative == Some(v.index));
+    let continuous_known = |v: &Variable| v.causality == "input" || is_state(v);
+    let initial_known = |v: &Variable| {
+        v.causality == "input"
+            || v.causality == "parameter"
+            || v.initial.as_deref() == Some("exact")
+    };
+    check_dependencies(
+        structure,
+        vars,
+        "Outputs",
+        structure::CONTINUOUS_TIME,
+        &continuous_known,
+    );
+    check_dependencies(
+        structure,
+        vars,
+        "Derivatives",
+        structure::CONTINUOUS_TIME,
+        &continuous_known,
+    );
+    check_dependencies(
+        structure,
+        vars,
+        "InitialUnknowns",
+        structure::INITIALIZATION,
+        &initial_known,
+    );
 }
 
 fn rust_causality(c: &str) -> &'static str {
@@ -549,6 +659,7 @@ fn main() {
     let xml_path = manifest.join("modelDescription.xml");
     println!("cargo:rerun-if-changed={}", xml_path.display());
     println!("cargo:rerun-if-changed=build.rs");
+    println!("cargo:rerun-if-changed=src/structure.rs");
     let xml = std::fs::read_to_string(&xml_path)
         .unwrap_or_else(|e| fail(&format!("cannot read {}: {e}", xml_path.display())));
     let root = parse(&xml);

@@ -8,7 +8,7 @@
   version="0.1.0"
   generationTool="caster-wheel build.rs"
   variableNamingConvention="flat"
-  numberOfEventIndicators="3">
+  numberOfEventIndicators="4">
 
   <ModelExchange
     modelIdentifier="CasterWheel"
@@ -67,67 +67,67 @@
     <!-- index 1 -->
     <ScalarVariable name="m" valueReference="0" causality="parameter" variability="fixed" initial="exact"
       description="Mass of the caster-wheel system (Table 1)">
-      <Real unit="kg" start="5.236"/>
+      <Real unit="kg" min="0" start="5.236"/>
     </ScalarVariable>
     <!-- index 2 -->
     <ScalarVariable name="J_C" valueReference="1" causality="parameter" variability="fixed" initial="exact"
       description="Moment of inertia about the centre of gravity C (Table 1)">
-      <Real unit="kg.m2" start="0.164"/>
+      <Real unit="kg.m2" min="0" start="0.164"/>
     </ScalarVariable>
     <!-- index 3 -->
     <ScalarVariable name="k_t" valueReference="2" causality="parameter" variability="fixed" initial="exact"
       description="Torsional stiffness at the king pin (Table 1)">
-      <Real unit="N.m/rad" start="0"/>
+      <Real unit="N.m/rad" min="0" start="0"/>
     </ScalarVariable>
     <!-- index 4 -->
     <ScalarVariable name="d_t" valueReference="3" causality="parameter" variability="fixed" initial="exact"
       description="Torsional damping at the king pin (Table 1)">
-      <Real unit="N.m.s/rad" start="0.61"/>
+      <Real unit="N.m.s/rad" min="0" start="0.61"/>
     </ScalarVariable>
     <!-- index 5 -->
     <ScalarVariable name="a" valueReference="4" causality="parameter" variability="fixed" initial="exact"
       description="Half-length of the contact patch (Table 1)">
-      <Real unit="m" start="0.04"/>
+      <Real unit="m" min="0" start="0.04"/>
     </ScalarVariable>
     <!-- index 6 -->
     <ScalarVariable name="sigma" valueReference="5" causality="parameter" variability="fixed" initial="exact"
       description="Relaxation length of the tyre (Table 1)">
-      <Real unit="m" start="0.12"/>
+      <Real unit="m" min="0" start="0.12"/>
     </ScalarVariable>
     <!-- index 7 -->
     <ScalarVariable name="f1" valueReference="6" causality="parameter" variability="fixed" initial="exact"
       description="Linear coefficient of the lateral force characteristic, eq. (5)">
-      <Real unit="N/m" start="1502.64"/>
+      <Real unit="N/m" min="0" start="1502.64"/>
     </ScalarVariable>
     <!-- index 8 -->
     <ScalarVariable name="f2" valueReference="7" causality="parameter" variability="fixed" initial="exact"
       description="Quadratic coefficient of the lateral force characteristic, eq. (5)">
-      <Real unit="N/m2" start="4181.35"/>
+      <Real unit="N/m2" min="0" start="4181.35"/>
     </ScalarVariable>
     <!-- index 9 -->
     <ScalarVariable name="f3" valueReference="8" causality="parameter" variability="fixed" initial="exact"
       description="Cubic coefficient of the lateral force characteristic, eq. (5)">
-      <Real unit="N/m3" start="3878.44"/>
+      <Real unit="N/m3" min="0" start="3878.44"/>
     </ScalarVariable>
     <!-- index 10 -->
     <ScalarVariable name="m1" valueReference="9" causality="parameter" variability="fixed" initial="exact"
       description="Linear coefficient of the aligning-torque characteristic, eq. (6)">
-      <Real unit="N" start="19.78"/>
+      <Real unit="N" min="0" start="19.78"/>
     </ScalarVariable>
     <!-- index 11 -->
     <ScalarVariable name="m2" valueReference="10" causality="parameter" variability="fixed" initial="exact"
       description="Quadratic coefficient of the aligning-torque characteristic, eq. (6)">
-      <Real unit="N/m" start="165.16"/>
+      <Real unit="N/m" min="0" start="165.16"/>
     </ScalarVariable>
     <!-- index 12 -->
     <ScalarVariable name="m3" valueReference="11" causality="parameter" variability="fixed" initial="exact"
       description="Cubic coefficient of the aligning-torque characteristic, eq. (6)">
-      <Real unit="N/m2" start="459.60"/>
+      <Real unit="N/m2" min="0" start="459.60"/>
     </ScalarVariable>
     <!-- index 13 -->
     <ScalarVariable name="m4" valueReference="12" causality="parameter" variability="fixed" initial="exact"
       description="Quartic coefficient of the aligning-torque characteristic, eq. (6)">
-      <Real unit="N/m3" start="426.30"/>
+      <Real unit="N/m3" min="0" start="426.30"/>
     </ScalarVariable>
     <!-- index 14 -->
     <ScalarVariable name="l" valueReference="13" causality="parameter" variability="fixed" initial="exact"
@@ -142,22 +142,22 @@
     <!-- index 16 -->
     <ScalarVariable name="V" valueReference="15" causality="input" variability="continuous"
       description="Towing speed of the king pin along X, the bifurcation parameter (must be finite and non-negative)">
-      <Real unit="m/s" start="1.0"/>
+      <Real unit="m/s" min="0" start="1.0"/>
     </ScalarVariable>
     <!-- index 17 -->
     <ScalarVariable name="psi" valueReference="16" causality="output" variability="continuous" initial="exact"
       description="Yaw angle of the caster (state); settable before initialization as initial condition">
-      <Real unit="rad" displayUnit="deg" start="0.01"/>
+      <Real unit="rad" nominal="0.1" displayUnit="deg" start="0.01"/>
     </ScalarVariable>
     <!-- index 18 -->
     <ScalarVariable name="Omega" valueReference="17" causality="output" variability="continuous" initial="exact"
       description="Yaw rate d(psi)/dt (state); settable before initialization as initial condition">
-      <Real unit="rad/s" start="0"/>
+      <Real unit="rad/s" nominal="1" start="0"/>
     </ScalarVariable>
     <!-- index 19 -->
     <ScalarVariable name="qL" valueReference="18" causality="output" variability="continuous" initial="exact"
       description="Lateral tyre deformation at the leading edge of the contact patch (state, eq. 4); settable before initialization">
-      <Real unit="m" start="0"/>
+      <Real unit="m" nominal="0.01" start="0"/>
     </ScalarVariable>
     <!-- index 20 -->
     <ScalarVariable name="F" valueReference="19" causality="output" variability="continuous" initial="calculated"
@@ -208,13 +208,13 @@
 
   <ModelStructure>
     <Outputs>
-      <Unknown index="17"/>
-      <Unknown index="18"/>
-      <Unknown index="19"/>
-      <Unknown index="20"/>
-      <Unknown index="21"/>
-      <Unknown index="22"/>
-      <Unknown index="23"/>
+      <Unknown index="17" dependencies="17"/>
+      <Unknown index="18" dependencies="18"/>
+      <Unknown index="19" dependencies="19"/>
+      <Unknown index="20" dependencies="19"/>
+      <Unknown index="21" dependencies="19"/>
+      <Unknown index="22" dependencies="19"/>
+      <Unknown index="23" dependencies=""/>
     </Outputs>
     <Derivatives>
       <Unknown index="26" dependencies="18"/>
@@ -222,15 +222,15 @@
       <Unknown index="28" dependencies="16 17 18 19"/>
     </Derivatives>
     <InitialUnknowns>
-      <Unknown index="20"/>
-      <Unknown index="21"/>
-      <Unknown index="22"/>
-      <Unknown index="23"/>
-      <Unknown index="24"/>
-      <Unknown index="25"/>
-      <Unknown index="26"/>
-      <Unknown index="27"/>
-      <Unknown index="28"/>
+      <Unknown index="20" dependencies="7 8 9 19"/>
+      <Unknown index="21" dependencies="8 9 10 11 12 13 19"/>
+      <Unknown index="22" dependencies="6 19"/>
+      <Unknown index="23" dependencies="8 9 19"/>
+      <Unknown index="24" dependencies="8 9"/>
+      <Unknown index="25" dependencies="7 8 9"/>
+      <Unknown index="26" dependencies="18"/>
+      <Unknown index="27" dependencies="1 2 3 4 7 8 9 10 11 12 13 14 15 17 18 19"/>
+      <Unknown index="28" dependencies="5 6 14 16 17 18 19"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

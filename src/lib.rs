@@ -15,6 +15,7 @@
 //! - [`signal`]: amplitude and frequency of a simulated shimmy.
 //! - [`snapshot`]: the byte encoding of FMU states.
 //! - [`stability`]: linear stability of the straight-line motion.
+//! - [`structure`]: which quantity depends directly on which (the XML's ModelStructure is checked against it).
 //! - [`variables`]: the variables of modelDescription.xml (generated) mapped to the model.
 //! - `fmi2`: the C ABI, the only module that touches raw pointers.
 
@@ -28,5 +29,6 @@ pub mod signal;
 pub mod simulation;
 pub mod snapshot;
 pub mod stability;
+pub mod structure;
 pub mod tyre;
 pub mod variables;

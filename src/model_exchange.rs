@@ -5,7 +5,18 @@
 use crate::dynamics::{Dynamics, State, QL};
 use crate::params::Parameters;
 use crate::snapshot::{Persist, Reader, SnapshotError, Writer};
-use crate::tyre::{switching_functions, Region};
+use crate::tyre::{switching_functions, Region, Surface};
+
+/// The magnitude an event indicator takes where its value is exactly 0, m: 1e-16 of q_L's nominal 0.01 m, far
+/// below what any importer resolves, yet large enough that `z * z_prev` does not underflow to 0.
+pub const BOUNDARY_OFFSET: f64 = 1e-18;
+
+/// How close to the domain limit (relative) the state counts as having reached it at an event: an importer
+/// that locates the limit's indicator reports a state within its own root tolerance of it, on either side.
+const DOMAIN_LIMIT_REACHED: f64 = 1e-6;
+
+/// The number of event indicators: the three switching surfaces and the domain limit.
+pub const INDICATORS: usize = 4;
 
 /// What the importer sees of the model between `fmi2ExitInitializationMode` and `fmi2Terminate`.
 #[derive(Clone, Copy, Debug)]
@@ -56,9 +67,36 @@ impl ContinuousModel {
         self.dynamics.rhs(self.region, self.speed, &self.state)
     }
 
-    /// The event indicators q_L, q_L − q_crit, q_L + q_crit: a sign change of one is a region change.
-    pub fn event_indicators(&self) -> [f64; 3] {
-        switching_functions(self.state[QL], self.dynamics.tyre.q_crit)
+    /// The event indicators: q_L, q_L − q_crit and q_L + q_crit (a sign change of one is a region change), and
+    /// limit − |q_L|, which reaches 0 where the state leaves the model's domain (the blow-up of eq. 4).
+    ///
+    /// None is ever exactly 0. On a switching surface the indicator takes [`BOUNDARY_OFFSET`] with the sign of the
+    /// side the active region lies on, so that importers that test `z * z_prev < 0` see the first crossing from
+    /// a start on the surface (q_L = 0 by default). The located crossings do not move: away from the surface
+    /// the indicator is the switching function itself.
+    pub fn event_indicators(&self) -> [f64; INDICATORS] {
+        let q = self.state[QL];
+        let mut z = [0.0; INDICATORS];
+        for ((z, value), surface) in z
+            .iter_mut()
+            .zip(switching_functions(q, self.dynamics.tyre.q_crit))
+            .zip(Surface::ALL)
+        {
+            *z = if value != 0.0 {
+                value
+            } else if self.region.is_above(surface) {
+                BOUNDARY_OFFSET
+            } else {
+                -BOUNDARY_OFFSET
+            };
+        }
+        let margin = self.dynamics.ql_limit() - q.abs();
+        z[INDICATORS - 1] = if margin != 0.0 {
+            margin
+        } else {
+            BOUNDARY_OFFSET
+        };
+        z
     }
 
     /// At an event: the region becomes the one that contains q_L. Returns the change, if there is one.
@@ -74,6 +112,13 @@ impl ContinuousModel {
     /// Whether the state has left the model's domain (|q_L| beyond [`Dynamics::ql_limit`], or not finite).
     pub fn outside_domain(&self) -> bool {
         !self.state.iter().all(|x| x.is_finite()) || !self.dynamics.ql_in_domain(self.state[QL])
+    }
+
+    /// Whether the state has reached the domain limit, to the accuracy an importer locates its indicator with
+    /// (at an event), or left the domain.
+    pub fn at_domain_limit(&self) -> bool {
+        self.outside_domain()
+            || self.state[QL].abs() >= (1.0 - DOMAIN_LIMIT_REACHED) * self.dynamics.ql_limit()
     }
 }
 
@@ -120,5 +165,39 @@ mod tests {
         // Two crossings the importer did not see leave q_L on the same side: nothing to change.
         m.state[QL] = -2e-3;
         assert_eq!(m.update_region(), None);
+    }
+
+    #[test]
+    fn on_a_surface_the_indicator_takes_the_side_of_the_region_and_elsewhere_its_value() {
+        let p = Parameters::default();
+        let qc = p.q_crit();
+        let limit = Dynamics::new(p).ql_limit();
+        let at = |q: f64| ContinuousModel::new(p, 1.0, State::new(0.0, 0.0, q), 0.0);
+        // The default start, q_L = 0, is in AdhesionPos: positive side of q_L = 0.
+        assert_eq!(
+            at(0.0).event_indicators(),
+            [BOUNDARY_OFFSET, -qc, qc, limit]
+        );
+        assert_eq!(at(qc).event_indicators()[1], BOUNDARY_OFFSET);
+        assert_eq!(at(-qc).event_indicators()[2], BOUNDARY_OFFSET);
+        assert_eq!(at(limit).event_indicators()[3], BOUNDARY_OFFSET);
+        // A region the importer has not updated yet keeps its side on the surface.
+        let mut m = at(-1e-3);
+        m.state[QL] = 0.0;
+        assert_eq!(m.event_indicators()[0], -BOUNDARY_OFFSET);
+        let mut m = at(0.5);
+        m.state[QL] = qc;
+        assert_eq!(m.event_indicators()[1], BOUNDARY_OFFSET);
+        let mut m = at(0.1);
+        m.state[QL] = qc;
+        assert_eq!(m.event_indicators()[1], -BOUNDARY_OFFSET);
+        // Off the surfaces the indicators are the switching functions, bit for bit.
+        for q in [-0.5, -1e-9, 1e-300, 0.2, 0.9] {
+            let z = at(q).event_indicators();
+            assert_eq!(z[..3], switching_functions(q, qc));
+            assert_eq!(z[3], limit - q.abs());
+        }
+        assert!(at(limit * (1.0 - 1e-7)).at_domain_limit());
+        assert!(!at(limit * (1.0 - 1e-5)).at_domain_limit());
     }
 }

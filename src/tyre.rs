@@ -115,6 +115,15 @@ impl Region {
         }
     }
 
+    /// Whether the region lies on the positive side of `surface` (its q_L values exceed the surface's level).
+    pub fn is_above(self, surface: Surface) -> bool {
+        match surface {
+            Surface::Zero => self.code() > 0,
+            Surface::CritPos => self == Region::SlidingPos,
+            Surface::CritNeg => self != Region::SlidingNeg,
+        }
+    }
+
     fn is_sliding(self) -> bool {
         matches!(self, Region::SlidingNeg | Region::SlidingPos)
     }

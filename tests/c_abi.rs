@@ -491,19 +491,28 @@ fn instantiate_refuses_what_it_cannot_use_and_accepts_every_resource_uri_spellin
         "",
         "instanceName is NULL or empty",
     );
+    // A NULL logger logs nowhere; the instance works, and refuses bad input without a logger to tell.
     let no_logger = fmi2CallbackFunctions {
         logger: None,
         ..callbacks()
     };
-    assert!(instantiate(
-        Some("x"),
-        fmi2Type_fmi2CoSimulation,
-        GUID,
-        None,
-        &no_logger,
-        false
-    )
-    .is_null());
+    for kind in [fmi2Type_fmi2CoSimulation, fmi2Type_fmi2ModelExchange] {
+        let c = instantiate(Some("quiet"), kind, GUID, None, &no_logger, true);
+        assert!(!c.is_null());
+        let quiet = Inst {
+            c,
+            name: "quiet".to_owned(),
+        };
+        assert_eq!(quiet.set_real(&[RealVar::m.vr()], &[-1.0]), ERROR);
+        assert_eq!(quiet.setup(Some(1.0)), OK);
+        assert_eq!(quiet.enter_init(), OK);
+        assert_eq!(quiet.exit_init(), OK);
+        if kind == fmi2Type_fmi2CoSimulation {
+            assert_eq!(quiet.do_step(0.0, 0.5), OK);
+            assert_eq!(quiet.do_step(0.0, 0.5), ERROR, "a far communication point");
+        }
+        assert!(quiet.log().is_empty());
+    }
     assert!(instantiate(
         Some("x"),
         fmi2Type_fmi2CoSimulation,
@@ -624,22 +633,30 @@ fn model_exchange_functions_follow_the_me_state_machine() {
                 |i: &Inst| lib().fmi2SetContinuousStates(i.c, [0.0, 0.1, 0.001].as_ptr(), 3),
                 MODES,
             ),
-            // Lenient: also in initialization mode (before the model exists they report it is not initialized).
+            // Also in Initialization Mode, where x0 and the region are known (as the Reference FMUs allow).
             (
                 "fmi2GetDerivatives",
                 |i: &Inst| {
                     let mut dx = [0.0; 3];
                     lib().fmi2GetDerivatives(i.c, dx.as_mut_ptr(), 3)
                 },
-                &[Event, Continuous, Terminated],
+                &[Init, Event, Continuous, Terminated],
             ),
             (
                 "fmi2GetEventIndicators",
                 |i: &Inst| {
-                    let mut z = [0.0; 3];
-                    lib().fmi2GetEventIndicators(i.c, z.as_mut_ptr(), 3)
+                    let mut z = [0.0; 4];
+                    lib().fmi2GetEventIndicators(i.c, z.as_mut_ptr(), 4)
                 },
-                &[Event, Continuous, Terminated],
+                &[Init, Event, Continuous, Terminated],
+            ),
+            (
+                "fmi2GetContinuousStates",
+                |i: &Inst| {
+                    let mut x = [0.0; 3];
+                    lib().fmi2GetContinuousStates(i.c, x.as_mut_ptr(), 3)
+                },
+                &[Init, Event, Continuous, Terminated],
             ),
             (
                 "fmi2GetNominalsOfContinuousStates",

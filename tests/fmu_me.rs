@@ -41,10 +41,10 @@ fn regime(inst: &mut InstanceME) -> i32 {
     r[0]
 }
 
-fn indicators(inst: &mut InstanceME, t: f64, x: &[f64; 3]) -> [f64; 3] {
+fn indicators(inst: &mut InstanceME, t: f64, x: &[f64; 3]) -> [f64; 4] {
     inst.set_time(t).unwrap();
     inst.set_continuous_states(x).unwrap();
-    let mut z = [0.0; 3];
+    let mut z = [0.0; 4];
     inst.get_event_indicators(&mut z).unwrap();
     z
 }
@@ -68,7 +68,7 @@ fn rk4(inst: &mut InstanceME, t: f64, x: [f64; 3], h: f64) -> [f64; 3] {
     std::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
 }
 
-fn sign_changed(a: &[f64; 3], b: &[f64; 3]) -> bool {
+fn sign_changed(a: &[f64], b: &[f64]) -> bool {
     a.iter().zip(b).any(|(a, b)| (*a >= 0.0) != (*b >= 0.0))
 }
 
@@ -172,4 +172,52 @@ fn crossings_an_importer_step_skips_over_leave_the_region_consistent_with_ql() {
             want[i]
         );
     }
+}
+
+/// The FMU Compliance Checker's way of finding events: forward Euler, an event where `z * z_prev < 0`, and
+/// `z_prev` refreshed only at initialization and after an event. From the default start, q_L = 0, it must see
+/// the region changes Co-Simulation sees: an indicator that were exactly 0 there would hide the first crossing
+/// and every one after it.
+#[test]
+fn a_product_test_importer_from_the_default_start_sees_the_region_changes_of_co_simulation() {
+    let mut inst = instance("me-product");
+    let (t_end, h): (f64, f64) = (10.0, 1e-4);
+    let s = start_state();
+    let (mut t, mut x) = (0.0, [s[0], s[1], s[2]]);
+    let mut z_prev = indicators(&mut inst, t, &x);
+    let mut seen = Vec::new();
+    for k in 1..=(t_end / h).round() as usize {
+        let dx = derivatives(&mut inst, t, &x);
+        x = std::array::from_fn(|i| x[i] + h * dx[i]);
+        t = k as f64 * h;
+        let z = indicators(&mut inst, t, &x);
+        if z.iter().zip(&z_prev).any(|(z, p)| z * p < 0.0) {
+            inst.enter_event_mode().unwrap();
+            event_iteration(&mut inst);
+            inst.enter_continuous_time_mode().unwrap();
+            seen.push((t, regime(&mut inst)));
+            z_prev = indicators(&mut inst, t, &x);
+        }
+    }
+    let mut sim = Simulation::new(
+        Parameters::default(),
+        start_speed(),
+        start_state(),
+        0.0,
+        1e-11,
+    );
+    let mut located = Vec::new();
+    sim.advance_to(t_end, &mut |e| located.push((e.time, e.to.code())))
+        .unwrap();
+    assert_eq!(located.len(), 23);
+    let regions = |v: &[(f64, i32)]| v.iter().map(|e| e.1).collect::<Vec<_>>();
+    assert_eq!(regions(&seen), regions(&located));
+    let worst = seen
+        .iter()
+        .zip(&located)
+        .map(|(a, b)| (a.0 - b.0).abs())
+        .fold(0.0, f64::max);
+    eprintln!("product-test importer (Euler, 0.1 ms): largest event-time difference {worst:e} s");
+    // Forward Euler's phase error over 10 s of growing shimmy: 1.4e-3 s measured.
+    assert!(worst < 3e-3, "{worst}");
 }

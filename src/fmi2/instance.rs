@@ -2,6 +2,7 @@
 //! `fmi2DoStep`. The C entry points in [`super`] convert pointers to slices and call these methods; every method
 //! answers with a `Result` whose error carries the status and the message to log.
 
+use std::borrow::Cow;
 use std::path::PathBuf;
 
 use crate::dynamics::{Dynamics, State, PSI, QL};
@@ -555,10 +556,24 @@ impl Instance {
         }
     }
 
-    fn model(&self) -> Result<&ContinuousModel, Problem> {
-        self.me.as_ref().ok_or_else(|| {
-            Problem::error("the model is not initialized yet (call fmi2ExitInitializationMode)")
-        })
+    /// The continuous model the importer integrates; in Initialization Mode, the one the start values give
+    /// (x0 and the region are known there, so states, derivatives and indicators can be read).
+    fn model(&self) -> Result<Cow<'_, ContinuousModel>, Problem> {
+        if let Some(me) = &self.me {
+            return Ok(Cow::Borrowed(me));
+        }
+        if self.state == ModelState::InitializationMode {
+            let s = &self.setup;
+            return Ok(Cow::Owned(ContinuousModel::new(
+                s.params,
+                s.speed,
+                s.x0,
+                s.experiment.start,
+            )));
+        }
+        Err(Problem::error(
+            "the model is not initialized yet (call fmi2EnterInitializationMode)",
+        ))
     }
 
     fn model_mut(&mut self) -> Result<&mut ContinuousModel, Problem> {
@@ -597,16 +612,16 @@ impl Instance {
         Ok(self.check_domain())
     }
 
-    /// Logs and reports a state outside the model's domain (terminateSimulation for the importer).
+    /// Logs and reports a state at or outside the model's domain limit (terminateSimulation for the importer).
     fn check_domain(&self) -> bool {
         let Some(me) = &self.me else { return false };
-        let outside = me.outside_domain();
+        let outside = me.at_domain_limit();
         if outside {
             self.logger.log(
                 Category::Warning,
                 &format!(
-                    "t = {}: qL = {} left the model's domain (|qL| < {} m, the finite-time blow-up of eq. (4)); \
-                     terminateSimulation is set",
+                    "t = {}: qL = {} reached the limit of the model's domain (|qL| < {} m, 100 relaxation lengths: \
+                     the finite-time blow-up of eq. (4)); terminateSimulation is set",
                     me.time,
                     me.state[QL],
                     me.dynamics().ql_limit()
@@ -677,8 +692,9 @@ impl Instance {
         Ok(())
     }
 
-    /// `fmi2GetEventIndicators`.
+    /// `fmi2GetEventIndicators`: [`ContinuousModel::event_indicators`].
     pub fn get_event_indicators(&self, z: &mut [f64]) -> Result<(), Problem> {
+        const _: () = assert!(NUMBER_OF_EVENT_INDICATORS == crate::model_exchange::INDICATORS);
         Self::check_length("ni", z.len(), NUMBER_OF_EVENT_INDICATORS)?;
         z.copy_from_slice(&self.model()?.event_indicators());
         Ok(())
@@ -693,8 +709,10 @@ impl Instance {
         Ok(())
     }
 
-    /// `fmi2GetDirectionalDerivative`: dv_unknown = (∂unknowns/∂knowns) dv_known from the analytic Jacobian,
-    /// with the states ψ, Ω, q_L and the input V as knowns.
+    /// `fmi2GetDirectionalDerivative`: dv_unknown = (∂unknowns/∂knowns) dv_known. With respect to the states
+    /// ψ, Ω, q_L and the input V from the analytic Jacobian; in Initialization Mode also with respect to the
+    /// parameters (FMI 2.0 §2.1.9: there the knowns are the inputs and the initial="exact" variables), by central
+    /// differences of the model's own formulas at a step of 1e-6 of the parameter (about 1e-10 relative).
     pub fn directional_derivative(
         &self,
         unknowns: &[u32],
@@ -704,10 +722,13 @@ impl Instance {
     ) -> Result<(), Problem> {
         let knowns: Vec<RealVar> = resolve(knowns, RealVar::from_vr, "Real")?.collect();
         let unknowns: Vec<RealVar> = resolve(unknowns, RealVar::from_vr, "Real")?.collect();
+        let initializing = self.state == ModelState::InitializationMode;
         for &k in &knowns {
-            if state_index(k).is_none() && k != RealVar::V {
+            let parameter = k.causality() == Causality::Parameter;
+            if state_index(k).is_none() && k != RealVar::V && !(parameter && initializing) {
                 return Err(Problem::error(format!(
-                    "{} refused as a known: directional derivatives are with respect to psi, Omega, qL and V",
+                    "{} refused as a known: directional derivatives are with respect to psi, Omega, qL and V, and \
+                     in Initialization Mode also the parameters",
                     k.name()
                 )));
             }
@@ -719,8 +740,22 @@ impl Instance {
         let tyre = Tyre::new(src.params).forces(src.region, src.state[QL]);
         let q_over_sigma = src.state[QL] / src.params.sigma;
         let d_alpha = 1.0 / (src.params.sigma * (1.0 + q_over_sigma * q_over_sigma));
+        // ∂(unknown)/∂(parameter) by central differences, in the region of the unperturbed parameters.
+        let by_parameter = |u: RealVar, k: RealVar| -> f64 {
+            let p0 = src.params.get(k).unwrap_or(f64::NAN);
+            let h = 1e-6 * p0.abs().max(1e-3);
+            let at = |value: f64| {
+                let mut p = *src.params;
+                p.set(k, value);
+                ValueSource { params: &p, ..src }.real(u)
+            };
+            (at(p0 + h) - at(p0 - h)) / (2.0 * h)
+        };
         // ∂(unknown)/∂(known), row by row.
         let partial = |u: RealVar, k: RealVar| -> Result<f64, Problem> {
+            if k.causality() == Causality::Parameter {
+                return Ok(by_parameter(u, k));
+            }
             let column = state_index(k);
             let on_ql = if column == Some(QL) { 1.0 } else { 0.0 };
             Ok(match u {
@@ -732,10 +767,11 @@ impl Instance {
                 RealVar::F => tyre.dforce * on_ql,
                 RealVar::M => tyre.dtorque * on_ql,
                 RealVar::alpha => d_alpha * on_ql,
+                RealVar::q_crit | RealVar::muFz => 0.0,
                 _ => {
                     return Err(Problem::error(format!(
-                        "{} refused as an unknown: directional derivatives are provided for the outputs and the \
-                         state derivatives",
+                        "{} refused as an unknown: directional derivatives are provided for the outputs, the \
+                         state derivatives and the calculated parameters",
                         u.name()
                     )))
                 }

@@ -164,11 +164,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
             return std::ptr::null_mut();
         }
         // SAFETY: non-NULL, and the struct is valid during this call; it is copied, not kept (FMI 2.0 §2.1.5: the callbacks are valid only during fmi2Instantiate).
+        // A NULL logger is accepted and logs nowhere, as the Reference FMUs do: a minimal C master still gets
+        // an instance.
         let callbacks = unsafe { *functions };
-        if callbacks.logger.is_none() {
-            eprintln!("{MODEL_IDENTIFIER}: fmi2Instantiate: functions->logger is NULL; no instance created");
-            return std::ptr::null_mut();
-        }
         // SAFETY: the three strings are NULL or NUL-terminated, valid during this call.
         let (name, guid, resources) =
             unsafe { (text(instanceName), text(fmuGUID), text(fmuResourceLocation)) };

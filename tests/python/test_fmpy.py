@@ -32,8 +32,11 @@ def fmu():
 
 @pytest.fixture(scope="session")
 def default_run(fmu):
-    """The DefaultExperiment as fmpy reads it from the XML (the native CSV is the same experiment)."""
-    return simulate_fmu(fmu, fmi_type="CoSimulation", output=STATES + ["F", "M", "alpha", "regime"])
+    """The DefaultExperiment as fmpy reads it from the XML (the native CSV is the same experiment); fmpy does not
+    take its output interval from stepSize, so it is passed."""
+    step = float(read_model_description(fmu).defaultExperiment.stepSize)
+    return simulate_fmu(fmu, fmi_type="CoSimulation", output_interval=step,
+                        output=STATES + ["F", "M", "alpha", "regime"])
 
 
 @pytest.fixture(scope="session")

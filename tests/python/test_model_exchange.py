@@ -105,3 +105,18 @@ def test_directional_derivatives_equal_central_differences_in_every_region(q):
     np.testing.assert_allclose(analytic, (plus - minus) / 2e-6, rtol=1e-6, atol=1e-6, err_msg="V")
     fmu.terminate()
     fmu.freeInstance()
+
+
+def test_cvode_into_the_blow_up_stops_at_the_domain_limit_with_finite_values():
+    # The finite-time blow-up of eq. (4) (docs/model.md): the domain-limit indicator, 100 sigma - |qL|, reaches 0
+    # and fmi2NewDiscreteStates answers terminateSimulation, instead of CVode running out of steps.
+    md = read_model_description(FMU)
+    limit = 100 * float(next(v.start for v in md.modelVariables if v.name == "sigma"))
+    result = simulate_fmu(FMU, fmi_type="ModelExchange", solver="CVode", stop_time=5.0, output_interval=1e-2,
+                          start_values={"psi": 1.5, "Omega": 10.0, "V": 6.0}, output=STATES)
+    t_end = result["time"][-1]
+    assert 0.0 < t_end < 5.0
+    for name in STATES:
+        assert np.all(np.isfinite(result[name])), name
+    # The run ends at the limit: the last recorded point is the located event.
+    assert abs(abs(result["qL"][-1]) - limit) < 1e-3 * limit, result["qL"][-1]

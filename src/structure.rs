@@ -1,0 +1,43 @@
+//! Which quantity of the model depends directly on which, by variable name: the one statement of the model's
+//! structure. `build.rs` includes this file, derives the `<ModelStructure>` of modelDescription.xml from it
+//! (Outputs, Derivatives and InitialUnknowns with their `dependencies`) and fails the build when the XML says
+//! anything else. The tests check it against finite differences and the directional derivatives.
+//!
+//! Read off the equations (docs/model.md): F(q_L) and M(q_L) of eqs. 5-6, α = atan(q_L/σ), eq. 1 for dΩ/dt and
+//! eq. 4 for dq_L/dt. The region boundaries ±q_crit = ±f2/(3 f3) make F, M and `regime` depend on f2 and f3
+//! everywhere, and μF_z = F(q_crit) makes the sliding force depend on f1 too.
+
+/// What each output and state derivative depends on between events, where the knowns are the input and the
+/// continuous states (FMI 2.0 §2.2.8). `regime` is a discrete state: it changes only at events.
+pub const CONTINUOUS_TIME: &[(&str, &[&str])] = &[
+    ("psi", &["psi"]),
+    ("Omega", &["Omega"]),
+    ("qL", &["qL"]),
+    ("F", &["qL"]),
+    ("M", &["qL"]),
+    ("alpha", &["qL"]),
+    ("regime", &[]),
+    ("der(psi)", &["Omega"]),
+    ("der(Omega)", &["psi", "Omega", "qL"]),
+    ("der(qL)", &["V", "psi", "Omega", "qL"]),
+];
+
+/// What each initial unknown depends on in Initialization Mode, where the knowns are the input, the parameters
+/// and the states with initial="exact".
+pub const INITIALIZATION: &[(&str, &[&str])] = &[
+    ("F", &["f1", "f2", "f3", "qL"]),
+    ("M", &["f2", "f3", "m1", "m2", "m3", "m4", "qL"]),
+    ("alpha", &["sigma", "qL"]),
+    ("regime", &["f2", "f3", "qL"]),
+    ("q_crit", &["f2", "f3"]),
+    ("muFz", &["f1", "f2", "f3"]),
+    ("der(psi)", &["Omega"]),
+    (
+        "der(Omega)",
+        &[
+            "m", "J_C", "k_t", "d_t", "f1", "f2", "f3", "m1", "m2", "m3", "m4", "l", "l_C", "psi",
+            "Omega", "qL",
+        ],
+    ),
+    ("der(qL)", &["a", "sigma", "l", "V", "psi", "Omega", "qL"]),
+];

@@ -1,0 +1,208 @@
+"""What importers read from the XML, as fmpy reads it, against what the FMU computes: the ModelStructure
+dependencies against the pattern of perturbations and of the directional derivatives, the state nominals
+against fmi2GetNominalsOfContinuousStates, and the declared limits against what fmi2SetReal refuses.
+
+A quantity that does not depend on a known is computed without it, so perturbing that known leaves it bit for bit
+the same: the patterns are compared exactly, with no threshold."""
+
+import ctypes
+import os
+import pathlib
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Model
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+FMU = os.environ.get("CASTER_WHEEL_FMU", str(ROOT / "target" / "fmu" / "CasterWheel.fmu"))
+MD = read_model_description(FMU)
+VARS = {v.name: v for v in MD.modelVariables}
+STATES = ["psi", "Omega", "qL"]
+Q_CRIT = 4181.35 / (3 * 3878.44)
+
+# Points in all four tyre regions, and next to the switching surfaces, where a known changes a quantity only by
+# moving a region boundary across the state (M and regime through q_crit = f2/(3 f3)).
+# Table 1's k_t = 0 hides dOmega/dt's dependence on psi, so the points use k_t = 0.3 N m/rad.
+POINTS = [
+    dict(psi=0.05, Omega=0.3, qL=q, V=v, k_t=0.3)
+    for q, v in [(-0.5, 1.3), (-0.1, 0.7), (0.1, 1.0), (0.5, 2.1), (1e-12, 1.0),
+                 (Q_CRIT * (1 - 1e-7), 1.0), (-Q_CRIT * (1 - 1e-7), 1.0)]
+]
+
+
+@pytest.fixture(scope="module")
+def unzipped():
+    return extract(FMU)
+
+
+def instance(unzipped, start, mode):
+    """An ME instance with these start values, left in Initialization Mode or in Continuous-Time Mode."""
+    fmu = FMU2Model(guid=MD.guid, unzipDirectory=unzipped, modelIdentifier="CasterWheel", instanceName="structure")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    set_values(fmu, start)
+    if mode == "initialization":
+        return fmu
+    fmu.exitInitializationMode()
+    fmu.newDiscreteStates()
+    fmu.enterContinuousTimeMode()
+    return fmu
+
+
+def set_values(fmu, values):
+    fmu.setReal([VARS[n].valueReference for n in values], list(values.values()))
+
+
+def read(fmu, names):
+    """Each quantity by name: Real and Integer variables, the derivatives through fmi2GetDerivatives too."""
+    out = {}
+    for n in names:
+        v = VARS[n]
+        out[n] = (fmu.getInteger if v.type == "Integer" else fmu.getReal)([v.valueReference])[0]
+    return out
+
+
+def set_known(fmu, name, value, mode, point):
+    if mode == "continuous" and name in STATES:
+        x = [point[s] for s in STATES]
+        x[STATES.index(name)] = value
+        fmu.setContinuousStates((ctypes.c_double * 3)(*x), 3)
+    else:
+        set_values(fmu, {name: value})
+
+
+def perturbation_pattern(unzipped, unknowns, knowns, mode):
+    """{unknown: set of knowns whose perturbation (±1e-6 relative) changes it at some point}."""
+    pattern = {u: set() for u in unknowns}
+    for point in POINTS:
+        start = dict(point)
+        fmu = instance(unzipped, start, mode)
+        base = read(fmu, unknowns)
+        for k in knowns:
+            x = start.get(k, float(VARS[k].start))
+            h = max(1e-6 * abs(x), 1e-8)
+            # Only upwards where the known is at its declared minimum (k_t = 0).
+            lower = VARS[k].min
+            for dx in (h, -h) if lower is None or x - h >= float(lower) else (h,):
+                set_known(fmu, k, x + dx, mode, start)
+                moved = read(fmu, unknowns)
+                pattern.update({u: pattern[u] | {k} for u in unknowns if moved[u] != base[u]})
+            set_known(fmu, k, x, mode, start)
+        fmu.freeInstance()
+    return pattern
+
+
+def declared(unknown_list):
+    return {u.variable.name: {d.name for d in (u.dependencies or [])} for u in unknown_list}
+
+
+def test_outputs_and_derivatives_declare_exactly_what_perturbations_change():
+    want = declared(MD.outputs) | declared(MD.derivatives)
+    knowns = ["V"] + STATES
+    got = perturbation_pattern(extract(FMU), list(want), knowns, "continuous")
+    assert got == want
+    # Nothing is fed through from the input but dqL/dt.
+    assert [u for u, deps in want.items() if "V" in deps] == ["der(qL)"]
+
+
+def test_initial_unknowns_declare_exactly_what_perturbations_change():
+    want = declared(MD.initialUnknowns)
+    knowns = [v.name for v in MD.modelVariables
+              if v.causality in ("parameter", "input") or v.initial == "exact"]
+    assert set(STATES) <= set(knowns)
+    got = perturbation_pattern(extract(FMU), list(want), knowns, "initialization")
+    assert got == want
+
+
+def test_directional_derivatives_are_nonzero_exactly_on_the_declared_dependencies(unzipped):
+    want = declared(MD.outputs) | declared(MD.derivatives)
+    reals = [u for u in want if VARS[u].type == "Real"]
+    # In a sliding region F and M are constant in qL, so the pattern is the union over the points.
+    got = {u: set() for u in reals}
+    for point in POINTS[:4]:
+        fmu = instance(unzipped, dict(point), "continuous")
+        for k in ["V"] + STATES:
+            column = fmu.getDirectionalDerivative([VARS[u].valueReference for u in reals],
+                                                  [VARS[k].valueReference], [1.0])
+            got.update({u: got[u] | {k} for u, d in zip(reals, column) if d != 0.0})
+        fmu.freeInstance()
+    assert got == {u: want[u] for u in reals}
+
+
+def test_state_nominals_in_the_xml_are_the_ones_the_fmu_reports(unzipped):
+    fmu = instance(unzipped, {}, "continuous")
+    nominals = (ctypes.c_double * 3)()
+    fmu.getNominalsOfContinuousStates(nominals, 3)
+    declared_nominals = [float(VARS[s].nominal) for s in STATES]
+    assert list(nominals) == declared_nominals == [0.1, 1.0, 0.01]
+    fmu.freeInstance()
+
+
+def settable():
+    return [v for v in MD.modelVariables if v.causality in ("parameter", "input")]
+
+
+@pytest.mark.parametrize("name", [v.name for v in settable()])
+def test_declared_limits_are_the_ones_the_fmu_enforces(unzipped, name):
+    v = VARS[name]
+    lower = None if v.min is None else float(v.min)
+    assert v.max is None
+    if lower is not None:
+        assert lower <= float(v.start)
+    fmu = FMU2Model(guid=MD.guid, unzipDirectory=unzipped, modelIdentifier="CasterWheel", instanceName="limits")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    below = -1.0 if lower is None else lower - 1.0
+    try:
+        fmu.setReal([v.valueReference], [below])
+        refused = False
+    except FMICallException:
+        refused = True
+    # A value below a declared min is refused; with no min, a negative value is legal (l and l_C may be).
+    assert refused == (lower is not None), (name, below)
+    assert fmu.getReal([v.valueReference])[0] == (float(v.start) if refused else below)
+    fmu.freeInstance()
+
+
+@pytest.mark.parametrize("point", POINTS[:4], ids=["sliding-", "adhesion-", "adhesion+", "sliding+"])
+def test_in_initialization_mode_directional_derivatives_cover_the_initial_unknowns_and_parameters(unzipped, point):
+    want = declared(MD.initialUnknowns)
+    reals = [u for u in want if VARS[u].type == "Real"]
+    knowns = [v.name for v in MD.modelVariables if v.causality in ("parameter", "input") or v.initial == "exact"]
+    fmu = instance(unzipped, dict(point), "initialization")
+    for k in knowns:
+        analytic = np.array(fmu.getDirectionalDerivative([VARS[u].valueReference for u in reals],
+                                                         [VARS[k].valueReference], [1.0]))
+        x = point.get(k, float(VARS[k].start))
+        h = 1e-5 * max(abs(x), 1e-2)
+        set_values(fmu, {k: x + h})
+        plus = np.array([read(fmu, [u])[u] for u in reals])
+        set_values(fmu, {k: x - h})
+        minus = np.array([read(fmu, [u])[u] for u in reals])
+        set_values(fmu, {k: x})
+        np.testing.assert_allclose(analytic, (plus - minus) / (2 * h), rtol=1e-5, atol=1e-7, err_msg=k)
+        # A known an unknown does not depend on has a zero derivative.
+        for u, d in zip(reals, analytic):
+            assert d == 0.0 or k in want[u], (u, k, d)
+    fmu.freeInstance()
+
+
+def test_in_initialization_mode_states_indicators_and_derivatives_are_the_initial_ones(unzipped):
+    start = dict(psi=0.05, Omega=0.3, qL=0.02, V=1.2)
+    fmu = instance(unzipped, start, "initialization")
+    x, z, dx = (ctypes.c_double * 3)(), (ctypes.c_double * 4)(), (ctypes.c_double * 3)()
+    fmu.getContinuousStates(x, 3)
+    fmu.getEventIndicators(z, 4)
+    fmu.getDerivatives(dx, 3)
+    assert list(x) == [start[s] for s in STATES]
+    limit = 100 * float(VARS["sigma"].start)
+    assert list(z) == [0.02, 0.02 - Q_CRIT, 0.02 + Q_CRIT, limit - 0.02]
+    initial = list(dx)
+    fmu.exitInitializationMode()
+    fmu.getDerivatives(dx, 3)
+    assert list(dx) == initial
+    fmu.freeInstance()
