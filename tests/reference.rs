@@ -1,63 +1,209 @@
-//! DOP853 with event location against an independent method on the shimmy model: classical fixed-step RK4
-//! with Richardson extrapolation, restarted at the same events with the same region switch.
+//! The model against a reference that shares none of its code: the paper's eqs. 1 and 4-6 and Table 1 typed in
+//! again here, integrated by classical RK4 with Richardson extrapolation, with crossings found by this file's
+//! own bisection. An error in the crate's right-hand side, tyre law, region logic or event location shows here.
 
-use caster_wheel::dynamics::{Dynamics, State, QL};
+use caster_wheel::dynamics::{Dynamics, State};
 use caster_wheel::params::Parameters;
-use caster_wheel::simulation::{Event, Simulation};
-use caster_wheel::tyre::Region;
-use caster_wheel::variables::{start_speed, start_state};
+use caster_wheel::simulation::Simulation;
+use caster_wheel::tyre::{Region, Tyre};
 
-fn rk4(f: &dyn Fn(&State) -> State, y0: State, t0: f64, t1: f64, n: usize) -> State {
-    let h = (t1 - t0) / n as f64;
-    let mut y = y0;
+/// Table 1 of the paper, with l = l_C = 0.069 m.
+const M: f64 = 5.236;
+const J_C: f64 = 0.164;
+const K_T: f64 = 0.0;
+const D_T: f64 = 0.61;
+const A: f64 = 0.04;
+const SIGMA: f64 = 0.12;
+const F: [f64; 3] = [1502.64, 4181.35, 3878.44];
+const MT: [f64; 4] = [19.78, 165.16, 459.60, 426.30];
+const L: f64 = 0.069;
+const L_C: f64 = 0.069;
+/// The default experiment's speed and initial state (psi = 0.01 rad).
+const V: f64 = 1.0;
+const X0: [f64; 3] = [0.01, 0.0, 0.0];
+
+/// q_crit = f2/(3 f3): the force's maximum of the brush model (docs/model.md).
+fn q_crit() -> f64 {
+    F[1] / (3.0 * F[2])
+}
+
+/// The region code of eqs. 5-6 for q_L: −2, −1, 1, 2.
+fn region(q: f64) -> i32 {
+    let qc = q_crit();
+    if q < -qc {
+        -2
+    } else if q < 0.0 {
+        -1
+    } else if q < qc {
+        1
+    } else {
+        2
+    }
+}
+
+/// F and M of eqs. 5-6 with the polynomial of region `r`.
+fn tyre(r: i32, q: f64) -> (f64, f64) {
+    let [f1, f2, f3] = F;
+    let [m1, m2, m3, m4] = MT;
+    let qc = q_crit();
+    let mu_fz = f3 * qc.powi(3) - f2 * qc.powi(2) + f1 * qc;
+    match r {
+        -2 => (-mu_fz, 0.0),
+        -1 => (
+            f3 * q.powi(3) + f2 * q.powi(2) + f1 * q,
+            -m4 * q.powi(4) - m3 * q.powi(3) - m2 * q.powi(2) - m1 * q,
+        ),
+        1 => (
+            f3 * q.powi(3) - f2 * q.powi(2) + f1 * q,
+            m4 * q.powi(4) - m3 * q.powi(3) + m2 * q.powi(2) - m1 * q,
+        ),
+        _ => (mu_fz, 0.0),
+    }
+}
+
+/// Eqs. 1 and 4 with the tyre polynomial of region `r`.
+fn rhs(r: i32, x: [f64; 3]) -> [f64; 3] {
+    let [psi, omega, q] = x;
+    let (force, torque) = tyre(r, q);
+    [
+        omega,
+        (torque - L * force - D_T * omega - K_T * psi) / (J_C + M * L_C * L_C),
+        V * psi.sin() - (A - L) * omega + q / SIGMA * (q * omega - V * psi.cos()),
+    ]
+}
+
+fn axpy(x: [f64; 3], a: f64, k: [f64; 3]) -> [f64; 3] {
+    std::array::from_fn(|i| x[i] + a * k[i])
+}
+
+fn rk4(r: i32, mut y: [f64; 3], t: f64, n: usize) -> [f64; 3] {
+    let h = t / n as f64;
     for _ in 0..n {
-        let k1 = f(&y);
-        let k2 = f(&(y + k1 * (h / 2.0)));
-        let k3 = f(&(y + k2 * (h / 2.0)));
-        let k4 = f(&(y + k3 * h));
-        y += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+        let k1 = rhs(r, y);
+        let k2 = rhs(r, axpy(y, h / 2.0, k1));
+        let k3 = rhs(r, axpy(y, h / 2.0, k2));
+        let k4 = rhs(r, axpy(y, h, k3));
+        y = std::array::from_fn(|i| y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
     }
     y
 }
 
-/// RK4 at steps of about `h` and `h/2` over [t0, t1], extrapolated: the h⁴ error term cancels.
-fn richardson(f: &dyn Fn(&State) -> State, y0: State, t0: f64, t1: f64, h: f64) -> State {
-    let n = ((t1 - t0) / h).ceil().max(1.0) as usize;
-    let coarse = rk4(f, y0, t0, t1, n);
-    let fine = rk4(f, y0, t0, t1, 2 * n);
-    fine + (fine - coarse) / 15.0
+/// One RK4 step of length `t` and two of `t/2`, extrapolated: the h⁴ error term cancels.
+fn step(r: i32, y: [f64; 3], t: f64) -> [f64; 3] {
+    let (coarse, fine) = (rk4(r, y, t, 1), rk4(r, y, t, 2));
+    std::array::from_fn(|i| fine[i] + (fine[i] - coarse[i]) / 15.0)
+}
+
+/// A crossing the reference found: time, state, regions before and after.
+struct Crossing {
+    time: f64,
+    state: [f64; 3],
+    from: i32,
+    to: i32,
+}
+
+/// Fixed steps of `h` in one region's polynomial; where q_L leaves the region within a step, the crossing is
+/// bisected on the step length to 1e-14 s and the integration restarts there in the new region.
+fn reference(t_end: f64, h: f64) -> ([f64; 3], Vec<Crossing>) {
+    let (mut t, mut y, mut r) = (0.0, X0, region(X0[2]));
+    let mut crossings = Vec::new();
+    while t < t_end {
+        let s = h.min(t_end - t);
+        let next = step(r, y, s);
+        if region(next[2]) == r {
+            (t, y) = (if s < h { t_end } else { t + s }, next);
+            continue;
+        }
+        let (mut lo, mut hi) = (0.0, s);
+        while hi - lo > 1e-14 {
+            let mid = 0.5 * (lo + hi);
+            if region(step(r, y, mid)[2]) == r {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        y = step(r, y, hi);
+        t += hi;
+        let to = region(y[2]);
+        crossings.push(Crossing {
+            time: t,
+            state: y,
+            from: r,
+            to,
+        });
+        r = to;
+    }
+    (y, crossings)
 }
 
 #[test]
-fn dop853_with_events_agrees_with_extrapolated_rk4_to_1e_9_over_10_s() {
-    let params = Parameters::default();
-    let (v, x0, t_end) = (start_speed(), start_state(), 10.0);
-    let mut sim = Simulation::new(params, v, x0, 0.0, 1e-12);
-    let mut events: Vec<Event> = Vec::new();
-    sim.advance_to(t_end, &mut |e| events.push(*e)).unwrap();
-    assert!(events.len() >= 20, "only {} crossings", events.len());
-
-    let dynamics = Dynamics::new(params);
-    let mut region = Region::of(x0[QL], dynamics.tyre.q_crit);
-    let (mut t, mut y) = (0.0, x0);
-    let mut worst: f64 = 0.0;
-    for e in &events {
-        let f = |x: &State| dynamics.rhs(region, v, x);
-        y = richardson(&f, y, t, e.time, 2e-4);
-        worst = worst.max((y - e.state).amax());
-        assert_eq!(e.from, region);
-        (t, region) = (e.time, e.to);
-        // The located crossing lies on its surface to the accuracy a 1e-13 s bracket gives.
-        let level = e.surface.level(dynamics.tyre.q_crit);
-        let dq = dynamics.rhs(e.from, v, &e.state)[QL].abs();
-        assert!((e.state[QL] - level).abs() <= 1e-13 * dq + 1e-15, "{e:?}");
-    }
-    let f = |x: &State| dynamics.rhs(region, v, x);
-    y = richardson(&f, y, t, t_end, 2e-4);
-    worst = worst.max((y - sim.state()).amax());
-    eprintln!(
-        "DOP853 (tol 1e-12) vs RK4+Richardson over {} events: largest difference {worst:e}",
-        events.len()
+fn dop853_with_events_agrees_with_an_independent_extrapolated_rk4_over_10_s() {
+    let mut sim = Simulation::new(
+        Parameters::default(),
+        V,
+        State::from(X0),
+        0.0,
+        1e-12,
     );
-    assert!(worst < 1e-9, "largest difference {worst:e}");
+    let mut events = Vec::new();
+    sim.advance_to(10.0, &mut |e| events.push(*e)).unwrap();
+    let (y_end, crossings) = reference(10.0, 2e-4);
+
+    assert_eq!(crossings.len(), 23);
+    assert_eq!(events.len(), crossings.len());
+    let (mut dt, mut dx): (f64, f64) = (0.0, 0.0);
+    for (e, c) in events.iter().zip(&crossings) {
+        assert_eq!((e.from.code(), e.to.code()), (c.from, c.to), "t = {}", c.time);
+        dt = dt.max((e.time - c.time).abs());
+        dx = dx.max((0..3).map(|i| (e.state[i] - c.state[i]).abs()).fold(0.0, f64::max));
+    }
+    let end = (0..3)
+        .map(|i| (sim.state()[i] - y_end[i]).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "DOP853 (tol 1e-12) vs independent RK4+Richardson, {} crossings: event times {dt:e} s, states at the \
+         events {dx:e}, final state {end:e}",
+        crossings.len()
+    );
+    // Measured: 4.8e-12 s, 5.8e-12 and 1.0e-11; the bars leave a factor of about 5.
+    assert!(dt < 2.5e-11, "event times differ by {dt:e} s");
+    assert!(dx < 3e-11, "states at the events differ by {dx:e}");
+    assert!(end < 5e-11, "final states differ by {end:e}");
+}
+
+#[test]
+fn the_right_hand_side_and_the_tyre_law_equal_the_paper_s_formulas_in_every_region() {
+    let p = Parameters::default();
+    let dynamics = Dynamics::new(p);
+    let tyre_law = Tyre::new(&p);
+    let qc = q_crit();
+    assert_eq!(p.q_crit(), qc);
+    for (q, code) in [
+        (-0.9, -2),
+        (-qc - 1e-9, -2),
+        (-0.2, -1),
+        (-1e-4, -1),
+        (0.0, 1),
+        (3e-3, 1),
+        (0.3, 1),
+        (qc, 2),
+        (0.7, 2),
+    ] {
+        let r = Region::of(q, qc);
+        assert_eq!(r.code(), code, "qL = {q}");
+        assert_eq!(region(q), code);
+        let (force, torque) = tyre(code, q);
+        let t = tyre_law.forces(r, q);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-13 * b.abs().max(1.0);
+        assert!(close(t.force, force), "F({q}): {} vs {force}", t.force);
+        assert!(close(t.torque, torque), "M({q}): {} vs {torque}", t.torque);
+        for (psi, omega) in [(0.3, -2.0), (-1.1, 4.0), (0.05, 0.5)] {
+            let want = rhs(code, [psi, omega, q]);
+            let got = dynamics.rhs(r, V, &State::new(psi, omega, q));
+            for i in 0..3 {
+                assert!(close(got[i], want[i]), "rhs[{i}] at ({psi}, {omega}, {q}): {} vs {}", got[i], want[i]);
+            }
+        }
+    }
 }

@@ -87,13 +87,26 @@ def tyre(q):
     return force, torque
 
 
-def test_outputs_F_M_alpha_follow_the_model_md_formulas(default_run):
-    q = default_run["qL"]
+def assert_outputs_follow_the_formulas(run):
+    q = run["qL"]
     force, torque = tyre(q)
-    np.testing.assert_allclose(default_run["F"], force, rtol=1e-12, atol=1e-12)
-    np.testing.assert_allclose(default_run["M"], torque, rtol=1e-12, atol=1e-12)
-    np.testing.assert_allclose(default_run["alpha"], np.arctan(q / TABLE_1["sigma"]), rtol=1e-13, atol=0)
-    assert np.any(q < 0) and np.any(q > 0), "the shimmy visits both adhesion regions"
+    np.testing.assert_allclose(run["F"], force, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(run["M"], torque, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(run["alpha"], np.arctan(q / TABLE_1["sigma"]), rtol=1e-13, atol=0)
+
+
+def test_outputs_F_M_alpha_follow_the_model_md_formulas(default_run):
+    assert_outputs_follow_the_formulas(default_run)
+    assert np.any(default_run["qL"] < 0) and np.any(default_run["qL"] > 0), "the shimmy visits both adhesion regions"
+
+
+@pytest.mark.parametrize("q0", [-0.5, 0.5])
+def test_outputs_follow_the_formulas_in_the_sliding_regions_too(fmu, q0):
+    # From |qL| = 0.5 m > q_crit the deformation relaxes through the sliding region into adhesion.
+    run = simulate_fmu(fmu, fmi_type="CoSimulation", stop_time=1.0, output_interval=1e-3,
+                       start_values={"qL": q0, "psi": 0.0}, output=["qL", "F", "M", "alpha", "regime"])
+    assert {int(np.sign(q0)) * 2, int(np.sign(q0))} <= set(np.unique(run["regime"]))
+    assert_outputs_follow_the_formulas(run)
 
 
 def test_larger_king_pin_damping_set_through_fmpy_makes_the_shimmy_decay(fmu, default_run):
