@@ -48,7 +48,11 @@ fn near_each_hopf_point_the_simulated_amplitude_over_the_constant_radius_predict
     let hopf = hopf_points(&p).unwrap();
     // The unstable side is above the lower boundary and below the upper one. The lower one has a small δ, so
     // its conical branch holds only very close to the boundary.
-    for (h, distances) in [(&hopf[0], [1e-3, 5e-4]), (&hopf[1], [-0.02, -0.005])] {
+    // The README's ratios: 0.57 and 0.69 at the lower boundary, 0.990 and 0.997 ("within 1%") at the upper one.
+    for (h, distances, readme, within) in [
+        (&hopf[0], [1e-3, 5e-4], [0.57, 0.69], 0.005),
+        (&hopf[1], [-0.02, -0.005], [0.990, 0.997], 0.0005),
+    ] {
         let ratios: Vec<f64> = distances
             .iter()
             .map(|d| {
@@ -64,8 +68,15 @@ fn near_each_hopf_point_the_simulated_amplitude_over_the_constant_radius_predict
             (ratios[1] - 1.0).abs() < (ratios[0] - 1.0).abs(),
             "{ratios:?}"
         );
-        assert!((0.5..1.5).contains(&ratios[1]), "{ratios:?}");
+        for (got, want) in ratios.iter().zip(readme) {
+            assert!(
+                (got - want).abs() < within,
+                "{ratios:?} against the README's {readme:?}"
+            );
+        }
     }
+    // Within 1% at the upper boundary up to 0.02 m/s away.
+    assert!(hopf[1].speed > 1.0);
 }
 
 #[test]
@@ -127,4 +138,40 @@ fn the_shooting_orbit_is_what_a_long_fmu_simulation_settles_to() {
         "psi at the section: {psi} simulated, {} by shooting",
         orbit.start[PSI]
     );
+}
+
+#[test]
+fn the_readme_table_of_the_two_hopf_points_is_what_the_model_gives() {
+    let hopf = hopf_points(&Parameters::default()).unwrap();
+    assert_eq!(hopf.len(), 2);
+    // (V_H, ω, dμ/dV, δ, max|ψ| per m/s) as the README prints them, to the digits it prints.
+    let readme = [
+        (0.1646, 4.835, 3.759, 0.0964, 122.5),
+        (1.6581, 7.973, -0.473, 1.104, 1.345),
+    ];
+    for (h, (v, omega, slope, delta, psi)) in hopf.iter().zip(readme) {
+        let near = |got: f64, want: f64, digits: f64| (got - want).abs() <= 0.5 * digits;
+        assert!(near(h.speed, v, 1e-4), "V_H {}", h.speed);
+        assert!(near(h.omega, omega, 1e-3), "omega {}", h.omega);
+        assert!(near(h.dmu_dv, slope, 1e-3), "dmu/dV {}", h.dmu_dv);
+        assert!(
+            near(
+                h.normal_form.delta(),
+                delta,
+                if delta < 1.0 { 1e-4 } else { 1e-3 }
+            ),
+            "delta {}",
+            h.normal_form.delta()
+        );
+        assert!(
+            near(
+                h.psi_amplitude_slope(),
+                psi,
+                if psi > 100.0 { 0.1 } else { 1e-3 }
+            ),
+            "slope {}",
+            h.psi_amplitude_slope()
+        );
+        assert!(h.normal_form.is_supercritical());
+    }
 }

@@ -29,12 +29,6 @@ fn default_run(steps: Steps) -> Trajectory {
     traj
 }
 
-/// The state (psi, Omega, qL) at the end of a run.
-fn final_state(t: &Trajectory) -> [f64; 3] {
-    let r = t.last();
-    [r[0], r[1], r[2]]
-}
-
 /// atol of the FMU's error control for each state at the default tolerance (tol × nominal).
 fn state_tolerance() -> [f64; 3] {
     caster_wheel::simulation::NOMINALS.map(|n| n * DEFAULT_TOLERANCE)
@@ -73,33 +67,79 @@ fn full_sequence_runs_the_default_experiment_without_complaint() {
     }
 }
 
+/// Typical sizes of psi, Omega, qL, F, M, alpha in the default run: the units differences are measured in.
+const SCALES: [f64; 6] = [0.1, 1.0, 0.01, 10.0, 1.0, 0.1];
+
+/// Reproducible pseudo-random numbers in [0, 1) (xorshift64).
+fn uniform(seed: &mut u64) -> f64 {
+    *seed ^= *seed << 13;
+    *seed ^= *seed >> 7;
+    *seed ^= *seed << 17;
+    (*seed >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// Step lengths from `draw` until they cover the 10 s run.
+fn covering(mut draw: impl FnMut() -> f64) -> Vec<f64> {
+    let (mut lengths, mut total) = (Vec::new(), 0.0);
+    while total < 10.0 {
+        lengths.push(draw());
+        total += lengths.last().unwrap();
+    }
+    lengths
+}
+
 #[test]
 fn results_do_not_depend_on_how_the_run_is_cut_into_communication_steps() {
-    let reference = final_state(&default_run(Steps::Fixed(1e-3)));
-    // A reproducible pseudo-random sequence of step lengths between 0.1 ms and 50 ms.
+    let reference = default_run(Steps::Fixed(1e-3));
+    let at = |t: f64| -> [f64; 6] { reference.values[(t / 1e-3).round() as usize] };
     let mut seed = 0x2545_f491_4f6c_dd1d_u64;
-    let random: Vec<f64> = (0..2000)
-        .map(|_| {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            1e-4 + 0.05 * (seed >> 11) as f64 / (1u64 << 53) as f64
-        })
-        .collect();
-    let tol = state_tolerance();
+    // Whole milliseconds, 1 to 9 at random: every communication point is on the reference's grid.
+    let on_grid = covering(|| (1.0 + (9.0 * uniform(&mut seed)).floor()) * 1e-3);
+    // Anything from 0.1 ms to 9.9 ms.
+    let anywhere = covering(|| 1e-4 + 9.8e-3 * uniform(&mut seed));
+    assert!(on_grid.len() > 1800 && anywhere.len() > 1800);
+    let mut worst: f64 = 0.0;
     for steps in [
         Steps::Fixed(7e-3),
         Steps::Fixed(10.0),
-        Steps::Lengths(random),
+        Steps::Lengths(on_grid),
     ] {
-        let got = final_state(&default_run(steps.clone()));
+        let run = default_run(steps.clone());
+        for (t, row) in run.time.iter().zip(&run.values) {
+            let k = (t / 1e-3).round();
+            if (t / 1e-3 - k).abs() > 1e-6 {
+                continue;
+            }
+            let want = at(*t);
+            for i in 0..6 {
+                worst = worst.max((row[i] - want[i]).abs() / SCALES[i]);
+            }
+        }
+        assert_eq!(*run.time.last().unwrap(), 10.0, "{steps:?}");
+    }
+    // The internal steps are the same; only the last bits of the communication times differ (a sum of step
+    // lengths against k·1 ms).
+    eprintln!("cut into other steps: largest difference on the 1 ms grid, in units of the scales, {worst:e}");
+    assert!(worst < 5e-12, "{worst:e}");
+    // Off the grid, every point against the Rust library advanced continuously to the same times.
+    let run = default_run(Steps::Lengths(anywhere));
+    assert!(run.time.len() > 1800);
+    let mut sim = Simulation::new(
+        Parameters::default(),
+        start_speed(),
+        start_state(),
+        0.0,
+        DEFAULT_TOLERANCE,
+    );
+    let tol = state_tolerance();
+    for (t, row) in run.time.iter().zip(&run.values).skip(1) {
+        sim.advance_to(*t, &mut |_| {}).unwrap();
         for i in 0..3 {
-            // The internal steps are the same; only the point at which the dense output is read differs.
             assert!(
-                (got[i] - reference[i]).abs() <= tol[i],
-                "{steps:?}: state {i}: {} vs {}",
-                got[i],
-                reference[i]
+                (row[i] - sim.state()[i]).abs() <= 1e-3 * tol[i],
+                "t = {t}, state {i}: {} vs {}",
+                row[i],
+                sim.state()[i]
             );
         }
     }

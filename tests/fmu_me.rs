@@ -79,7 +79,7 @@ fn an_rk4_importer_with_event_location_matches_co_simulation() {
     let s = start_state();
     let (mut t, mut x) = (0.0, [s[0], s[1], s[2]]);
     let mut z = indicators(&mut inst, t, &x);
-    let mut changes = 0;
+    let mut changes = Vec::new();
     while t < t_end - 1e-12 {
         let step = h.min(t_end - t);
         let next = rk4(&mut inst, t, x, step);
@@ -111,12 +111,12 @@ fn an_rk4_importer_with_event_location_matches_co_simulation() {
         inst.enter_event_mode().unwrap();
         event_iteration(&mut inst);
         inst.enter_continuous_time_mode().unwrap();
+        let after = regime(&mut inst);
         assert_ne!(
-            regime(&mut inst),
-            before,
+            after, before,
             "the region changes at the located crossing, t = {t}"
         );
-        changes += 1;
+        changes.push((t, after));
     }
 
     let mut sim = Simulation::new(
@@ -126,16 +126,26 @@ fn an_rk4_importer_with_event_location_matches_co_simulation() {
         0.0,
         1e-11,
     );
-    let mut events = 0;
-    sim.advance_to(t_end, &mut |_| events += 1).unwrap();
-    assert_eq!(changes, events);
+    let mut events = Vec::new();
+    sim.advance_to(t_end, &mut |e| events.push((e.time, e.to.code())))
+        .unwrap();
+    assert_eq!(events.len(), 23);
+    assert_eq!(changes.len(), events.len());
+    let mut worst_time: f64 = 0.0;
+    for (got, want) in changes.iter().zip(&events) {
+        assert_eq!(got.1, want.1, "region after the change at t = {}", want.0);
+        worst_time = worst_time.max((got.0 - want.0).abs());
+    }
+    eprintln!("ME (RK4, 1 ms) vs CS: region-change times differ by at most {worst_time:e} s");
+    // RK4's global error at 1 ms shifts the crossings (measured 1.8e-10 s).
+    assert!(worst_time < 1e-9, "{worst_time:e}");
+    // The README's figure: 1.6e-9 (Omega), measured with tol 1e-11 for CS.
     for (i, (got, want)) in x.iter().zip(sim.state().iter()).enumerate() {
-        // RK4 at 1 ms: a global error of order h^4 times the shimmy's frequency scale, ~1e-9.
         eprintln!(
             "ME (RK4, 1 ms) vs CS, state {i}: difference {:e}",
             got - want
         );
-        assert!((got - want).abs() < 1e-7, "state {i}: {got} vs {want}");
+        assert!((got - want).abs() < 3e-9, "state {i}: {got} vs {want}");
     }
 }
 

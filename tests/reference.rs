@@ -139,13 +139,7 @@ fn reference(t_end: f64, h: f64) -> ([f64; 3], Vec<Crossing>) {
 
 #[test]
 fn dop853_with_events_agrees_with_an_independent_extrapolated_rk4_over_10_s() {
-    let mut sim = Simulation::new(
-        Parameters::default(),
-        V,
-        State::from(X0),
-        0.0,
-        1e-12,
-    );
+    let mut sim = Simulation::new(Parameters::default(), V, State::from(X0), 0.0, 1e-12);
     let mut events = Vec::new();
     sim.advance_to(10.0, &mut |e| events.push(*e)).unwrap();
     let (y_end, crossings) = reference(10.0, 2e-4);
@@ -154,9 +148,18 @@ fn dop853_with_events_agrees_with_an_independent_extrapolated_rk4_over_10_s() {
     assert_eq!(events.len(), crossings.len());
     let (mut dt, mut dx): (f64, f64) = (0.0, 0.0);
     for (e, c) in events.iter().zip(&crossings) {
-        assert_eq!((e.from.code(), e.to.code()), (c.from, c.to), "t = {}", c.time);
+        assert_eq!(
+            (e.from.code(), e.to.code()),
+            (c.from, c.to),
+            "t = {}",
+            c.time
+        );
         dt = dt.max((e.time - c.time).abs());
-        dx = dx.max((0..3).map(|i| (e.state[i] - c.state[i]).abs()).fold(0.0, f64::max));
+        dx = dx.max(
+            (0..3)
+                .map(|i| (e.state[i] - c.state[i]).abs())
+                .fold(0.0, f64::max),
+        );
     }
     let end = (0..3)
         .map(|i| (sim.state()[i] - y_end[i]).abs())
@@ -202,7 +205,12 @@ fn the_right_hand_side_and_the_tyre_law_equal_the_paper_s_formulas_in_every_regi
             let want = rhs(code, [psi, omega, q]);
             let got = dynamics.rhs(r, V, &State::new(psi, omega, q));
             for i in 0..3 {
-                assert!(close(got[i], want[i]), "rhs[{i}] at ({psi}, {omega}, {q}): {} vs {}", got[i], want[i]);
+                assert!(
+                    close(got[i], want[i]),
+                    "rhs[{i}] at ({psi}, {omega}, {q}): {} vs {}",
+                    got[i],
+                    want[i]
+                );
             }
         }
     }
