@@ -331,6 +331,35 @@ pub struct Dop853<const N: usize> {
     stats: Stats,
 }
 
+impl<const N: usize> Dop853<N> {
+    /// Whether every number an integrator can hold is sound (a restored one must be): finite time, state,
+    /// derivative and dense output, a non-negative finite step, positive finite tolerances. Names the first
+    /// that is not.
+    pub fn soundness(&self) -> Result<(), &'static str> {
+        let finite = |v: &SVector<f64, N>| v.iter().all(|x| x.is_finite());
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        if !self.t.is_finite() || !finite(&self.y) || !finite(&self.f) {
+            return Err("the integrator's time, state or derivative is not finite");
+        }
+        if !(self.h.is_finite() && self.h >= 0.0) {
+            return Err("the integrator's step size is not finite and non-negative");
+        }
+        if !positive(self.tol.rtol) || !self.tol.atol.iter().all(|&a| positive(a)) {
+            return Err("the integrator's tolerances are not positive and finite");
+        }
+        match &self.dense {
+            Some(d)
+                if ![d.t_old, d.h, d.t_end].iter().all(|x| x.is_finite())
+                    || !finite(&d.y_old)
+                    || !d.coeffs.iter().all(finite) =>
+            {
+                Err("the integrator's dense output is not finite")
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
 fn rms<const N: usize>(v: &SVector<f64, N>) -> f64 {
     (v.norm_squared() / N as f64).sqrt()
 }

@@ -122,6 +122,24 @@ impl ContinuousModel {
     }
 }
 
+impl ContinuousModel {
+    /// Whether a restored model is one an importer can have made: valid parameters, finite speed, time and
+    /// state. Names what is not.
+    pub fn check_restored(&self) -> Result<(), String> {
+        self.dynamics
+            .params
+            .validate()
+            .map_err(|e| format!("the model's parameters: {e}"))?;
+        if !self.speed.is_finite()
+            || !self.time.is_finite()
+            || !self.state.iter().all(|x| x.is_finite())
+        {
+            return Err("the model's speed, time or state is not finite".to_owned());
+        }
+        Ok(())
+    }
+}
+
 impl Persist for ContinuousModel {
     fn save(&self, w: &mut Writer) {
         self.dynamics.params.save(w);

@@ -63,6 +63,10 @@ impl fmt::Display for ParameterError {
 
 impl std::error::Error for ParameterError {}
 
+/// The smallest q_crit, m: the three switching surfaces q_L = 0, ±q_crit must lie far apart compared with the
+/// event logic's re-arm distance of 1e-12 m, or crossings of one would be taken for crossings of another.
+pub const MIN_Q_CRIT: f64 = 1e-9;
+
 /// The start value the XML gives a parameter. The build script guarantees every parameter has one.
 fn start(var: RealVar) -> f64 {
     var.start().unwrap_or(f64::NAN)
@@ -122,8 +126,8 @@ impl Parameters {
         ]
     }
 
-    /// Checks every parameter: finite; m, J_C, a, σ, f1, f2, f3, m1 > 0; d_t, k_t, m2, m3, m4 ≥ 0; and the
-    /// inertia about the king pin J_C + m l_C² of eq. (1) positive.
+    /// Checks every parameter: finite; m, J_C, a, σ, f1, f2, f3, m1 > 0; d_t, k_t, m2, m3, m4 ≥ 0; the
+    /// inertia about the king pin J_C + m l_C² of eq. (1) positive; q_crit at least [`MIN_Q_CRIT`].
     pub fn validate(&self) -> Result<(), ParameterError> {
         for (var, value, rule) in self.table() {
             let broken = if !value.is_finite() {
@@ -149,6 +153,13 @@ impl Parameters {
                 name: RealVar::l_C.name(),
                 value: self.l_c,
                 rule: "J_C + m l_C^2 must be finite and > 0",
+            });
+        }
+        if !(self.q_crit() >= MIN_Q_CRIT) {
+            return Err(ParameterError {
+                name: RealVar::f2.name(),
+                value: self.f2,
+                rule: "q_crit = f2/(3 f3) must be at least 1e-9 m (the switching surfaces must lie apart)",
             });
         }
         Ok(())
@@ -279,5 +290,17 @@ mod tests {
             Parameters::check_one(RealVar::l_C, 1e200).unwrap_err().name,
             "l_C"
         );
+    }
+
+    #[test]
+    fn switching_surfaces_closer_than_a_nanometre_are_refused() {
+        let mut p = Parameters::default();
+        p.f2 = 3.0 * p.f3 * 1e-10;
+        let e = p.validate().unwrap_err();
+        assert_eq!(e.name, "f2");
+        assert!(e.rule.contains("q_crit"), "{e}");
+        p.f2 = 3.0 * p.f3 * 2e-9;
+        assert_eq!(p.validate(), Ok(()));
+        assert!(Parameters::check_one(RealVar::f3, 1e30).is_err());
     }
 }

@@ -22,6 +22,13 @@ pub const EVENT_TIME_TOLERANCE: f64 = 1e-13;
 /// trajectory that grazes a surface then switches once, not at every round-off wiggle.
 pub const REARM_DISTANCE: f64 = 1e-12;
 
+/// Crossings closer together than this (s) count as chattering; more than [`CHATTER_EVENTS`] of them in a row
+/// stop the simulation. A shimmy crosses q_L = 0 twice a period (about 1 s); three surfaces can be crossed at
+/// one instant.
+pub const CHATTER_SPACING: f64 = 1e-9;
+/// See [`CHATTER_SPACING`].
+pub const CHATTER_EVENTS: u32 = 16;
+
 /// Sub-intervals of each step in which the switching functions are sampled, so that two crossings of one surface
 /// inside a single step (same sign at both ends) are not missed.
 const EVENT_SAMPLES: usize = 8;
@@ -64,13 +71,21 @@ pub enum SimError {
         /// Step size that still failed, s.
         h: f64,
     },
+    /// The solution chatters on the switching surfaces: more than [`CHATTER_EVENTS`] crossings in a row, each
+    /// within [`CHATTER_SPACING`] of the one before.
+    Chattering {
+        /// Time of the last located crossing, s.
+        time: f64,
+    },
 }
 
 impl SimError {
     /// The last time the solution is valid at.
     pub fn last_time(&self) -> f64 {
         match *self {
-            SimError::LeftDomain { time, .. } | SimError::Stalled { time, .. } => time,
+            SimError::LeftDomain { time, .. }
+            | SimError::Stalled { time, .. }
+            | SimError::Chattering { time } => time,
         }
     }
 }
@@ -88,6 +103,11 @@ impl fmt::Display for SimError {
             SimError::Stalled { time, h } => {
                 write!(f, "the integrator stalled at t = {time}: step size {h:e} s underflows")
             }
+            SimError::Chattering { time } => write!(
+                f,
+                "the solution chatters on the switching surfaces at t = {time}: more than {CHATTER_EVENTS} \
+                 crossings in a row, each less than {CHATTER_SPACING:e} s after the one before"
+            ),
         }
     }
 }
@@ -211,7 +231,13 @@ impl Simulation {
         target: f64,
         on_event: &mut dyn FnMut(&Event),
     ) -> Result<(), SimError> {
+        // Crossings in a row, each within CHATTER_SPACING of the one before: the solution chatters on the
+        // switching surfaces (Zeno-like), and stepping on would take ever more events for ever less time.
+        let mut chatter = (f64::NEG_INFINITY, 0u32);
         while self.integrator.t() < target {
+            if chatter.1 > CHATTER_EVENTS {
+                return Err(self.fail_at(SimError::Chattering { time: chatter.0 }));
+            }
             if let Some(exit) = self.domain_exit {
                 return Err(self.fail_at(exit));
             }
@@ -237,6 +263,11 @@ impl Simulation {
                 let f = self.dynamics.rhs(event.to, speed, &event.state);
                 self.integrator.restart(event.time, event.state, f);
                 self.events += 1;
+                chatter = if event.time - chatter.0 < CHATTER_SPACING {
+                    (event.time, chatter.1 + 1)
+                } else {
+                    (event.time, 1)
+                };
                 on_event(&event);
             }
         }
@@ -385,6 +416,10 @@ impl Persist for SimError {
                 time.save(w);
                 h.save(w);
             }
+            SimError::Chattering { time } => {
+                w.put_u8(2);
+                time.save(w);
+            }
         }
     }
     fn load(r: &mut Reader) -> Result<SimError, SnapshotError> {
@@ -398,6 +433,9 @@ impl Persist for SimError {
                 time: f64::load(r)?,
                 h: f64::load(r)?,
             }),
+            2 => Ok(SimError::Chattering {
+                time: f64::load(r)?,
+            }),
             v => Err(SnapshotError::BadValue {
                 what: "a simulation error",
                 value: v.into(),
@@ -408,6 +446,54 @@ impl Persist for SimError {
 
 /// The whole simulation, integrator included: a restored one continues exactly as the saved one would have.
 /// The equations are rebuilt from the parameters, which gives the same bits.
+impl Simulation {
+    /// Whether a restored simulation is one that [`Simulation::new`] and stepping can produce: valid parameters,
+    /// finite speed, time and state, a sound integrator. Names what is not.
+    pub fn check_restored(&self) -> Result<(), String> {
+        self.dynamics
+            .params
+            .validate()
+            .map_err(|e| format!("the simulation's parameters: {e}"))?;
+        if !self.speed.is_finite()
+            || !self.time.is_finite()
+            || !self.state.iter().all(|x| x.is_finite())
+        {
+            return Err("the simulation's speed, time or state is not finite".to_owned());
+        }
+        // Stepping never leaves a state outside the domain: a failed step keeps the last valid one.
+        if !self.dynamics.ql_in_domain(self.state[QL]) {
+            return Err(format!(
+                "qL = {} is outside the model's domain",
+                self.state[QL]
+            ));
+        }
+        // A disarmed surface is one of the three, with q_L on one side of it; anything else could make the event
+        // search find the same crossing again at the same time, forever.
+        let qc = self.dynamics.tyre.q_crit;
+        let is_surface = |level: f64| Surface::ALL.iter().any(|s| s.level(qc) == level);
+        if self
+            .disarmed
+            .is_some_and(|d| !is_surface(d.level) || d.side.abs() != 1.0)
+        {
+            return Err("the disarmed surface is not one of the switching surfaces".to_owned());
+        }
+        self.integrator.soundness()?;
+        // The integrator is at the communication time or ahead of it by one step whose dense output covers it.
+        let t = self.integrator.t();
+        let covered = self
+            .integrator
+            .dense()
+            .is_some_and(|d| d.t_start() <= self.time && self.time <= d.t_end() && d.t_end() == t);
+        if t < self.time || (t > self.time && !covered) {
+            return Err(format!(
+                "the integrator is at t = {t}, which does not cover the communication time {}",
+                self.time
+            ));
+        }
+        Ok(())
+    }
+}
+
 impl Persist for Simulation {
     fn save(&self, w: &mut Writer) {
         self.dynamics.params.save(w);
@@ -543,5 +629,33 @@ mod tests {
         assert_eq!(t, 10.0);
         assert_eq!(one.stats(), cut.stats());
         assert!((one.state() - cut.state()).norm() < 1e-12);
+    }
+
+    #[test]
+    fn a_restored_state_whose_surfaces_lie_too_close_is_refused_and_chattering_ends_the_run() {
+        let mut sim = Simulation::new(
+            Parameters::default(),
+            1.0,
+            State::new(0.01, 0.0, 0.0),
+            0.0,
+            1e-9,
+        );
+        sim.advance_to(0.3, &mut |_| {}).unwrap();
+        assert_eq!(sim.check_restored(), Ok(()));
+        let mut w = Writer::new();
+        sim.save(&mut w);
+        let mut bytes = w.into_bytes();
+        // f2 (the eighth parameter) with its exponent byte changed: q_crit ≈ 5e-30 m, below the re-arm distance,
+        // and the saved region no longer the one q_L is in.
+        bytes[7 * 8 + 7] = 58;
+        let mut forged = Simulation::load(&mut Reader::new(&bytes)).unwrap();
+        assert!(forged.dynamics().tyre.q_crit < 1e-20);
+        assert!(forged.check_restored().unwrap_err().contains("q_crit"));
+        // Run anyway: the event search chatters between the surfaces, and the guard ends it.
+        let mut events = 0;
+        let err = forged.advance_to(0.35, &mut |_| events += 1).unwrap_err();
+        assert!(matches!(err, SimError::Chattering { .. }), "{err}");
+        assert!(events <= CHATTER_EVENTS as usize + 3, "{events} events");
+        assert!(forged.state().iter().all(|x| x.is_finite()));
     }
 }

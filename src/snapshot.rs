@@ -29,6 +29,9 @@ pub enum SnapshotError {
     },
     /// Bytes left over after the last field.
     TrailingBytes(usize),
+    /// Fields that parse but that no instance can hold together (a forged or damaged body whose checksum
+    /// was made to match): what is wrong.
+    Inconsistent(String),
 }
 
 impl fmt::Display for SnapshotError {
@@ -41,6 +44,9 @@ impl fmt::Display for SnapshotError {
                 write!(f, "{what} has the impossible value {value}")
             }
             SnapshotError::TrailingBytes(n) => write!(f, "{n} bytes are left over after the state"),
+            SnapshotError::Inconsistent(what) => {
+                write!(f, "no instance can be in this state: {what}")
+            }
         }
     }
 }

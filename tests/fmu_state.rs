@@ -175,11 +175,25 @@ fn bad_bytes_are_refused_with_a_reason_and_leave_the_instance_unchanged() {
         (Vec::new(), "truncated"),
         (b"not a state at all, just text".to_vec(), "magic"),
     ];
-    for i in 40..good.len() - 8 {
-        let mut flipped = good.clone();
-        flipped[i] ^= 0x10;
-        cases.push((flipped, ""));
+    // Every bit of every byte. Header fields are checked before the checksum, with their own reasons; a flip in
+    // the body or in the checksum itself is a checksum mismatch.
+    let guid_end = 24 + caster_wheel::variables::GUID.len();
+    for i in 0..good.len() {
+        for bit in 0..8 {
+            let mut flipped = good.clone();
+            flipped[i] ^= 1 << bit;
+            let reason = match i {
+                0..8 => "magic",
+                8..16 => "format version",
+                16..24 => "",
+                _ if i < guid_end => "GUID",
+                _ if i < guid_end + 8 => "",
+                _ => "checksum mismatch",
+            };
+            cases.push((flipped, reason));
+        }
     }
+    assert!(cases.len() > 8 * 500);
     for (bytes, reason) in &cases {
         assert!(
             inst.deserialize_fmu_state(bytes).is_err(),
@@ -233,5 +247,190 @@ fn after_a_blow_up_set_fmu_state_lets_the_master_continue() {
     while t + 0.01 < last {
         inst.do_step(t, 0.01, true).unwrap();
         t += 0.01;
+    }
+}
+
+/// A Model Exchange instance in Continuous-Time Mode at t = 0 from the start values.
+fn me_instance() -> fmi::fmi2::instance::InstanceME {
+    use fmi::fmi2::instance::ModelExchange as _;
+    let mut inst = support::packaged()
+        .instantiate_me(&support::unique_name("me-state"), false, false)
+        .unwrap();
+    inst.setup_experiment(None, 0.0, None).unwrap();
+    inst.enter_initialization_mode().unwrap();
+    inst.exit_initialization_mode().unwrap();
+    let mut flags = fmi::EventFlags::default();
+    inst.new_discrete_states(&mut flags).unwrap();
+    inst.enter_continuous_time_mode().unwrap();
+    inst
+}
+
+/// `n` forward-Euler steps of `H` from step `from`, with an event iteration wherever an indicator changes sign;
+/// returns the state bits and the regime after each step.
+fn euler_me(
+    inst: &mut fmi::fmi2::instance::InstanceME,
+    from: usize,
+    n: usize,
+) -> Vec<([u64; 3], i32)> {
+    use caster_wheel::variables::IntegerVar;
+    use fmi::fmi2::instance::ModelExchange as _;
+    let mut x = [0.0; 3];
+    inst.get_continuous_states(&mut x).unwrap();
+    let mut z = [0.0; 4];
+    inst.get_event_indicators(&mut z).unwrap();
+    (from..from + n)
+        .map(|k| {
+            let mut dx = [0.0; 3];
+            inst.get_derivatives(&mut dx).unwrap();
+            x = std::array::from_fn(|i| x[i] + H * dx[i]);
+            inst.set_time((k + 1) as f64 * H).unwrap();
+            inst.set_continuous_states(&x).unwrap();
+            let mut z_new = [0.0; 4];
+            inst.get_event_indicators(&mut z_new).unwrap();
+            if z.iter().zip(&z_new).any(|(a, b)| (*a > 0.0) != (*b > 0.0)) {
+                inst.enter_event_mode().unwrap();
+                let mut flags = fmi::EventFlags::default();
+                inst.new_discrete_states(&mut flags).unwrap();
+                inst.enter_continuous_time_mode().unwrap();
+            }
+            z = z_new;
+            let mut regime = [0];
+            inst.get_integer(&[IntegerVar::regime.vr()], &mut regime)
+                .unwrap();
+            (x.map(f64::to_bits), regime[0])
+        })
+        .collect()
+}
+
+#[test]
+fn a_model_exchange_state_restores_bit_for_bit_in_the_same_and_a_new_instance() {
+    let mut inst = me_instance();
+    let first = euler_me(&mut inst, 0, 2000);
+    // By 2 s the shimmy has crossed qL = 0: the saved region is not the initial one any more.
+    assert!(first.iter().any(|(_, r)| *r != first[0].1));
+    let saved = inst.get_fmu_state().unwrap();
+    let bytes = inst.serialize_fmu_state(&saved).unwrap();
+    let uninterrupted = euler_me(&mut inst, 2000, 3000);
+
+    inst.set_fmu_state(&saved).ok().unwrap();
+    assert_eq!(
+        euler_me(&mut inst, 2000, 3000),
+        uninterrupted,
+        "same instance"
+    );
+    let mut other = me_instance();
+    let restored = other.deserialize_fmu_state(&bytes).unwrap();
+    other.set_fmu_state(&restored).ok().unwrap();
+    assert_eq!(
+        euler_me(&mut other, 2000, 3000),
+        uninterrupted,
+        "new instance"
+    );
+}
+
+#[test]
+fn a_state_of_one_interface_is_refused_by_the_other_and_changes_nothing() {
+    use fmi_sys::fmi2::*;
+    use support::raw::{callbacks, instantiate, lib, Inst};
+    let me = {
+        let name = support::unique_name("me-raw");
+        let c = instantiate(
+            Some(&name),
+            fmi2Type_fmi2ModelExchange,
+            caster_wheel::variables::GUID,
+            None,
+            &callbacks(),
+            false,
+        );
+        Inst { c, name }
+    };
+    let cs = Inst::new(false);
+    assert_eq!(cs.setup(None), 0);
+    assert_eq!(cs.enter_init(), 0);
+    assert_eq!(cs.exit_init(), 0);
+    assert_eq!(cs.do_step(0.0, 0.5), 0);
+    let before = cs.get_real(&STATES).1;
+    cs.log();
+    // SAFETY: both components are live; buffers hold the sizes passed.
+    unsafe {
+        let mut s: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(lib().fmi2GetFMUstate(me.c, &mut s), 0);
+        // A handle of the ME instance, handed to the CS instance.
+        assert_eq!(lib().fmi2SetFMUstate(cs.c, s), fmi2Status_fmi2Error);
+        assert!(cs
+            .log()
+            .iter()
+            .any(|m| m.contains("taken from a ModelExchange instance")));
+        // Its bytes, deserialized by the CS instance.
+        let mut size = 0;
+        assert_eq!(lib().fmi2SerializedFMUstateSize(me.c, s, &mut size), 0);
+        let mut bytes = vec![0 as std::ffi::c_char; size];
+        assert_eq!(
+            lib().fmi2SerializeFMUstate(me.c, s, bytes.as_mut_ptr(), size),
+            0
+        );
+        let mut back: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(
+            lib().fmi2DeSerializeFMUstate(cs.c, bytes.as_ptr(), size, &mut back),
+            fmi2Status_fmi2Error
+        );
+        assert!(back.is_null());
+        assert!(cs
+            .log()
+            .iter()
+            .any(|m| m.contains("taken from a ModelExchange instance")));
+        lib().fmi2FreeFMUstate(me.c, &mut s);
+    }
+    assert_eq!(cs.get_real(&STATES).1, before);
+    assert_eq!(
+        cs.do_step(0.5, 0.1),
+        0,
+        "the CS instance goes on where it was"
+    );
+}
+
+#[test]
+fn deserializing_into_an_existing_handle_overwrites_it_in_place() {
+    use fmi_sys::fmi2::*;
+    use support::raw::{lib, Inst};
+    let inst = Inst::new(false);
+    assert_eq!(inst.setup(None), 0);
+    assert_eq!(inst.enter_init(), 0);
+    assert_eq!(inst.exit_init(), 0);
+    assert_eq!(inst.do_step(0.0, 0.3), 0);
+    // SAFETY: `c` is live; buffers hold the sizes passed.
+    unsafe {
+        let mut early: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(lib().fmi2GetFMUstate(inst.c, &mut early), 0);
+        let handle = early;
+        assert_eq!(inst.do_step(0.3, 0.3), 0);
+        let late_values = inst.get_real(&STATES).1;
+        let mut late: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(lib().fmi2GetFMUstate(inst.c, &mut late), 0);
+        let mut size = 0;
+        assert_eq!(lib().fmi2SerializedFMUstateSize(inst.c, late, &mut size), 0);
+        let mut bytes = vec![0 as std::ffi::c_char; size];
+        assert_eq!(
+            lib().fmi2SerializeFMUstate(inst.c, late, bytes.as_mut_ptr(), size),
+            0
+        );
+        // Back to 0.3 s, then the 0.6 s bytes into the 0.3 s handle.
+        assert_eq!(lib().fmi2SetFMUstate(inst.c, early), 0);
+        assert_ne!(inst.get_real(&STATES).1, late_values);
+        assert_eq!(
+            lib().fmi2DeSerializeFMUstate(inst.c, bytes.as_ptr(), size, &mut early),
+            0
+        );
+        assert_eq!(early, handle, "the handle is reused");
+        assert_eq!(lib().fmi2SetFMUstate(inst.c, early), 0);
+        assert_eq!(inst.get_real(&STATES).1, late_values);
+        let mut t = 0.0;
+        assert_eq!(
+            lib().fmi2GetRealStatus(inst.c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut t),
+            0
+        );
+        assert_eq!(t, 0.6);
+        lib().fmi2FreeFMUstate(inst.c, &mut early);
+        lib().fmi2FreeFMUstate(inst.c, &mut late);
     }
 }

@@ -189,3 +189,83 @@ proptest! {
         }
     }
 }
+
+/// FNV-1a 64 as the envelope uses it, so that edits to the body can be resealed.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// Where the body starts: magic, version, GUID length and GUID, body length.
+fn body_offset() -> usize {
+    8 + 8 + 8 + caster_wheel::variables::GUID.len() + 8
+}
+
+proptest! {
+    /// Edits inside the body with the checksum made to match again: the body parser and the consistency
+    /// checks see the garbage. Whatever they let through must restore into an instance that still answers
+    /// sanely: finite outputs, and a step that ends in OK, Discard or Error, never a crash or a hang.
+    #[test]
+    fn forged_bodies_with_a_matching_checksum_are_refused_or_restore_into_a_sane_instance(
+        edits in prop::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..4),
+    ) {
+        let inst = Inst::new(false);
+        prop_assert_eq!(inst.setup(None), OK);
+        prop_assert_eq!(inst.enter_init(), OK);
+        prop_assert_eq!(inst.exit_init(), OK);
+        prop_assert_eq!(inst.do_step(0.0, 0.3), OK);
+        let outputs = [RealVar::psi.vr(), RealVar::Omega.vr(), RealVar::qL.vr(), RealVar::F.vr()];
+        // SAFETY: `c` is live; the buffers are valid for the sizes passed.
+        unsafe {
+            let mut s: fmi2FMUstate = null_mut();
+            prop_assert_eq!(lib().fmi2GetFMUstate(inst.c, &mut s), OK);
+            let mut size = 0;
+            lib().fmi2SerializedFMUstateSize(inst.c, s, &mut size);
+            let mut bytes = vec![0 as c_char; size];
+            lib().fmi2SerializeFMUstate(inst.c, s, bytes.as_mut_ptr(), size);
+            let mut forged: Vec<u8> = bytes.iter().map(|b| *b as u8).collect();
+            let body = body_offset()..size - 8;
+            for (at, byte) in &edits {
+                forged[body.start + at.index(body.len())] = *byte;
+            }
+            if std::env::var_os("FORGE_TRACE").is_some() {
+                let at: Vec<(usize, u8)> = edits.iter().map(|(i, b)| (i.index(body.len()), *b)).collect();
+                eprintln!("forging {at:?}");
+            }
+            let sum = fnv1a(&forged[..size - 8]);
+            forged[size - 8..].copy_from_slice(&sum.to_le_bytes());
+            let raw: Vec<c_char> = forged.iter().map(|b| *b as c_char).collect();
+            let before = inst.get_real(&outputs).1;
+            // Into the existing handle: a refusal must leave it as it was.
+            let status = lib().fmi2DeSerializeFMUstate(inst.c, raw.as_ptr(), raw.len(), &mut s);
+            prop_assert!(status == OK || status == ERROR, "status {}", status);
+            prop_assert!(!s.is_null());
+            if status == ERROR {
+                let log = inst.log();
+                prop_assert!(log.iter().any(|m| m.contains("fmi2DeSerializeFMUstate: ")), "{:?}", log);
+            }
+            let set = lib().fmi2SetFMUstate(inst.c, s);
+            prop_assert!(set == OK || set == ERROR);
+            lib().fmi2FreeFMUstate(inst.c, &mut s);
+            if status == ERROR || set == ERROR {
+                // The old state is still the instance's.
+                prop_assert_eq!(inst.get_real(&outputs).1, before);
+            }
+            let (read, values) = inst.get_real(&outputs);
+            if read == OK {
+                prop_assert!(values.iter().all(|v| v.is_finite()), "{:?}", values);
+            }
+            let mut t = f64::NAN;
+            lib().fmi2GetRealStatus(inst.c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut t);
+            if t.is_finite() {
+                let stepped = inst.do_step(t, 0.05);
+                prop_assert!([OK, fmi2Status_fmi2Discard, ERROR].contains(&stepped));
+                let (read, values) = inst.get_real(&outputs);
+                if read == OK {
+                    prop_assert!(values.iter().all(|v| v.is_finite()), "{:?} after a step", values);
+                }
+            }
+        }
+    }
+}

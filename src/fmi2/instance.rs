@@ -220,9 +220,9 @@ impl Instance {
     /// A caught panic: the instance may be half-updated, so only `fmi2Reset` and reads remain.
     pub fn poison(&mut self, call: Call, panic_message: &str) -> Problem {
         self.state = ModelState::Error;
+        self.trace(|| format!("{} panicked", call.name()));
         Problem::error(format!(
-            "{}: internal error (panic: {panic_message}); the instance is in the error state, call fmi2Reset",
-            call.name()
+            "internal error (panic: {panic_message}); the instance is in the error state, call fmi2Reset"
         ))
     }
 
@@ -879,13 +879,71 @@ impl Persist for Saved {
                 tolerance: f64::load(r)?,
             },
         };
-        Ok(Saved {
+        let saved = Saved {
             kind,
             state,
             setup,
             sim: Option::load(r)?,
             me: Option::load(r)?,
-        })
+        };
+        saved.check().map_err(SnapshotError::Inconsistent)?;
+        Ok(saved)
+    }
+}
+
+impl Saved {
+    /// Whether the fields fit together as in an instance that was saved: start values that `fmi2SetReal`
+    /// would accept, and after initialization exactly the model of the interface, sound.
+    fn check(&self) -> Result<(), String> {
+        let Setup {
+            params,
+            x0,
+            speed,
+            experiment,
+        } = &self.setup;
+        for var in RealVar::ALL
+            .into_iter()
+            .filter(|v| v.causality() == Causality::Parameter)
+        {
+            let value = params.get(var).unwrap_or(f64::NAN);
+            Parameters::check_one(var, value)
+                .map_err(|e| format!("the start value {} = {value}: {}", var.name(), e.rule))?;
+        }
+        let finite =
+            x0.iter().all(|x| x.is_finite()) && speed.is_finite() && experiment.start.is_finite();
+        if !finite || experiment.stop.is_some_and(|s| !s.is_finite()) {
+            return Err("a start value or the experiment's times are not finite".to_owned());
+        }
+        if !(experiment.tolerance.is_finite() && experiment.tolerance > 0.0) {
+            return Err(format!(
+                "the tolerance {} is not positive",
+                experiment.tolerance
+            ));
+        }
+        // Only the interface's own model, present exactly after initialization (in the error state either way).
+        let models = (self.sim.is_some(), self.me.is_some());
+        let initialized = match self.state {
+            ModelState::Instantiated | ModelState::InitializationMode => false,
+            ModelState::Error => models != (false, false),
+            _ => true,
+        };
+        let expected = match self.kind {
+            FmuKind::CoSimulation => (initialized, false),
+            FmuKind::ModelExchange => (false, initialized),
+        };
+        if models != expected {
+            return Err(format!(
+                "a {:?} instance in state {} holds the wrong model",
+                self.kind, self.state
+            ));
+        }
+        if let Some(sim) = &self.sim {
+            sim.check_restored()?;
+        }
+        if let Some(me) = &self.me {
+            me.check_restored()?;
+        }
+        Ok(())
     }
 }
 

@@ -55,9 +55,11 @@ unsafe fn with_instance(
     // the standard forbids calling one instance from two threads at once, so this is the only reference.
     let inst = unsafe { &mut *(c as *mut Instance) };
     let outcome = catch_unwind(AssertUnwindSafe(|| {
-        #[cfg(test)]
-        tests::panic_if_asked();
-        let result = inst.check(call).and_then(|()| body(inst));
+        let result = inst.check(call).and_then(|()| {
+            #[cfg(test)]
+            tests::panic_if_asked();
+            body(inst)
+        });
         report(inst, call, result)
     }));
     outcome.unwrap_or_else(|payload| {
@@ -233,7 +235,11 @@ fn instantiate(
     let instance = Instance::new(logger, kind, resource_dir);
     instance.trace(|| {
         format!(
-            "fmi2Instantiate: Co-Simulation instance created (resources: {:?})",
+            "fmi2Instantiate: {} instance created (resources: {:?})",
+            match instance.kind() {
+                FmuKind::CoSimulation => "Co-Simulation",
+                FmuKind::ModelExchange => "Model Exchange",
+            },
             instance.resource_dir()
         )
     });
@@ -572,6 +578,11 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     unsafe {
         with_instance(c, Call::DeSerializeFMUstate, |inst| {
             let bytes = input(serializedState as *const u8, size, "serializedState")?;
+            if FMUstate.is_null() {
+                return Err(Problem::error(
+                    "FMUstate is NULL: there is no slot for the state",
+                ));
+            }
             let saved = fmu_state::decode(bytes).map_err(Problem::error)?;
             if saved.kind() != inst.kind() {
                 return Err(Problem::error(format!(
@@ -810,11 +821,12 @@ pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
 pub unsafe extern "C" fn fmi2GetStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
-    _value: *mut fmi2Status,
+    value: *mut fmi2Status,
 ) -> fmi2Status {
-    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    // SAFETY: `value` is valid for one element (the importer's contract); it is only checked, never written.
     unsafe {
         with_instance(c, Call::GetStatus, |_| {
+            output(value, 1, "value")?;
             Err(instance::status_not_provided(status_kind(s)?, "fmi2Status"))
         })
     }
@@ -840,11 +852,12 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
 pub unsafe extern "C" fn fmi2GetIntegerStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
-    _value: *mut fmi2Integer,
+    value: *mut fmi2Integer,
 ) -> fmi2Status {
-    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    // SAFETY: `value` is valid for one element (the importer's contract); it is only checked, never written.
     unsafe {
         with_instance(c, Call::GetIntegerStatus, |_| {
+            output(value, 1, "value")?;
             Err(instance::status_not_provided(status_kind(s)?, "Integer"))
         })
     }
@@ -870,11 +883,12 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
 pub unsafe extern "C" fn fmi2GetStringStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
-    _value: *mut fmi2String,
+    value: *mut fmi2String,
 ) -> fmi2Status {
-    // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
+    // SAFETY: `value` is valid for one element (the importer's contract); it is only checked, never written.
     unsafe {
         with_instance(c, Call::GetStringStatus, |_| {
+            output(value, 1, "value")?;
             Err(instance::status_not_provided(status_kind(s)?, "String"))
         })
     }
@@ -945,7 +959,38 @@ mod tests {
         }
     }
 
+    /// The messages the importer's logger received, by instance name (fmi-sys forwards them to `log`).
+    static LOGGED: std::sync::Mutex<Vec<(String, String)>> = std::sync::Mutex::new(Vec::new());
+
+    struct Capture;
+
+    impl log::Log for Capture {
+        fn enabled(&self, _: &log::Metadata) -> bool {
+            true
+        }
+        fn log(&self, record: &log::Record) {
+            let mut logged = LOGGED.lock().unwrap_or_else(|e| e.into_inner());
+            logged.push((record.target().to_owned(), record.args().to_string()));
+        }
+        fn flush(&self) {}
+    }
+
+    fn messages_of(name: &str) -> Vec<String> {
+        let logged = LOGGED.lock().unwrap_or_else(|e| e.into_inner());
+        logged
+            .iter()
+            .filter(|(n, _)| n == name)
+            .map(|(_, m)| m.clone())
+            .collect()
+    }
+
     fn instantiate() -> fmi2Component {
+        static CAPTURE: std::sync::Once = std::sync::Once::new();
+        CAPTURE.call_once(|| {
+            if log::set_logger(&Capture).is_ok() {
+                log::set_max_level(log::LevelFilter::Trace);
+            }
+        });
         let callbacks = fmi2CallbackFunctions {
             logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
             allocateMemory: None,
@@ -976,8 +1021,21 @@ mod tests {
         unsafe {
             assert_eq!(fmi2EnterInitializationMode(c), OK);
             assert_eq!(fmi2ExitInitializationMode(c), OK);
+            // A refused call never reaches the model: the panic waits for one that passes the state machine.
             PANIC_NEXT.with(|p| p.set(true));
+            assert_eq!(fmi2EnterInitializationMode(c), fmi2Status_fmi2Error);
+            assert_eq!(
+                (*(c as *mut Instance)).state(),
+                state_machine::ModelState::StepComplete
+            );
             assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), fmi2Status_fmi2Error);
+            let log = messages_of("panic");
+            assert!(
+                log.iter().any(|m| m
+                    == "fmi2DoStep: internal error (panic: provoked by a test); the instance is in the error \
+                        state, call fmi2Reset"),
+                "{log:?}"
+            );
             assert_eq!(
                 (*(c as *mut Instance)).state(),
                 state_machine::ModelState::Error
@@ -1000,5 +1058,25 @@ mod tests {
             assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), OK);
             fmi2FreeInstance(c);
         }
+    }
+
+    #[test]
+    fn the_logger_delivers_percent_signs_as_they_are() {
+        let c = instantiate();
+        let odd = c"log%n%s%%d";
+        // SAFETY: `c` is live; the category array holds one valid string.
+        unsafe {
+            assert_eq!(
+                fmi2SetDebugLogging(c, 1, 1, [odd.as_ptr()].as_ptr()),
+                fmi2Status_fmi2Error
+            );
+            fmi2FreeInstance(c);
+        }
+        let log = messages_of("panic");
+        assert!(
+            log.iter()
+                .any(|m| m.starts_with("fmi2SetDebugLogging: ") && m.contains("log%n%s%%d")),
+            "{log:?}"
+        );
     }
 }

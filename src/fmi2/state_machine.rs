@@ -259,7 +259,11 @@ impl Call {
                 ME_READABLE
             }
             Call::GetNominalsOfContinuousStates => ME_ALIVE,
-            Call::SetReal | Call::SetInteger | Call::SetBoolean | Call::SetString => ME_WRITABLE,
+            // In Continuous-Time Mode only continuous inputs may change, and they are Real.
+            Call::SetReal => ME_WRITABLE,
+            Call::SetInteger | Call::SetBoolean | Call::SetString => {
+                set(&[S::Instantiated, S::InitializationMode, S::EventMode])
+            }
             Call::NewDiscreteStates | Call::EnterContinuousTimeMode => set(&[S::EventMode]),
             Call::CompletedIntegratorStep => set(&[S::ContinuousTimeMode]),
             Call::SetContinuousStates => set(&[S::EventMode, S::ContinuousTimeMode]),
