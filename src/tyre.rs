@@ -283,6 +283,17 @@ mod tests {
             (extrapolated - 4.0 * p.f2).abs() < 1e-4 * p.f2,
             "{extrapolated}"
         );
+        // And M″'s jump of 4 m2, the same way (M″ rises across zero where F″ falls).
+        let md2 = |q: f64, h: f64| {
+            (t.evaluate(q + h).torque - 2.0 * t.evaluate(q).torque + t.evaluate(q - h).torque)
+                / (h * h)
+        };
+        let jump = |h: f64| md2(2.0 * h, h) - md2(-2.0 * h, h);
+        let extrapolated = 2.0 * jump(h / 2.0) - jump(h);
+        assert!(
+            (extrapolated - 4.0 * p.m2).abs() < 1e-4 * p.m2,
+            "{extrapolated}"
+        );
     }
 
     #[test]

@@ -53,8 +53,12 @@ fn each_bad_parameter_value_is_refused_with_the_call_the_variable_and_the_value(
         (RealVar::l_C, 1e200),
         (RealVar::V, -1.0),
         (RealVar::V, f64::NAN),
-        (RealVar::psi, f64::INFINITY),
     ]);
+    for state in [RealVar::psi, RealVar::Omega, RealVar::qL] {
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            cases.push((state, bad));
+        }
+    }
     for (var, bad) in cases {
         let inst = Inst::new(false);
         assert_eq!(inst.enter_init(), OK);
@@ -128,7 +132,20 @@ fn bad_arguments_to_set_get_and_do_step_are_refused_and_logged() {
         "fmi2DoStep: currentCommunicationPoint = 5 refused",
     );
     expect(inst.do_step(0.0, 2.0), "goes past stopTime = 1");
+
     assert_eq!(inst.do_step(0.0, 0.5), OK, "the refusals changed nothing");
+    // The window for a drifting communication point: 1e-9 relative to max(|t|, 1 s), on both sides.
+    expect(
+        inst.do_step(0.5 + 1.01e-9, 0.1),
+        "refused: the FMU is at t = 0.5",
+    );
+    assert_eq!(inst.do_step(0.5 + 0.99e-9, 0.1), OK, "just inside, ahead");
+    let t = 0.5 + 0.99e-9 + 0.1;
+    expect(
+        inst.do_step(t - 1.01e-9, 0.1),
+        "refused: the FMU is at t = ",
+    );
+    assert_eq!(inst.do_step(t - 0.99e-9, 0.1), OK, "just inside, behind");
 }
 
 #[test]

@@ -240,6 +240,25 @@ fn after_a_blow_up_set_fmu_state_lets_the_master_continue() {
     assert!(read(&mut inst)
         .iter()
         .all(|b| f64::from_bits(*b).is_finite()));
+    // The same run in the Rust library ends at the same last valid time with the same state.
+    let mut sim = caster_wheel::simulation::Simulation::new(
+        caster_wheel::params::Parameters::default(),
+        6.0,
+        caster_wheel::dynamics::State::new(1.5, 10.0, 0.0),
+        0.0,
+        caster_wheel::variables::DEFAULT_TOLERANCE,
+    );
+    let err = sim.advance_to(5.0, &mut |_| {}).unwrap_err();
+    assert_eq!(err.last_time(), last);
+    assert_eq!(sim.time(), last);
+    assert_eq!(
+        read(&mut inst),
+        sim.state()
+            .as_slice()
+            .iter()
+            .map(|x| x.to_bits())
+            .collect::<Vec<_>>()[..]
+    );
     // Back to t = 0, where the master can take smaller steps (or change V) and go on.
     inst.set_fmu_state(&saved).ok().unwrap();
     assert!(!inst.terminated().unwrap());

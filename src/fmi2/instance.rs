@@ -920,6 +920,29 @@ impl Saved {
                 experiment.tolerance
             ));
         }
+        // Only states this FMU enters, of the instance's own interface (never stepCanceled or fatal).
+        let reachable = match self.kind {
+            FmuKind::CoSimulation => matches!(
+                self.state,
+                ModelState::StepComplete | ModelState::StepFailed
+            ),
+            FmuKind::ModelExchange => matches!(
+                self.state,
+                ModelState::EventMode | ModelState::ContinuousTimeMode
+            ),
+        } || matches!(
+            self.state,
+            ModelState::Instantiated
+                | ModelState::InitializationMode
+                | ModelState::Terminated
+                | ModelState::Error
+        );
+        if !reachable {
+            return Err(format!(
+                "a {:?} instance is never in state {}",
+                self.kind, self.state
+            ));
+        }
         // Only the interface's own model, present exactly after initialization (in the error state either way).
         let models = (self.sim.is_some(), self.me.is_some());
         let initialized = match self.state {
@@ -1187,6 +1210,20 @@ mod tests {
             Status::Warning
         );
         assert_eq!(i.setup.experiment.tolerance, TOLERANCE_RANGE.0);
+        let upper = i.setup_experiment(Some(0.5), 0.0, None).unwrap_err();
+        assert_eq!(upper.status, Status::Warning);
+        assert!(
+            upper.message.contains("tolerance = 5e-1"),
+            "{}",
+            upper.message
+        );
+        assert_eq!(i.setup.experiment.tolerance, TOLERANCE_RANGE.1);
+        assert_eq!(
+            i.setup_experiment(Some(1e-6), 0.0, None)
+                .map_err(|e| e.message),
+            Ok(())
+        );
+        assert_eq!(i.setup.experiment.tolerance, 1e-6);
         assert_eq!(
             i.setup_experiment(Some(-1.0), 0.0, None)
                 .unwrap_err()

@@ -97,6 +97,18 @@ def test_directional_derivatives_equal_central_differences_in_every_region(q):
         minus = derivatives(fmu)
         set_states(fmu, x)
         np.testing.assert_allclose(analytic, (plus - minus) / (2 * h), rtol=1e-6, atol=1e-6, err_msg=name)
+    # The outputs F, M and alpha against central differences of fmi2GetReal in qL.
+    outputs = [vr["F"], vr["M"], vr["alpha"]]
+    analytic = np.array(fmu.getDirectionalDerivative(outputs, [vr["qL"]], [1.0]))
+    h = 1e-8
+    set_states(fmu, x + [0, 0, h])
+    plus = np.array(fmu.getReal(outputs))
+    set_states(fmu, x - [0, 0, h])
+    minus = np.array(fmu.getReal(outputs))
+    set_states(fmu, x)
+    np.testing.assert_allclose(analytic, (plus - minus) / (2 * h), rtol=1e-6, atol=1e-6, err_msg="F, M, alpha")
+    if abs(q) > 0.36:
+        assert analytic[0] == analytic[1] == 0.0, "F and M are constant in the sliding regions"
     analytic = np.array(fmu.getDirectionalDerivative(unknowns, [vr["V"]], [1.0]))
     fmu.setReal([vr["V"]], [1.0 + 1e-6])
     plus = derivatives(fmu)

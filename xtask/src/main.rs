@@ -115,22 +115,24 @@ fn lint() -> Result<(), String> {
 /// resident-memory test is left out (valgrind's own bookkeeping grows the process).
 fn memcheck() -> Result<(), String> {
     setup::system(setup::Stage::Test)?;
+    // --trace-children: the FMU-state test restores a state in a new process of its own binary.
     let runner =
-        "valgrind --quiet --leak-check=full --show-leak-kinds=definite --errors-for-leak-kinds=definite --error-exitcode=3";
+        "valgrind --quiet --trace-children=yes --leak-check=full --show-leak-kinds=definite \
+                  --errors-for-leak-kinds=definite --error-exitcode=3";
     let var = format!(
         "CARGO_TARGET_{}_UNKNOWN_LINUX_GNU_RUNNER",
         std::env::consts::ARCH.to_uppercase()
     );
     let tests = [
-        "--test",
         "c_abi",
-        "--test",
+        "state_machines",
         "fmu_state",
-        "--test",
         "fmu_me",
-        "--test",
         "fmu_cs",
-    ];
+        "properties",
+        "alloc",
+    ]
+    .map(|t| format!("--test={t}"));
     run(cargo()
         .args(["test", "--quiet", "--release"])
         .args(tests)
