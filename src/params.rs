@@ -155,7 +155,7 @@ impl Parameters {
                 rule: "J_C + m l_C^2 must be finite and > 0",
             });
         }
-        if !(self.q_crit() >= MIN_Q_CRIT) {
+        if self.q_crit().is_nan() || self.q_crit() < MIN_Q_CRIT {
             return Err(ParameterError {
                 name: RealVar::f2.name(),
                 value: self.f2,
