@@ -16,12 +16,12 @@
 //! - [`snapshot`]: the byte encoding of FMU states.
 //! - [`stability`]: linear stability of the straight-line motion.
 //! - [`structure`]: which quantity depends directly on which (the XML's ModelStructure is checked against it).
-//! - [`variables`]: the variables of modelDescription.xml (generated) mapped to the model.
-//! - `fmi2`: the C ABI, the only module that touches raw pointers.
+//! - [`fmu`]: the FMU: the variables of modelDescription.xml mapped to the model, and the adapter that makes the
+//!   model the generic runtime's (`fmi-runtime`, which holds the C ABI: the only code that touches raw pointers).
 
 pub mod analysis;
 pub mod dynamics;
-pub mod fmi2;
+pub mod fmu;
 pub mod integrator;
 pub mod model_exchange;
 pub mod params;
@@ -31,4 +31,5 @@ pub mod snapshot;
 pub mod stability;
 pub mod structure;
 pub mod tyre;
-pub mod variables;
+
+pub use fmu::variables;

@@ -2,10 +2,10 @@
 
 use std::fmt;
 
-use crate::variables::RealVar;
-
-/// The parameters of eqs. (1), (4), (5) and (6). Construct with [`Parameters::default`] (Table 1, read from
-/// modelDescription.xml) and check with [`Parameters::validate`] before use; the model assumes a validated set.
+/// The parameters of eqs. (1), (4), (5) and (6). Construct with [`Parameters::default`] (Table 1; the FMU's
+/// modelDescription.xml declares the same start values, which a test checks) and check with
+/// [`Parameters::validate`] before use; the model assumes a validated set. Parameters are named as in the paper
+/// and the XML (`J_C`, `sigma`, `l_C`, ...).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Parameters {
     /// Mass of the caster-wheel system m, kg.
@@ -40,10 +40,10 @@ pub struct Parameters {
     pub l_c: f64,
 }
 
-/// Why a parameter set was refused: names the variable and the value.
+/// Why a parameter set was refused: names the parameter and the value.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParameterError {
-    /// The XML name of the offending parameter.
+    /// The name of the offending parameter.
     pub name: &'static str,
     /// Its value.
     pub value: f64,
@@ -67,30 +67,25 @@ impl std::error::Error for ParameterError {}
 /// event logic's re-arm distance of 1e-12 m, or crossings of one would be taken for crossings of another.
 pub const MIN_Q_CRIT: f64 = 1e-9;
 
-/// The start value the XML gives a parameter. The build script guarantees every parameter has one.
-fn start(var: RealVar) -> f64 {
-    var.start().unwrap_or(f64::NAN)
-}
-
 impl Default for Parameters {
-    /// Table 1 of the paper with l = l_C = 0.069 m, as the start values of modelDescription.xml.
+    /// Table 1 of the paper with l = l_C = 0.069 m (docs/model.md).
     fn default() -> Self {
         Parameters {
-            m: start(RealVar::m),
-            j_c: start(RealVar::J_C),
-            k_t: start(RealVar::k_t),
-            d_t: start(RealVar::d_t),
-            a: start(RealVar::a),
-            sigma: start(RealVar::sigma),
-            f1: start(RealVar::f1),
-            f2: start(RealVar::f2),
-            f3: start(RealVar::f3),
-            m1: start(RealVar::m1),
-            m2: start(RealVar::m2),
-            m3: start(RealVar::m3),
-            m4: start(RealVar::m4),
-            l: start(RealVar::l),
-            l_c: start(RealVar::l_C),
+            m: 5.236,
+            j_c: 0.164,
+            k_t: 0.0,
+            d_t: 0.61,
+            a: 0.04,
+            sigma: 0.12,
+            f1: 1502.64,
+            f2: 4181.35,
+            f3: 3878.44,
+            m1: 19.78,
+            m2: 165.16,
+            m3: 459.60,
+            m4: 426.30,
+            l: 0.069,
+            l_c: 0.069,
         }
     }
 }
@@ -104,32 +99,70 @@ enum Rule {
 }
 
 impl Parameters {
-    /// Each parameter with its XML name and sign rule, in XML order.
-    fn table(&self) -> [(RealVar, f64, Rule); 15] {
+    /// The names of the parameters, in the order of Table 1.
+    pub const NAMES: [&'static str; 15] = [
+        "m", "J_C", "k_t", "d_t", "a", "sigma", "f1", "f2", "f3", "m1", "m2", "m3", "m4", "l",
+        "l_C",
+    ];
+
+    /// The parameters' sign rules, in the order of [`Parameters::NAMES`].
+    const RULES: [Rule; 15] = {
         use Rule::*;
         [
-            (RealVar::m, self.m, Positive),
-            (RealVar::J_C, self.j_c, Positive),
-            (RealVar::k_t, self.k_t, NonNegative),
-            (RealVar::d_t, self.d_t, NonNegative),
-            (RealVar::a, self.a, Positive),
-            (RealVar::sigma, self.sigma, Positive),
-            (RealVar::f1, self.f1, Positive),
-            (RealVar::f2, self.f2, Positive),
-            (RealVar::f3, self.f3, Positive),
-            (RealVar::m1, self.m1, Positive),
-            (RealVar::m2, self.m2, NonNegative),
-            (RealVar::m3, self.m3, NonNegative),
-            (RealVar::m4, self.m4, NonNegative),
-            (RealVar::l, self.l, Finite),
-            (RealVar::l_C, self.l_c, Finite),
+            Positive,
+            Positive,
+            NonNegative,
+            NonNegative,
+            Positive,
+            Positive,
+            Positive,
+            Positive,
+            Positive,
+            Positive,
+            NonNegative,
+            NonNegative,
+            NonNegative,
+            Finite,
+            Finite,
         ]
+    };
+
+    /// The fields, in the order of [`Parameters::NAMES`].
+    fn fields(&mut self) -> [&mut f64; 15] {
+        [
+            &mut self.m,
+            &mut self.j_c,
+            &mut self.k_t,
+            &mut self.d_t,
+            &mut self.a,
+            &mut self.sigma,
+            &mut self.f1,
+            &mut self.f2,
+            &mut self.f3,
+            &mut self.m1,
+            &mut self.m2,
+            &mut self.m3,
+            &mut self.m4,
+            &mut self.l,
+            &mut self.l_c,
+        ]
+    }
+
+    /// Each parameter with its name and sign rule.
+    fn table(&self) -> impl Iterator<Item = (&'static str, f64, Rule)> {
+        let mut copy = *self;
+        let values = copy.fields().map(|v| *v);
+        Self::NAMES
+            .into_iter()
+            .zip(values)
+            .zip(Self::RULES)
+            .map(|((name, value), rule)| (name, value, rule))
     }
 
     /// Checks every parameter: finite; m, J_C, a, σ, f1, f2, f3, m1 > 0; d_t, k_t, m2, m3, m4 ≥ 0; the
     /// inertia about the king pin J_C + m l_C² of eq. (1) positive; q_crit at least [`MIN_Q_CRIT`].
     pub fn validate(&self) -> Result<(), ParameterError> {
-        for (var, value, rule) in self.table() {
+        for (name, value, rule) in self.table() {
             let broken = if !value.is_finite() {
                 Some("it must be finite")
             } else {
@@ -140,24 +173,20 @@ impl Parameters {
                 }
             };
             if let Some(rule) = broken {
-                return Err(ParameterError {
-                    name: var.name(),
-                    value,
-                    rule,
-                });
+                return Err(ParameterError { name, value, rule });
             }
         }
         let inertia = self.inertia();
         if !(inertia.is_finite() && inertia > 0.0) {
             return Err(ParameterError {
-                name: RealVar::l_C.name(),
+                name: "l_C",
                 value: self.l_c,
                 rule: "J_C + m l_C^2 must be finite and > 0",
             });
         }
         if self.q_crit().is_nan() || self.q_crit() < MIN_Q_CRIT {
             return Err(ParameterError {
-                name: RealVar::f2.name(),
+                name: "f2",
                 value: self.f2,
                 rule: "q_crit = f2/(3 f3) must be at least 1e-9 m (the switching surfaces must lie apart)",
             });
@@ -182,43 +211,29 @@ impl Parameters {
         ((self.f3 * q - self.f2) * q + self.f1) * q
     }
 
-    /// The value of a parameter by its variable, `None` for variables that are not parameters.
-    pub fn get(&self, var: RealVar) -> Option<f64> {
-        self.table()
-            .iter()
-            .find(|(v, _, _)| *v == var)
-            .map(|(_, x, _)| *x)
+    /// The value of a parameter by its name, `None` for a name that is not a parameter.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.table().find(|(n, _, _)| *n == name).map(|(_, x, _)| x)
     }
 
-    /// Sets a parameter by its variable; returns false for variables that are not parameters. Does not validate:
-    /// the FMI layer validates the whole set when initialization ends.
-    pub fn set(&mut self, var: RealVar, value: f64) -> bool {
-        let slot = match var {
-            RealVar::m => &mut self.m,
-            RealVar::J_C => &mut self.j_c,
-            RealVar::k_t => &mut self.k_t,
-            RealVar::d_t => &mut self.d_t,
-            RealVar::a => &mut self.a,
-            RealVar::sigma => &mut self.sigma,
-            RealVar::f1 => &mut self.f1,
-            RealVar::f2 => &mut self.f2,
-            RealVar::f3 => &mut self.f3,
-            RealVar::m1 => &mut self.m1,
-            RealVar::m2 => &mut self.m2,
-            RealVar::m3 => &mut self.m3,
-            RealVar::m4 => &mut self.m4,
-            RealVar::l => &mut self.l,
-            RealVar::l_C => &mut self.l_c,
-            _ => return false,
-        };
-        *slot = value;
-        true
+    /// Sets a parameter by its name; returns false for a name that is not a parameter. Does not validate: the
+    /// set is validated as a whole when it is used.
+    pub fn set(&mut self, name: &str, value: f64) -> bool {
+        let index = Self::NAMES.iter().position(|n| *n == name);
+        match index {
+            Some(i) => {
+                *self.fields()[i] = value;
+                true
+            }
+            None => false,
+        }
     }
 
-    /// Checks one value against the rule of its parameter alone (used when it is set, to log the culprit early).
-    pub fn check_one(var: RealVar, value: f64) -> Result<(), ParameterError> {
+    /// Checks one value against the rules with every other parameter at its default (used when it is set, to
+    /// name the culprit early).
+    pub fn check_one(name: &str, value: f64) -> Result<(), ParameterError> {
         let mut p = Parameters::default();
-        if !p.set(var, value) {
+        if !p.set(name, value) {
             return Ok(());
         }
         p.validate()
@@ -269,27 +284,24 @@ mod tests {
     #[test]
     fn each_rule_names_the_parameter_and_value() {
         for (var, bad) in [
-            (RealVar::m, 0.0),
-            (RealVar::m, -1.0),
-            (RealVar::sigma, f64::NAN),
-            (RealVar::d_t, -0.1),
-            (RealVar::m4, f64::INFINITY),
-            (RealVar::l, f64::NEG_INFINITY),
+            ("m", 0.0),
+            ("m", -1.0),
+            ("sigma", f64::NAN),
+            ("d_t", -0.1),
+            ("m4", f64::INFINITY),
+            ("l", f64::NEG_INFINITY),
         ] {
             let err = Parameters::check_one(var, bad).unwrap_err();
-            assert_eq!(err.name, var.name());
+            assert_eq!(err.name, var);
             assert!(err.value.to_bits() == bad.to_bits());
-            assert!(err.to_string().contains(var.name()));
+            assert!(err.to_string().contains(var));
         }
         // Zero is legal where the rule is >= 0, and any finite caster length is.
-        for (var, ok) in [(RealVar::k_t, 0.0), (RealVar::m2, 0.0), (RealVar::l, -0.2)] {
+        for (var, ok) in [("k_t", 0.0), ("m2", 0.0), ("l", -0.2)] {
             Parameters::check_one(var, ok).unwrap();
         }
         // J_C + m l_C^2 overflows for a huge l_C.
-        assert_eq!(
-            Parameters::check_one(RealVar::l_C, 1e200).unwrap_err().name,
-            "l_C"
-        );
+        assert_eq!(Parameters::check_one("l_C", 1e200).unwrap_err().name, "l_C");
     }
 
     #[test]
@@ -301,6 +313,6 @@ mod tests {
         assert!(e.rule.contains("q_crit"), "{e}");
         p.f2 = 3.0 * p.f3 * 2e-9;
         assert_eq!(p.validate(), Ok(()));
-        assert!(Parameters::check_one(RealVar::f3, 1e30).is_err());
+        assert!(Parameters::check_one("f3", 1e30).is_err());
     }
 }

@@ -8,7 +8,6 @@ use nalgebra::SVector;
 
 use crate::params::Parameters;
 use crate::tyre::{Region, Surface};
-use crate::variables::{Causality, RealVar};
 
 /// Why bytes could not be read back.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -255,23 +254,16 @@ impl Persist for Surface {
     }
 }
 
-/// The parameters, in the order of modelDescription.xml.
-fn parameter_vars() -> impl Iterator<Item = RealVar> {
-    RealVar::ALL
-        .into_iter()
-        .filter(|v| v.causality() == Causality::Parameter)
-}
-
 impl Persist for Parameters {
     fn save(&self, w: &mut Writer) {
-        for v in parameter_vars() {
-            w.put_f64(self.get(v).expect("a parameter"));
+        for name in Parameters::NAMES {
+            w.put_f64(self.get(name).expect("a parameter"));
         }
     }
     fn load(r: &mut Reader) -> Result<Parameters, SnapshotError> {
         let mut p = Parameters::default();
-        for v in parameter_vars() {
-            p.set(v, r.f64("a parameter")?);
+        for name in Parameters::NAMES {
+            p.set(name, r.f64("a parameter")?);
         }
         Ok(p)
     }

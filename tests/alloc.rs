@@ -5,7 +5,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::ptr::null;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use caster_wheel::fmi2::*;
+use caster_wheel::fmu::*;
 use caster_wheel::variables::{RealVar, GUID};
 use fmi_sys::fmi2::{fmi2CallbackFunctions, fmi2Status_fmi2OK, fmi2Type_fmi2CoSimulation};
 

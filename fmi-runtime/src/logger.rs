@@ -1,4 +1,5 @@
-//! Messages to the importer's logger callback, filtered by the log categories of modelDescription.xml.
+//! Messages to the importer's logger callback, filtered by log category. Every FMU of the runtime declares the
+//! categories of [`Category`] in its modelDescription.xml (the build-time part checks that).
 
 use std::ffi::{CStr, CString};
 
@@ -6,8 +7,6 @@ use fmi_sys::fmi2::{
     fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status, fmi2Status_fmi2Discard,
     fmi2Status_fmi2Error, fmi2Status_fmi2Fatal, fmi2Status_fmi2OK, fmi2Status_fmi2Warning,
 };
-
-use crate::variables::LOG_CATEGORIES;
 
 /// A log category of `<LogCategories>`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -29,7 +28,8 @@ pub enum Category {
 }
 
 impl Category {
-    const ALL: [Category; 7] = [
+    /// Every category, in the order modelDescription.xml declares them.
+    pub const ALL: [Category; 7] = [
         Category::Events,
         Category::Warning,
         Category::Discard,
@@ -40,7 +40,7 @@ impl Category {
     ];
 
     /// The name in modelDescription.xml, NUL-terminated for the logger callback.
-    fn c_name(self) -> &'static CStr {
+    pub fn c_name(self) -> &'static CStr {
         match self {
             Category::Events => c"logEvents",
             Category::Warning => c"logStatusWarning",
@@ -52,12 +52,13 @@ impl Category {
         }
     }
 
-    /// The name in modelDescription.xml.
+    /// The name in modelDescription.xml (one of [`crate::LOG_CATEGORIES`]).
     pub fn name(self) -> &'static str {
         self.c_name().to_str().unwrap_or_default()
     }
 
-    fn status(self) -> fmi2Status {
+    /// The status a message of this category is logged with.
+    pub fn status(self) -> fmi2Status {
         match self {
             Category::Events | Category::Statistics | Category::All => fmi2Status_fmi2OK,
             Category::Warning => fmi2Status_fmi2Warning,
@@ -109,9 +110,6 @@ impl Logger {
         instance_name: &str,
         logging_on: bool,
     ) -> Logger {
-        debug_assert!(LOG_CATEGORIES
-            .iter()
-            .all(|n| Category::from_name(n).is_some()));
         let enabled = if logging_on {
             bits(&Category::ALL)
         } else {
@@ -144,7 +142,7 @@ impl Logger {
                 Category::from_name(name).ok_or_else(|| {
                     format!(
                         "unknown log category \"{name}\" (known: {})",
-                        LOG_CATEGORIES.join(", ")
+                        Category::ALL.map(Category::name).join(", ")
                     )
                 })
             })
@@ -239,5 +237,10 @@ mod tests {
             !l.enabled(Category::Events),
             "a refused call changes nothing"
         );
+    }
+
+    #[test]
+    fn the_categories_are_the_ones_the_build_part_checks_the_xml_for() {
+        assert_eq!(Category::ALL.map(Category::name), crate::LOG_CATEGORIES);
     }
 }

@@ -1,38 +1,12 @@
-//! The FMU's variables: the Rust side generated from modelDescription.xml by `build.rs`, and the one place that
-//! maps each of them to the model. The matches below are exhaustive on purpose: a variable added to the XML that
+//! The FMU's variables: the Rust side generated from modelDescription.xml by `build.rs` (through the runtime's
+//! codegen), and the one place that maps each of them to the model. The matches below are exhaustive on purpose: a variable added to the XML that
 //! the model does not know is a compile error here.
 
 use crate::dynamics::{Dynamics, State, OMEGA, PSI, QL};
 use crate::params::Parameters;
 use crate::tyre::{Region, Tyre};
 
-/// Causality of a variable (FMI 2.0 §2.2.7), the subset this FMU uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Causality {
-    /// Set by the importer before initialization.
-    Parameter,
-    /// Computed from parameters during initialization.
-    CalculatedParameter,
-    /// Set by the importer at communication points.
-    Input,
-    /// Computed by the FMU.
-    Output,
-    /// Computed by the FMU and not meant for connections (here: the state derivatives).
-    Local,
-}
-
-/// Variability of a variable (FMI 2.0 §2.2.7), the subset this FMU uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Variability {
-    /// Constant after initialization.
-    Fixed,
-    /// Changeable at event instants.
-    Tunable,
-    /// Changes only at events.
-    Discrete,
-    /// Changes continuously in time.
-    Continuous,
-}
+pub use fmi_runtime::{Causality, Variability};
 
 include!(concat!(env!("OUT_DIR"), "/variables.rs"));
 
@@ -69,7 +43,7 @@ impl ValueSource<'_> {
             | RealVar::m3
             | RealVar::m4
             | RealVar::l
-            | RealVar::l_C => p.get(var).unwrap_or(f64::NAN),
+            | RealVar::l_C => p.get(var.name()).unwrap_or(f64::NAN),
             RealVar::V => self.speed,
             RealVar::psi => self.state[PSI],
             RealVar::Omega => self.state[OMEGA],
@@ -151,7 +125,7 @@ mod tests {
             .filter(|v| v.causality() == Causality::Parameter)
             .enumerate()
         {
-            assert!(p.set(v, 1.0 + i as f64));
+            assert!(p.set(v.name(), 1.0 + i as f64));
             let src = ValueSource {
                 params: &p,
                 speed: 0.0,
@@ -168,5 +142,22 @@ mod tests {
         assert_eq!(start_speed(), 1.0);
         assert_eq!(MODEL_IDENTIFIER, "CasterWheel");
         assert!(MODEL_DESCRIPTION.contains(GUID));
+    }
+
+    #[test]
+    fn the_xml_declares_table_1_as_the_model_s_default_parameters() {
+        // The model keeps its own Table 1 (it imports nothing of the FMI description); the two must agree.
+        let p = Parameters::default();
+        let parameters: Vec<RealVar> = RealVar::ALL
+            .into_iter()
+            .filter(|v| v.causality() == Causality::Parameter)
+            .collect();
+        assert_eq!(
+            parameters.iter().map(|v| v.name()).collect::<Vec<_>>(),
+            Parameters::NAMES
+        );
+        for v in parameters {
+            assert_eq!(v.start(), p.get(v.name()), "{}", v.name());
+        }
     }
 }

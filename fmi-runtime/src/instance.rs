@@ -1,0 +1,566 @@
+//! One FMU instance in safe Rust, for any [`Model`]: the state machines of Co-Simulation and Model Exchange, the
+//! experiment, all-or-nothing setters, the checks every step needs, status queries and FMU states. The C entry
+//! points in [`crate::fmi2`] convert pointers to slices and call these methods; every method answers with a
+//! `Result` whose error carries the status and the message to log.
+
+use std::path::PathBuf;
+
+use crate::envelope;
+use crate::logger::{Category, Logger};
+use crate::model::{Experiment, Log, Model};
+use crate::problem::Problem;
+use crate::state_machine::{list_states, Call, FmuKind, ModelState, ALL_STATES};
+
+/// A communication point within this relative distance (of max(|t|, 1 s)) of the FMU's own time is accepted as
+/// that time: masters that accumulate `t += h` drift by a few ulps per step (OMSimulator, for one).
+pub const TIME_TOLERANCE: f64 = 1e-9;
+
+/// The kinds of `fmi2StatusKind`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StatusKind {
+    /// fmi2DoStepStatus.
+    DoStepStatus,
+    /// fmi2PendingStatus.
+    PendingStatus,
+    /// fmi2LastSuccessfulTime.
+    LastSuccessfulTime,
+    /// fmi2Terminated.
+    Terminated,
+}
+
+impl Log for Logger {
+    fn enabled(&self, category: Category) -> bool {
+        Logger::enabled(self, category)
+    }
+    fn log(&self, category: Category, message: &str) {
+        Logger::log(self, category, message);
+    }
+}
+
+/// One instance of an FMU with model `M`.
+#[derive(Debug)]
+pub struct Instance<M> {
+    logger: Logger,
+    kind: FmuKind,
+    state: ModelState,
+    experiment: Experiment,
+    model: M,
+    resource_dir: Option<PathBuf>,
+}
+
+/// What an FMU state holds: everything of an instance but the importer's logger and resource directory.
+#[derive(Clone, Debug)]
+pub struct Saved<M> {
+    kind: FmuKind,
+    state: ModelState,
+    experiment: Experiment,
+    model: M,
+}
+
+impl<M> Saved<M> {
+    /// The interface of the instance it was taken from.
+    pub fn kind(&self) -> FmuKind {
+        self.kind
+    }
+}
+
+fn default_experiment<M: Model>() -> Experiment {
+    Experiment {
+        start: M::DEFAULT_START_TIME,
+        stop: None,
+        tolerance: M::DEFAULT_TOLERANCE,
+    }
+}
+
+/// `fmi2GetStatus`, `fmi2GetIntegerStatus`, `fmi2GetStringStatus` and the kinds the other two do not answer:
+/// no step ever runs asynchronously, so there is nothing to report (FMI 2.0 §4.2.3: fmi2Discard).
+pub fn status_not_provided(kind: StatusKind, type_name: &str) -> Problem {
+    Problem::discard(format!(
+        "status kind {kind:?} is not provided as {type_name} (steps always complete synchronously; \
+         fmi2LastSuccessfulTime and fmi2Terminated are)"
+    ))
+}
+
+impl<M: Model> Instance<M> {
+    /// A freshly instantiated FMU with the start values of modelDescription.xml.
+    pub fn new(logger: Logger, kind: FmuKind, resource_dir: Option<PathBuf>) -> Instance<M> {
+        Instance {
+            logger,
+            kind,
+            state: ModelState::Instantiated,
+            experiment: default_experiment::<M>(),
+            model: M::new(),
+            resource_dir,
+        }
+    }
+
+    /// The logger, for messages the entry points write themselves.
+    pub fn logger(&self) -> &Logger {
+        &self.logger
+    }
+
+    /// The interface the instance was created for.
+    pub fn kind(&self) -> FmuKind {
+        self.kind
+    }
+
+    /// The state of the state machine.
+    pub fn state(&self) -> ModelState {
+        self.state
+    }
+
+    /// The model.
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// The directory of the unpacked `resources/` folder, if the importer gave a usable URI.
+    pub fn resource_dir(&self) -> Option<&PathBuf> {
+        self.resource_dir.as_ref()
+    }
+
+    /// Refuses a call that is illegal in the current state; the state is left as it is, so the master can go on
+    /// with a legal call (nothing is lost to a misordered call).
+    pub fn check(&self, call: Call) -> Result<(), Problem> {
+        if call.allowed_in(self.kind, self.state) {
+            return Ok(());
+        }
+        let interface = match self.kind {
+            FmuKind::CoSimulation => "Co-Simulation",
+            FmuKind::ModelExchange => "Model Exchange",
+        };
+        Err(Problem::error(format!(
+            "not allowed in state {} of a {interface} instance; it is allowed in {}",
+            self.state,
+            list_states(call.allowed_states(self.kind))
+        )))
+    }
+
+    /// Logs `message()` under logAll when that category is on (the closure keeps formatting off the hot path).
+    pub fn trace(&self, message: impl FnOnce() -> String) {
+        if self.logger.enabled(Category::All) {
+            self.logger.log(Category::All, &message());
+        }
+    }
+
+    /// A caught panic: the instance may be half-updated, so only `fmi2Reset` and reads remain.
+    pub fn poison(&mut self, call: Call, panic_message: &str) -> Problem {
+        self.state = ModelState::Error;
+        self.trace(|| format!("{} panicked", call.name()));
+        Problem::error(format!(
+            "internal error (panic: {panic_message}); the instance is in the error state, call fmi2Reset"
+        ))
+    }
+
+    /// `fmi2SetDebugLogging`.
+    pub fn set_debug_logging(
+        &mut self,
+        logging_on: bool,
+        categories: &[&str],
+    ) -> Result<(), Problem> {
+        self.logger
+            .set_debug_logging(logging_on, categories)
+            .map_err(Problem::error)
+    }
+
+    /// `fmi2SetupExperiment`.
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Result<(), Problem> {
+        if !start.is_finite() {
+            return Err(Problem::error(format!(
+                "startTime = {start} refused: it must be finite"
+            )));
+        }
+        if let Some(stop) = stop {
+            if !stop.is_finite() || stop < start {
+                return Err(Problem::error(format!(
+                    "stopTime = {stop} refused: it must be finite and not before startTime = {start}"
+                )));
+            }
+        }
+        let requested = tolerance.unwrap_or(M::DEFAULT_TOLERANCE);
+        if !(requested.is_finite() && requested > 0.0) {
+            return Err(Problem::error(format!(
+                "tolerance = {requested} refused: it must be finite and > 0"
+            )));
+        }
+        let (lo, hi) = M::TOLERANCE_RANGE;
+        let used = requested.clamp(lo, hi);
+        self.experiment = Experiment {
+            start,
+            stop,
+            tolerance: used,
+        };
+        if used != requested {
+            return Err(Problem::warning(format!(
+                "tolerance = {requested:e} is outside [{lo:e}, {hi:e}]; using {used:e}"
+            )));
+        }
+        Ok(())
+    }
+
+    /// The experiment in force.
+    pub fn experiment(&self) -> &Experiment {
+        &self.experiment
+    }
+
+    /// `fmi2EnterInitializationMode`.
+    pub fn enter_initialization_mode(&mut self) -> Result<(), Problem> {
+        self.state = ModelState::InitializationMode;
+        Ok(())
+    }
+
+    /// `fmi2ExitInitializationMode`: the model validates its values as a whole and starts. On a refusal the
+    /// instance stays in Initialization Mode, so the master can correct the values.
+    pub fn exit_initialization_mode(&mut self) -> Result<(), Problem> {
+        self.model.initialize(self.kind, &self.experiment)?;
+        self.state = match self.kind {
+            FmuKind::CoSimulation => ModelState::StepComplete,
+            FmuKind::ModelExchange => ModelState::EventMode,
+        };
+        Ok(())
+    }
+
+    /// `fmi2Terminate`.
+    pub fn terminate(&mut self) -> Result<(), Problem> {
+        self.state = ModelState::Terminated;
+        if self.logger.enabled(Category::Statistics) {
+            self.logger
+                .log(Category::Statistics, &self.model.statistics());
+        }
+        Ok(())
+    }
+
+    /// `fmi2Reset`: back to the state after `fmi2Instantiate`, with every variable at its start value. The
+    /// logging settings are kept: they are the importer's, not the model's.
+    pub fn reset(&mut self) -> Result<(), Problem> {
+        self.model = M::new();
+        self.experiment = default_experiment::<M>();
+        self.state = ModelState::Instantiated;
+        Ok(())
+    }
+
+    /// `fmi2GetReal`. One pass: on an unknown reference the call fails and the values are unspecified.
+    pub fn get_real(&self, vrs: &[u32], values: &mut [f64]) -> Result<(), Problem> {
+        for (value, &vr) in values.iter_mut().zip(vrs) {
+            *value = self.model.get_real(vr, self.state)?;
+        }
+        Ok(())
+    }
+
+    /// `fmi2GetInteger`.
+    pub fn get_integer(&self, vrs: &[u32], values: &mut [i32]) -> Result<(), Problem> {
+        for (value, &vr) in values.iter_mut().zip(vrs) {
+            *value = self.model.get_integer(vr, self.state)?;
+        }
+        Ok(())
+    }
+
+    /// `fmi2SetReal`: all or nothing. Every value is checked before any is applied, so a refused call leaves the
+    /// instance exactly as it was.
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), Problem> {
+        for (&vr, &value) in vrs.iter().zip(values) {
+            self.model.check_real(vr, value, self.state)?;
+        }
+        for (&vr, &value) in vrs.iter().zip(values) {
+            self.model.set_real(vr, value);
+        }
+        Ok(())
+    }
+
+    /// `fmi2SetInteger`: all or nothing.
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), Problem> {
+        for (&vr, &value) in vrs.iter().zip(values) {
+            self.model.check_integer(vr, value, self.state)?;
+        }
+        for (&vr, &value) in vrs.iter().zip(values) {
+            self.model.set_integer(vr, value);
+        }
+        Ok(())
+    }
+
+    /// `fmi2GetBoolean`, `fmi2SetBoolean`, `fmi2GetString`, `fmi2SetString`: the runtime's models have no such
+    /// variables.
+    pub fn no_variables_of_type(&self, type_name: &str, vrs: &[u32]) -> Result<(), Problem> {
+        match vrs.first() {
+            Some(&vr) => Err(M::unknown_reference(vr, type_name)),
+            None => Ok(()),
+        }
+    }
+
+    /// `fmi2DoStep`: checks the step against the FMU's time and the stop time, then lets the model integrate.
+    pub fn do_step(&mut self, tc: f64, h: f64) -> Result<(), Problem> {
+        self.trace(|| {
+            format!("fmi2DoStep(currentCommunicationPoint = {tc}, communicationStepSize = {h})")
+        });
+        if !(h.is_finite() && h > 0.0) {
+            return Err(Problem::error(format!(
+                "communicationStepSize = {h} refused: it must be finite and > 0"
+            )));
+        }
+        let now = self.model.time();
+        if !tc.is_finite() || (tc - now).abs() > TIME_TOLERANCE * now.abs().max(1.0) {
+            return Err(Problem::error(format!(
+                "currentCommunicationPoint = {tc} refused: the FMU is at t = {now}; a step must start where the \
+                 last one ended"
+            )));
+        }
+        let target = tc + h;
+        if let Some(stop) = self.experiment.stop {
+            if target > stop + TIME_TOLERANCE * stop.abs().max(1.0) {
+                return Err(Problem::error(format!(
+                    "step to t = {target} refused: it goes past stopTime = {stop} of fmi2SetupExperiment"
+                )));
+            }
+        }
+        // A communication point a few ulps ahead of the FMU's time can make tc + h fall behind it.
+        self.model
+            .do_step(target.max(now), &self.logger)
+            .map_err(|problem| {
+                self.state = ModelState::StepFailed;
+                Problem {
+                    message: format!(
+                        "step from t = {tc} to {target} discarded: {}. The outputs hold the last valid state, at \
+                         t = {} (fmi2LastSuccessfulTime); fmi2Terminated is true",
+                        problem.message,
+                        self.model.time()
+                    ),
+                    ..problem
+                }
+            })
+    }
+
+    /// `fmi2EnterEventMode`.
+    pub fn enter_event_mode(&mut self) -> Result<(), Problem> {
+        self.state = ModelState::EventMode;
+        Ok(())
+    }
+
+    /// `fmi2NewDiscreteStates`: returns whether the simulation must end.
+    pub fn new_discrete_states(&mut self) -> Result<bool, Problem> {
+        self.model.update_discrete_states(&self.logger)
+    }
+
+    /// `fmi2EnterContinuousTimeMode`.
+    pub fn enter_continuous_time_mode(&mut self) -> Result<(), Problem> {
+        self.state = ModelState::ContinuousTimeMode;
+        Ok(())
+    }
+
+    /// `fmi2CompletedIntegratorStep`: no step event is ever needed; returns terminateSimulation.
+    pub fn completed_integrator_step(&mut self) -> Result<bool, Problem> {
+        self.model.completed_integrator_step(&self.logger)
+    }
+
+    /// `fmi2SetTime`.
+    pub fn set_time(&mut self, time: f64) -> Result<(), Problem> {
+        if !time.is_finite() {
+            return Err(Problem::error(format!(
+                "time = {time} refused: it must be finite"
+            )));
+        }
+        self.model.set_time(time)
+    }
+
+    fn check_length(what: &str, n: usize, want: usize) -> Result<(), Problem> {
+        if n == want {
+            Ok(())
+        } else {
+            Err(Problem::error(format!(
+                "{what} = {n} refused: the model has {want}"
+            )))
+        }
+    }
+
+    /// `fmi2SetContinuousStates`.
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), Problem> {
+        Self::check_length("nx", x.len(), M::STATES)?;
+        self.model.set_continuous_states(x)
+    }
+
+    /// `fmi2GetContinuousStates`.
+    pub fn get_continuous_states(&self, x: &mut [f64]) -> Result<(), Problem> {
+        Self::check_length("nx", x.len(), M::STATES)?;
+        self.model.continuous_states(self.state, x)
+    }
+
+    /// `fmi2GetDerivatives`.
+    pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Result<(), Problem> {
+        Self::check_length("nx", dx.len(), M::STATES)?;
+        self.model.derivatives(self.state, dx)
+    }
+
+    /// `fmi2GetEventIndicators`.
+    pub fn get_event_indicators(&self, z: &mut [f64]) -> Result<(), Problem> {
+        Self::check_length("ni", z.len(), M::EVENT_INDICATORS)?;
+        self.model.event_indicators(self.state, z)
+    }
+
+    /// `fmi2GetNominalsOfContinuousStates`.
+    pub fn get_nominals(&self, nominals: &mut [f64]) -> Result<(), Problem> {
+        Self::check_length("nx", nominals.len(), M::STATES)?;
+        self.model.nominals(nominals);
+        Ok(())
+    }
+
+    /// `fmi2GetDirectionalDerivative`.
+    pub fn directional_derivative(
+        &self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> Result<(), Problem> {
+        self.model
+            .directional_derivative(self.state, unknowns, knowns, dv_known, dv_unknown)
+    }
+
+    /// `fmi2GetRealStatus`.
+    pub fn real_status(&self, kind: StatusKind) -> Result<f64, Problem> {
+        match kind {
+            // Where the last step ended, or the last valid point of a discarded one.
+            StatusKind::LastSuccessfulTime => Ok(self.model.time()),
+            other => Err(status_not_provided(other, "Real")),
+        }
+    }
+
+    /// `fmi2GetBooleanStatus`.
+    pub fn boolean_status(&self, kind: StatusKind) -> Result<bool, Problem> {
+        match kind {
+            // Only a discarded step (stepFailed) or fmi2Terminate ends the simulation for good.
+            StatusKind::Terminated => Ok(matches!(
+                self.state,
+                ModelState::StepFailed | ModelState::Terminated
+            )),
+            other => Err(status_not_provided(other, "Boolean")),
+        }
+    }
+}
+
+impl<M: Model + Clone> Instance<M> {
+    /// `fmi2GetFMUstate`: a copy of everything the model is.
+    pub fn save_state(&self) -> Saved<M> {
+        Saved {
+            kind: self.kind,
+            state: self.state,
+            experiment: self.experiment,
+            model: self.model.clone(),
+        }
+    }
+
+    /// `fmi2SetFMUstate`: the instance becomes exactly what it was when `saved` was taken.
+    pub fn restore_state(&mut self, saved: &Saved<M>) -> Result<(), Problem> {
+        if saved.kind != self.kind {
+            return Err(Problem::error(format!(
+                "the FMU state was taken from a {:?} instance; this one is {:?}",
+                saved.kind, self.kind
+            )));
+        }
+        self.state = saved.state;
+        self.experiment = saved.experiment;
+        self.model = saved.model.clone();
+        Ok(())
+    }
+}
+
+/// A state the runtime's state machines enter for this interface: stepCanceled and fatal never, and each
+/// interface only its own modes.
+fn reachable(kind: FmuKind, state: ModelState) -> bool {
+    use ModelState as S;
+    match state {
+        S::Instantiated | S::InitializationMode | S::Terminated | S::Error => true,
+        S::StepComplete | S::StepFailed => kind == FmuKind::CoSimulation,
+        S::EventMode | S::ContinuousTimeMode => kind == FmuKind::ModelExchange,
+        S::StepCanceled | S::Fatal => false,
+    }
+}
+
+impl<M: Model> Saved<M> {
+    /// The serialized form: the runtime's envelope around the interface, the state, the experiment and the model.
+    pub fn encode(&self) -> Vec<u8> {
+        let mut body = vec![
+            u8::from(self.kind == FmuKind::CoSimulation),
+            ALL_STATES
+                .iter()
+                .position(|s| *s == self.state)
+                .expect("every state is listed") as u8,
+        ];
+        body.extend_from_slice(&self.experiment.start.to_le_bytes());
+        match self.experiment.stop {
+            Some(stop) => {
+                body.push(1);
+                body.extend_from_slice(&stop.to_le_bytes());
+            }
+            None => body.push(0),
+        }
+        body.extend_from_slice(&self.experiment.tolerance.to_le_bytes());
+        self.model.save(&mut body);
+        envelope::seal::<M>(&body)
+    }
+
+    /// Reads bytes written by [`Saved::encode`], refusing anything else with a message that says what is wrong.
+    pub fn decode(bytes: &[u8]) -> Result<Saved<M>, String> {
+        let body = envelope::open::<M>(bytes)?;
+        let malformed = |what: &str| format!("the FMU state's body is malformed: {what}");
+        let mut r = envelope::Cursor::new(body);
+        let kind = match r.u8("the interface").map_err(|e| malformed(&e))? {
+            1 => FmuKind::CoSimulation,
+            0 => FmuKind::ModelExchange,
+            v => {
+                return Err(malformed(&format!(
+                    "the interface has the impossible value {v}"
+                )))
+            }
+        };
+        let index = r.u8("the state-machine state").map_err(|e| malformed(&e))?;
+        let state = *ALL_STATES.get(usize::from(index)).ok_or_else(|| {
+            malformed(&format!(
+                "the state-machine state has the impossible value {index}"
+            ))
+        })?;
+        let start = r.f64("the start time").map_err(|e| malformed(&e))?;
+        let stop = match r.u8("the stop-time flag").map_err(|e| malformed(&e))? {
+            0 => None,
+            1 => Some(r.f64("the stop time").map_err(|e| malformed(&e))?),
+            v => {
+                return Err(malformed(&format!(
+                    "the stop-time flag has the impossible value {v}"
+                )))
+            }
+        };
+        let tolerance = r.f64("the tolerance").map_err(|e| malformed(&e))?;
+        let experiment = Experiment {
+            start,
+            stop,
+            tolerance,
+        };
+        let inconsistent =
+            |what: String| malformed(&format!("no instance can be in this state: {what}"));
+        if !reachable(kind, state) {
+            return Err(inconsistent(format!(
+                "a {kind:?} instance is never in state {state}"
+            )));
+        }
+        if !start.is_finite() || stop.is_some_and(|s| !s.is_finite()) {
+            return Err(inconsistent(
+                "the experiment's times are not finite".to_owned(),
+            ));
+        }
+        if !(tolerance.is_finite() && tolerance > 0.0) {
+            return Err(inconsistent(format!(
+                "the tolerance {tolerance} is not positive"
+            )));
+        }
+        let model = M::load(r.rest(), kind, state).map_err(|e| malformed(&e))?;
+        Ok(Saved {
+            kind,
+            state,
+            experiment,
+            model,
+        })
+    }
+}

@@ -1,0 +1,82 @@
+//! The generic part of an FMI 2.0 FMU in Rust: everything an FMU needs that is not its model.
+//!
+//! - [`Model`]: the model side, as one trait (FMI-version-agnostic), implemented once per FMU.
+//! - [`fmi2`] and [`export_fmi2!`]: the C ABI, exported by one macro invocation per FMU crate.
+//! - [`Instance`]: one instance in safe Rust, with the state machines of [`state_machine`].
+//! - [`logger`], [`envelope`] (serialized FMU states), [`resource`] (resource URIs), [`problem`].
+//! - `codegen` (feature `build`): modelDescription.xml to Rust, for the FMU crate's `build.rs`.
+
+#[cfg(feature = "ffi")]
+pub mod envelope;
+#[cfg(feature = "ffi")]
+pub mod fmi2;
+#[cfg(feature = "ffi")]
+pub mod instance;
+#[cfg(feature = "ffi")]
+pub mod logger;
+#[cfg(feature = "ffi")]
+pub mod model;
+#[cfg(feature = "ffi")]
+pub mod problem;
+#[cfg(feature = "ffi")]
+pub mod resource;
+#[cfg(feature = "ffi")]
+pub mod state_machine;
+
+#[cfg(feature = "build")]
+pub mod codegen;
+
+/// The C types of the FMI 2.0 headers, for the exports [`export_fmi2!`] writes.
+#[cfg(feature = "ffi")]
+pub use fmi_sys::fmi2 as sys;
+
+#[cfg(feature = "ffi")]
+pub use instance::{Instance, Saved, StatusKind, TIME_TOLERANCE};
+#[cfg(feature = "ffi")]
+pub use logger::{Category, Logger};
+#[cfg(feature = "ffi")]
+pub use model::{Experiment, Log, Model};
+#[cfg(feature = "ffi")]
+pub use problem::{Problem, Status};
+#[cfg(feature = "ffi")]
+pub use state_machine::{FmuKind, ModelState};
+
+/// The log categories every FMU of the runtime declares in `<LogCategories>`, in order (the names of
+/// `logger::Category`).
+pub const LOG_CATEGORIES: [&str; 7] = [
+    "logEvents",
+    "logStatusWarning",
+    "logStatusDiscard",
+    "logStatusError",
+    "logStatusFatal",
+    "logStatistics",
+    "logAll",
+];
+
+/// Causality of a variable (FMI 2.0 §2.2.7).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    /// Set by the importer before initialization.
+    Parameter,
+    /// Computed from parameters during initialization.
+    CalculatedParameter,
+    /// Set by the importer at communication points.
+    Input,
+    /// Computed by the FMU.
+    Output,
+    /// Computed by the FMU and not meant for connections (for example the state derivatives).
+    Local,
+}
+
+/// Variability of a variable (FMI 2.0 §2.2.7).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    /// Constant after initialization.
+    Fixed,
+    /// Changeable at event instants.
+    Tunable,
+    /// Changes only at events.
+    Discrete,
+    /// Changes continuously in time.
+    Continuous,
+}

@@ -1,0 +1,604 @@
+//! The caster wheel as the runtime's [`Model`]: the one place where the physics meets the FMU. It maps the
+//! variables of modelDescription.xml to the parameters, the input and the states, validates what the importer
+//! sets, runs [`Simulation`] for Co-Simulation and [`ContinuousModel`] for Model Exchange, and computes the
+//! directional derivatives from the analytic Jacobian.
+
+use std::borrow::Cow;
+
+use fmi_runtime::logger::Category;
+use fmi_runtime::{Causality, Experiment, FmuKind, Log, Model, ModelState, Problem};
+
+use super::variables::{
+    derivative_index, start_speed, start_state, state_index, IntegerVar, RealVar, ValueSource,
+    DEFAULT_START_TIME, DEFAULT_TOLERANCE, GUID, MODEL_IDENTIFIER, NUMBER_OF_EVENT_INDICATORS,
+};
+use crate::dynamics::{Dynamics, State, PSI, QL};
+use crate::model_exchange::ContinuousModel;
+use crate::params::Parameters;
+use crate::simulation::{Event, Simulation, NOMINALS};
+use crate::snapshot::{Persist, Reader, SnapshotError, Writer};
+use crate::tyre::{Region, Tyre};
+
+/// Tolerances outside this range are clamped: below it round-off dominates DOP853's error estimate, above it the
+/// event location and the dense output are too coarse to be of use.
+pub const TOLERANCE_RANGE: (f64, f64) = (1e-13, 1e-2);
+
+/// The values the importer sets before initialization; everything that starts over at a reset.
+#[derive(Clone, Debug)]
+struct Setup {
+    params: Parameters,
+    x0: State,
+    speed: f64,
+}
+
+impl Default for Setup {
+    fn default() -> Setup {
+        Setup {
+            params: Parameters::default(),
+            x0: start_state(),
+            speed: start_speed(),
+        }
+    }
+}
+
+/// The caster wheel behind one FMU instance: the start values, and once initialized the Co-Simulation or the
+/// Model Exchange model.
+#[derive(Clone, Debug)]
+pub struct CasterWheel {
+    setup: Setup,
+    /// The experiment's start time, where a simulation starts.
+    start: f64,
+    sim: Option<Simulation>,
+    me: Option<ContinuousModel>,
+    /// fmi2GetDerivatives calls (the importer's right-hand-side evaluations), for logStatistics.
+    derivative_calls: u64,
+}
+
+#[cfg(test)]
+thread_local! {
+    /// The test-only path into a panic inside a model call, after the state machine allowed it.
+    pub(crate) static PANIC_NEXT: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+fn unknown_reference(vr: u32, type_name: &str) -> Problem {
+    let actually = if let Some(v) = RealVar::from_vr(vr) {
+        format!("it belongs to the Real variable {}", v.name())
+    } else if let Some(v) = IntegerVar::from_vr(vr) {
+        format!("it belongs to the Integer variable {}", v.name())
+    } else {
+        "no variable has it".to_owned()
+    };
+    Problem::error(format!(
+        "value reference {vr} is not a {type_name} variable of this model: {actually}"
+    ))
+}
+
+/// Checks every value reference first, so that an unknown one refuses the whole call, then yields the
+/// variables.
+fn resolve<'a, V: 'a>(
+    vrs: &'a [u32],
+    from_vr: fn(u32) -> Option<V>,
+    type_name: &str,
+) -> Result<impl Iterator<Item = V> + Clone + 'a, Problem> {
+    if let Some(&vr) = vrs.iter().find(|&&vr| from_vr(vr).is_none()) {
+        return Err(unknown_reference(vr, type_name));
+    }
+    Ok(vrs.iter().filter_map(move |&vr| from_vr(vr)))
+}
+
+fn real_var(vr: u32) -> Result<RealVar, Problem> {
+    RealVar::from_vr(vr).ok_or_else(|| unknown_reference(vr, "Real"))
+}
+
+/// The message of a located event, under logEvents.
+fn describe_event(e: &Event) -> String {
+    format!(
+        "t = {:.15} s: crossed {}, regime {} -> {} (psi = {:.6e} rad, Omega = {:.6e} rad/s)",
+        e.time,
+        e.surface.describe(),
+        e.from.code(),
+        e.to.code(),
+        e.state[0],
+        e.state[1]
+    )
+}
+
+impl CasterWheel {
+    /// The simulation, once a Co-Simulation instance is initialized.
+    pub fn simulation(&self) -> Option<&Simulation> {
+        self.sim.as_ref()
+    }
+
+    fn values(&self, _state: ModelState) -> ValueSource<'_> {
+        if let Some(me) = &self.me {
+            return ValueSource {
+                params: &me.dynamics().params,
+                speed: me.speed,
+                state: &me.state,
+                region: me.region(),
+            };
+        }
+        match &self.sim {
+            Some(sim) => ValueSource {
+                params: &sim.dynamics().params,
+                speed: sim.speed(),
+                state: sim.state(),
+                region: sim.region(),
+            },
+            None => {
+                let s = &self.setup;
+                ValueSource {
+                    params: &s.params,
+                    speed: s.speed,
+                    state: &s.x0,
+                    region: Region::of(s.x0[QL], s.params.q_crit()),
+                }
+            }
+        }
+    }
+
+    fn check_settable(&self, var: RealVar, value: f64, state: ModelState) -> Result<(), Problem> {
+        let name = var.name();
+        let before_init = matches!(
+            state,
+            ModelState::Instantiated | ModelState::InitializationMode
+        );
+        match var.causality() {
+            Causality::Parameter if !before_init => Err(Problem::error(format!(
+                "{name} = {value} refused: {name} is a fixed parameter, settable only before \
+                 fmi2ExitInitializationMode (the instance is in state {})",
+                state
+            ))),
+            Causality::Parameter => Parameters::check_one(var.name(), value).map_err(|e| {
+                Problem::error(format!("{name} = {value} refused: {name} {}", e.rule))
+            }),
+            Causality::Input if value.is_finite() && value >= 0.0 => Ok(()),
+            Causality::Input => Err(Problem::error(format!(
+                "{name} = {value} refused: the towing speed must be finite and >= 0 m/s"
+            ))),
+            Causality::Output if state_index(var).is_some() => {
+                if !before_init {
+                    Err(Problem::error(format!(
+                        "{name} = {value} refused: {name} is a state with initial=\"exact\", settable only before \
+                         fmi2ExitInitializationMode (the instance is in state {})",
+                        state
+                    )))
+                } else if !value.is_finite() {
+                    Err(Problem::error(format!(
+                        "{name} = {value} refused: the initial state must be finite"
+                    )))
+                } else {
+                    Ok(())
+                }
+            }
+            Causality::Output | Causality::CalculatedParameter | Causality::Local => {
+                Err(Problem::error(format!(
+                    "{name} = {value} refused: {name} is computed by the FMU and cannot be set"
+                )))
+            }
+        }
+    }
+
+    /// The continuous model the importer integrates; in Initialization Mode, the one the start values give
+    /// (x0 and the region are known there, so states, derivatives and indicators can be read).
+    fn continuous(&self, state: ModelState) -> Result<Cow<'_, ContinuousModel>, Problem> {
+        if let Some(me) = &self.me {
+            return Ok(Cow::Borrowed(me));
+        }
+        if state == ModelState::InitializationMode {
+            let s = &self.setup;
+            return Ok(Cow::Owned(ContinuousModel::new(
+                s.params, s.speed, s.x0, self.start,
+            )));
+        }
+        Err(Problem::error(
+            "the model is not initialized yet (call fmi2EnterInitializationMode)",
+        ))
+    }
+
+    fn continuous_mut(&mut self) -> Result<&mut ContinuousModel, Problem> {
+        self.me.as_mut().ok_or_else(|| {
+            Problem::error("the model is not initialized yet (call fmi2ExitInitializationMode)")
+        })
+    }
+
+    /// Logs and reports a state at or outside the model's domain limit (terminateSimulation for the importer).
+    fn check_domain<L: Log>(&self, log: &L) -> bool {
+        let Some(me) = &self.me else { return false };
+        let outside = me.at_domain_limit();
+        if outside {
+            log.log(
+                Category::Warning,
+                &format!(
+                    "t = {}: qL = {} reached the limit of the model's domain (|qL| < {} m, 100 relaxation lengths: \
+                     the finite-time blow-up of eq. (4)); terminateSimulation is set",
+                    me.time,
+                    me.state[QL],
+                    me.dynamics().ql_limit()
+                ),
+            );
+        }
+        outside
+    }
+
+    /// Whether the fields fit together as in an instance that was saved: start values that `fmi2SetReal`
+    /// would accept, and after initialization exactly the model of the interface, sound.
+    fn check(&self, kind: FmuKind, state: ModelState) -> Result<(), String> {
+        let Setup { params, x0, speed } = &self.setup;
+        for name in Parameters::NAMES {
+            let value = params.get(name).unwrap_or(f64::NAN);
+            Parameters::check_one(name, value)
+                .map_err(|e| format!("the start value {name} = {value}: {}", e.rule))?;
+        }
+        if !(x0.iter().all(|x| x.is_finite()) && speed.is_finite() && self.start.is_finite()) {
+            return Err("a start value is not finite".to_owned());
+        }
+        // Only the interface's own model, present exactly after initialization (in the error state either way).
+        let models = (self.sim.is_some(), self.me.is_some());
+        let initialized = match state {
+            ModelState::Instantiated | ModelState::InitializationMode => false,
+            ModelState::Error => models != (false, false),
+            _ => true,
+        };
+        let expected = match kind {
+            FmuKind::CoSimulation => (initialized, false),
+            FmuKind::ModelExchange => (false, initialized),
+        };
+        if models != expected {
+            return Err(format!(
+                "a {kind:?} instance in state {state} holds the wrong model"
+            ));
+        }
+        if let Some(sim) = &self.sim {
+            sim.check_restored()?;
+        }
+        if let Some(me) = &self.me {
+            me.check_restored()?;
+        }
+        Ok(())
+    }
+}
+
+impl Persist for CasterWheel {
+    fn save(&self, w: &mut Writer) {
+        let Setup { params, x0, speed } = &self.setup;
+        params.save(w);
+        x0.save(w);
+        speed.save(w);
+        self.start.save(w);
+        self.sim.save(w);
+        self.me.save(w);
+        self.derivative_calls.save(w);
+    }
+
+    fn load(r: &mut Reader) -> Result<CasterWheel, SnapshotError> {
+        Ok(CasterWheel {
+            setup: Setup {
+                params: Parameters::load(r)?,
+                x0: State::load(r)?,
+                speed: f64::load(r)?,
+            },
+            start: f64::load(r)?,
+            sim: Option::load(r)?,
+            me: Option::load(r)?,
+            derivative_calls: u64::load(r)?,
+        })
+    }
+}
+
+impl Model for CasterWheel {
+    const GUID: &'static str = GUID;
+    const MODEL_IDENTIFIER: &'static str = MODEL_IDENTIFIER;
+    const STATE_MAGIC: [u8; 8] = *b"CWSTATE\0";
+    const STATE_VERSION: u64 = 2;
+    const DEFAULT_START_TIME: f64 = DEFAULT_START_TIME;
+    const DEFAULT_TOLERANCE: f64 = DEFAULT_TOLERANCE;
+    const TOLERANCE_RANGE: (f64, f64) = TOLERANCE_RANGE;
+    const STATES: usize = 3;
+    const EVENT_INDICATORS: usize = NUMBER_OF_EVENT_INDICATORS;
+
+    fn new() -> CasterWheel {
+        CasterWheel {
+            setup: Setup::default(),
+            start: DEFAULT_START_TIME,
+            sim: None,
+            me: None,
+            derivative_calls: 0,
+        }
+    }
+
+    fn unknown_reference(vr: u32, type_name: &str) -> Problem {
+        unknown_reference(vr, type_name)
+    }
+
+    fn get_real(&self, vr: u32, state: ModelState) -> Result<f64, Problem> {
+        Ok(self.values(state).real(real_var(vr)?))
+    }
+
+    fn get_integer(&self, vr: u32, state: ModelState) -> Result<i32, Problem> {
+        let var = IntegerVar::from_vr(vr).ok_or_else(|| unknown_reference(vr, "Integer"))?;
+        Ok(self.values(state).integer(var))
+    }
+
+    fn check_real(&self, vr: u32, value: f64, state: ModelState) -> Result<(), Problem> {
+        self.check_settable(real_var(vr)?, value, state)
+    }
+
+    fn set_real(&mut self, vr: u32, value: f64) {
+        let Some(var) = RealVar::from_vr(vr) else {
+            return;
+        };
+        match var.causality() {
+            Causality::Parameter => {
+                self.setup.params.set(var.name(), value);
+            }
+            Causality::Input => {
+                self.setup.speed = value;
+                if let Some(sim) = &mut self.sim {
+                    sim.set_speed(value);
+                }
+                if let Some(me) = &mut self.me {
+                    me.speed = value;
+                }
+            }
+            _ => {
+                if let Some(index) = state_index(var) {
+                    self.setup.x0[index] = value;
+                }
+            }
+        }
+    }
+
+    fn check_integer(&self, vr: u32, value: i32, _state: ModelState) -> Result<(), Problem> {
+        let var = IntegerVar::from_vr(vr).ok_or_else(|| unknown_reference(vr, "Integer"))?;
+        Err(Problem::error(format!(
+            "{} = {value} refused: {} is computed by the FMU and cannot be set",
+            var.name(),
+            var.name()
+        )))
+    }
+
+    fn set_integer(&mut self, _vr: u32, _value: i32) {}
+
+    fn initialize(&mut self, kind: FmuKind, experiment: &Experiment) -> Result<(), Problem> {
+        let Setup { params, x0, speed } = self.setup.clone();
+        params
+            .validate()
+            .map_err(|e| Problem::error(format!("parameters refused: {e}")))?;
+        let dynamics = Dynamics::new(params);
+        if !dynamics.ql_in_domain(x0[QL]) {
+            let limit = dynamics.ql_limit();
+            return Err(Problem::error(format!(
+                "qL = {} refused: |qL| must not exceed {limit} m (100 relaxation lengths sigma), the model's domain",
+                x0[QL]
+            )));
+        }
+        self.start = experiment.start;
+        match kind {
+            FmuKind::CoSimulation => {
+                self.sim = Some(Simulation::new(
+                    params,
+                    speed,
+                    x0,
+                    experiment.start,
+                    experiment.tolerance,
+                ));
+            }
+            FmuKind::ModelExchange => {
+                self.me = Some(ContinuousModel::new(params, speed, x0, experiment.start));
+            }
+        }
+        Ok(())
+    }
+
+    fn do_step<L: Log>(&mut self, target: f64, log: &L) -> Result<(), Problem> {
+        #[cfg(test)]
+        if PANIC_NEXT.with(|p| p.replace(false)) {
+            panic!("provoked by a test");
+        }
+        let Some(sim) = self.sim.as_mut() else {
+            return Err(Problem::error(
+                "no simulation although the state is stepComplete (internal error)",
+            ));
+        };
+        let log_events = log.enabled(Category::Events);
+        let mut on_event = |e: &Event| {
+            if log_events {
+                log.log(Category::Events, &describe_event(e));
+            }
+        };
+        sim.advance_to(target, &mut on_event)
+            .map_err(|e| Problem::discard(e.to_string()))
+    }
+
+    fn time(&self) -> f64 {
+        self.sim.as_ref().map_or(self.start, Simulation::time)
+    }
+
+    fn set_time(&mut self, time: f64) -> Result<(), Problem> {
+        self.continuous_mut()?.time = time;
+        Ok(())
+    }
+
+    fn continuous_states(&self, state: ModelState, x: &mut [f64]) -> Result<(), Problem> {
+        x.copy_from_slice(self.continuous(state)?.state.as_slice());
+        Ok(())
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), Problem> {
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            let name = [RealVar::psi, RealVar::Omega, RealVar::qL][i].name();
+            return Err(Problem::error(format!(
+                "{name} = {} refused: the state must be finite",
+                x[i]
+            )));
+        }
+        self.continuous_mut()?.state = State::from_column_slice(x);
+        Ok(())
+    }
+
+    fn derivatives(&mut self, state: ModelState, dx: &mut [f64]) -> Result<(), Problem> {
+        self.derivative_calls += 1;
+        dx.copy_from_slice(self.continuous(state)?.derivatives().as_slice());
+        Ok(())
+    }
+
+    fn event_indicators(&self, state: ModelState, z: &mut [f64]) -> Result<(), Problem> {
+        const _: () = assert!(NUMBER_OF_EVENT_INDICATORS == crate::model_exchange::INDICATORS);
+        z.copy_from_slice(&self.continuous(state)?.event_indicators());
+        Ok(())
+    }
+
+    /// The scales of [`NOMINALS`], which the FMU's own error control uses too (a shimmy reaches about 0.1 rad,
+    /// 1 rad/s and 0.01 m), so that an importer's absolute tolerance means the same for all three states.
+    fn nominals(&self, nominals: &mut [f64]) {
+        nominals.copy_from_slice(&NOMINALS);
+    }
+
+    /// The region becomes the one q_L is in; the simulation must end where the state reached the domain limit.
+    fn update_discrete_states<L: Log>(&mut self, log: &L) -> Result<bool, Problem> {
+        let me = self
+            .me
+            .as_mut()
+            .ok_or_else(|| Problem::error("the model is not initialized"))?;
+        if let Some((from, to)) = me.update_region() {
+            if log.enabled(Category::Events) {
+                log.log(
+                    Category::Events,
+                    &format!(
+                        "t = {:.15} s: regime {} -> {} (qL = {:.6e} m)",
+                        me.time,
+                        from.code(),
+                        to.code(),
+                        me.state[QL]
+                    ),
+                );
+            }
+        }
+        Ok(self.check_domain(log))
+    }
+
+    fn completed_integrator_step<L: Log>(&mut self, log: &L) -> Result<bool, Problem> {
+        Ok(self.check_domain(log))
+    }
+
+    /// dv_unknown = (∂unknowns/∂knowns) dv_known. With respect to the states ψ, Ω, q_L and the input V from the
+    /// analytic Jacobian; in Initialization Mode also with respect to the parameters (FMI 2.0 §2.1.9: there the
+    /// knowns are the inputs and the initial="exact" variables), by central differences of the model's own
+    /// formulas at a step of 1e-6 of the parameter (about 1e-10 relative).
+    fn directional_derivative(
+        &self,
+        state: ModelState,
+        unknowns: &[u32],
+        knowns: &[u32],
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> Result<(), Problem> {
+        let knowns: Vec<RealVar> = resolve(knowns, RealVar::from_vr, "Real")?.collect();
+        let unknowns: Vec<RealVar> = resolve(unknowns, RealVar::from_vr, "Real")?.collect();
+        let initializing = state == ModelState::InitializationMode;
+        for &k in &knowns {
+            let parameter = k.causality() == Causality::Parameter;
+            if state_index(k).is_none() && k != RealVar::V && !(parameter && initializing) {
+                return Err(Problem::error(format!(
+                    "{} refused as a known: directional derivatives are with respect to psi, Omega, qL and V, and \
+                     in Initialization Mode also the parameters",
+                    k.name()
+                )));
+            }
+        }
+        let src = self.values(state);
+        let dynamics = Dynamics::new(*src.params);
+        let jacobian = dynamics.jacobian(src.region, src.speed, src.state);
+        let d_speed = dynamics.d_rhs_d_speed(src.state);
+        let tyre = Tyre::new(src.params).forces(src.region, src.state[QL]);
+        let q_over_sigma = src.state[QL] / src.params.sigma;
+        let d_alpha = 1.0 / (src.params.sigma * (1.0 + q_over_sigma * q_over_sigma));
+        // ∂(unknown)/∂(parameter) by central differences, in the region of the unperturbed parameters.
+        let by_parameter = |u: RealVar, k: RealVar| -> f64 {
+            let p0 = src.params.get(k.name()).unwrap_or(f64::NAN);
+            let h = 1e-6 * p0.abs().max(1e-3);
+            let at = |value: f64| {
+                let mut p = *src.params;
+                p.set(k.name(), value);
+                ValueSource { params: &p, ..src }.real(u)
+            };
+            (at(p0 + h) - at(p0 - h)) / (2.0 * h)
+        };
+        // ∂(unknown)/∂(known), row by row.
+        let partial = |u: RealVar, k: RealVar| -> Result<f64, Problem> {
+            if k.causality() == Causality::Parameter {
+                return Ok(by_parameter(u, k));
+            }
+            let column = state_index(k);
+            let on_ql = if column == Some(QL) { 1.0 } else { 0.0 };
+            Ok(match u {
+                _ if derivative_index(u).is_some() => {
+                    let row = derivative_index(u).unwrap_or(PSI);
+                    column.map_or(d_speed[row], |c| jacobian[(row, c)])
+                }
+                RealVar::psi | RealVar::Omega | RealVar::qL => f64::from(u8::from(state_index(u) == column)),
+                RealVar::F => tyre.dforce * on_ql,
+                RealVar::M => tyre.dtorque * on_ql,
+                RealVar::alpha => d_alpha * on_ql,
+                RealVar::q_crit | RealVar::muFz => 0.0,
+                _ => {
+                    return Err(Problem::error(format!(
+                        "{} refused as an unknown: directional derivatives are provided for the outputs, the \
+                         state derivatives and the calculated parameters",
+                        u.name()
+                    )))
+                }
+            })
+        };
+        let mut out = Vec::with_capacity(unknowns.len());
+        for &u in &unknowns {
+            let mut sum = 0.0;
+            for (&k, &dv) in knowns.iter().zip(dv_known) {
+                sum += partial(u, k)? * dv;
+            }
+            out.push(sum);
+        }
+        dv_unknown.copy_from_slice(&out);
+        Ok(())
+    }
+
+    fn save(&self, out: &mut Vec<u8>) {
+        let mut w = Writer::new();
+        Persist::save(self, &mut w);
+        out.extend_from_slice(&w.into_bytes());
+    }
+
+    fn load(bytes: &[u8], kind: FmuKind, state: ModelState) -> Result<CasterWheel, String> {
+        let mut r = Reader::new(bytes);
+        let model = <CasterWheel as Persist>::load(&mut r).map_err(|e| e.to_string())?;
+        r.finish().map_err(|e| e.to_string())?;
+        model
+            .check(kind, state)
+            .map_err(|what| format!("no instance can be in this state: {what}"))?;
+        Ok(model)
+    }
+
+    fn statistics(&self) -> String {
+        if let Some(sim) = &self.sim {
+            let s = sim.stats();
+            format!(
+                "statistics at t = {} s: {} right-hand-side evaluations, {} accepted steps, {} rejected steps, {} events",
+                sim.time(),
+                s.rhs_evals,
+                s.accepted,
+                s.rejected,
+                sim.event_count()
+            )
+        } else if let Some(me) = &self.me {
+            format!(
+                "statistics at t = {} s: {} right-hand-side evaluations (fmi2GetDerivatives), {} region changes",
+                me.time,
+                self.derivative_calls,
+                me.event_count()
+            )
+        } else {
+            "statistics: not initialized".to_owned()
+        }
+    }
+}
