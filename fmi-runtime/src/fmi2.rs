@@ -41,6 +41,7 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
 }
 
 /// Runs `body` on the instance behind `c` once the state machine allows `call`, and reports the outcome.
+#[inline]
 unsafe fn with_instance<M: Model>(
     c: fmi2Component,
     call: Call,
@@ -63,6 +64,7 @@ unsafe fn with_instance<M: Model>(
     })
 }
 
+#[inline]
 fn report<M: Model>(inst: &Instance<M>, call: Call, result: Result<(), Problem>) -> fmi2Status {
     match result {
         Ok(()) => OK,
@@ -77,6 +79,7 @@ fn report<M: Model>(inst: &Instance<M>, call: Call, result: Result<(), Problem>)
 }
 
 /// The `n` elements at `ptr`, refusing NULL when `n > 0`.
+#[inline]
 unsafe fn input<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T], Problem> {
     if n == 0 {
         return Ok(&[]);
@@ -89,6 +92,7 @@ unsafe fn input<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T], P
 }
 
 /// The `n` writable elements at `ptr`, refusing NULL when `n > 0`.
+#[inline]
 unsafe fn output<'a, T>(ptr: *mut T, n: usize, what: &str) -> Result<&'a mut [T], Problem> {
     if n == 0 {
         return Ok(&mut []);

@@ -121,6 +121,7 @@ impl<M: Model> Instance<M> {
 
     /// Refuses a call that is illegal in the current state; the state is left as it is, so the master can go on
     /// with a legal call (nothing is lost to a misordered call).
+    #[inline]
     pub fn check(&self, call: Call) -> Result<(), Problem> {
         if call.allowed_in(self.kind, self.state) {
             return Ok(());
@@ -137,6 +138,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// Logs `message()` under logAll when that category is on (the closure keeps formatting off the hot path).
+    #[inline]
     pub fn trace(&self, message: impl FnOnce() -> String) {
         if self.logger.enabled(Category::All) {
             self.logger.log(Category::All, &message());
@@ -245,11 +247,9 @@ impl<M: Model> Instance<M> {
     }
 
     /// `fmi2GetReal`. One pass: on an unknown reference the call fails and the values are unspecified.
+    #[inline]
     pub fn get_real(&self, vrs: &[u32], values: &mut [f64]) -> Result<(), Problem> {
-        for (value, &vr) in values.iter_mut().zip(vrs) {
-            *value = self.model.get_real(vr, self.state)?;
-        }
-        Ok(())
+        self.model.get_reals(vrs, values, self.state)
     }
 
     /// `fmi2GetInteger`.
@@ -293,6 +293,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// `fmi2DoStep`: checks the step against the FMU's time and the stop time, then lets the model integrate.
+    #[inline]
     pub fn do_step(&mut self, tc: f64, h: f64) -> Result<(), Problem> {
         self.trace(|| {
             format!("fmi2DoStep(currentCommunicationPoint = {tc}, communicationStepSize = {h})")

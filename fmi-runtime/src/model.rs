@@ -56,6 +56,14 @@ pub trait Model: Sized {
 
     /// The value of a Real variable; `state` is the instance's state (values can depend on the mode).
     fn get_real(&self, vr: u32, state: ModelState) -> Result<f64, Problem>;
+    /// The values of several Real variables, in one pass (a master's hot path: override it where the model
+    /// can share work between the values). On an unknown reference the call fails and the values are unspecified.
+    fn get_reals(&self, vrs: &[u32], values: &mut [f64], state: ModelState) -> Result<(), Problem> {
+        for (value, &vr) in values.iter_mut().zip(vrs) {
+            *value = self.get_real(vr, state)?;
+        }
+        Ok(())
+    }
     /// The value of an Integer variable.
     fn get_integer(&self, vr: u32, state: ModelState) -> Result<i32, Problem>;
     /// Whether `value` may be set for `vr` in `state`; changes nothing. The runtime checks every value of a call

@@ -121,6 +121,7 @@ pub const ALL_STATES: [ModelState; 10] = [
     S::Fatal,
 ];
 
+#[inline]
 const fn bit(state: ModelState) -> StateSet {
     1 << state as u16
 }
@@ -237,6 +238,7 @@ impl Call {
 
     /// The states in which the standard allows the call for this interface. SetXXX is allowed where *some*
     /// variable may be set; which ones is decided per variable.
+    #[inline]
     pub fn allowed_states(self, kind: FmuKind) -> StateSet {
         match kind {
             FmuKind::CoSimulation => self.cs_states(),
@@ -246,6 +248,7 @@ impl Call {
 
     /// FMI 2.0 §3.2.3, the table of the ME state machine; lenient where FMPy and CVode-based importers read
     /// states and derivatives one mode early.
+    #[inline]
     fn me_states(self) -> StateSet {
         match self {
             Call::SetDebugLogging | Call::Reset => ME_ALIVE,
@@ -287,6 +290,7 @@ impl Call {
     }
 
     /// FMI 2.0 §4.2.4, the table of the CS state machine.
+    #[inline]
     fn cs_states(self) -> StateSet {
         match self {
             Call::SetDebugLogging | Call::Reset => ALIVE,
@@ -326,6 +330,7 @@ impl Call {
     }
 
     /// Whether the call is legal in `state` for this interface.
+    #[inline]
     pub fn allowed_in(self, kind: FmuKind, state: ModelState) -> bool {
         self.allowed_states(kind) & bit(state) != 0
     }

@@ -315,6 +315,15 @@ impl Model for CasterWheel {
         Ok(self.values(state).real(real_var(vr)?))
     }
 
+    /// One look-up of where the values come from for all of them.
+    fn get_reals(&self, vrs: &[u32], values: &mut [f64], state: ModelState) -> Result<(), Problem> {
+        let source = self.values(state);
+        for (value, &vr) in values.iter_mut().zip(vrs) {
+            *value = source.real(real_var(vr)?);
+        }
+        Ok(())
+    }
+
     fn get_integer(&self, vr: u32, state: ModelState) -> Result<i32, Problem> {
         let var = IntegerVar::from_vr(vr).ok_or_else(|| unknown_reference(vr, "Integer"))?;
         Ok(self.values(state).integer(var))
@@ -391,6 +400,7 @@ impl Model for CasterWheel {
         Ok(())
     }
 
+    #[inline]
     fn do_step<L: Log>(&mut self, target: f64, log: &L) -> Result<(), Problem> {
         #[cfg(test)]
         if PANIC_NEXT.with(|p| p.replace(false)) {
@@ -411,6 +421,7 @@ impl Model for CasterWheel {
             .map_err(|e| Problem::discard(e.to_string()))
     }
 
+    #[inline]
     fn time(&self) -> f64 {
         self.sim.as_ref().map_or(self.start, Simulation::time)
     }
