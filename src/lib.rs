@@ -15,7 +15,6 @@
 //! - [`signal`]: amplitude and frequency of a simulated shimmy.
 //! - [`snapshot`]: the byte encoding of FMU states.
 //! - [`stability`]: linear stability of the straight-line motion.
-//! - [`structure`]: which quantity depends directly on which (the XML's ModelStructure is checked against it).
 //! - [`fmu`]: the FMU: the variables of modelDescription.xml mapped to the model, and the adapter that makes the
 //!   model the generic runtime's (`fmi-runtime`, which holds the C ABI: the only code that touches raw pointers).
 
@@ -29,7 +28,6 @@ pub mod signal;
 pub mod simulation;
 pub mod snapshot;
 pub mod stability;
-pub mod structure;
 pub mod tyre;
 
 pub use fmu::variables;
