@@ -255,3 +255,39 @@ fn the_default_experiment_ends_on_the_limit_cycle_the_analysis_finds() {
     assert_eq!(traj.events().len(), 89);
     assert_eq!(traj.event_times().len(), 89);
 }
+
+/// The recording of the paper's model made before the moving carrier was added: every 100th point of the 40 s
+/// default experiment, psi, Omega, qL, F, M, alpha as the bits of their f64 values. `CASTER_WHEEL_RECORD=1`
+/// writes it anew (only ever from the FMU before a change of the model).
+#[test]
+fn the_paper_s_model_is_bit_identical_to_the_recording_made_before_the_carrier_inputs() {
+    let opts = Options {
+        tolerance: Some(DEFAULT_TOLERANCE),
+        start: DEFAULT_START_TIME,
+        stop: DEFAULT_STOP_TIME,
+        steps: Steps::Fixed(DEFAULT_STEP_SIZE),
+        ..Options::default()
+    };
+    let traj = support::simulate(support::packaged(), &opts).unwrap();
+    let rows: Vec<String> = traj
+        .values
+        .iter()
+        .step_by(100)
+        .map(|r| {
+            r.iter()
+                .map(|v| format!("{:016x}", v.to_bits()))
+                .collect::<Vec<_>>()
+                .join(" ")
+        })
+        .collect();
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/paper_model.txt");
+    if std::env::var_os("CASTER_WHEEL_RECORD").is_some() {
+        std::fs::write(&path, rows.join("\n") + "\n").unwrap();
+    }
+    let recorded = std::fs::read_to_string(&path).unwrap();
+    let recorded: Vec<&str> = recorded.lines().collect();
+    assert_eq!(recorded.len(), 401);
+    for (k, (got, want)) in rows.iter().zip(&recorded).enumerate() {
+        assert_eq!(got, want, "row {k} (t = {} s)", k as f64 * 0.1);
+    }
+}
