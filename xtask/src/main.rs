@@ -1,15 +1,17 @@
 //! `cargo xtask <command>`: the project's automation.
 //!
 //! - `bundle`: release build of the cdylib, packaged as `target/fmu/CasterWheel.fmu`.
-//! - `demo`: bundle, then run the default experiment through the FMU's C ABI (the README's first command).
+//! - `demo`: bundle, then run the default experiment through the FMU's C ABI and draw its figure (the README's
+//!   first command).
 //! - `test`: set the machine up, bundle, then run every Rust and Python test (the README's second command),
 //!   the native harness once more under valgrind memcheck included.
 //! - `memcheck`: only the valgrind run.
 //! - `analyse`: stability chart, normal form, Galerkin cycles, periodic orbits and figures (`target/analysis/`).
 //! - `bench`: speed and accuracy of the FMU against the alternatives (`docs/performance.md`).
+//! - `setup [--check]`: install what the machine lacks, or only report each requirement as present or absent.
 //!
-//! Every command installs what it needs first (libclang for fmi-sys's bindgen, a `.venv` with fmpy), so each
-//! works on a fresh machine.
+//! Every command installs what it needs first, from the one list in `setup.rs` (libclang for fmi-sys's bindgen,
+//! the figure's font, valgrind, a `.venv` with fmpy), so each works on a fresh machine.
 
 mod bundle;
 mod docs;
