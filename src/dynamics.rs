@@ -19,6 +19,83 @@ pub const QL: usize = 2;
 /// is where the finite-time blow-up of eq. (4) is heading, not a tyre state.
 pub const QL_LIMIT_IN_SIGMA: f64 = 100.0;
 
+/// The carrier's motion at the king pin J, in ground axes (docs/coupling.md): what a vehicle model drives the
+/// caster with. The paper's model is [`Carrier::towed`]: J moves along X at speed V, and the carrier neither turns
+/// nor accelerates.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Carrier {
+    /// Velocity of J along X, m/s.
+    pub v: f64,
+    /// Velocity of J along Y, m/s.
+    pub v_y: f64,
+    /// Acceleration of J along X, m/s².
+    pub a_x: f64,
+    /// Acceleration of J along Y, m/s².
+    pub a_y: f64,
+    /// Yaw angle of the carrier, rad.
+    pub theta: f64,
+    /// Yaw rate of the carrier, rad/s.
+    pub theta_dot: f64,
+}
+
+impl Carrier {
+    /// The paper's towing along X at speed `v`.
+    pub fn towed(v: f64) -> Carrier {
+        Carrier {
+            v,
+            ..Carrier::default()
+        }
+    }
+
+    /// The six inputs in a fixed order: V, V_y, a_x, a_y, theta, theta_dot.
+    pub fn as_array(&self) -> [f64; 6] {
+        [
+            self.v,
+            self.v_y,
+            self.a_x,
+            self.a_y,
+            self.theta,
+            self.theta_dot,
+        ]
+    }
+
+    /// The carrier with these six inputs, in the order of [`Carrier::as_array`].
+    pub fn from_array(u: [f64; 6]) -> Carrier {
+        Carrier {
+            v: u[0],
+            v_y: u[1],
+            a_x: u[2],
+            a_y: u[3],
+            theta: u[4],
+            theta_dot: u[5],
+        }
+    }
+
+    /// The inputs `dt` later when each changes at the rate in `rate` (first-order extrapolation of a master's
+    /// input derivatives).
+    pub fn advanced(&self, rate: &Carrier, dt: f64) -> Carrier {
+        let (u, r) = (self.as_array(), rate.as_array());
+        Carrier::from_array(std::array::from_fn(|i| u[i] + r[i] * dt))
+    }
+
+    /// The rolling speed u = v_J · e_t of the wheel (positive when it rolls forwards), at yaw `psi`.
+    pub fn rolling_speed(&self, psi: f64) -> f64 {
+        let (sin, cos) = psi.sin_cos();
+        self.v * cos + self.v_y * sin
+    }
+}
+
+/// The loads the caster puts on the carrier at the king pin, in ground axes (docs/coupling.md).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Loads {
+    /// Force along X, N.
+    pub f_x: f64,
+    /// Force along Y, N.
+    pub f_y: f64,
+    /// Torque about the vertical axis through J, N m.
+    pub t_z: f64,
+}
+
 /// The right-hand side of eqs. (1) and (4) for one validated parameter set.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Dynamics {
@@ -49,42 +126,83 @@ impl Dynamics {
         q.abs() <= self.ql_limit()
     }
 
-    fn yaw_acceleration(&self, x: &State, t: &TyreForces) -> f64 {
+    /// dΩ/dt of eq. (1) on a moving carrier: the king-pin spring and damper act on the yaw relative to the
+    /// carrier, and J's acceleration adds the term m l_C (a_y cos ψ − a_x sin ψ) (docs/coupling.md). With the
+    /// carrier at rest in yaw and unaccelerated it is eq. (1), bit for bit.
+    fn yaw_acceleration(&self, c: &Carrier, x: &State, t: &TyreForces) -> f64 {
         let p = &self.params;
-        (t.torque - p.l * t.force - p.d_t * x[OMEGA] - p.k_t * x[PSI]) / self.inertia
+        let (sin, cos) = x[PSI].sin_cos();
+        (t.torque - p.l * t.force - p.d_t * (x[OMEGA] - c.theta_dot) - p.k_t * (x[PSI] - c.theta)
+            + p.m * p.l_c * (c.a_y * cos - c.a_x * sin))
+            / self.inertia
     }
 
     /// dx/dt at towing speed `v`, with the tyre polynomial of `region` (eqs. 1 and 4).
     pub fn rhs(&self, region: Region, v: f64, x: &State) -> State {
+        self.rhs_carried(region, &Carrier::towed(v), x)
+    }
+
+    /// dx/dt on the moving carrier `c` (docs/coupling.md): eq. (4) with the rolling speed u = v_J·e_t and the
+    /// lateral speed w = −v_J·e_n of the king pin in place of V cos ψ and V sin ψ, and eq. (1) as in
+    /// [`Dynamics::yaw_acceleration`].
+    pub fn rhs_carried(&self, region: Region, c: &Carrier, x: &State) -> State {
         let p = &self.params;
         let (psi, omega, q) = (x[PSI], x[OMEGA], x[QL]);
         let t = self.tyre.forces(region, q);
         let (sin, cos) = psi.sin_cos();
+        let w = c.v * sin - c.v_y * cos;
+        let u = c.v * cos + c.v_y * sin;
         State::new(
             omega,
-            self.yaw_acceleration(x, &t),
-            v * sin - (p.a - p.l) * omega + q / p.sigma * (q * omega - v * cos),
+            self.yaw_acceleration(c, x, &t),
+            w - (p.a - p.l) * omega + q / p.sigma * (q * omega - u),
         )
+    }
+
+    /// The loads on the carrier at J (docs/coupling.md): the force F e_n − m a_C, with a_C the acceleration of
+    /// the centre of gravity, and the torque of the king-pin spring and damper.
+    pub fn loads(&self, region: Region, c: &Carrier, x: &State) -> Loads {
+        let p = &self.params;
+        let (psi, omega) = (x[PSI], x[OMEGA]);
+        let (sin, cos) = psi.sin_cos();
+        let force = self.tyre.forces(region, x[QL]).force;
+        let omega_dot = self.rhs_carried(region, c, x)[OMEGA];
+        // a_C = a_J − l_C Ω̇ e_n + l_C Ω² e_t, with e_t = (cos ψ, sin ψ) and e_n = (−sin ψ, cos ψ).
+        let a_cx = c.a_x + p.l_c * omega_dot * sin + p.l_c * omega * omega * cos;
+        let a_cy = c.a_y - p.l_c * omega_dot * cos + p.l_c * omega * omega * sin;
+        Loads {
+            f_x: -force * sin - p.m * a_cx,
+            f_y: force * cos - p.m * a_cy,
+            t_z: p.k_t * (psi - c.theta) + p.d_t * (omega - c.theta_dot),
+        }
     }
 
     /// The Jacobian ∂(dx/dt)/∂x of [`Dynamics::rhs`]; at the origin it is the matrix of docs/model.md (paper eq. 8 with
     /// the sign of the last entry corrected to −V/σ).
     pub fn jacobian(&self, region: Region, v: f64, x: &State) -> Matrix3<f64> {
+        self.jacobian_carried(region, &Carrier::towed(v), x)
+    }
+
+    /// The Jacobian ∂(dx/dt)/∂x of [`Dynamics::rhs_carried`].
+    pub fn jacobian_carried(&self, region: Region, c: &Carrier, x: &State) -> Matrix3<f64> {
         let p = &self.params;
         let (psi, omega, q) = (x[PSI], x[OMEGA], x[QL]);
         let t = self.tyre.forces(region, q);
         let (sin, cos) = psi.sin_cos();
         let j = self.inertia;
+        let u = c.v * cos + c.v_y * sin;
+        // ∂w/∂ψ = u and ∂u/∂ψ = −w.
+        let w = c.v * sin - c.v_y * cos;
         Matrix3::new(
             0.0,
             1.0,
             0.0,
-            -p.k_t / j,
+            (-p.k_t - p.m * p.l_c * (c.a_y * sin + c.a_x * cos)) / j,
             -p.d_t / j,
             (t.dtorque - p.l * t.dforce) / j,
-            v * cos + q / p.sigma * v * sin,
+            u + q / p.sigma * w,
             -(p.a - p.l) + q * q / p.sigma,
-            (2.0 * q * omega - v * cos) / p.sigma,
+            (2.0 * q * omega - u) / p.sigma,
         )
     }
 
@@ -92,6 +210,22 @@ impl Dynamics {
     pub fn d_rhs_d_speed(&self, x: &State) -> State {
         let (sin, cos) = x[PSI].sin_cos();
         State::new(0.0, 0.0, sin - x[QL] / self.params.sigma * cos)
+    }
+
+    /// ∂(dx/dt)/∂(V, V_y, a_x, a_y, θ, θ̇) of [`Dynamics::rhs_carried`], one column per input in the order of
+    /// [`Carrier::as_array`] (it does not depend on the inputs).
+    pub fn d_rhs_d_carrier(&self, x: &State) -> [State; 6] {
+        let p = &self.params;
+        let (sin, cos) = x[PSI].sin_cos();
+        let (j, q_over_sigma) = (self.inertia, x[QL] / p.sigma);
+        [
+            State::new(0.0, 0.0, sin - q_over_sigma * cos),
+            State::new(0.0, 0.0, -cos - q_over_sigma * sin),
+            State::new(0.0, -p.m * p.l_c * sin / j, 0.0),
+            State::new(0.0, p.m * p.l_c * cos / j, 0.0),
+            State::new(0.0, p.k_t / j, 0.0),
+            State::new(0.0, p.d_t / j, 0.0),
+        ]
     }
 
     /// Lateral force, aligning torque and slip angle atan(q_L/σ) at a state, by the given region.

@@ -2,7 +2,7 @@
 //! (ψ, Ω, q_L); the tyre region is a discrete state that changes only at events, so that between events the
 //! derivatives are the smooth right-hand side of one region's polynomial (paper eqs. 1, 4, 5, 6).
 
-use crate::dynamics::{Dynamics, State, QL};
+use crate::dynamics::{Carrier, Dynamics, State, QL};
 use crate::params::Parameters;
 use crate::snapshot::{Persist, Reader, SnapshotError, Writer};
 use crate::tyre::{switching_functions, Region, Surface};
@@ -22,8 +22,8 @@ pub const INDICATORS: usize = 4;
 #[derive(Clone, Copy, Debug)]
 pub struct ContinuousModel {
     dynamics: Dynamics,
-    /// Towing speed V, m/s.
-    pub speed: f64,
+    /// The carrier's motion at the king pin (the paper's model: [`Carrier::towed`]).
+    pub carrier: Carrier,
     /// Time set by the importer, s.
     pub time: f64,
     /// Continuous state set by the importer.
@@ -34,12 +34,12 @@ pub struct ContinuousModel {
 
 impl ContinuousModel {
     /// The model at `time` in `state`, for validated parameters; the region is the one that contains q_L.
-    pub fn new(params: Parameters, speed: f64, state: State, time: f64) -> ContinuousModel {
+    pub fn new(params: Parameters, carrier: Carrier, state: State, time: f64) -> ContinuousModel {
         let dynamics = Dynamics::new(params);
         let region = Region::of(state[QL], dynamics.tyre.q_crit);
         ContinuousModel {
             dynamics,
-            speed,
+            carrier,
             time,
             state,
             region,
@@ -64,7 +64,8 @@ impl ContinuousModel {
 
     /// dx/dt with the active region's polynomial, even where q_L has crossed its boundary (eqs. 1, 4).
     pub fn derivatives(&self) -> State {
-        self.dynamics.rhs(self.region, self.speed, &self.state)
+        self.dynamics
+            .rhs_carried(self.region, &self.carrier, &self.state)
     }
 
     /// The event indicators: q_L, q_L − q_crit and q_L + q_crit (a sign change of one is a region change), and
@@ -130,7 +131,7 @@ impl ContinuousModel {
             .params
             .validate()
             .map_err(|e| format!("the model's parameters: {e}"))?;
-        if !self.speed.is_finite()
+        if !self.carrier.as_array().iter().all(|u| u.is_finite())
             || !self.time.is_finite()
             || !self.state.iter().all(|x| x.is_finite())
         {
@@ -143,7 +144,7 @@ impl ContinuousModel {
 impl Persist for ContinuousModel {
     fn save(&self, w: &mut Writer) {
         self.dynamics.params.save(w);
-        self.speed.save(w);
+        self.carrier.save(w);
         self.time.save(w);
         self.state.save(w);
         self.region.save(w);
@@ -152,7 +153,7 @@ impl Persist for ContinuousModel {
     fn load(r: &mut Reader) -> Result<ContinuousModel, SnapshotError> {
         Ok(ContinuousModel {
             dynamics: Dynamics::new(Parameters::load(r)?),
-            speed: f64::load(r)?,
+            carrier: Carrier::load(r)?,
             time: f64::load(r)?,
             state: State::load(r)?,
             region: Region::load(r)?,
@@ -168,7 +169,7 @@ mod tests {
     #[test]
     fn the_region_changes_only_when_asked_and_derivatives_stay_on_the_old_polynomial_until_then() {
         let p = Parameters::default();
-        let mut m = ContinuousModel::new(p, 1.0, State::new(0.01, 0.0, 1e-3), 0.0);
+        let mut m = ContinuousModel::new(p, Carrier::towed(1.0), State::new(0.01, 0.0, 1e-3), 0.0);
         assert_eq!(m.region(), Region::AdhesionPos);
         m.state[QL] = -1e-3;
         let before = m.derivatives();
@@ -190,7 +191,8 @@ mod tests {
         let p = Parameters::default();
         let qc = p.q_crit();
         let limit = Dynamics::new(p).ql_limit();
-        let at = |q: f64| ContinuousModel::new(p, 1.0, State::new(0.0, 0.0, q), 0.0);
+        let at =
+            |q: f64| ContinuousModel::new(p, Carrier::towed(1.0), State::new(0.0, 0.0, q), 0.0);
         // The default start, q_L = 0, is in AdhesionPos: positive side of q_L = 0.
         assert_eq!(
             at(0.0).event_indicators(),

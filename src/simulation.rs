@@ -9,7 +9,7 @@ use std::fmt;
 
 use nalgebra::Vector3;
 
-use crate::dynamics::{Dynamics, State, QL};
+use crate::dynamics::{Carrier, Dynamics, State, QL};
 use crate::integrator::{bisect, DenseOutput, Dop853, Stats, StepError, Tolerances};
 use crate::params::Parameters;
 use crate::snapshot::{Persist, Reader, SnapshotError, Writer};
@@ -126,7 +126,12 @@ struct Disarmed {
 #[derive(Clone, Debug)]
 pub struct Simulation {
     dynamics: Dynamics,
-    speed: f64,
+    /// The carrier's motion at [`Simulation::inputs_at`] (the paper's model: [`Carrier::towed`]).
+    carrier: Carrier,
+    /// How fast each input changes within a step (the master's input derivatives; zero: held).
+    rate: Carrier,
+    /// The time the inputs were given at.
+    inputs_at: f64,
     /// The region the integrator integrates with, at its own time.
     active_region: Region,
     /// The region of the polynomial the current dense output was computed with.
@@ -147,14 +152,17 @@ impl Simulation {
     pub fn new(params: Parameters, speed: f64, x0: State, t0: f64, tol: f64) -> Simulation {
         let dynamics = Dynamics::new(params);
         let region = Region::of(x0[QL], dynamics.tyre.q_crit);
-        let f0 = dynamics.rhs(region, speed, &x0);
+        let carrier = Carrier::towed(speed);
+        let f0 = dynamics.rhs_carried(region, &carrier, &x0);
         let tol = Tolerances {
             rtol: tol,
             atol: Vector3::from(NOMINALS) * tol,
         };
         Simulation {
             dynamics,
-            speed,
+            carrier,
+            rate: Carrier::default(),
+            inputs_at: t0,
             active_region: region,
             dense_region: region,
             integrator: Dop853::new(t0, x0, f0, tol),
@@ -189,7 +197,18 @@ impl Simulation {
 
     /// Towing speed, m/s.
     pub fn speed(&self) -> f64 {
-        self.speed
+        self.carrier.v
+    }
+
+    /// The carrier's motion at the communication time (the inputs advanced by their rates).
+    pub fn carrier(&self) -> Carrier {
+        self.carrier
+            .advanced(&self.rate, self.time - self.inputs_at)
+    }
+
+    /// The rates the inputs change at.
+    pub fn carrier_rate(&self) -> Carrier {
+        self.rate
     }
 
     /// Number of located events so far.
@@ -207,21 +226,44 @@ impl Simulation {
         self.dynamics.outputs(self.state_region, &self.state)
     }
 
-    /// Changes the towing speed from the communication time on. The integrator, which may be ahead, goes back
-    /// to the communication point and restarts there with the new speed (its step-size history is kept).
+    /// Changes the towing speed from the communication time on, keeping the other inputs.
     pub fn set_speed(&mut self, speed: f64) {
-        if speed == self.speed {
+        let carrier = Carrier {
+            v: speed,
+            ..self.carrier()
+        };
+        self.set_carrier(carrier, self.rate);
+    }
+
+    /// Changes the inputs from the communication time on: `carrier` there, changing at `rate` (zero: held). The
+    /// integrator, which may be ahead, goes back to the communication point and restarts there with the new
+    /// inputs (its step-size history is kept).
+    pub fn set_carrier(&mut self, carrier: Carrier, rate: Carrier) {
+        if carrier == self.carrier() && rate == self.rate {
             return;
         }
-        self.speed = speed;
+        (self.carrier, self.rate, self.inputs_at) = (carrier, rate, self.time);
         if self.integrator.t() != self.time {
             // The crossing that disarmed a surface lies ahead of the point we go back to.
             self.disarmed = None;
             self.domain_exit = None;
         }
         self.active_region = self.state_region;
-        let f = self.dynamics.rhs(self.active_region, speed, &self.state);
+        let f = self
+            .dynamics
+            .rhs_carried(self.active_region, &carrier, &self.state);
         self.integrator.restart(self.time, self.state, f);
+    }
+
+    /// The carrier's motion at time `t`.
+    fn carrier_at(&self, t: f64) -> Carrier {
+        self.carrier.advanced(&self.rate, t - self.inputs_at)
+    }
+
+    /// The loads on the carrier at the communication time.
+    pub fn loads(&self) -> crate::dynamics::Loads {
+        self.dynamics
+            .loads(self.state_region, &self.carrier(), &self.state)
     }
 
     /// Integrates to `target` (≥ the communication time), calling `on_event` for every located crossing, and
@@ -241,8 +283,11 @@ impl Simulation {
             if let Some(exit) = self.domain_exit {
                 return Err(self.fail_at(exit));
             }
-            let (dynamics, region, speed) = (self.dynamics, self.active_region, self.speed);
-            let mut rhs = |_t: f64, x: &State| dynamics.rhs(region, speed, x);
+            let (dynamics, region) = (self.dynamics, self.active_region);
+            let (carrier, rate, inputs_at) = (self.carrier, self.rate, self.inputs_at);
+            let mut rhs = |t: f64, x: &State| {
+                dynamics.rhs_carried(region, &carrier.advanced(&rate, t - inputs_at), x)
+            };
             if let Err(StepError::StepSizeUnderflow { t, h }) = self.integrator.step(&mut rhs) {
                 return Err(self.fail_at(SimError::Stalled { time: t, h }));
             }
@@ -255,12 +300,14 @@ impl Simulation {
                 self.domain_exit = Some(exit);
                 let y = dense.eval(exit.last_time());
                 self.integrator
-                    .restart(exit.last_time(), y, dynamics.rhs(region, speed, &y));
+                    .restart(exit.last_time(), y, rhs(exit.last_time(), &y));
                 continue;
             }
             if let Some(event) = self.find_event(&dense) {
                 self.active_region = event.to;
-                let f = self.dynamics.rhs(event.to, speed, &event.state);
+                let f =
+                    self.dynamics
+                        .rhs_carried(event.to, &self.carrier_at(event.time), &event.state);
                 self.integrator.restart(event.time, event.state, f);
                 self.events += 1;
                 chatter = if event.time - chatter.0 < CHATTER_SPACING {
@@ -454,7 +501,12 @@ impl Simulation {
             .params
             .validate()
             .map_err(|e| format!("the simulation's parameters: {e}"))?;
-        if !self.speed.is_finite()
+        let inputs = self
+            .carrier
+            .as_array()
+            .into_iter()
+            .chain(self.rate.as_array());
+        if !inputs.chain([self.inputs_at]).all(f64::is_finite)
             || !self.time.is_finite()
             || !self.state.iter().all(|x| x.is_finite())
         {
@@ -497,7 +549,9 @@ impl Simulation {
 impl Persist for Simulation {
     fn save(&self, w: &mut Writer) {
         self.dynamics.params.save(w);
-        self.speed.save(w);
+        self.carrier.save(w);
+        self.rate.save(w);
+        self.inputs_at.save(w);
         self.active_region.save(w);
         self.dense_region.save(w);
         self.integrator.save(w);
@@ -511,7 +565,9 @@ impl Persist for Simulation {
     fn load(r: &mut Reader) -> Result<Simulation, SnapshotError> {
         Ok(Simulation {
             dynamics: Dynamics::new(Parameters::load(r)?),
-            speed: f64::load(r)?,
+            carrier: Carrier::load(r)?,
+            rate: Carrier::load(r)?,
+            inputs_at: f64::load(r)?,
             active_region: Region::load(r)?,
             dense_region: Region::load(r)?,
             integrator: Dop853::load(r)?,

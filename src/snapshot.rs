@@ -6,6 +6,7 @@ use std::fmt;
 
 use nalgebra::SVector;
 
+use crate::dynamics::Carrier;
 use crate::params::Parameters;
 use crate::tyre::{Region, Surface};
 
@@ -251,6 +252,21 @@ impl Persist for Surface {
                 what: "a switching surface",
                 value: byte.into(),
             })
+    }
+}
+
+impl Persist for Carrier {
+    fn save(&self, w: &mut Writer) {
+        for u in self.as_array() {
+            w.put_f64(u);
+        }
+    }
+    fn load(r: &mut Reader) -> Result<Carrier, SnapshotError> {
+        let mut u = [0.0; 6];
+        for x in u.iter_mut() {
+            *x = r.f64("a carrier input")?;
+        }
+        Ok(Carrier::from_array(u))
     }
 }
 

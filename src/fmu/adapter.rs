@@ -12,7 +12,7 @@ use super::variables::{
     derivative_index, start_speed, start_state, state_index, IntegerVar, RealVar, ValueSource,
     DEFAULT_START_TIME, DEFAULT_TOLERANCE, GUID, MODEL_IDENTIFIER, NUMBER_OF_EVENT_INDICATORS,
 };
-use crate::dynamics::{Dynamics, State, PSI, QL};
+use crate::dynamics::{Carrier, Dynamics, State, PSI, QL};
 use crate::model_exchange::ContinuousModel;
 use crate::params::Parameters;
 use crate::simulation::{Event, Simulation, NOMINALS};
@@ -113,7 +113,7 @@ impl CasterWheel {
         if let Some(me) = &self.me {
             return ValueSource {
                 params: &me.dynamics().params,
-                speed: me.speed,
+                speed: me.carrier.v,
                 state: &me.state,
                 region: me.region(),
             };
@@ -188,7 +188,10 @@ impl CasterWheel {
         if state == ModelState::InitializationMode {
             let s = &self.setup;
             return Ok(Cow::Owned(ContinuousModel::new(
-                s.params, s.speed, s.x0, self.start,
+                s.params,
+                Carrier::towed(s.speed),
+                s.x0,
+                self.start,
             )));
         }
         Err(Problem::error(
@@ -347,7 +350,7 @@ impl Model for CasterWheel {
                     sim.set_speed(value);
                 }
                 if let Some(me) = &mut self.me {
-                    me.speed = value;
+                    me.carrier.v = value;
                 }
             }
             _ => {
@@ -394,7 +397,12 @@ impl Model for CasterWheel {
                 ));
             }
             FmuKind::ModelExchange => {
-                self.me = Some(ContinuousModel::new(params, speed, x0, experiment.start));
+                self.me = Some(ContinuousModel::new(
+                    params,
+                    Carrier::towed(speed),
+                    x0,
+                    experiment.start,
+                ));
             }
         }
         Ok(())
