@@ -8,7 +8,7 @@
   version="0.1.0"
   generationTool="caster-wheel build.rs"
   variableNamingConvention="flat"
-  numberOfEventIndicators="4">
+  numberOfEventIndicators="5">
 
   <ModelExchange
     modelIdentifier="CasterWheel"
@@ -22,8 +22,8 @@
   <CoSimulation
     modelIdentifier="CasterWheel"
     canHandleVariableCommunicationStepSize="true"
-    canInterpolateInputs="false"
-    maxOutputDerivativeOrder="0"
+    canInterpolateInputs="true"
+    maxOutputDerivativeOrder="1"
     canRunAsynchronuously="false"
     canBeInstantiatedOnlyOncePerProcess="false"
     canNotUseMemoryManagementFunctions="true"
@@ -43,6 +43,7 @@
     <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
     <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/></Unit>
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
     <Unit name="rad">
       <BaseUnit rad="1"/>
       <DisplayUnit name="deg" factor="57.29577951308232"/>
@@ -141,8 +142,8 @@
     </ScalarVariable>
     <!-- index 16 -->
     <ScalarVariable name="V" valueReference="15" causality="input" variability="continuous"
-      description="Towing speed of the king pin along X, the bifurcation parameter (must be finite and non-negative)">
-      <Real unit="m/s" min="0" start="1.0"/>
+      description="Velocity of the king pin J along the ground X axis (the paper's towing speed, the bifurcation parameter); the wheel's rolling speed V cos(psi) + V_y sin(psi) must stay positive">
+      <Real unit="m/s" start="1.0"/>
     </ScalarVariable>
     <!-- index 17 -->
     <ScalarVariable name="psi" valueReference="16" causality="output" variability="continuous" initial="exact"
@@ -204,6 +205,51 @@
       description="Rate of the leading-edge tyre deformation, paper eq. (4)">
       <Real unit="m/s" derivative="19"/>
     </ScalarVariable>
+    <!-- index 29 -->
+    <ScalarVariable name="V_y" valueReference="28" causality="input" variability="continuous"
+      description="Velocity of the king pin J along the ground Y axis">
+      <Real unit="m/s" start="0"/>
+    </ScalarVariable>
+    <!-- index 30 -->
+    <ScalarVariable name="a_x" valueReference="29" causality="input" variability="continuous"
+      description="Acceleration of the king pin J along the ground X axis">
+      <Real unit="m/s2" start="0"/>
+    </ScalarVariable>
+    <!-- index 31 -->
+    <ScalarVariable name="a_y" valueReference="30" causality="input" variability="continuous"
+      description="Acceleration of the king pin J along the ground Y axis">
+      <Real unit="m/s2" start="0"/>
+    </ScalarVariable>
+    <!-- index 32 -->
+    <ScalarVariable name="theta" valueReference="31" causality="input" variability="continuous"
+      description="Yaw angle of the carrier from X; the king-pin spring k_t and damper d_t act on psi - theta">
+      <Real unit="rad" displayUnit="deg" start="0"/>
+    </ScalarVariable>
+    <!-- index 33 -->
+    <ScalarVariable name="theta_dot" valueReference="32" causality="input" variability="continuous"
+      description="Yaw rate of the carrier">
+      <Real unit="rad/s" start="0"/>
+    </ScalarVariable>
+    <!-- index 34 -->
+    <ScalarVariable name="F_x" valueReference="33" causality="output" variability="continuous" initial="calculated"
+      description="Force of the caster on the carrier at the king pin, along the ground X axis: F e_n - m a_C">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 35 -->
+    <ScalarVariable name="F_y" valueReference="34" causality="output" variability="continuous" initial="calculated"
+      description="Force of the caster on the carrier at the king pin, along the ground Y axis: F e_n - m a_C">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 36 -->
+    <ScalarVariable name="T_z" valueReference="35" causality="output" variability="continuous" initial="calculated"
+      description="Torque of the caster on the carrier about the king pin: k_t (psi - theta) + d_t (Omega - theta_dot)">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <!-- index 37 -->
+    <ScalarVariable name="psi_rel" valueReference="36" causality="output" variability="continuous" initial="calculated"
+      description="Yaw of the caster relative to the carrier, psi - theta">
+      <Real unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -215,11 +261,15 @@
       <Unknown index="21" dependencies="19"/>
       <Unknown index="22" dependencies="19"/>
       <Unknown index="23" dependencies=""/>
+      <Unknown index="34" dependencies="17 18 19 30 31 32 33"/>
+      <Unknown index="35" dependencies="17 18 19 30 31 32 33"/>
+      <Unknown index="36" dependencies="17 18 32 33"/>
+      <Unknown index="37" dependencies="17 32"/>
     </Outputs>
     <Derivatives>
       <Unknown index="26" dependencies="18"/>
-      <Unknown index="27" dependencies="17 18 19"/>
-      <Unknown index="28" dependencies="16 17 18 19"/>
+      <Unknown index="27" dependencies="17 18 19 30 31 32 33"/>
+      <Unknown index="28" dependencies="16 17 18 19 29"/>
     </Derivatives>
     <InitialUnknowns>
       <Unknown index="20" dependencies="7 8 9 19"/>
@@ -229,8 +279,12 @@
       <Unknown index="24" dependencies="8 9"/>
       <Unknown index="25" dependencies="7 8 9"/>
       <Unknown index="26" dependencies="18"/>
-      <Unknown index="27" dependencies="1 2 3 4 7 8 9 10 11 12 13 14 15 17 18 19"/>
-      <Unknown index="28" dependencies="5 6 14 16 17 18 19"/>
+      <Unknown index="27" dependencies="1 2 3 4 7 8 9 10 11 12 13 14 15 17 18 19 30 31 32 33"/>
+      <Unknown index="28" dependencies="5 6 14 16 17 18 19 29"/>
+      <Unknown index="34" dependencies="1 2 3 4 7 8 9 10 11 12 13 14 15 17 18 19 30 31 32 33"/>
+      <Unknown index="35" dependencies="1 2 3 4 7 8 9 10 11 12 13 14 15 17 18 19 30 31 32 33"/>
+      <Unknown index="36" dependencies="3 4 17 18 32 33"/>
+      <Unknown index="37" dependencies="17 32"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

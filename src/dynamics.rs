@@ -177,6 +177,49 @@ impl Dynamics {
         }
     }
 
+    /// ∂(F_x, F_y, T_z)/∂(ψ, Ω, q_L) and ∂(F_x, F_y, T_z)/∂(V, V_y, a_x, a_y, θ, θ̇) of [`Dynamics::loads`], rows
+    /// in the order F_x, F_y, T_z: differentiated through Ω̇ with the rows of [`Dynamics::jacobian_carried`] and
+    /// [`Dynamics::d_rhs_d_carrier`] (docs/coupling.md).
+    pub fn loads_partials(
+        &self,
+        region: Region,
+        c: &Carrier,
+        x: &State,
+    ) -> ([[f64; 3]; 3], [[f64; 6]; 3]) {
+        let p = &self.params;
+        let (psi, omega, q) = (x[PSI], x[OMEGA], x[QL]);
+        let (sin, cos) = psi.sin_cos();
+        let t = self.tyre.forces(region, q);
+        let omega_dot = self.rhs_carried(region, c, x)[OMEGA];
+        let g = self.jacobian_carried(region, c, x).row(OMEGA).into_owned();
+        let g_inputs = self.d_rhs_d_carrier(x).map(|column| column[OMEGA]);
+        let (m, lc) = (p.m, p.l_c);
+        let states = [
+            [
+                -t.force * cos - m * lc * (g[0] * sin + omega_dot * cos - omega * omega * sin),
+                -m * lc * (g[1] * sin + 2.0 * omega * cos),
+                -t.dforce * sin - m * lc * g[2] * sin,
+            ],
+            [
+                -t.force * sin - m * lc * (omega_dot * sin - g[0] * cos + omega * omega * cos),
+                -m * lc * (-g[1] * cos + 2.0 * omega * sin),
+                t.dforce * cos + m * lc * g[2] * cos,
+            ],
+            [p.k_t, p.d_t, 0.0],
+        ];
+        let mut inputs = [[0.0; 6]; 3];
+        for (k, dg) in g_inputs.iter().enumerate() {
+            inputs[0][k] = -m * lc * dg * sin;
+            inputs[1][k] = m * lc * dg * cos;
+        }
+        // The carrier's own acceleration in −m a_C, and the relative yaw in the king-pin torque.
+        inputs[0][2] -= m;
+        inputs[1][3] -= m;
+        inputs[2][4] = -p.k_t;
+        inputs[2][5] = -p.d_t;
+        (states, inputs)
+    }
+
     /// The Jacobian ∂(dx/dt)/∂x of [`Dynamics::rhs`]; at the origin it is the matrix of docs/model.md (paper eq. 8 with
     /// the sign of the last entry corrected to −V/σ).
     pub fn jacobian(&self, region: Region, v: f64, x: &State) -> Matrix3<f64> {
@@ -296,5 +339,84 @@ mod tests {
             d.rhs(Region::AdhesionPos, v, &State::zeros()),
             State::zeros()
         );
+    }
+
+    #[test]
+    fn the_carrier_jacobians_and_the_loads_partials_match_finite_differences() {
+        let d = Dynamics::new(Parameters {
+            k_t: 0.4,
+            ..Parameters::default()
+        });
+        let qc = d.tyre.q_crit;
+        let c = Carrier {
+            v: 1.3,
+            v_y: -0.4,
+            a_x: 0.7,
+            a_y: -1.1,
+            theta: 0.2,
+            theta_dot: -0.5,
+        };
+        for x in [
+            State::new(0.1, -0.7, 0.02),
+            State::new(-0.3, 1.3, -0.05),
+            State::new(0.6, 2.0, 1.3 * qc),
+        ] {
+            let r = Region::of(x[QL], qc);
+            let close = |a: f64, b: f64| (a - b).abs() < 1e-6 * (1.0 + b.abs());
+            let jac = d.jacobian_carried(r, &c, &x);
+            let (ls, li) = d.loads_partials(r, &c, &x);
+            let loads = |x: &State, c: &Carrier| {
+                let l = d.loads(r, c, x);
+                [l.f_x, l.f_y, l.t_z]
+            };
+            for k in 0..3 {
+                let h = 1e-6 * (1.0 + x[k].abs());
+                let mut e = State::zeros();
+                e[k] = h;
+                let fd =
+                    (d.rhs_carried(r, &c, &(x + e)) - d.rhs_carried(r, &c, &(x - e))) / (2.0 * h);
+                let (lp, lm) = (loads(&(x + e), &c), loads(&(x - e), &c));
+                for i in 0..3 {
+                    assert!(
+                        close(jac[(i, k)], fd[i]),
+                        "J[{i},{k}]: {} vs {}",
+                        jac[(i, k)],
+                        fd[i]
+                    );
+                    let fdl = (lp[i] - lm[i]) / (2.0 * h);
+                    assert!(
+                        close(ls[i][k], fdl),
+                        "loads[{i}] by x[{k}]: {} vs {fdl}",
+                        ls[i][k]
+                    );
+                }
+            }
+            let columns = d.d_rhs_d_carrier(&x);
+            for (k, column) in columns.iter().enumerate() {
+                let h = 1e-6;
+                let shifted = |s: f64| {
+                    let mut u = c.as_array();
+                    u[k] += s;
+                    Carrier::from_array(u)
+                };
+                let fd = (d.rhs_carried(r, &shifted(h), &x) - d.rhs_carried(r, &shifted(-h), &x))
+                    / (2.0 * h);
+                let (lp, lm) = (loads(&x, &shifted(h)), loads(&x, &shifted(-h)));
+                for i in 0..3 {
+                    assert!(
+                        close(column[i], fd[i]),
+                        "input {k}, row {i}: {} vs {}",
+                        column[i],
+                        fd[i]
+                    );
+                    let fdl = (lp[i] - lm[i]) / (2.0 * h);
+                    assert!(
+                        close(li[i][k], fdl),
+                        "loads[{i}] by input {k}: {} vs {fdl}",
+                        li[i][k]
+                    );
+                }
+            }
+        }
     }
 }

@@ -2,7 +2,7 @@
 //! (ψ, Ω, q_L); the tyre region is a discrete state that changes only at events, so that between events the
 //! derivatives are the smooth right-hand side of one region's polynomial (paper eqs. 1, 4, 5, 6).
 
-use crate::dynamics::{Carrier, Dynamics, State, QL};
+use crate::dynamics::{Carrier, Dynamics, State, PSI, QL};
 use crate::params::Parameters;
 use crate::snapshot::{Persist, Reader, SnapshotError, Writer};
 use crate::tyre::{switching_functions, Region, Surface};
@@ -15,8 +15,8 @@ pub const BOUNDARY_OFFSET: f64 = 1e-18;
 /// that locates the limit's indicator reports a state within its own root tolerance of it, on either side.
 const DOMAIN_LIMIT_REACHED: f64 = 1e-6;
 
-/// The number of event indicators: the three switching surfaces and the domain limit.
-pub const INDICATORS: usize = 4;
+/// The number of event indicators: the three switching surfaces, the domain limit and the rolling speed.
+pub const INDICATORS: usize = 5;
 
 /// What the importer sees of the model between `fmi2ExitInitializationMode` and `fmi2Terminate`.
 #[derive(Clone, Copy, Debug)]
@@ -69,7 +69,8 @@ impl ContinuousModel {
     }
 
     /// The event indicators: q_L, q_L − q_crit and q_L + q_crit (a sign change of one is a region change), and
-    /// limit − |q_L|, which reaches 0 where the state leaves the model's domain (the blow-up of eq. 4).
+    /// limit − |q_L|, which reaches 0 where the state leaves the model's domain (the blow-up of eq. 4), and the
+    /// rolling speed u = v_J·e_t, which reaches 0 where the wheel would roll backwards (docs/coupling.md).
     ///
     /// None is ever exactly 0. On a switching surface the indicator takes [`BOUNDARY_OFFSET`] with the sign of the
     /// side the active region lies on, so that importers that test `z * z_prev < 0` see the first crossing from
@@ -92,11 +93,13 @@ impl ContinuousModel {
             };
         }
         let margin = self.dynamics.ql_limit() - q.abs();
-        z[INDICATORS - 1] = if margin != 0.0 {
+        z[3] = if margin != 0.0 {
             margin
         } else {
             BOUNDARY_OFFSET
         };
+        let u = self.carrier.rolling_speed(self.state[PSI]);
+        z[4] = if u != 0.0 { u } else { BOUNDARY_OFFSET };
         z
     }
 
@@ -120,6 +123,18 @@ impl ContinuousModel {
     pub fn at_domain_limit(&self) -> bool {
         self.outside_domain()
             || self.state[QL].abs() >= (1.0 - DOMAIN_LIMIT_REACHED) * self.dynamics.ql_limit()
+            || self.rolling_backwards()
+    }
+
+    /// Whether the rolling speed has reached zero (to an importer's location accuracy): the wheel would roll
+    /// backwards.
+    pub fn rolling_backwards(&self) -> bool {
+        self.rolling_speed() <= DOMAIN_LIMIT_REACHED * self.carrier.v.abs().max(1e-3)
+    }
+
+    /// The wheel's rolling speed u = v_J·e_t, m/s.
+    pub fn rolling_speed(&self) -> f64 {
+        self.carrier.rolling_speed(self.state[PSI])
     }
 }
 
@@ -196,7 +211,7 @@ mod tests {
         // The default start, q_L = 0, is in AdhesionPos: positive side of q_L = 0.
         assert_eq!(
             at(0.0).event_indicators(),
-            [BOUNDARY_OFFSET, -qc, qc, limit]
+            [BOUNDARY_OFFSET, -qc, qc, limit, 1.0]
         );
         assert_eq!(at(qc).event_indicators()[1], BOUNDARY_OFFSET);
         assert_eq!(at(-qc).event_indicators()[2], BOUNDARY_OFFSET);
@@ -216,6 +231,7 @@ mod tests {
             let z = at(q).event_indicators();
             assert_eq!(z[..3], switching_functions(q, qc));
             assert_eq!(z[3], limit - q.abs());
+            assert_eq!(z[4], 1.0, "psi = 0 at V = 1: u = 1");
         }
         assert!(at(limit * (1.0 - 1e-7)).at_domain_limit());
         assert!(!at(limit * (1.0 - 1e-5)).at_domain_limit());

@@ -9,7 +9,7 @@ use std::fmt;
 
 use nalgebra::Vector3;
 
-use crate::dynamics::{Carrier, Dynamics, State, QL};
+use crate::dynamics::{Carrier, Dynamics, State, PSI, QL};
 use crate::integrator::{bisect, DenseOutput, Dop853, Stats, StepError, Tolerances};
 use crate::params::Parameters;
 use crate::snapshot::{Persist, Reader, SnapshotError, Writer};
@@ -71,6 +71,16 @@ pub enum SimError {
         /// Step size that still failed, s.
         h: f64,
     },
+    /// The wheel's rolling speed u = v_J·e_t reached zero: it would roll backwards, outside the stretched-string
+    /// model (docs/coupling.md).
+    RollingBackwards {
+        /// Last time the rolling speed was positive, s.
+        time: f64,
+        /// State there.
+        state: State,
+        /// The rolling speed there, m/s.
+        u: f64,
+    },
     /// The solution chatters on the switching surfaces: more than [`CHATTER_EVENTS`] crossings in a row, each
     /// within [`CHATTER_SPACING`] of the one before.
     Chattering {
@@ -85,6 +95,7 @@ impl SimError {
         match *self {
             SimError::LeftDomain { time, .. }
             | SimError::Stalled { time, .. }
+            | SimError::RollingBackwards { time, .. }
             | SimError::Chattering { time } => time,
         }
     }
@@ -103,6 +114,11 @@ impl fmt::Display for SimError {
             SimError::Stalled { time, h } => {
                 write!(f, "the integrator stalled at t = {time}: step size {h:e} s underflows")
             }
+            SimError::RollingBackwards { time, u, .. } => write!(
+                f,
+                "the wheel's rolling speed u = V cos(psi) + V_y sin(psi) falls to {u:e} m/s at t = {time}: it would roll \
+                 backwards, outside the stretched-string tyre model"
+            ),
             SimError::Chattering { time } => write!(
                 f,
                 "the solution chatters on the switching surfaces at t = {time}: more than {CHATTER_EVENTS} \
@@ -337,7 +353,10 @@ impl Simulation {
         let t = err.last_time();
         if t >= self.time {
             self.state = match (self.integrator.dense(), err) {
-                (_, SimError::LeftDomain { state, .. }) => state,
+                (
+                    _,
+                    SimError::LeftDomain { state, .. } | SimError::RollingBackwards { state, .. },
+                ) => state,
                 (Some(d), _) if d.t_start() <= t && t <= d.t_end() => d.eval(t),
                 _ => *self.integrator.y(),
             };
@@ -350,15 +369,29 @@ impl Simulation {
     /// The first time in the step where |q_L| passes the domain limit or the interpolant stops being finite.
     fn find_domain_exit(&self, dense: &DenseOutput<3>) -> Option<SimError> {
         let outside = |t: f64| !self.dynamics.ql_in_domain(dense.eval_component(t, QL));
-        if !outside(dense.t_end()) {
+        // The rolling speed, checked at the end of each internal step (about a millisecond: u stays far from 0 but
+        // where a carrier turns the wheel round).
+        let rolling = |t: f64| {
+            self.carrier_at(t)
+                .rolling_speed(dense.eval_component(t, PSI))
+        };
+        let (t0, t1) = (dense.t_start(), dense.t_end());
+        if rolling(t1) <= 0.0 {
+            let (t_in, _) = bisect(t0, t1, EVENT_TIME_TOLERANCE, |t| {
+                outside(t) || rolling(t) <= 0.0
+            });
+            if !outside(t_in) {
+                return Some(SimError::RollingBackwards {
+                    time: t_in,
+                    state: dense.eval(t_in),
+                    u: rolling(t_in),
+                });
+            }
+        }
+        if !outside(t1) {
             return None;
         }
-        let (t_in, _) = bisect(
-            dense.t_start(),
-            dense.t_end(),
-            EVENT_TIME_TOLERANCE,
-            outside,
-        );
+        let (t_in, _) = bisect(t0, t1, EVENT_TIME_TOLERANCE, outside);
         Some(SimError::LeftDomain {
             time: t_in,
             state: dense.eval(t_in),
@@ -467,6 +500,12 @@ impl Persist for SimError {
                 w.put_u8(2);
                 time.save(w);
             }
+            SimError::RollingBackwards { time, state, u } => {
+                w.put_u8(3);
+                time.save(w);
+                state.save(w);
+                u.save(w);
+            }
         }
     }
     fn load(r: &mut Reader) -> Result<SimError, SnapshotError> {
@@ -482,6 +521,11 @@ impl Persist for SimError {
             }),
             2 => Ok(SimError::Chattering {
                 time: f64::load(r)?,
+            }),
+            3 => Ok(SimError::RollingBackwards {
+                time: f64::load(r)?,
+                state: State::load(r)?,
+                u: f64::load(r)?,
             }),
             v => Err(SnapshotError::BadValue {
                 what: "a simulation error",
@@ -646,10 +690,13 @@ mod tests {
     #[test]
     fn blow_up_is_reported_with_the_last_valid_state() {
         // docs/model.md: from (1.5, 10, 0) at V between 4 and 8 m/s q_L grows without bound.
+        // From (0, 20, 0.1) at V = 2: qL Omega exceeds the rolling speed and eq. (4) blows up while the wheel
+        // still rolls forwards. (The classic start (1.5, 10, 0) at V = 6 swings the wheel past 90 degrees first:
+        // see the next test.)
         let mut sim = Simulation::new(
             Parameters::default(),
-            6.0,
-            State::new(1.5, 10.0, 0.0),
+            2.0,
+            State::new(0.0, 20.0, 0.1),
             0.0,
             1e-9,
         );
@@ -670,6 +717,40 @@ mod tests {
         // Further steps fail at the same point.
         let again = sim.advance_to(11.0, &mut |_| {}).unwrap_err();
         assert_eq!(again.last_time(), time);
+    }
+
+    #[test]
+    fn a_wheel_turned_past_ninety_degrees_would_roll_backwards_and_the_run_stops_there() {
+        let mut sim = Simulation::new(
+            Parameters::default(),
+            6.0,
+            State::new(1.5, 10.0, 0.0),
+            0.0,
+            1e-9,
+        );
+        let err = sim.advance_to(10.0, &mut |_| {}).unwrap_err();
+        let SimError::RollingBackwards { time, state, u } = err else {
+            panic!("{err}")
+        };
+        // u = V cos(psi) reaches 0 where psi reaches pi/2, located to the bisection's bracket.
+        assert!(
+            (state[PSI] - std::f64::consts::FRAC_PI_2).abs() < 1e-9,
+            "{}",
+            state[PSI]
+        );
+        assert!(u.abs() < 1e-8, "{u}");
+        assert_eq!(sim.time(), time);
+        assert_eq!(sim.state(), &state);
+        assert!(err.to_string().contains("rolling speed u"), "{err}");
+        // A carrier heading the other way (V < 0) is fine as long as the wheel trails behind it: psi = pi.
+        let mut reversed = Simulation::new(
+            Parameters::default(),
+            -1.0,
+            State::new(std::f64::consts::PI, 0.0, 0.0),
+            0.0,
+            1e-9,
+        );
+        reversed.advance_to(1.0, &mut |_| {}).unwrap();
     }
 
     #[test]

@@ -51,8 +51,13 @@ fn each_bad_parameter_value_is_refused_with_the_call_the_variable_and_the_value(
     cases.extend(non_negative.iter().map(|v| (*v, -1e-3)));
     cases.extend([
         (RealVar::l_C, 1e200),
-        (RealVar::V, -1.0),
+        // Inputs may have any sign (a carrier heads any way) but must be finite.
         (RealVar::V, f64::NAN),
+        (RealVar::V_y, f64::INFINITY),
+        (RealVar::a_x, f64::NAN),
+        (RealVar::a_y, f64::NEG_INFINITY),
+        (RealVar::theta, f64::NAN),
+        (RealVar::theta_dot, f64::INFINITY),
     ]);
     for state in [RealVar::psi, RealVar::Omega, RealVar::qL] {
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {

@@ -41,10 +41,10 @@ fn regime(inst: &mut InstanceME) -> i32 {
     r[0]
 }
 
-fn indicators(inst: &mut InstanceME, t: f64, x: &[f64; 3]) -> [f64; 4] {
+fn indicators(inst: &mut InstanceME, t: f64, x: &[f64; 3]) -> [f64; 5] {
     inst.set_time(t).unwrap();
     inst.set_continuous_states(x).unwrap();
-    let mut z = [0.0; 4];
+    let mut z = [0.0; 5];
     inst.get_event_indicators(&mut z).unwrap();
     z
 }

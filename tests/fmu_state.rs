@@ -295,7 +295,7 @@ fn euler_me(
     use fmi::fmi2::instance::ModelExchange as _;
     let mut x = [0.0; 3];
     inst.get_continuous_states(&mut x).unwrap();
-    let mut z = [0.0; 4];
+    let mut z = [0.0; 5];
     inst.get_event_indicators(&mut z).unwrap();
     (from..from + n)
         .map(|k| {
@@ -304,7 +304,7 @@ fn euler_me(
             x = std::array::from_fn(|i| x[i] + H * dx[i]);
             inst.set_time((k + 1) as f64 * H).unwrap();
             inst.set_continuous_states(&x).unwrap();
-            let mut z_new = [0.0; 4];
+            let mut z_new = [0.0; 5];
             inst.get_event_indicators(&mut z_new).unwrap();
             if z.iter().zip(&z_new).any(|(a, b)| (*a > 0.0) != (*b > 0.0)) {
                 inst.enter_event_mode().unwrap();

@@ -97,7 +97,7 @@ struct Shadow {
     /// The communication time the FMU is at.
     time: f64,
     stop: Option<f64>,
-    /// The start values run into the blow-up, so a step may be discarded.
+    /// The start values run into the blow-up, or V was set to roll the wheel backwards: a step may be discarded.
     blows_up: bool,
 }
 
@@ -116,6 +116,8 @@ impl Shadow {
 /// status it got.
 fn predict(sh: &Shadow, op: Op) -> (Vec<fmi2Status>, Box<dyn Fn(fmi2Status) -> Shadow>) {
     let valid = |v: f64| v.is_finite() && v >= 0.0;
+    // A carrier may head any way; with V <= 0 the wheel rolls backwards and a step is discarded.
+    let valid_speed = |v: f64| v.is_finite();
     let before_init = matches!(sh.state, St::Instantiated | St::Init);
     let stepping = sh.state == St::StepComplete;
     let same = *sh;
@@ -171,7 +173,10 @@ fn predict(sh: &Shadow, op: Op) -> (Vec<fmi2Status>, Box<dyn Fn(fmi2Status) -> S
                 ok_then(done)
             }
         }
-        Op::SetSpeed(v) if valid(v) && (before_init || stepping) => ok_then(same),
+        Op::SetSpeed(v) if valid_speed(v) && (before_init || stepping) => ok_then(Shadow {
+            blows_up: sh.blows_up || v <= 0.0,
+            ..same
+        }),
         Op::SetDamping(v) if valid(v) && before_init => ok_then(same),
         Op::BlowUpStart if before_init => ok_then(Shadow {
             blows_up: true,

@@ -309,8 +309,8 @@ fn exports() -> Vec<(&'static str, Export)> {
                 lib().fmi2GetDerivatives(c, dx.as_mut_ptr(), 3)
             }),
             ("fmi2GetEventIndicators", |c| {
-                let mut z = [0.0; 4];
-                lib().fmi2GetEventIndicators(c, z.as_mut_ptr(), 4)
+                let mut z = [0.0; 5];
+                lib().fmi2GetEventIndicators(c, z.as_mut_ptr(), 5)
             }),
             ("fmi2GetContinuousStates", |c| {
                 let mut x = [0.0; 3];
@@ -631,7 +631,7 @@ fn null_output_pointers_are_refused_with_a_log_line() {
         expect(&me, lib().fmi2GetDerivatives(me.c, null_mut(), 3), "NULL");
         expect(
             &me,
-            lib().fmi2GetEventIndicators(me.c, null_mut(), 4),
+            lib().fmi2GetEventIndicators(me.c, null_mut(), 5),
             "NULL",
         );
         expect(

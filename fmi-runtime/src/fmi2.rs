@@ -128,12 +128,6 @@ fn status_kind(kind: fmi2StatusKind) -> Result<StatusKind, Problem> {
     }
 }
 
-fn unsupported(capability: &str) -> Problem {
-    Problem::error(format!(
-        "not supported: modelDescription.xml declares {capability}"
-    ))
-}
-
 // ---- Common functions (FMI 2.0 §2.1) ----
 
 pub fn fmi2GetTypesPlatform() -> *const c_char {
@@ -736,16 +730,17 @@ pub unsafe fn fmi2SetRealInputDerivatives<M: Model + Clone>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
-    _order: *const fmi2Integer,
-    _value: *const fmi2Real,
+    order: *const fmi2Integer,
+    value: *const fmi2Real,
 ) -> fmi2Status {
-    // SAFETY: `vr` is valid for nvr elements (the importer's contract).
+    // SAFETY: the three arrays are valid for nvr elements (the importer's contract).
     unsafe {
-        with_instance::<M>(c, Call::SetRealInputDerivatives, |_| {
-            match input(vr, nvr, "vr")? {
-                [] => Ok(()),
-                _ => Err(unsupported("canInterpolateInputs=\"false\"")),
-            }
+        with_instance::<M>(c, Call::SetRealInputDerivatives, |inst| {
+            inst.set_input_derivatives(
+                input(vr, nvr, "vr")?,
+                input(order, nvr, "order")?,
+                input(value, nvr, "value")?,
+            )
         })
     }
 }
@@ -754,16 +749,17 @@ pub unsafe fn fmi2GetRealOutputDerivatives<M: Model + Clone>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
-    _order: *const fmi2Integer,
-    _value: *mut fmi2Real,
+    order: *const fmi2Integer,
+    value: *mut fmi2Real,
 ) -> fmi2Status {
-    // SAFETY: `vr` is valid for nvr elements (the importer's contract).
+    // SAFETY: the three arrays are valid for nvr elements (the importer's contract).
     unsafe {
-        with_instance::<M>(c, Call::GetRealOutputDerivatives, |_| {
-            match input(vr, nvr, "vr")? {
-                [] => Ok(()),
-                _ => Err(unsupported("maxOutputDerivativeOrder=\"0\"")),
-            }
+        with_instance::<M>(c, Call::GetRealOutputDerivatives, |inst| {
+            inst.get_output_derivatives(
+                input(vr, nvr, "vr")?,
+                input(order, nvr, "order")?,
+                output(value, nvr, "value")?,
+            )
         })
     }
 }

@@ -283,6 +283,49 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
+    /// `fmi2SetRealInputDerivatives`: all or nothing, orders up to [`Model::MAX_INPUT_DERIVATIVE_ORDER`].
+    pub fn set_input_derivatives(
+        &mut self,
+        vrs: &[u32],
+        orders: &[i32],
+        values: &[f64],
+    ) -> Result<(), Problem> {
+        for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {
+            if !(1..=M::MAX_INPUT_DERIVATIVE_ORDER).contains(&order) {
+                return Err(Problem::error(format!(
+                    "order = {order} for value reference {vr} refused: input derivatives of order 1 to {} are \
+                     supported",
+                    M::MAX_INPUT_DERIVATIVE_ORDER
+                )));
+            }
+            self.model.check_input_derivative(vr, value)?;
+        }
+        for (&vr, &value) in vrs.iter().zip(values) {
+            self.model.set_input_derivative(vr, value);
+        }
+        Ok(())
+    }
+
+    /// `fmi2GetRealOutputDerivatives`, orders up to [`Model::MAX_OUTPUT_DERIVATIVE_ORDER`].
+    pub fn get_output_derivatives(
+        &self,
+        vrs: &[u32],
+        orders: &[i32],
+        values: &mut [f64],
+    ) -> Result<(), Problem> {
+        for ((value, &vr), &order) in values.iter_mut().zip(vrs).zip(orders) {
+            if !(1..=M::MAX_OUTPUT_DERIVATIVE_ORDER).contains(&order) {
+                return Err(Problem::error(format!(
+                    "order = {order} for value reference {vr} refused: output derivatives of order 1 to {} are \
+                     provided",
+                    M::MAX_OUTPUT_DERIVATIVE_ORDER
+                )));
+            }
+            *value = self.model.output_derivative(vr)?;
+        }
+        Ok(())
+    }
+
     /// `fmi2GetBoolean`, `fmi2SetBoolean`, `fmi2GetString`, `fmi2SetString`: the runtime's models have no such
     /// variables.
     pub fn no_variables_of_type(&self, type_name: &str, vrs: &[u32]) -> Result<(), Problem> {

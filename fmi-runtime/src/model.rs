@@ -76,6 +76,27 @@ pub trait Model: Sized {
     /// Sets a value [`Model::check_integer`] accepted.
     fn set_integer(&mut self, vr: u32, value: i32);
 
+    /// The highest order of input derivatives the model takes (`canInterpolateInputs`: at least 1).
+    const MAX_INPUT_DERIVATIVE_ORDER: i32 = 0;
+    /// `maxOutputDerivativeOrder`.
+    const MAX_OUTPUT_DERIVATIVE_ORDER: i32 = 0;
+
+    /// Whether `value` may be the first time derivative of the input `vr` (Co-Simulation).
+    fn check_input_derivative(&self, vr: u32, _value: f64) -> Result<(), Problem> {
+        Err(Problem::error(format!(
+            "value reference {vr}: the model takes no input derivatives"
+        )))
+    }
+    /// Sets the first derivative of an input, which holds for the next communication step: within it the input
+    /// follows u + u'·(t − tc).
+    fn set_input_derivative(&mut self, _vr: u32, _value: f64) {}
+    /// The first time derivative of the output `vr` at the communication point.
+    fn output_derivative(&self, vr: u32) -> Result<f64, Problem> {
+        Err(Problem::error(format!(
+            "value reference {vr}: the model provides no output derivatives"
+        )))
+    }
+
     /// Leaves Initialization Mode: validates the values set as a whole and starts the model for `kind`. On an
     /// error the model stays as it was, so the master can correct the values.
     fn initialize(&mut self, kind: FmuKind, experiment: &Experiment) -> Result<(), Problem>;

@@ -9,15 +9,16 @@ use fmi_runtime::logger::Category;
 use fmi_runtime::{Causality, Experiment, FmuKind, Log, Model, ModelState, Problem};
 
 use super::variables::{
-    derivative_index, start_speed, start_state, state_index, IntegerVar, RealVar, ValueSource,
-    DEFAULT_START_TIME, DEFAULT_TOLERANCE, GUID, MODEL_IDENTIFIER, NUMBER_OF_EVENT_INDICATORS,
+    derivative_index, input_index, start_carrier, start_state, state_index, IntegerVar, RealVar,
+    ValueSource, DEFAULT_START_TIME, DEFAULT_TOLERANCE, GUID, MODEL_IDENTIFIER,
+    NUMBER_OF_EVENT_INDICATORS,
 };
 use crate::dynamics::{Carrier, Dynamics, State, PSI, QL};
 use crate::model_exchange::ContinuousModel;
 use crate::params::Parameters;
 use crate::simulation::{Event, Simulation, NOMINALS};
 use crate::snapshot::{Persist, Reader, SnapshotError, Writer};
-use crate::tyre::{Region, Tyre};
+use crate::tyre::Region;
 
 /// Tolerances outside this range are clamped: below it round-off dominates DOP853's error estimate, above it the
 /// event location and the dense output are too coarse to be of use.
@@ -28,7 +29,7 @@ pub const TOLERANCE_RANGE: (f64, f64) = (1e-13, 1e-2);
 struct Setup {
     params: Parameters,
     x0: State,
-    speed: f64,
+    carrier: Carrier,
 }
 
 impl Default for Setup {
@@ -36,7 +37,7 @@ impl Default for Setup {
         Setup {
             params: Parameters::default(),
             x0: start_state(),
-            speed: start_speed(),
+            carrier: start_carrier(),
         }
     }
 }
@@ -52,6 +53,8 @@ pub struct CasterWheel {
     me: Option<ContinuousModel>,
     /// fmi2GetDerivatives calls (the importer's right-hand-side evaluations), for logStatistics.
     derivative_calls: u64,
+    /// Input derivatives set before initialization, for the first step.
+    rate: Carrier,
 }
 
 #[cfg(test)]
@@ -103,6 +106,60 @@ fn describe_event(e: &Event) -> String {
     )
 }
 
+/// The position of a known of the continuous-time directional derivatives among (ψ, Ω, q_L, V, V_y, a_x, a_y, θ,
+/// θ̇).
+fn known_index(var: RealVar) -> Option<usize> {
+    state_index(var).or_else(|| input_index(var).map(|i| 3 + i))
+}
+
+/// ∂(unknown)/∂(ψ, Ω, q_L, V, V_y, a_x, a_y, θ, θ̇) at `src`: from the analytic Jacobian for the state derivatives,
+/// the tyre's slopes for F, M and alpha, [`Dynamics::loads_partials`] for the loads. `None` for a variable that is
+/// not an output, a state derivative or a calculated parameter.
+fn sensitivity(src: &ValueSource, u: RealVar) -> Option<[f64; 9]> {
+    let dynamics = Dynamics::new(*src.params);
+    let (region, carrier, x) = (src.region, &src.carrier, src.state);
+    let mut row = [0.0; 9];
+    let on_ql = |slope: f64| {
+        let mut r = [0.0; 9];
+        r[QL] = slope;
+        r
+    };
+    match u {
+        _ if derivative_index(u).is_some() => {
+            let i = derivative_index(u)?;
+            let jacobian = dynamics.jacobian_carried(region, carrier, x);
+            for c in 0..3 {
+                row[c] = jacobian[(i, c)];
+            }
+            for (k, column) in dynamics.d_rhs_d_carrier(x).iter().enumerate() {
+                row[3 + k] = column[i];
+            }
+        }
+        RealVar::psi | RealVar::Omega | RealVar::qL => row[state_index(u)?] = 1.0,
+        RealVar::F => row = on_ql(dynamics.tyre.forces(region, x[QL]).dforce),
+        RealVar::M => row = on_ql(dynamics.tyre.forces(region, x[QL]).dtorque),
+        RealVar::alpha => {
+            let q_over_sigma = x[QL] / src.params.sigma;
+            row = on_ql(1.0 / (src.params.sigma * (1.0 + q_over_sigma * q_over_sigma)));
+        }
+        RealVar::F_x | RealVar::F_y | RealVar::T_z => {
+            let (states, inputs) = dynamics.loads_partials(region, carrier, x);
+            let i = [RealVar::F_x, RealVar::F_y, RealVar::T_z]
+                .iter()
+                .position(|v| *v == u)?;
+            row[..3].copy_from_slice(&states[i]);
+            row[3..].copy_from_slice(&inputs[i]);
+        }
+        RealVar::psi_rel => {
+            row[PSI] = 1.0;
+            row[3 + 4] = -1.0;
+        }
+        RealVar::q_crit | RealVar::muFz => {}
+        _ => return None,
+    }
+    Some(row)
+}
+
 impl CasterWheel {
     /// The simulation, once a Co-Simulation instance is initialized.
     pub fn simulation(&self) -> Option<&Simulation> {
@@ -113,7 +170,7 @@ impl CasterWheel {
         if let Some(me) = &self.me {
             return ValueSource {
                 params: &me.dynamics().params,
-                speed: me.carrier.v,
+                carrier: me.carrier,
                 state: &me.state,
                 region: me.region(),
             };
@@ -121,7 +178,7 @@ impl CasterWheel {
         match &self.sim {
             Some(sim) => ValueSource {
                 params: &sim.dynamics().params,
-                speed: sim.speed(),
+                carrier: sim.carrier(),
                 state: sim.state(),
                 region: sim.region(),
             },
@@ -129,7 +186,7 @@ impl CasterWheel {
                 let s = &self.setup;
                 ValueSource {
                     params: &s.params,
-                    speed: s.speed,
+                    carrier: s.carrier,
                     state: &s.x0,
                     region: Region::of(s.x0[QL], s.params.q_crit()),
                 }
@@ -152,9 +209,10 @@ impl CasterWheel {
             Causality::Parameter => Parameters::check_one(var.name(), value).map_err(|e| {
                 Problem::error(format!("{name} = {value} refused: {name} {}", e.rule))
             }),
-            Causality::Input if value.is_finite() && value >= 0.0 => Ok(()),
+            // Any heading: what must hold is a positive rolling speed, which the step checks.
+            Causality::Input if value.is_finite() => Ok(()),
             Causality::Input => Err(Problem::error(format!(
-                "{name} = {value} refused: the towing speed must be finite and >= 0 m/s"
+                "{name} = {value} refused: the carrier's motion must be finite"
             ))),
             Causality::Output if state_index(var).is_some() => {
                 if !before_init {
@@ -188,10 +246,7 @@ impl CasterWheel {
         if state == ModelState::InitializationMode {
             let s = &self.setup;
             return Ok(Cow::Owned(ContinuousModel::new(
-                s.params,
-                Carrier::towed(s.speed),
-                s.x0,
-                self.start,
+                s.params, s.carrier, s.x0, self.start,
             )));
         }
         Err(Problem::error(
@@ -209,7 +264,17 @@ impl CasterWheel {
     fn check_domain<L: Log>(&self, log: &L) -> bool {
         let Some(me) = &self.me else { return false };
         let outside = me.at_domain_limit();
-        if outside {
+        if outside && me.rolling_backwards() {
+            log.log(
+                Category::Warning,
+                &format!(
+                    "t = {}: the wheel's rolling speed u = V cos(psi) + V_y sin(psi) = {} m/s reached 0: it would \
+                     roll backwards, outside the stretched-string tyre model; terminateSimulation is set",
+                    me.time,
+                    me.rolling_speed()
+                ),
+            );
+        } else if outside {
             log.log(
                 Category::Warning,
                 &format!(
@@ -227,13 +292,18 @@ impl CasterWheel {
     /// Whether the fields fit together as in an instance that was saved: start values that `fmi2SetReal`
     /// would accept, and after initialization exactly the model of the interface, sound.
     fn check(&self, kind: FmuKind, state: ModelState) -> Result<(), String> {
-        let Setup { params, x0, speed } = &self.setup;
+        let Setup {
+            params,
+            x0,
+            carrier,
+        } = &self.setup;
         for name in Parameters::NAMES {
             let value = params.get(name).unwrap_or(f64::NAN);
             Parameters::check_one(name, value)
                 .map_err(|e| format!("the start value {name} = {value}: {}", e.rule))?;
         }
-        if !(x0.iter().all(|x| x.is_finite()) && speed.is_finite() && self.start.is_finite()) {
+        let inputs = carrier.as_array().into_iter().chain(self.rate.as_array());
+        if !(x0.iter().all(|x| x.is_finite()) && inputs.chain([self.start]).all(f64::is_finite)) {
             return Err("a start value is not finite".to_owned());
         }
         // Only the interface's own model, present exactly after initialization (in the error state either way).
@@ -264,10 +334,15 @@ impl CasterWheel {
 
 impl Persist for CasterWheel {
     fn save(&self, w: &mut Writer) {
-        let Setup { params, x0, speed } = &self.setup;
+        let Setup {
+            params,
+            x0,
+            carrier,
+        } = &self.setup;
         params.save(w);
         x0.save(w);
-        speed.save(w);
+        carrier.save(w);
+        self.rate.save(w);
         self.start.save(w);
         self.sim.save(w);
         self.me.save(w);
@@ -279,8 +354,9 @@ impl Persist for CasterWheel {
             setup: Setup {
                 params: Parameters::load(r)?,
                 x0: State::load(r)?,
-                speed: f64::load(r)?,
+                carrier: Carrier::load(r)?,
             },
+            rate: Carrier::load(r)?,
             start: f64::load(r)?,
             sim: Option::load(r)?,
             me: Option::load(r)?,
@@ -299,6 +375,8 @@ impl Model for CasterWheel {
     const TOLERANCE_RANGE: (f64, f64) = TOLERANCE_RANGE;
     const STATES: usize = 3;
     const EVENT_INDICATORS: usize = NUMBER_OF_EVENT_INDICATORS;
+    const MAX_INPUT_DERIVATIVE_ORDER: i32 = 1;
+    const MAX_OUTPUT_DERIVATIVE_ORDER: i32 = 1;
 
     fn new() -> CasterWheel {
         CasterWheel {
@@ -307,6 +385,7 @@ impl Model for CasterWheel {
             sim: None,
             me: None,
             derivative_calls: 0,
+            rate: Carrier::default(),
         }
     }
 
@@ -345,12 +424,19 @@ impl Model for CasterWheel {
                 self.setup.params.set(var.name(), value);
             }
             Causality::Input => {
-                self.setup.speed = value;
+                let Some(i) = input_index(var) else { return };
+                let with = |c: Carrier| {
+                    let mut u = c.as_array();
+                    u[i] = value;
+                    Carrier::from_array(u)
+                };
+                self.setup.carrier = with(self.setup.carrier);
                 if let Some(sim) = &mut self.sim {
-                    sim.set_speed(value);
+                    let rate = sim.carrier_rate();
+                    sim.set_carrier(with(sim.carrier()), rate);
                 }
                 if let Some(me) = &mut self.me {
-                    me.carrier.v = value;
+                    me.carrier = with(me.carrier);
                 }
             }
             _ => {
@@ -359,6 +445,67 @@ impl Model for CasterWheel {
                 }
             }
         }
+    }
+
+    fn check_input_derivative(&self, vr: u32, value: f64) -> Result<(), Problem> {
+        let var = real_var(vr)?;
+        if input_index(var).is_none() {
+            return Err(Problem::error(format!(
+                "{} refused: input derivatives are for the inputs V, V_y, a_x, a_y, theta and theta_dot",
+                var.name()
+            )));
+        }
+        if !value.is_finite() {
+            return Err(Problem::error(format!(
+                "d{}/dt = {value} refused: it must be finite",
+                var.name()
+            )));
+        }
+        Ok(())
+    }
+
+    /// The rate holds for the next step only (see [`Model::do_step`]): without a new one an input is held.
+    fn set_input_derivative(&mut self, vr: u32, value: f64) {
+        let Some(i) = RealVar::from_vr(vr).and_then(input_index) else {
+            return;
+        };
+        let with = |c: Carrier| {
+            let mut u = c.as_array();
+            u[i] = value;
+            Carrier::from_array(u)
+        };
+        match &mut self.sim {
+            Some(sim) => {
+                let (carrier, rate) = (sim.carrier(), with(sim.carrier_rate()));
+                sim.set_carrier(carrier, rate);
+            }
+            None => self.rate = with(self.rate),
+        }
+    }
+
+    /// d/dt of an output at the communication point: its sensitivity times the state derivative plus times the
+    /// input rates.
+    fn output_derivative(&self, vr: u32) -> Result<f64, Problem> {
+        let var = real_var(vr)?;
+        let sim = self
+            .sim
+            .as_ref()
+            .ok_or_else(|| Problem::error("not initialized"))?;
+        if var.causality() != Causality::Output {
+            return Err(Problem::error(format!(
+                "{} refused: output derivatives are provided for the outputs",
+                var.name()
+            )));
+        }
+        let src = self.values(ModelState::StepComplete);
+        let row = sensitivity(&src, var)
+            .ok_or_else(|| Problem::error(format!("{}: no output derivative", var.name())))?;
+        let x_dot = sim
+            .dynamics()
+            .rhs_carried(src.region, &src.carrier, src.state);
+        let rate = sim.carrier_rate().as_array();
+        Ok((0..3).map(|i| row[i] * x_dot[i]).sum::<f64>()
+            + (0..6).map(|k| row[3 + k] * rate[k]).sum::<f64>())
     }
 
     fn check_integer(&self, vr: u32, value: i32, _state: ModelState) -> Result<(), Problem> {
@@ -373,7 +520,11 @@ impl Model for CasterWheel {
     fn set_integer(&mut self, _vr: u32, _value: i32) {}
 
     fn initialize(&mut self, kind: FmuKind, experiment: &Experiment) -> Result<(), Problem> {
-        let Setup { params, x0, speed } = self.setup.clone();
+        let Setup {
+            params,
+            x0,
+            carrier,
+        } = self.setup.clone();
         params
             .validate()
             .map_err(|e| Problem::error(format!("parameters refused: {e}")))?;
@@ -388,21 +539,18 @@ impl Model for CasterWheel {
         self.start = experiment.start;
         match kind {
             FmuKind::CoSimulation => {
-                self.sim = Some(Simulation::new(
+                let mut sim = Simulation::new(
                     params,
-                    speed,
+                    carrier.v,
                     x0,
                     experiment.start,
                     experiment.tolerance,
-                ));
+                );
+                sim.set_carrier(carrier, self.rate);
+                self.sim = Some(sim);
             }
             FmuKind::ModelExchange => {
-                self.me = Some(ContinuousModel::new(
-                    params,
-                    Carrier::towed(speed),
-                    x0,
-                    experiment.start,
-                ));
+                self.me = Some(ContinuousModel::new(params, carrier, x0, experiment.start));
             }
         }
         Ok(())
@@ -425,8 +573,12 @@ impl Model for CasterWheel {
                 log.log(Category::Events, &describe_event(e));
             }
         };
-        sim.advance_to(target, &mut on_event)
-            .map_err(|e| Problem::discard(e.to_string()))
+        let result = sim.advance_to(target, &mut on_event);
+        // Input derivatives hold for one step: from here on the inputs are held at the values they reached.
+        if sim.carrier_rate() != Carrier::default() {
+            sim.set_carrier(sim.carrier(), Carrier::default());
+        }
+        result.map_err(|e| Problem::discard(e.to_string()))
     }
 
     #[inline]
@@ -518,21 +670,15 @@ impl Model for CasterWheel {
         let initializing = state == ModelState::InitializationMode;
         for &k in &knowns {
             let parameter = k.causality() == Causality::Parameter;
-            if state_index(k).is_none() && k != RealVar::V && !(parameter && initializing) {
+            if known_index(k).is_none() && !(parameter && initializing) {
                 return Err(Problem::error(format!(
-                    "{} refused as a known: directional derivatives are with respect to psi, Omega, qL and V, and \
-                     in Initialization Mode also the parameters",
+                    "{} refused as a known: directional derivatives are with respect to psi, Omega, qL and the \
+                     inputs, and in Initialization Mode also the parameters",
                     k.name()
                 )));
             }
         }
         let src = self.values(state);
-        let dynamics = Dynamics::new(*src.params);
-        let jacobian = dynamics.jacobian(src.region, src.speed, src.state);
-        let d_speed = dynamics.d_rhs_d_speed(src.state);
-        let tyre = Tyre::new(src.params).forces(src.region, src.state[QL]);
-        let q_over_sigma = src.state[QL] / src.params.sigma;
-        let d_alpha = 1.0 / (src.params.sigma * (1.0 + q_over_sigma * q_over_sigma));
         // ∂(unknown)/∂(parameter) by central differences, in the region of the unperturbed parameters.
         let by_parameter = |u: RealVar, k: RealVar| -> f64 {
             let p0 = src.params.get(k.name()).unwrap_or(f64::NAN);
@@ -544,41 +690,26 @@ impl Model for CasterWheel {
             };
             (at(p0 + h) - at(p0 - h)) / (2.0 * h)
         };
-        // ∂(unknown)/∂(known), row by row.
-        let partial = |u: RealVar, k: RealVar| -> Result<f64, Problem> {
-            if k.causality() == Causality::Parameter {
-                return Ok(by_parameter(u, k));
-            }
-            let column = state_index(k);
-            let on_ql = if column == Some(QL) { 1.0 } else { 0.0 };
-            Ok(match u {
-                _ if derivative_index(u).is_some() => {
-                    let row = derivative_index(u).unwrap_or(PSI);
-                    column.map_or(d_speed[row], |c| jacobian[(row, c)])
-                }
-                RealVar::psi | RealVar::Omega | RealVar::qL => f64::from(u8::from(state_index(u) == column)),
-                RealVar::F => tyre.dforce * on_ql,
-                RealVar::M => tyre.dtorque * on_ql,
-                RealVar::alpha => d_alpha * on_ql,
-                RealVar::q_crit | RealVar::muFz => 0.0,
-                _ => {
-                    return Err(Problem::error(format!(
-                        "{} refused as an unknown: directional derivatives are provided for the outputs, the \
-                         state derivatives and the calculated parameters",
-                        u.name()
-                    )))
-                }
-            })
-        };
-        let mut out = Vec::with_capacity(unknowns.len());
-        for &u in &unknowns {
-            let mut sum = 0.0;
-            for (&k, &dv) in knowns.iter().zip(dv_known) {
-                sum += partial(u, k)? * dv;
-            }
-            out.push(sum);
+        for ((&u, out), i) in unknowns.iter().zip(dv_unknown.iter_mut()).zip(0..) {
+            let row = sensitivity(&src, u).ok_or_else(|| {
+                Problem::error(format!(
+                    "{} refused as an unknown: directional derivatives are provided for the outputs, the \
+                     state derivatives and the calculated parameters",
+                    unknowns[i].name()
+                ))
+            })?;
+            *out = knowns
+                .iter()
+                .zip(dv_known)
+                .map(|(&k, &dv)| {
+                    let partial = match known_index(k) {
+                        Some(j) => row[j],
+                        None => by_parameter(u, k),
+                    };
+                    partial * dv
+                })
+                .sum();
         }
-        dv_unknown.copy_from_slice(&out);
         Ok(())
     }
 

@@ -18,8 +18,22 @@ pub const CONTINUOUS_TIME: &[(&str, &[&str])] = &[
     ("alpha", &["qL"]),
     ("regime", &[]),
     ("der(psi)", &["Omega"]),
-    ("der(Omega)", &["psi", "Omega", "qL"]),
-    ("der(qL)", &["V", "psi", "Omega", "qL"]),
+    (
+        "der(Omega)",
+        &["psi", "Omega", "qL", "a_x", "a_y", "theta", "theta_dot"],
+    ),
+    ("der(qL)", &["V", "V_y", "psi", "Omega", "qL"]),
+    // The loads go through dΩ/dt, which the carrier's acceleration and yaw feed directly (docs/coupling.md).
+    (
+        "F_x",
+        &["psi", "Omega", "qL", "a_x", "a_y", "theta", "theta_dot"],
+    ),
+    (
+        "F_y",
+        &["psi", "Omega", "qL", "a_x", "a_y", "theta", "theta_dot"],
+    ),
+    ("T_z", &["psi", "Omega", "theta", "theta_dot"]),
+    ("psi_rel", &["psi", "theta"]),
 ];
 
 /// What each initial unknown depends on in Initialization Mode, where the knowns are the input, the parameters
@@ -32,12 +46,37 @@ pub const INITIALIZATION: &[(&str, &[&str])] = &[
     ("q_crit", &["f2", "f3"]),
     ("muFz", &["f1", "f2", "f3"]),
     ("der(psi)", &["Omega"]),
+    ("der(Omega)", YAW_ACCELERATION),
     (
-        "der(Omega)",
-        &[
-            "m", "J_C", "k_t", "d_t", "f1", "f2", "f3", "m1", "m2", "m3", "m4", "l", "l_C", "psi",
-            "Omega", "qL",
-        ],
+        "der(qL)",
+        &["a", "sigma", "l", "V", "V_y", "psi", "Omega", "qL"],
     ),
-    ("der(qL)", &["a", "sigma", "l", "V", "psi", "Omega", "qL"]),
+    ("F_x", YAW_ACCELERATION),
+    ("F_y", YAW_ACCELERATION),
+    ("T_z", &["k_t", "d_t", "psi", "Omega", "theta", "theta_dot"]),
+    ("psi_rel", &["psi", "theta"]),
+];
+
+/// What dΩ/dt of eq. (1) depends on in Initialization Mode (the loads too: they contain m l_C dΩ/dt).
+const YAW_ACCELERATION: &[&str] = &[
+    "m",
+    "J_C",
+    "k_t",
+    "d_t",
+    "f1",
+    "f2",
+    "f3",
+    "m1",
+    "m2",
+    "m3",
+    "m4",
+    "l",
+    "l_C",
+    "a_x",
+    "a_y",
+    "theta",
+    "theta_dot",
+    "psi",
+    "Omega",
+    "qL",
 ];

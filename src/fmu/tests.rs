@@ -62,7 +62,9 @@ fn fixed_parameters_and_states_are_refused_after_initialization_but_the_input_is
     }
     i.set_real(&[RealVar::V.vr()], &[1.5]).unwrap();
     assert_eq!(real(&i, RealVar::V), 1.5);
-    for bad in [-0.1, f64::NAN, f64::INFINITY] {
+    // Any heading: a negative V is a carrier heading the other way (the rolling speed is checked when stepping).
+    i.set_real(&[RealVar::V.vr()], &[-0.1]).unwrap();
+    for bad in [f64::NAN, f64::INFINITY] {
         assert!(i
             .set_real(&[RealVar::V.vr()], &[bad])
             .unwrap_err()

@@ -2,7 +2,7 @@
 //! codegen), and the one place that maps each of them to the model. The matches below are exhaustive on purpose: a variable added to the XML that
 //! the model does not know is a compile error here.
 
-use crate::dynamics::{Dynamics, State, OMEGA, PSI, QL};
+use crate::dynamics::{Carrier, Dynamics, State, OMEGA, PSI, QL};
 use crate::params::Parameters;
 use crate::tyre::{Region, Tyre};
 
@@ -15,8 +15,8 @@ include!(concat!(env!("OUT_DIR"), "/variables.rs"));
 pub struct ValueSource<'a> {
     /// The parameters (possibly not yet validated, before initialization ends).
     pub params: &'a Parameters,
-    /// Towing speed V.
-    pub speed: f64,
+    /// The carrier's motion (the inputs).
+    pub carrier: Carrier,
     /// State (ψ, Ω, q_L).
     pub state: &'a State,
     /// Tyre region the outputs are computed with.
@@ -44,7 +44,16 @@ impl ValueSource<'_> {
             | RealVar::m4
             | RealVar::l
             | RealVar::l_C => p.get(var.name()).unwrap_or(f64::NAN),
-            RealVar::V => self.speed,
+            RealVar::V => self.carrier.v,
+            RealVar::V_y => self.carrier.v_y,
+            RealVar::a_x => self.carrier.a_x,
+            RealVar::a_y => self.carrier.a_y,
+            RealVar::theta => self.carrier.theta,
+            RealVar::theta_dot => self.carrier.theta_dot,
+            RealVar::F_x => self.loads().f_x,
+            RealVar::F_y => self.loads().f_y,
+            RealVar::T_z => self.loads().t_z,
+            RealVar::psi_rel => self.state[PSI] - self.carrier.theta,
             RealVar::psi => self.state[PSI],
             RealVar::Omega => self.state[OMEGA],
             RealVar::qL => self.state[QL],
@@ -55,9 +64,14 @@ impl ValueSource<'_> {
             RealVar::muFz => p.mu_fz(),
             RealVar::der_psi | RealVar::der_Omega | RealVar::der_qL => {
                 let index = derivative_index(var).expect("a derivative variable");
-                Dynamics::new(*p).rhs(self.region, self.speed, self.state)[index]
+                Dynamics::new(*p).rhs_carried(self.region, &self.carrier, self.state)[index]
             }
         }
+    }
+
+    /// The loads on the carrier at the king pin.
+    pub fn loads(&self) -> crate::dynamics::Loads {
+        Dynamics::new(*self.params).loads(self.region, &self.carrier, self.state)
     }
 
     /// The value of an Integer variable.
@@ -99,6 +113,26 @@ pub fn start_speed() -> f64 {
     RealVar::V.start().unwrap_or(0.0)
 }
 
+/// The start values of the carrier inputs of modelDescription.xml.
+pub fn start_carrier() -> Carrier {
+    Carrier::from_array(CARRIER_INPUTS.map(|v| v.start().unwrap_or(0.0)))
+}
+
+/// The carrier inputs, in the order of [`Carrier::as_array`].
+pub const CARRIER_INPUTS: [RealVar; 6] = [
+    RealVar::V,
+    RealVar::V_y,
+    RealVar::a_x,
+    RealVar::a_y,
+    RealVar::theta,
+    RealVar::theta_dot,
+];
+
+/// The position of an input among [`CARRIER_INPUTS`], if it is one.
+pub fn input_index(var: RealVar) -> Option<usize> {
+    CARRIER_INPUTS.iter().position(|v| *v == var)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -128,7 +162,7 @@ mod tests {
             assert!(p.set(v.name(), 1.0 + i as f64));
             let src = ValueSource {
                 params: &p,
-                speed: 0.0,
+                carrier: Carrier::default(),
                 state: &State::zeros(),
                 region: Region::AdhesionPos,
             };

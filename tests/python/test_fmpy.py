@@ -118,9 +118,9 @@ def test_larger_king_pin_damping_set_through_fmpy_makes_the_shimmy_decay(fmu, de
 
 
 def test_a_blow_up_ends_the_fmpy_run_at_the_last_valid_time(fmu):
-    # psi = 1.5 rad, Omega = 10 rad/s at V = 6 m/s: qL*Omega exceeds V cos(psi) and eq. (4) blows up.
+    # psi = 0, Omega = 20 rad/s, qL = 0.1 m at V = 2 m/s: qL*Omega exceeds the rolling speed and eq. (4) blows up.
     result = simulate_fmu(fmu, fmi_type="CoSimulation", stop_time=5.0, output_interval=1e-2,
-                          start_values={"psi": 1.5, "Omega": 10.0, "V": 6.0}, output=STATES)
+                          start_values={"Omega": 20.0, "qL": 0.1, "V": 2.0}, output=STATES)
     t_end = result["time"][-1]
     assert 0.0 < t_end < 5.0
     for name in STATES:

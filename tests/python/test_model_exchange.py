@@ -125,7 +125,7 @@ def test_cvode_into_the_blow_up_stops_at_the_domain_limit_with_finite_values():
     md = read_model_description(FMU)
     limit = 100 * float(next(v.start for v in md.modelVariables if v.name == "sigma"))
     result = simulate_fmu(FMU, fmi_type="ModelExchange", solver="CVode", stop_time=5.0, output_interval=1e-2,
-                          start_values={"psi": 1.5, "Omega": 10.0, "V": 6.0}, output=STATES)
+                          start_values={"Omega": 20.0, "qL": 0.1, "V": 2.0}, output=STATES)
     t_end = result["time"][-1]
     assert 0.0 < t_end < 5.0
     for name in STATES:

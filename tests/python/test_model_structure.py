@@ -20,6 +20,7 @@ FMU = os.environ.get("CASTER_WHEEL_FMU", str(ROOT / "target" / "fmu" / "CasterWh
 MD = read_model_description(FMU)
 VARS = {v.name: v for v in MD.modelVariables}
 STATES = ["psi", "Omega", "qL"]
+INPUTS = [v.name for v in MD.modelVariables if v.causality == "input"]
 Q_CRIT = 4181.35 / (3 * 3878.44)
 
 # Points in all four tyre regions, and next to the switching surfaces, where a known changes a quantity only by
@@ -101,11 +102,13 @@ def declared(unknown_list):
 
 def test_outputs_and_derivatives_declare_exactly_what_perturbations_change():
     want = declared(MD.outputs) | declared(MD.derivatives)
-    knowns = ["V"] + STATES
+    knowns = INPUTS + STATES
     got = perturbation_pattern(extract(FMU), list(want), knowns, "continuous")
     assert got == want
-    # Nothing is fed through from the input but dqL/dt.
-    assert [u for u, deps in want.items() if "V" in deps] == ["der(qL)"]
+    # Nothing is fed through from the speeds but dqL/dt; the carrier's acceleration and yaw feed dOmega/dt and so
+    # the loads directly (docs/coupling.md).
+    assert [u for u, deps in want.items() if deps & {"V", "V_y"}] == ["der(qL)"]
+    assert sorted(u for u, deps in want.items() if "a_y" in deps) == ["F_x", "F_y", "der(Omega)"]
 
 
 def test_initial_unknowns_declare_exactly_what_perturbations_change():
@@ -124,7 +127,7 @@ def test_directional_derivatives_are_nonzero_exactly_on_the_declared_dependencie
     got = {u: set() for u in reals}
     for point in POINTS[:4]:
         fmu = instance(unzipped, dict(point), "continuous")
-        for k in ["V"] + STATES:
+        for k in INPUTS + STATES:
             column = fmu.getDirectionalDerivative([VARS[u].valueReference for u in reals],
                                                   [VARS[k].valueReference], [1.0])
             got.update({u: got[u] | {k} for u, d in zip(reals, column) if d != 0.0})
@@ -194,13 +197,14 @@ def test_in_initialization_mode_directional_derivatives_cover_the_initial_unknow
 def test_in_initialization_mode_states_indicators_and_derivatives_are_the_initial_ones(unzipped):
     start = dict(psi=0.05, Omega=0.3, qL=0.02, V=1.2)
     fmu = instance(unzipped, start, "initialization")
-    x, z, dx = (ctypes.c_double * 3)(), (ctypes.c_double * 4)(), (ctypes.c_double * 3)()
+    x, z, dx = (ctypes.c_double * 3)(), (ctypes.c_double * 5)(), (ctypes.c_double * 3)()
     fmu.getContinuousStates(x, 3)
-    fmu.getEventIndicators(z, 4)
+    fmu.getEventIndicators(z, 5)
     fmu.getDerivatives(dx, 3)
     assert list(x) == [start[s] for s in STATES]
     limit = 100 * float(VARS["sigma"].start)
-    assert list(z) == [0.02, 0.02 - Q_CRIT, 0.02 + Q_CRIT, limit - 0.02]
+    # The fifth is the rolling speed u = V cos(psi) + V_y sin(psi).
+    assert list(z) == [0.02, 0.02 - Q_CRIT, 0.02 + Q_CRIT, limit - 0.02, 1.2 * np.cos(0.05)]
     initial = list(dx)
     fmu.exitInitializationMode()
     fmu.getDerivatives(dx, 3)
