@@ -133,6 +133,7 @@ fn memcheck() -> Result<(), String> {
         "fmu_cs",
         "properties",
         "alloc",
+        "carrier",
     ]
     .map(|t| format!("--test={t}"));
     run(cargo()
