@@ -301,8 +301,15 @@ impl Simulation {
             }
             let (dynamics, region) = (self.dynamics, self.active_region);
             let (carrier, rate, inputs_at) = (self.carrier, self.rate, self.inputs_at);
+            // Held inputs (the common case) need no extrapolation in every right-hand-side evaluation.
+            let ramping = rate != Carrier::default();
             let mut rhs = |t: f64, x: &State| {
-                dynamics.rhs_carried(region, &carrier.advanced(&rate, t - inputs_at), x)
+                let at = if ramping {
+                    carrier.advanced(&rate, t - inputs_at)
+                } else {
+                    carrier
+                };
+                dynamics.rhs_carried(region, &at, x)
             };
             if let Err(StepError::StepSizeUnderflow { t, h }) = self.integrator.step(&mut rhs) {
                 return Err(self.fail_at(SimError::Stalled { time: t, h }));
