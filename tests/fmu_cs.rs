@@ -9,10 +9,7 @@ use caster_wheel::analysis::periodic::limit_cycle;
 use caster_wheel::params::Parameters;
 use caster_wheel::signal::oscillation;
 use caster_wheel::simulation::Simulation;
-use caster_wheel::variables::{
-    start_speed, start_state, RealVar, DEFAULT_START_TIME, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME,
-    DEFAULT_TOLERANCE,
-};
+use caster_wheel::variables::{start_speed, start_state, RealVar, DEFAULT_TOLERANCE};
 use support::{Options, Steps, Trajectory};
 
 fn default_run(steps: Steps) -> Trajectory {
@@ -225,13 +222,7 @@ fn eight_threads_with_their_own_instances_give_the_sequential_results_bit_for_bi
 
 #[test]
 fn the_default_experiment_ends_on_the_limit_cycle_the_analysis_finds() {
-    let opts = Options {
-        tolerance: Some(DEFAULT_TOLERANCE),
-        start: DEFAULT_START_TIME,
-        stop: DEFAULT_STOP_TIME,
-        steps: Steps::Fixed(DEFAULT_STEP_SIZE),
-        ..Options::default()
-    };
+    let opts = Options::default_experiment();
     let traj = support::simulate(support::packaged(), &opts).unwrap();
     assert!(traj.stopped.is_none(), "{:?}", traj.stopped);
     let psi: Vec<f64> = traj.values.iter().map(|r| r[0]).collect();
@@ -261,13 +252,7 @@ fn the_default_experiment_ends_on_the_limit_cycle_the_analysis_finds() {
 /// writes it anew (only ever from the FMU before a change of the model).
 #[test]
 fn the_paper_s_model_is_bit_identical_to_the_recording_made_before_the_carrier_inputs() {
-    let opts = Options {
-        tolerance: Some(DEFAULT_TOLERANCE),
-        start: DEFAULT_START_TIME,
-        stop: DEFAULT_STOP_TIME,
-        steps: Steps::Fixed(DEFAULT_STEP_SIZE),
-        ..Options::default()
-    };
+    let opts = Options::default_experiment();
     let traj = support::simulate(support::packaged(), &opts).unwrap();
     let rows: Vec<String> = traj
         .values

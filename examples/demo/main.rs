@@ -16,10 +16,8 @@ use caster_wheel::analysis::periodic::limit_cycle;
 use caster_wheel::dynamics::{OMEGA, PSI};
 use caster_wheel::params::Parameters;
 use caster_wheel::signal::oscillation;
-use caster_wheel::variables::{
-    RealVar, DEFAULT_START_TIME, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, DEFAULT_TOLERANCE,
-};
-use support::{Options, Steps, RECORDED};
+use caster_wheel::variables::{RealVar, DEFAULT_STEP_SIZE};
+use support::{Options, RECORDED};
 
 /// The font of the figure (Debian's fonts-dejavu-core, which `cargo xtask demo` installs).
 const DEFAULT_FONT: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
@@ -35,13 +33,7 @@ fn main() -> Result<(), String> {
         _ => return Err("usage: demo <CasterWheel.fmu> <out.csv> [font.ttf]".to_owned()),
     };
     let import = support::import(fmu.as_ref())?;
-    let opts = Options {
-        tolerance: Some(DEFAULT_TOLERANCE),
-        start: DEFAULT_START_TIME,
-        stop: DEFAULT_STOP_TIME,
-        steps: Steps::Fixed(DEFAULT_STEP_SIZE),
-        ..Options::default()
-    };
+    let opts = Options::default_experiment();
     let started = Instant::now();
     let traj = support::simulate(&import, &opts)?;
     let wall = started.elapsed().as_secs_f64();

@@ -63,6 +63,22 @@ impl Default for Options {
     }
 }
 
+impl Options {
+    /// The DefaultExperiment of modelDescription.xml, as the README's main job runs it.
+    pub fn default_experiment() -> Options {
+        use caster_wheel::variables::{
+            DEFAULT_START_TIME, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, DEFAULT_TOLERANCE,
+        };
+        Options {
+            tolerance: Some(DEFAULT_TOLERANCE),
+            start: DEFAULT_START_TIME,
+            stop: DEFAULT_STOP_TIME,
+            steps: Steps::Fixed(DEFAULT_STEP_SIZE),
+            ..Options::default()
+        }
+    }
+}
+
 /// What came back.
 #[derive(Debug, Default)]
 pub struct Trajectory {
