@@ -283,3 +283,51 @@ fn ten_thousand_instantiate_free_cycles_do_not_grow_resident_memory() {
         "resident memory grew by {grown} bytes over 10,000 cycles"
     );
 }
+
+const CHILD_NULL_FUNCTIONS: &str = "CASTER_WHEEL_CHILD_NULL_FUNCTIONS";
+
+/// With no callback structure there is no logger to tell: the refusal goes to stderr. The call runs in a child
+/// process of this test binary, whose stderr is read back.
+#[test]
+fn instantiate_with_null_functions_says_why_on_stderr() {
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args([
+            "--ignored",
+            "--exact",
+            "child_instantiates_with_null_functions",
+            "--test-threads",
+            "1",
+            "--nocapture",
+        ])
+        .env(CHILD_NULL_FUNCTIONS, "1")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("CasterWheel: fmi2Instantiate: functions is NULL; no instance created"),
+        "{stderr}"
+    );
+}
+
+#[test]
+#[ignore = "the child process of instantiate_with_null_functions_says_why_on_stderr"]
+fn child_instantiates_with_null_functions() {
+    assert!(
+        std::env::var_os(CHILD_NULL_FUNCTIONS).is_some(),
+        "run by its parent test"
+    );
+    assert!(instantiate(
+        Some("x"),
+        fmi2Type_fmi2CoSimulation,
+        GUID,
+        None,
+        null(),
+        false
+    )
+    .is_null());
+}
