@@ -587,7 +587,7 @@ fn generate_enum(code: &mut String, enum_name: &str, value_type: &str, vars: &[&
         .collect();
     let _ = writeln!(
         code,
-        "    /// The variable with this value reference, if it is of this type.\n    pub const fn from_vr(vr: u32) -> Option<Self> {{\n        match vr {{\n{from_vr}            _ => None,\n        }}\n    }}\n}}\n"
+        "    /// The variable with this value reference, if it is of this type.\n    #[allow(clippy::match_single_binding)]\n    pub const fn from_vr(vr: u32) -> Option<Self> {{\n        match vr {{\n{from_vr}            _ => None,\n        }}\n    }}\n}}\n"
     );
 }
 
@@ -601,10 +601,10 @@ fn generate_code(root: &Element, vars: &[Variable], model_identifier: &str) -> S
             "CoSimulation modelIdentifier must be {model_identifier}"
         ));
     }
-    let me = root
-        .child("ModelExchange")
-        .unwrap_or_else(|| fail("no <ModelExchange> element"));
-    for (kind, el) in [("CoSimulation", cs), ("ModelExchange", me)] {
+    // Co-Simulation is required; Model Exchange is optional.
+    let me = root.child("ModelExchange");
+    let interfaces = [("CoSimulation", Some(cs)), ("ModelExchange", me)];
+    for (kind, el) in interfaces.iter().filter_map(|(k, e)| e.map(|e| (*k, e))) {
         if el.attr("modelIdentifier") != Some(model_identifier) {
             fail(&format!(
                 "{kind} modelIdentifier must be {model_identifier}"
@@ -614,10 +614,13 @@ fn generate_code(root: &Element, vars: &[Variable], model_identifier: &str) -> S
             fail("a Rust FMU allocates with Rust's allocator: canNotUseMemoryManagementFunctions must be true");
         }
     }
-    let indicators: usize = root
-        .attr("numberOfEventIndicators")
-        .and_then(|n| n.parse().ok())
-        .unwrap_or_else(|| fail("numberOfEventIndicators is missing"));
+    let indicators: usize = match root.attr("numberOfEventIndicators") {
+        Some(n) => n
+            .parse()
+            .unwrap_or_else(|_| fail("numberOfEventIndicators is not a number")),
+        None if me.is_none() => 0,
+        None => fail("numberOfEventIndicators is missing"),
+    };
     let exp = root
         .child("DefaultExperiment")
         .unwrap_or_else(|| fail("no <DefaultExperiment>"));
@@ -641,6 +644,7 @@ fn generate_code(root: &Element, vars: &[Variable], model_identifier: &str) -> S
     let _ = writeln!(code, "/// The GUID the importer must pass to `fmi2Instantiate`.\npub const GUID: &str = {guid:?};");
     let _ = writeln!(code, "/// The modelDescription.xml the FMU was built from, byte for byte.\npub const MODEL_DESCRIPTION: &str = include_str!({:?});",
         Path::new(&std::env::var("CARGO_MANIFEST_DIR").unwrap()).join("modelDescription.xml").display().to_string());
+    let _ = writeln!(code, "/// Whether the FMU has a `<ModelExchange>` interface.\npub const HAS_MODEL_EXCHANGE: bool = {};", me.is_some());
     let _ = writeln!(code, "/// `numberOfEventIndicators`.\npub const NUMBER_OF_EVENT_INDICATORS: usize = {indicators};");
     if categories != crate::LOG_CATEGORIES {
         fail(&format!(

@@ -195,7 +195,14 @@ fn instantiate<M: Model>(
     #[allow(non_upper_case_globals)]
     let kind = match fmu_type {
         fmi2Type_fmi2CoSimulation => FmuKind::CoSimulation,
-        fmi2Type_fmi2ModelExchange => FmuKind::ModelExchange,
+        fmi2Type_fmi2ModelExchange if M::MODEL_EXCHANGE => FmuKind::ModelExchange,
+        fmi2Type_fmi2ModelExchange => {
+            return Err((
+                logger,
+                "fmuType = fmi2ModelExchange refused: this FMU offers Co-Simulation only"
+                    .to_owned(),
+            ))
+        }
         other => {
             return Err((
                 logger,

@@ -42,6 +42,8 @@ pub trait Model: Sized {
     const DEFAULT_TOLERANCE: f64;
     /// Tolerances outside this range are clamped, with a warning.
     const TOLERANCE_RANGE: (f64, f64);
+    /// Whether the FMU offers Model Exchange as well as Co-Simulation.
+    const MODEL_EXCHANGE: bool = true;
     /// Number of continuous states (Model Exchange).
     const STATES: usize;
     /// Number of event indicators (Model Exchange).

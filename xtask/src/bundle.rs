@@ -1,5 +1,6 @@
-//! `cargo xtask bundle`: the FMU archive (FMI 2.0 §2.3): modelDescription.xml at the top, the shared library
-//! under `binaries/linux64/<modelIdentifier>.so`, and `documentation/index.html`.
+//! `cargo xtask bundle`: the FMU archives (FMI 2.0 §2.3) of the workspace's FMUs, the caster wheel and the strut:
+//! modelDescription.xml at the top, the shared library under `binaries/linux64/<modelIdentifier>.so`, and
+//! `documentation/index.html`.
 
 use std::io::Write as _;
 use std::path::PathBuf;
@@ -9,42 +10,82 @@ use zip::CompressionMethod;
 
 use crate::{cargo, docs, output_dir, root, run, setup, target_dir};
 
-/// Builds the release cdylib and writes `target/fmu/<modelIdentifier>.fmu`; returns its path.
+/// One FMU of the workspace: its package, the folder of its modelDescription.xml, its library's name, and whether
+/// its documentation page is the caster wheel's (with the analysis figures) or the generic one.
+struct FmuCrate {
+    package: &'static str,
+    dir: &'static str,
+    library: &'static str,
+    caster_page: bool,
+}
+
+const FMUS: [FmuCrate; 2] = [
+    FmuCrate {
+        package: "caster-wheel",
+        dir: "",
+        library: "libcaster_wheel.so",
+        caster_page: true,
+    },
+    FmuCrate {
+        package: "strut",
+        dir: "strut",
+        library: "libstrut.so",
+        caster_page: false,
+    },
+];
+
+/// Builds the release cdylibs of every FMU in one cargo call and writes `target/fmu/<modelIdentifier>.fmu` for
+/// each; returns the caster wheel's path (the others sit beside it).
 pub fn bundle() -> Result<PathBuf, String> {
+    Ok(bundle_all()?.remove(0))
+}
+
+/// [`bundle`], returning every FMU's path, the caster wheel's first.
+pub fn bundle_all() -> Result<Vec<PathBuf>, String> {
     setup::system(setup::Stage::Build)?;
-    run(cargo().args([
-        "build",
-        "--quiet",
-        "--release",
-        "--package",
-        "caster-wheel",
-        "--lib",
-    ]))?;
-    let xml_path = root().join("modelDescription.xml");
+    let mut build = cargo();
+    build.args(["build", "--quiet", "--release", "--lib"]);
+    for fmu in &FMUS {
+        build.args(["--package", fmu.package]);
+    }
+    run(&mut build)?;
+    FMUS.iter().map(package).collect()
+}
+
+fn package(fmu: &FmuCrate) -> Result<PathBuf, String> {
+    let xml_path = root().join(fmu.dir).join("modelDescription.xml");
     let xml =
         std::fs::read_to_string(&xml_path).map_err(|e| format!("{}: {e}", xml_path.display()))?;
     let description = docs::ModelDescription::parse(&xml)?;
-    let library = target_dir().join("release").join("libcaster_wheel.so");
+    let library = target_dir().join("release").join(fmu.library);
     let binary = std::fs::read(&library).map_err(|e| format!("{}: {e}", library.display()))?;
-    // The analysis figures committed under docs/analysis (made by `cargo xtask analyse`) go into the FMU's
-    // documentation next to the page that shows them.
+    // The analysis figures committed under docs/analysis (made by `cargo xtask analyse`) go into the caster
+    // wheel's documentation next to the page that shows them.
     let figure_dir = root().join("docs").join("analysis");
-    let mut figures: Vec<(String, Vec<u8>)> = std::fs::read_dir(&figure_dir)
-        .into_iter()
-        .flatten()
-        .flatten()
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x == "png"))
-        .filter_map(|p| {
-            Some((
-                p.file_name()?.to_string_lossy().into_owned(),
-                std::fs::read(&p).ok()?,
-            ))
-        })
-        .collect();
+    let mut figures: Vec<(String, Vec<u8>)> = if fmu.caster_page {
+        std::fs::read_dir(&figure_dir)
+            .into_iter()
+            .flatten()
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| p.extension().is_some_and(|x| x == "png"))
+            .filter_map(|p| {
+                Some((
+                    p.file_name()?.to_string_lossy().into_owned(),
+                    std::fs::read(&p).ok()?,
+                ))
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
     figures.sort();
     let names: Vec<&str> = figures.iter().map(|(n, _)| n.as_str()).collect();
-    let html = docs::index_html(&description, &names);
+    let html = if fmu.caster_page {
+        docs::index_html(&description, &names)
+    } else {
+        docs::generic_index_html(&description)
+    };
 
     let id = &description.model_identifier;
     let mut entries: Vec<(String, &[u8])> = vec![

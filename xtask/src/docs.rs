@@ -166,7 +166,8 @@ pub fn index_html(md: &ModelDescription, figures: &[&str]) -> String {
 <body>
 <h1>{name}: a towed caster wheel that shimmies</h1>
 <p>{description}</p>
-<p>FMI 2.0 Co-Simulation and Model Exchange (three event indicators; directional derivatives),
+<p>FMI 2.0 Co-Simulation and Model Exchange (five event indicators; directional derivatives; in Co-Simulation,
+input derivatives and output derivatives of order 1),
 <code>modelIdentifier</code> <code>{id}</code>, GUID <code>{guid}</code>.</p>
 
 <h2>The model</h2>
@@ -205,12 +206,21 @@ exceeds <i>V</i> cos &psi;). A step that leaves the domain |<i>q<sub>L</sub></i>
 <code>fmi2GetRealStatus(fmi2LastSuccessfulTime)</code> gives the last valid time and the outputs hold the last
 valid state.</p>
 
+<h2>On a moving carrier</h2>
+<p>The king pin may move in the plane and the carrier may turn: the inputs <code>V</code>, <code>V_y</code> (the
+king pin's velocity), <code>a_x</code>, <code>a_y</code> (its acceleration), <code>theta</code> and
+<code>theta_dot</code> (the carrier's yaw and rate). Eq. (4) then takes the rolling speed u = V cos &psi; + V_y sin
+&psi; and the lateral speed V sin &psi; &minus; V_y cos &psi;; eq. (1) acts on &psi; &minus; &theta; and gains the
+term m l_C (a_y cos &psi; &minus; a_x sin &psi;). The outputs <code>F_x</code>, <code>F_y</code>, <code>T_z</code>
+are the caster's loads on the carrier at the king pin. A step where u falls to 0 (the wheel would roll backwards)
+returns <code>fmi2Discard</code>. With the carrier inputs at zero this is the paper's model.</p>
+
 <h2>Default experiment</h2>
 <p>{experiment}</p>
 
 <h2>Parameters (paper Table 1 as start values)</h2>
 <table>{header}{parameters}</table>
-<h2>Input</h2>
+<h2>Inputs</h2>
 <table>{header}{inputs}</table>
 <h2>Outputs</h2>
 <p><code>psi</code>, <code>Omega</code> and <code>qL</code> are the states: set them before
@@ -229,5 +239,42 @@ valid state.</p>
         inputs = variable_rows(md, &["input"]),
         outputs = variable_rows(md, &["output"]),
         calculated = variable_rows(md, &["calculatedParameter"]),
+    )
+}
+
+/// The documentation page of an FMU with no page of its own: its description and its variables.
+pub fn generic_index_html(md: &ModelDescription) -> String {
+    let experiment: String = md
+        .default_experiment
+        .iter()
+        .map(|(k, v)| format!("<code>{}</code> = {}; ", escape(k), escape(v)))
+        .collect();
+    let header =
+        "<tr><th>name</th><th>vr</th><th>type</th><th>unit</th><th>start</th><th>variability</th>\
+                  <th>description</th></tr>\n";
+    format!(
+        r#"<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{name}</title><style>{STYLE}</style></head>
+<body>
+<h1>{name}</h1>
+<p>{description}</p>
+<p>FMI 2.0 Co-Simulation, <code>modelIdentifier</code> <code>{id}</code>, GUID <code>{guid}</code>.</p>
+<h2>Default experiment</h2>
+<p>{experiment}</p>
+<h2>Parameters</h2>
+<table>{header}{parameters}</table>
+<h2>Inputs</h2>
+<table>{header}{inputs}</table>
+<h2>Outputs</h2>
+<table>{header}{outputs}</table>
+</body></html>
+"#,
+        name = escape(&md.model_name),
+        description = escape(&md.description),
+        id = escape(&md.model_identifier),
+        guid = escape(&md.guid),
+        parameters = variable_rows(md, &["parameter"]),
+        inputs = variable_rows(md, &["input"]),
+        outputs = variable_rows(md, &["output"]),
     )
 }

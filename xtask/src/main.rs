@@ -1,6 +1,6 @@
 //! `cargo xtask <command>`: the project's automation.
 //!
-//! - `bundle`: release build of the cdylib, packaged as `target/fmu/CasterWheel.fmu`.
+//! - `bundle`: release build of the cdylibs, packaged as `target/fmu/CasterWheel.fmu` and `target/fmu/Strut.fmu`.
 //! - `demo`: bundle, then run the default experiment through the FMU's C ABI and draw its figure (the README's
 //!   first command).
 //! - `test`: set the machine up, bundle, then run every Rust and Python test (the README's second command),
@@ -195,7 +195,11 @@ fn analyse() -> Result<(), String> {
 fn main() -> ExitCode {
     let command = std::env::args().nth(1).unwrap_or_default();
     let result = match command.as_str() {
-        "bundle" => bundle::bundle().map(|fmu| println!("{}", fmu.display())),
+        "bundle" => bundle::bundle_all().map(|fmus| {
+            for fmu in fmus {
+                println!("{}", fmu.display());
+            }
+        }),
         "demo" => demo(),
         "test" => test(),
         "memcheck" => bundle::bundle().and_then(|_| memcheck()),
