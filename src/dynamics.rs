@@ -78,6 +78,13 @@ impl Carrier {
         Carrier::from_array(std::array::from_fn(|i| u[i] + r[i] * dt))
     }
 
+    /// The carrier with input `i` (in the order of [`Carrier::as_array`]) replaced by `value`.
+    pub fn with_input(&self, i: usize, value: f64) -> Carrier {
+        let mut u = self.as_array();
+        u[i] = value;
+        Carrier::from_array(u)
+    }
+
     /// The rolling speed u = v_J · e_t of the wheel (positive when it rolls forwards), at yaw `psi`.
     pub fn rolling_speed(&self, psi: f64) -> f64 {
         let (sin, cos) = psi.sin_cos();

@@ -145,7 +145,9 @@ pub struct Simulation {
     /// The carrier's motion at [`Simulation::inputs_at`] (the paper's model: [`Carrier::towed`]).
     carrier: Carrier,
     /// How fast each input changes within a step (the master's input derivatives; zero: held).
-    rate: Carrier,
+    /// How fast each input changes within a step (the master's input derivatives); `None` while they are held,
+    /// so that held inputs, the common case, cost no extrapolation.
+    rate: Option<Carrier>,
     /// The time the inputs were given at.
     inputs_at: f64,
     /// The region the integrator integrates with, at its own time.
@@ -177,7 +179,7 @@ impl Simulation {
         Simulation {
             dynamics,
             carrier,
-            rate: Carrier::default(),
+            rate: None,
             inputs_at: t0,
             active_region: region,
             dense_region: region,
@@ -218,13 +220,19 @@ impl Simulation {
 
     /// The carrier's motion at the communication time (the inputs advanced by their rates).
     pub fn carrier(&self) -> Carrier {
-        self.carrier
-            .advanced(&self.rate, self.time - self.inputs_at)
+        self.carrier_at(self.time)
     }
 
-    /// The rates the inputs change at.
+    /// The rates the inputs change at (zero while they are held).
     pub fn carrier_rate(&self) -> Carrier {
-        self.rate
+        self.rate.unwrap_or_default()
+    }
+
+    /// Holds the inputs from the communication time on at the values they have reached.
+    pub fn hold_carrier(&mut self) {
+        if self.rate.is_some() {
+            self.set_carrier(self.carrier(), Carrier::default());
+        }
     }
 
     /// Number of located events so far.
@@ -248,13 +256,14 @@ impl Simulation {
             v: speed,
             ..self.carrier()
         };
-        self.set_carrier(carrier, self.rate);
+        self.set_carrier(carrier, self.carrier_rate());
     }
 
     /// Changes the inputs from the communication time on: `carrier` there, changing at `rate` (zero: held). The
     /// integrator, which may be ahead, goes back to the communication point and restarts there with the new
     /// inputs (its step-size history is kept).
     pub fn set_carrier(&mut self, carrier: Carrier, rate: Carrier) {
+        let rate = (rate != Carrier::default()).then_some(rate);
         if carrier == self.carrier() && rate == self.rate {
             return;
         }
@@ -273,7 +282,10 @@ impl Simulation {
 
     /// The carrier's motion at time `t`.
     fn carrier_at(&self, t: f64) -> Carrier {
-        self.carrier.advanced(&self.rate, t - self.inputs_at)
+        match &self.rate {
+            Some(rate) => self.carrier.advanced(rate, t - self.inputs_at),
+            None => self.carrier,
+        }
     }
 
     /// The loads on the carrier at the communication time.
@@ -301,13 +313,10 @@ impl Simulation {
             }
             let (dynamics, region) = (self.dynamics, self.active_region);
             let (carrier, rate, inputs_at) = (self.carrier, self.rate, self.inputs_at);
-            // Held inputs (the common case) need no extrapolation in every right-hand-side evaluation.
-            let ramping = rate != Carrier::default();
             let mut rhs = |t: f64, x: &State| {
-                let at = if ramping {
-                    carrier.advanced(&rate, t - inputs_at)
-                } else {
-                    carrier
+                let at = match &rate {
+                    Some(rate) => carrier.advanced(rate, t - inputs_at),
+                    None => carrier,
                 };
                 dynamics.rhs_carried(region, &at, x)
             };
@@ -556,7 +565,7 @@ impl Simulation {
             .carrier
             .as_array()
             .into_iter()
-            .chain(self.rate.as_array());
+            .chain(self.carrier_rate().as_array());
         if !inputs.chain([self.inputs_at]).all(f64::is_finite)
             || !self.time.is_finite()
             || !self.state.iter().all(|x| x.is_finite())
@@ -617,7 +626,7 @@ impl Persist for Simulation {
         Ok(Simulation {
             dynamics: Dynamics::new(Parameters::load(r)?),
             carrier: Carrier::load(r)?,
-            rate: Carrier::load(r)?,
+            rate: Option::load(r)?,
             inputs_at: f64::load(r)?,
             active_region: Region::load(r)?,
             dense_region: Region::load(r)?,

@@ -136,23 +136,6 @@ fn child_process_restores_a_state() {
     std::fs::write(out_file, out).unwrap();
 }
 
-/// FNV-1a 64, written again here to forge bytes whose only fault is the one under test.
-fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in bytes {
-        h ^= u64::from(*b);
-        h = h.wrapping_mul(0x100_0000_01b3);
-    }
-    h
-}
-
-fn reseal(mut bytes: Vec<u8>) -> Vec<u8> {
-    let n = bytes.len() - 8;
-    let sum = fnv1a(&bytes[..n]);
-    bytes[n..].copy_from_slice(&sum.to_le_bytes());
-    bytes
-}
-
 #[test]
 fn bad_bytes_are_refused_with_a_reason_and_leave_the_instance_unchanged() {
     let (mut inst, name) = instance(true);
@@ -167,8 +150,8 @@ fn bad_bytes_are_refused_with_a_reason_and_leave_the_instance_unchanged() {
     let mut other_model = good.clone();
     other_model[24 + 1] ^= 0x01;
     let mut cases: Vec<(Vec<u8>, &str)> = vec![
-        (reseal(other_version), "format version"),
-        (reseal(other_model), "GUID"),
+        (support::reseal(other_version), "format version"),
+        (support::reseal(other_model), "GUID"),
         (good[..good.len() - 1].to_vec(), "truncated"),
         (good[..40].to_vec(), "truncated"),
         ([good.as_slice(), &[0]].concat(), "too long"),

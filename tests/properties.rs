@@ -237,9 +237,8 @@ unsafe fn error_state_bytes(c: fmi2Component) -> Vec<c_char> {
         lib().fmi2FreeFMUstate(c, &mut s);
         let mut bytes: Vec<u8> = raw.iter().map(|b| *b as u8).collect();
         // The state field is the second byte of the body; Error is the ninth state.
-        bytes[body_offset() + 1] = 8;
-        let sum = fnv1a(&bytes[..size - 8]);
-        bytes[size - 8..].copy_from_slice(&sum.to_le_bytes());
+        bytes[support::state_body_offset() + 1] = 8;
+        let bytes = support::reseal(bytes);
         bytes.iter().map(|b| *b as c_char).collect()
     }
 }
@@ -405,18 +404,6 @@ proptest! {
     }
 }
 
-/// FNV-1a 64 as the envelope uses it, so that edits to the body can be resealed.
-fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, b| {
-        (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3)
-    })
-}
-
-/// Where the body starts: magic, version, GUID length and GUID, body length.
-fn body_offset() -> usize {
-    8 + 8 + 8 + caster_wheel::variables::GUID.len() + 8
-}
-
 proptest! {
     /// Edits inside the body with the checksum made to match again: the body parser and the consistency
     /// checks see the garbage. Whatever they let through must restore into an instance that still answers
@@ -440,7 +427,7 @@ proptest! {
             let mut bytes = vec![0 as c_char; size];
             lib().fmi2SerializeFMUstate(inst.c, s, bytes.as_mut_ptr(), size);
             let mut forged: Vec<u8> = bytes.iter().map(|b| *b as u8).collect();
-            let body = body_offset()..size - 8;
+            let body = support::state_body_offset()..size - 8;
             for (at, byte) in &edits {
                 forged[body.start + at.index(body.len())] = *byte;
             }
@@ -448,8 +435,7 @@ proptest! {
                 let at: Vec<(usize, u8)> = edits.iter().map(|(i, b)| (i.index(body.len()), *b)).collect();
                 eprintln!("forging {at:?}");
             }
-            let sum = fnv1a(&forged[..size - 8]);
-            forged[size - 8..].copy_from_slice(&sum.to_le_bytes());
+            let forged = support::reseal(forged);
             let raw: Vec<c_char> = forged.iter().map(|b| *b as c_char).collect();
             let before = inst.get_real(&outputs).1;
             // Into the existing handle: a refusal must leave it as it was.

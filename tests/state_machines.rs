@@ -377,14 +377,7 @@ unsafe fn state_bytes(c: fmi2Component) -> Option<Vec<c_char>> {
 /// Offset of the state-machine byte in a serialized state: magic, version, GUID length and GUID, body length,
 /// then the body, whose first byte is the interface and second the state (README, "FMU state").
 fn state_byte_offset() -> usize {
-    8 + 8 + 8 + GUID.len() + 8 + 1
-}
-
-/// The FNV-1a 64 checksum the envelope ends with, computed here on its own.
-fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, b| {
-        (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3)
-    })
+    support::state_body_offset() + 1
 }
 
 /// The position of each state in the FMU's serialized state field (the order of FMI 2.0's state list).
@@ -418,9 +411,7 @@ fn force_state(inst: &Inst, state: S) {
             .map(|b| *b as u8)
             .collect();
         bytes[state_byte_offset()] = code(state);
-        let n = bytes.len() - 8;
-        let sum = fnv1a(&bytes[..n]);
-        bytes[n..].copy_from_slice(&sum.to_le_bytes());
+        let bytes = support::reseal(bytes);
         let raw: Vec<c_char> = bytes.iter().map(|b| *b as c_char).collect();
         let mut s: fmi2FMUstate = null_mut();
         assert_eq!(

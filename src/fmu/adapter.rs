@@ -166,7 +166,7 @@ impl CasterWheel {
         self.sim.as_ref()
     }
 
-    fn values(&self, _state: ModelState) -> ValueSource<'_> {
+    fn values(&self) -> ValueSource<'_> {
         if let Some(me) = &self.me {
             return ValueSource {
                 params: &me.dynamics().params,
@@ -369,7 +369,7 @@ impl Model for CasterWheel {
     const GUID: &'static str = GUID;
     const MODEL_IDENTIFIER: &'static str = MODEL_IDENTIFIER;
     const STATE_MAGIC: [u8; 8] = *b"CWSTATE\0";
-    const STATE_VERSION: u64 = 3;
+    const STATE_VERSION: u64 = 4;
     const DEFAULT_START_TIME: f64 = DEFAULT_START_TIME;
     const DEFAULT_TOLERANCE: f64 = DEFAULT_TOLERANCE;
     const TOLERANCE_RANGE: (f64, f64) = TOLERANCE_RANGE;
@@ -393,22 +393,27 @@ impl Model for CasterWheel {
         unknown_reference(vr, type_name)
     }
 
-    fn get_real(&self, vr: u32, state: ModelState) -> Result<f64, Problem> {
-        Ok(self.values(state).real(real_var(vr)?))
+    fn get_real(&self, vr: u32, _state: ModelState) -> Result<f64, Problem> {
+        Ok(self.values().real(real_var(vr)?))
     }
 
     /// One look-up of where the values come from for all of them.
-    fn get_reals(&self, vrs: &[u32], values: &mut [f64], state: ModelState) -> Result<(), Problem> {
-        let source = self.values(state);
+    fn get_reals(
+        &self,
+        vrs: &[u32],
+        values: &mut [f64],
+        _state: ModelState,
+    ) -> Result<(), Problem> {
+        let source = self.values();
         for (value, &vr) in values.iter_mut().zip(vrs) {
             *value = source.real(real_var(vr)?);
         }
         Ok(())
     }
 
-    fn get_integer(&self, vr: u32, state: ModelState) -> Result<i32, Problem> {
+    fn get_integer(&self, vr: u32, _state: ModelState) -> Result<i32, Problem> {
         let var = IntegerVar::from_vr(vr).ok_or_else(|| unknown_reference(vr, "Integer"))?;
-        Ok(self.values(state).integer(var))
+        Ok(self.values().integer(var))
     }
 
     fn check_real(&self, vr: u32, value: f64, state: ModelState) -> Result<(), Problem> {
@@ -425,18 +430,13 @@ impl Model for CasterWheel {
             }
             Causality::Input => {
                 let Some(i) = input_index(var) else { return };
-                let with = |c: Carrier| {
-                    let mut u = c.as_array();
-                    u[i] = value;
-                    Carrier::from_array(u)
-                };
-                self.setup.carrier = with(self.setup.carrier);
+                self.setup.carrier = self.setup.carrier.with_input(i, value);
                 if let Some(sim) = &mut self.sim {
                     let rate = sim.carrier_rate();
-                    sim.set_carrier(with(sim.carrier()), rate);
+                    sim.set_carrier(sim.carrier().with_input(i, value), rate);
                 }
                 if let Some(me) = &mut self.me {
-                    me.carrier = with(me.carrier);
+                    me.carrier = me.carrier.with_input(i, value);
                 }
             }
             _ => {
@@ -469,17 +469,12 @@ impl Model for CasterWheel {
         let Some(i) = RealVar::from_vr(vr).and_then(input_index) else {
             return;
         };
-        let with = |c: Carrier| {
-            let mut u = c.as_array();
-            u[i] = value;
-            Carrier::from_array(u)
-        };
         match &mut self.sim {
             Some(sim) => {
-                let (carrier, rate) = (sim.carrier(), with(sim.carrier_rate()));
+                let (carrier, rate) = (sim.carrier(), sim.carrier_rate().with_input(i, value));
                 sim.set_carrier(carrier, rate);
             }
-            None => self.rate = with(self.rate),
+            None => self.rate = self.rate.with_input(i, value),
         }
     }
 
@@ -497,7 +492,7 @@ impl Model for CasterWheel {
                 var.name()
             )));
         }
-        let src = self.values(ModelState::StepComplete);
+        let src = self.values();
         let row = sensitivity(&src, var)
             .ok_or_else(|| Problem::error(format!("{}: no output derivative", var.name())))?;
         let x_dot = sim
@@ -575,9 +570,7 @@ impl Model for CasterWheel {
         };
         let result = sim.advance_to(target, &mut on_event);
         // Input derivatives hold for one step: from here on the inputs are held at the values they reached.
-        if sim.carrier_rate() != Carrier::default() {
-            sim.set_carrier(sim.carrier(), Carrier::default());
-        }
+        sim.hold_carrier();
         result.map_err(|e| Problem::discard(e.to_string()))
     }
 
@@ -678,7 +671,7 @@ impl Model for CasterWheel {
                 )));
             }
         }
-        let src = self.values(state);
+        let src = self.values();
         // ∂(unknown)/∂(parameter) by central differences, in the region of the unperturbed parameters.
         let by_parameter = |u: RealVar, k: RealVar| -> f64 {
             let p0 = src.params.get(k.name()).unwrap_or(f64::NAN);

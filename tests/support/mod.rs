@@ -121,6 +121,23 @@ impl Trajectory {
     }
 }
 
+/// Where the body of a serialized FMU state starts: the magic, the version, the GUID's length and the GUID, the
+/// body's length (README, "FMU state"). The body's first byte is the interface, its second the state.
+pub fn state_body_offset() -> usize {
+    8 + 8 + 8 + caster_wheel::variables::GUID.len() + 8
+}
+
+/// Serialized-state bytes with their FNV-1a 64 checksum made to match again after an edit: FNV-1a written again
+/// here, so that forged bytes have only the fault under test.
+pub fn reseal(mut bytes: Vec<u8>) -> Vec<u8> {
+    let n = bytes.len() - 8;
+    let sum = bytes[..n].iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3)
+    });
+    bytes[n..].copy_from_slice(&sum.to_le_bytes());
+    bytes
+}
+
 /// Messages by instance name: the importer's logger forwards to the `log` crate with the instance name as target,
 /// and tests run in parallel, so each run uses its own name.
 static MESSAGES: Mutex<Option<HashMap<String, Log>>> = Mutex::new(None);

@@ -131,6 +131,18 @@ const STYLE: &str = "body{font-family:sans-serif;max-width:60em;margin:2em auto;
 table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:.25em .6em;text-align:left}\
 th{background:#eee}pre{background:#f6f6f6;padding:.8em;overflow-x:auto}";
 
+/// The header row of the variable tables.
+const TABLE_HEADER: &str = "<tr><th>name</th><th>vr</th><th>type</th><th>unit</th><th>start</th>\
+                            <th>variability</th><th>description</th></tr>\n";
+
+/// The DefaultExperiment as one line of `key = value` pairs.
+fn experiment_line(md: &ModelDescription) -> String {
+    md.default_experiment
+        .iter()
+        .map(|(k, v)| format!("<code>{}</code> = {}; ", escape(k), escape(v)))
+        .collect()
+}
+
 /// The documentation page.
 pub fn index_html(md: &ModelDescription, figures: &[&str]) -> String {
     let caption = |name: &str| {
@@ -152,14 +164,8 @@ pub fn index_html(md: &ModelDescription, figures: &[&str]) -> String {
     } else {
         format!("<h2>Analysis</h2>\n{figures}")
     };
-    let experiment: String = md
-        .default_experiment
-        .iter()
-        .map(|(k, v)| format!("<code>{}</code> = {}; ", escape(k), escape(v)))
-        .collect();
-    let header =
-        "<tr><th>name</th><th>vr</th><th>type</th><th>unit</th><th>start</th><th>variability</th>\
-                  <th>description</th></tr>\n";
+    let experiment = experiment_line(md);
+    let header = TABLE_HEADER;
     format!(
         r#"<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{name}</title><style>{STYLE}</style></head>
@@ -244,14 +250,8 @@ returns <code>fmi2Discard</code>. With the carrier inputs at zero this is the pa
 
 /// The documentation page of an FMU with no page of its own: its description and its variables.
 pub fn generic_index_html(md: &ModelDescription) -> String {
-    let experiment: String = md
-        .default_experiment
-        .iter()
-        .map(|(k, v)| format!("<code>{}</code> = {}; ", escape(k), escape(v)))
-        .collect();
-    let header =
-        "<tr><th>name</th><th>vr</th><th>type</th><th>unit</th><th>start</th><th>variability</th>\
-                  <th>description</th></tr>\n";
+    let experiment = experiment_line(md);
+    let header = TABLE_HEADER;
     format!(
         r#"<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{name}</title><style>{STYLE}</style></head>
