@@ -6,6 +6,7 @@
 //! the piecewise-polynomial force and aligning torque of eqs. (5)-(6).
 //!
 //! - [`analysis`]: the paper's normal form, Galerkin cycles and periodic orbits with Floquet multipliers.
+//! - [`coupled`]: the caster on a laterally flexible strut, monolithic: the co-simulations' reference.
 //! - [`params`]: the parameters of Table 1, validated once.
 //! - [`tyre`]: F(q_L), M(q_L), the regions and the switching surfaces.
 //! - [`dynamics`]: the right-hand side and its Jacobian.
@@ -19,6 +20,7 @@
 //!   model the generic runtime's (`fmi-runtime`, which holds the C ABI: the only code that touches raw pointers).
 
 pub mod analysis;
+pub mod coupled;
 pub mod dynamics;
 pub mod fmu;
 pub mod integrator;

@@ -1,7 +1,7 @@
 //! The caster on a moving carrier, each property against something independent (docs/coupling.md):
 //! - rotation invariance: a yawed carrier towed along its own axis gives the straight-towing run in psi - theta;
-//! - a monolithic model of the caster on a laterally flexible strut, from the Lagrangian, integrated with the
-//!   project's DOP853 and its own event location; the loads equal the tyre force minus the rate of change of the
+//! - a monolithic model of the caster on a laterally flexible strut, from the Lagrangian (`caster_wheel::coupled`),
+//!   integrated with the project's DOP853 and its own event location; the loads equal the tyre force minus the rate of change of the
 //!   caster's momentum, by finite differences of that solution;
 //! - the packaged FMU coupled to a strut in this file's own master: Jacobi with held values converges to the
 //!   monolithic solution at order 1, with the input and output derivatives at order 2;
@@ -9,8 +9,8 @@
 
 mod support;
 
+use caster_wheel::coupled::{Strut, StrutCaster};
 use caster_wheel::dynamics::{Carrier, Dynamics, State, OMEGA, PSI, QL};
-use caster_wheel::integrator::{bisect, Dop853, Tolerances};
 use caster_wheel::params::Parameters;
 use caster_wheel::tyre::Region;
 use caster_wheel::variables::RealVar;
@@ -103,73 +103,17 @@ fn a_yawed_carrier_towed_along_its_axis_gives_the_straight_run_in_the_relative_y
 const STRUT: (f64, f64, f64) = (50.0, 30.0, 20_000.0);
 const SPEED: f64 = 1.0;
 
-/// The caster on the laterally flexible strut, from the Lagrangian of (y, psi) with the tyre's virtual work
-/// (docs/coupling.md):
-///   (m_s + m) y'' − m l_C cos(psi) Omega' = F cos(psi) − m l_C Omega² sin(psi) − c_s y' − k_s y
-///   −m l_C cos(psi) y'' + (J_C + m l_C²) Omega' = M − l F − d_t Omega − k_t psi
-/// and eq. (4) with V_y = y'. State (y, y', psi, Omega, qL).
-fn monolithic_rhs(d: &Dynamics, region: Region, z: &SVector<f64, 5>) -> SVector<f64, 5> {
-    let p = &d.params;
+/// The caster on the laterally flexible strut from the Lagrangian of (y, psi) (`caster_wheel::coupled`, derived
+/// independently of the FMU's Newton–Euler loads).
+fn strut_caster() -> StrutCaster {
     let (m_s, c_s, k_s) = STRUT;
-    let (y, yd, psi, omega, q) = (z[0], z[1], z[2], z[3], z[4]);
-    let (sin, cos) = psi.sin_cos();
-    let t = d.tyre.forces(region, q);
-    let a11 = m_s + p.m;
-    let a12 = -p.m * p.l_c * cos;
-    let a22 = p.j_c + p.m * p.l_c * p.l_c;
-    let b1 = t.force * cos - p.m * p.l_c * omega * omega * sin - c_s * yd - k_s * y;
-    let b2 = t.torque - p.l * t.force - p.d_t * omega - p.k_t * psi;
-    let det = a11 * a22 - a12 * a12;
-    let ydd = (b1 * a22 - a12 * b2) / det;
-    let omega_dot = (a11 * b2 - a12 * b1) / det;
-    let u = SPEED * cos + yd * sin;
-    let w = SPEED * sin - yd * cos;
-    SVector::<f64, 5>::from([
-        yd,
-        ydd,
-        omega,
-        omega_dot,
-        w - (p.a - p.l) * omega + q / p.sigma * (q * omega - u),
-    ])
+    StrutCaster::new(Parameters::default(), Strut { m_s, c_s, k_s }, SPEED)
 }
 
-/// The monolithic solution at the times `at` (increasing), with crossings of the tyre's surfaces located on the
-/// dense output and the integration restarted there in the new region.
+/// The monolithic solution from psi = 0.01 at the times `at` (increasing).
 fn monolithic(at: &[f64]) -> Vec<SVector<f64, 5>> {
-    let d = Dynamics::new(Parameters::default());
-    let qc = d.tyre.q_crit;
     let z0 = SVector::<f64, 5>::from([0.0, 0.0, 0.01, 0.0, 0.0]);
-    let tol = Tolerances {
-        rtol: 1e-12,
-        atol: SVector::<f64, 5>::from([1e-4, 1e-3, 0.1, 1.0, 0.01]) * 1e-12,
-    };
-    let mut region = Region::of(z0[4], qc);
-    let rhs = |region: Region| move |_t: f64, z: &SVector<f64, 5>| monolithic_rhs(&d, region, z);
-    let mut rk = Dop853::new(0.0, z0, rhs(region)(0.0, &z0), tol);
-    let mut out = Vec::new();
-    let mut next = 0;
-    while next < at.len() {
-        rk.step(&mut rhs(region)).unwrap();
-        let dense = *rk.dense().unwrap();
-        let outside = |t: f64| Region::of(dense.eval_component(t, 4), qc) != region;
-        let crossing = (1..=8)
-            .map(|i| dense.t_start() + (dense.t_end() - dense.t_start()) * i as f64 / 8.0)
-            .find(|&t| outside(t));
-        let t_valid = match crossing {
-            Some(t_hit) => bisect(dense.t_start(), t_hit, 1e-14, outside).1,
-            None => dense.t_end(),
-        };
-        while next < at.len() && at[next] <= t_valid {
-            out.push(dense.eval(at[next]));
-            next += 1;
-        }
-        if crossing.is_some() {
-            let z = dense.eval(t_valid);
-            region = Region::of(z[4], qc);
-            rk.restart(t_valid, z, rhs(region)(t_valid, &z));
-        }
-    }
-    out
+    strut_caster().solve(z0, at, 1e-12).unwrap()
 }
 
 #[test]
@@ -200,7 +144,7 @@ fn the_loads_are_the_tyre_force_minus_the_rate_of_change_of_the_caster_s_momentu
         let carrier = Carrier {
             v: SPEED,
             v_y: z[1][1],
-            a_y: monolithic_rhs(&d, region, &z[1])[1],
+            a_y: strut_caster().rhs(region, &z[1])[1],
             ..Carrier::default()
         };
         let loads = d.loads(region, &carrier, &x);

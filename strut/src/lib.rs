@@ -79,6 +79,10 @@ fn unknown(vr: u32, type_name: &str) -> Problem {
     ))
 }
 
+fn var_is_parameter(vr: u32) -> bool {
+    RealVar::from_vr(vr).is_some_and(|v| v.causality() == Causality::Parameter)
+}
+
 fn only_co_simulation() -> Problem {
     Problem::error("the strut offers Co-Simulation only")
 }
@@ -104,6 +108,7 @@ impl Model for Strut {
     const STATES: usize = 0;
     const EVENT_INDICATORS: usize = 0;
     const MAX_INPUT_DERIVATIVE_ORDER: i32 = 1;
+    const MAX_OUTPUT_DERIVATIVE_ORDER: i32 = 1;
 
     fn new() -> Strut {
         Strut {
@@ -188,7 +193,10 @@ impl Model for Strut {
             Some(RealVar::V_y) => self.state[1] = value,
             _ => {}
         }
-        self.propagator = None;
+        // The propagator depends on the parameters only: the input changes at every step.
+        if var_is_parameter(vr) {
+            self.propagator = None;
+        }
     }
 
     fn check_integer(&self, vr: u32, _value: i32, _state: ModelState) -> Result<(), Problem> {
@@ -226,8 +234,11 @@ impl Model for Strut {
     /// (an input derivative holds for one step).
     fn do_step<L: Log>(&mut self, target: f64, _log: &L) -> Result<(), Problem> {
         let h = target - self.time;
+        // Steps between communication points t_k = t_0 + k h differ by the round-off of t; a step that close is
+        // the same step (the difference is below what the time itself resolves).
+        let same = |step: f64| (step - h).abs() <= 4.0 * f64::EPSILON * target.abs().max(h.abs());
         let propagator = match self.propagator {
-            Some((step, p)) if step == h => p,
+            Some((step, p)) if same(step) => p,
             _ => {
                 let p = (self.params.system() * h).exp();
                 self.propagator = Some((h, p));
@@ -267,17 +278,58 @@ impl Model for Strut {
         Err(only_co_simulation())
     }
 
+    /// The outputs are linear in (y, y', F): the only partial a master can ask for is ∂a_y/∂F_y = 1/m_s (the
+    /// feedthrough); the parameters' partials are not offered.
     fn directional_derivative(
         &self,
         _state: ModelState,
-        _unknowns: &[u32],
-        _knowns: &[u32],
-        _seed: &[f64],
-        _out: &mut [f64],
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
     ) -> Result<(), Problem> {
-        Err(Problem::error(
-            "not supported: modelDescription.xml declares providesDirectionalDerivative=\"false\"",
-        ))
+        for &k in knowns {
+            if real_var(k)? != RealVar::F_y {
+                return Err(Problem::error(format!(
+                    "{} is not a known of the strut's directional derivatives: only the input F_y is",
+                    real_var(k)?.name()
+                )));
+            }
+        }
+        let d_force: f64 = seed.iter().sum();
+        for (o, &u) in out.iter_mut().zip(unknowns) {
+            *o = match real_var(u)? {
+                RealVar::a_y => d_force / self.params.m_s,
+                RealVar::y | RealVar::V_y | RealVar::V => 0.0,
+                other => {
+                    return Err(Problem::error(format!(
+                        "{} is not an output of the strut",
+                        other.name()
+                    )))
+                }
+            };
+        }
+        Ok(())
+    }
+
+    /// First derivatives of the outputs at the communication point, with the force ramping at its input
+    /// derivative: y' = V_y, V_y' = a_y and a_y' = (F_y' − c_s a_y − k_s V_y)/m_s.
+    fn output_derivative(&self, vr: u32) -> Result<f64, Problem> {
+        let p = &self.params;
+        Ok(match real_var(vr)? {
+            RealVar::y => self.state[1],
+            RealVar::V_y => self.acceleration(),
+            RealVar::a_y => {
+                (self.state[3] - p.c_s * self.acceleration() - p.k_s * self.state[1]) / p.m_s
+            }
+            RealVar::V => 0.0,
+            other => {
+                return Err(Problem::error(format!(
+                    "{} is not an output: it has no output derivative",
+                    other.name()
+                )))
+            }
+        })
     }
 
     fn save(&self, out: &mut Vec<u8>) {
@@ -380,6 +432,53 @@ mod tests {
                 .unwrap();
         }
         assert!((one.state[0] - fine.state[0]).abs() < 1e-12 * (1.0 + fine.state[0].abs()));
+    }
+
+    #[test]
+    fn output_derivatives_and_the_feedthrough_match_differences_of_the_exact_step() {
+        let mut s = Strut::new();
+        s.set_real(RealVar::F_y.vr(), 120.0);
+        s.do_step(0.05, &NoLog).unwrap();
+        s.set_input_derivative(RealVar::F_y.vr(), -800.0);
+        let outputs = [RealVar::y, RealVar::V_y, RealVar::a_y, RealVar::V];
+        let rates: Vec<f64> = outputs
+            .iter()
+            .map(|v| s.output_derivative(v.vr()).unwrap())
+            .collect();
+        let value = |s: &Strut, v: RealVar| s.get_real(v.vr(), ModelState::StepComplete).unwrap();
+        // Central difference in time of the exact solution under the same ramp, backwards and forwards.
+        let delta = 1e-6;
+        let mut ahead = s.clone();
+        ahead.do_step(0.05 + delta, &NoLog).unwrap();
+        let back = Strut {
+            state: (s.params.system() * -delta).exp() * s.state,
+            ..s.clone()
+        };
+        for (v, rate) in outputs.iter().zip(&rates) {
+            let fd = (value(&ahead, *v) - value(&back, *v)) / (2.0 * delta);
+            assert!(
+                (fd - rate).abs() < 1e-6 * (1.0 + rate.abs()),
+                "d{}/dt: {rate} vs {fd}",
+                v.name()
+            );
+        }
+        // ∂a_y/∂F_y by perturbing the input.
+        let mut out = [0.0; 4];
+        let unknowns = outputs.map(|v| v.vr());
+        s.directional_derivative(
+            ModelState::StepComplete,
+            &unknowns,
+            &[RealVar::F_y.vr()],
+            &[1.0],
+            &mut out,
+        )
+        .unwrap();
+        let mut pushed = s.clone();
+        pushed.set_real(RealVar::F_y.vr(), value(&s, RealVar::F_y) + 1.0);
+        for (v, d) in outputs.iter().zip(out) {
+            let fd = value(&pushed, *v) - value(&s, *v);
+            assert!((d - fd).abs() < 1e-14, "d{}/dF_y: {d} vs {fd}", v.name());
+        }
     }
 
     struct NoLog;

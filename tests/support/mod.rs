@@ -3,6 +3,7 @@
 #![allow(dead_code)]
 
 pub mod raw;
+pub mod system;
 
 use std::collections::HashMap;
 use std::path::Path;

@@ -1,6 +1,6 @@
 //! `cargo xtask bundle`: the FMU archives (FMI 2.0 §2.3) of the workspace's FMUs, the caster wheel and the strut:
 //! modelDescription.xml at the top, the shared library under `binaries/linux64/<modelIdentifier>.so`, and
-//! `documentation/index.html`.
+//! `documentation/index.html`. Then the coupled systems of `systems.rs` beside them.
 
 use std::io::Write as _;
 use std::path::PathBuf;
@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use zip::write::SimpleFileOptions;
 use zip::CompressionMethod;
 
-use crate::{cargo, docs, output_dir, root, run, setup, target_dir};
+use crate::{cargo, docs, output_dir, root, run, setup, systems, target_dir};
 
 /// One FMU of the workspace: its package, the folder of its modelDescription.xml, its library's name, and whether
 /// its documentation page is the caster wheel's (with the analysis figures) or the generic one.
@@ -49,7 +49,9 @@ pub fn bundle_all() -> Result<Vec<PathBuf>, String> {
         build.args(["--package", fmu.package]);
     }
     run(&mut build)?;
-    FMUS.iter().map(package).collect()
+    let fmus: Vec<PathBuf> = FMUS.iter().map(package).collect::<Result<_, _>>()?;
+    systems::write_systems(&output_dir("fmu")?)?;
+    Ok(fmus)
 }
 
 fn package(fmu: &FmuCrate) -> Result<PathBuf, String> {
@@ -112,7 +114,7 @@ fn package(fmu: &FmuCrate) -> Result<PathBuf, String> {
     Ok(fmu)
 }
 
-fn write_zip(
+pub fn write_zip(
     path: &std::path::Path,
     entries: &[(String, &[u8])],
 ) -> Result<(), Box<dyn std::error::Error>> {

@@ -8,6 +8,8 @@
 //! - `memcheck`: only the valgrind run.
 //! - `analyse`: stability chart, normal form, Galerkin cycles, periodic orbits and figures (`target/analysis/`).
 //! - `bench`: speed and accuracy of the FMU against the alternatives (`docs/performance.md`).
+//! - `cosim`: the caster on its strut (`target/systems/`) in libcosim and in the own master, against the monolithic
+//!   model: accuracy, added-mass limits, the stability chart, cost (`target/cosim/`, docs/coupling.md).
 //! - `setup [--check]`: install what the machine lacks, or only report each requirement as present or absent.
 //!
 //! Every command installs what it needs first, from the one list in `setup.rs` (libclang for fmi-sys's bindgen,
@@ -16,6 +18,7 @@
 mod bundle;
 mod docs;
 mod setup;
+mod systems;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -134,6 +137,7 @@ fn memcheck() -> Result<(), String> {
         "properties",
         "alloc",
         "carrier",
+        "strut_caster",
     ]
     .map(|t| format!("--test={t}"));
     run(cargo()
@@ -151,12 +155,41 @@ fn test() -> Result<(), String> {
     lint()?;
     run(cargo().args(["test", "--quiet", "--workspace", "--release"]))?;
     memcheck()?;
-    // The main job doubles as the native reference the fmpy tests compare with.
+    // The main job doubles as the native reference the fmpy tests compare with, and the own master's run of the
+    // coupled system as the one the libcosim tests compare with.
     let csv = run_demo(&fmu)?;
+    let (system, ssp) = systems::paths();
+    let cosim = output_dir("cosim")?;
+    let osp = system.join("OspSystemStructure.xml");
+    run_example("cosim", &osp, &cosim, &[setup::FONT, "--reference"])?;
     run(Command::new(python)
         .args(["-m", "pytest", "-q", "tests/python"])
         .env("CASTER_WHEEL_FMU", &fmu)
-        .env("CASTER_WHEEL_NATIVE_CSV", &csv))
+        .env("CASTER_WHEEL_NATIVE_CSV", &csv)
+        .env("STRUT_CASTER_DIR", &system)
+        .env("STRUT_CASTER_SSP", &ssp)
+        .env("COSIM_REFERENCE", cosim.join("accuracy.csv")))
+}
+
+/// `cargo xtask cosim`: libcosim's runs of the coupled system (tests/python/strut_caster.py), then the study
+/// (examples/cosim), which reads them, into `target/cosim/`.
+fn cosim() -> Result<(), String> {
+    setup::system(setup::Stage::Demo)?;
+    bundle::bundle_all()?;
+    let python = setup::python_venv()?;
+    let (system, ssp) = systems::paths();
+    let out = output_dir("cosim")?;
+    run(Command::new(python)
+        .arg("tests/python/strut_caster.py")
+        .arg(&system)
+        .arg(&ssp)
+        .arg(&out))?;
+    run_example(
+        "cosim",
+        &system.join("OspSystemStructure.xml"),
+        &out,
+        &[setup::FONT],
+    )
 }
 
 /// `cargo xtask bench`: every contender on every scenario, one table, JSON and a work-precision plot in
@@ -204,6 +237,7 @@ fn main() -> ExitCode {
         "test" => test(),
         "memcheck" => bundle::bundle().and_then(|_| memcheck()),
         "bench" => bench(),
+        "cosim" => cosim(),
         "analyse" => analyse(),
         "setup" if std::env::args().nth(2).as_deref() == Some("--check") => {
             if setup::check() {
@@ -214,7 +248,7 @@ fn main() -> ExitCode {
         }
         "setup" => setup::python_venv().map(|_| ()),
         _ => Err(
-            "usage: cargo xtask <bundle|demo|test|memcheck|bench|analyse|setup [--check]>"
+            "usage: cargo xtask <bundle|demo|test|memcheck|bench|analyse|cosim|setup [--check]>"
                 .to_owned(),
         ),
     };

@@ -1,0 +1,265 @@
+//! The coupled systems `cargo xtask bundle` writes beside the FMUs: the caster wheel on its laterally flexible
+//! strut (docs/coupling.md) as an OSP system structure (libcosim) and as an SSP 1.0 system structure description,
+//! in a directory and as an `.ssp` archive.
+//!
+//! One description below gives both files, so they cannot disagree.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use crate::bundle::write_zip;
+use crate::docs::{escape, ModelDescription};
+use crate::{output_dir, root, target_dir};
+
+/// A component: its instance name, the folder of its modelDescription.xml and its archive's name.
+struct Component {
+    name: &'static str,
+    dir: &'static str,
+    fmu: &'static str,
+    initial_values: &'static [(&'static str, f64)],
+}
+
+/// One connection, from an output to an input.
+struct Connection {
+    from: (&'static str, &'static str),
+    to: (&'static str, &'static str),
+}
+
+/// A coupled system.
+struct SystemSpec {
+    name: &'static str,
+    description: &'static str,
+    step: f64,
+    stop: f64,
+    components: &'static [Component],
+    connections: &'static [Connection],
+}
+
+/// The caster on the strut: the strut carries the king pin (V_y, a_y, V) and takes the caster's lateral load.
+const STRUT_CASTER: SystemSpec = SystemSpec {
+    name: "strut-caster",
+    description:
+        "The shimmying caster wheel on a laterally flexible strut (m_s y'' + c_s y' + k_s y = F_y)",
+    step: 1e-3,
+    stop: 10.0,
+    components: &[
+        Component {
+            name: "caster",
+            dir: "",
+            fmu: "CasterWheel.fmu",
+            initial_values: &[("psi", 0.01)],
+        },
+        Component {
+            name: "strut",
+            dir: "strut",
+            fmu: "Strut.fmu",
+            initial_values: &[],
+        },
+    ],
+    connections: &[
+        Connection {
+            from: ("caster", "F_y"),
+            to: ("strut", "F_y"),
+        },
+        Connection {
+            from: ("strut", "V_y"),
+            to: ("caster", "V_y"),
+        },
+        Connection {
+            from: ("strut", "a_y"),
+            to: ("caster", "a_y"),
+        },
+        Connection {
+            from: ("strut", "V"),
+            to: ("caster", "V"),
+        },
+    ],
+};
+
+fn model_description(c: &Component) -> Result<ModelDescription, String> {
+    let path = root().join(c.dir).join("modelDescription.xml");
+    let xml = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    ModelDescription::parse(&xml)
+}
+
+/// The OSP system structure (libcosim's format), with the FMUs beside it.
+fn osp(spec: &SystemSpec) -> String {
+    let mut x = String::new();
+    let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+    let _ = writeln!(x, "<!-- {} -->", escape(spec.description));
+    let _ = writeln!(
+        x,
+        r#"<OspSystemStructure xmlns="http://opensimulationplatform.com/MSMI/OSPSystemStructure" version="0.1">"#
+    );
+    let _ = writeln!(x, "  <StartTime>0.0</StartTime>");
+    let _ = writeln!(x, "  <BaseStepSize>{:e}</BaseStepSize>", spec.step);
+    // libcosim reads the element as required, although its schema gives this default.
+    let _ = writeln!(x, "  <Algorithm>fixedStep</Algorithm>");
+    let _ = writeln!(x, "  <Simulators>");
+    for c in spec.components {
+        let _ = writeln!(x, r#"    <Simulator name="{}" source="{}">"#, c.name, c.fmu);
+        if !c.initial_values.is_empty() {
+            let _ = writeln!(x, "      <InitialValues>");
+            for (var, value) in c.initial_values {
+                let _ = writeln!(
+                    x,
+                    r#"        <InitialValue variable="{var}"><Real value="{value:?}"/></InitialValue>"#
+                );
+            }
+            let _ = writeln!(x, "      </InitialValues>");
+        }
+        let _ = writeln!(x, "    </Simulator>");
+    }
+    let _ = writeln!(x, "  </Simulators>");
+    let _ = writeln!(x, "  <Connections>");
+    for c in spec.connections {
+        let _ = writeln!(
+            x,
+            r#"    <VariableConnection><Variable simulator="{}" name="{}"/><Variable simulator="{}" name="{}"/></VariableConnection>"#,
+            c.from.0, c.from.1, c.to.0, c.to.1
+        );
+    }
+    let _ = writeln!(x, "  </Connections>");
+    let _ = writeln!(x, "</OspSystemStructure>");
+    x
+}
+
+/// The SSP 1.0 system structure description, with the FMUs under `prefix` (relative to the SSD). Every input
+/// and output of each FMU is a connector; the initial values are an inline parameter set; the step is libcosim's
+/// annotation of the DefaultExperiment.
+fn ssd(spec: &SystemSpec, prefix: &str) -> Result<String, String> {
+    let mut x = String::new();
+    let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+    let _ = writeln!(
+        x,
+        r#"<ssd:SystemStructureDescription name="{}" version="1.0"
+    xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
+    xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+    xmlns:osp="http://opensimulationplatform.com/SSP/OSPAnnotations">"#,
+        spec.name
+    );
+    let _ = writeln!(
+        x,
+        r#"  <ssd:System name="{}" description="{}">"#,
+        spec.name,
+        escape(spec.description)
+    );
+    let _ = writeln!(x, "    <ssd:Elements>");
+    for c in spec.components {
+        let md = model_description(c)?;
+        let _ = writeln!(
+            x,
+            r#"      <ssd:Component name="{}" type="application/x-fmu-sharedlibrary" source="{prefix}{}">"#,
+            c.name, c.fmu
+        );
+        let _ = writeln!(x, "        <ssd:Connectors>");
+        for v in md
+            .variables
+            .iter()
+            .filter(|v| matches!(v.causality.as_str(), "input" | "output"))
+        {
+            let _ = writeln!(
+                x,
+                r#"          <ssd:Connector name="{}" kind="{}"><ssc:{}/></ssd:Connector>"#,
+                v.name, v.causality, v.type_name
+            );
+        }
+        let _ = writeln!(x, "        </ssd:Connectors>");
+        if !c.initial_values.is_empty() {
+            let _ = writeln!(x, "        <ssd:ParameterBindings>");
+            let _ = writeln!(x, "          <ssd:ParameterBinding>");
+            let _ = writeln!(x, "            <ssd:ParameterValues>");
+            let _ = writeln!(
+                x,
+                r#"              <ssv:ParameterSet version="1.0" name="initialValues">"#
+            );
+            let _ = writeln!(x, "                <ssv:Parameters>");
+            for (var, value) in c.initial_values {
+                let _ = writeln!(
+                    x,
+                    r#"                  <ssv:Parameter name="{var}"><ssv:Real value="{value:?}"/></ssv:Parameter>"#
+                );
+            }
+            let _ = writeln!(x, "                </ssv:Parameters>");
+            let _ = writeln!(x, "              </ssv:ParameterSet>");
+            let _ = writeln!(x, "            </ssd:ParameterValues>");
+            let _ = writeln!(x, "          </ssd:ParameterBinding>");
+            let _ = writeln!(x, "        </ssd:ParameterBindings>");
+        }
+        let _ = writeln!(x, "      </ssd:Component>");
+    }
+    let _ = writeln!(x, "    </ssd:Elements>");
+    let _ = writeln!(x, "    <ssd:Connections>");
+    for c in spec.connections {
+        let _ = writeln!(
+            x,
+            r#"      <ssd:Connection startElement="{}" startConnector="{}" endElement="{}" endConnector="{}"/>"#,
+            c.from.0, c.from.1, c.to.0, c.to.1
+        );
+    }
+    let _ = writeln!(x, "    </ssd:Connections>");
+    let _ = writeln!(x, "  </ssd:System>");
+    let _ = writeln!(
+        x,
+        r#"  <ssd:DefaultExperiment startTime="0.0" stopTime="{:?}">"#,
+        spec.stop
+    );
+    let _ = writeln!(x, "    <ssd:Annotations>");
+    let _ = writeln!(
+        x,
+        r#"      <ssc:Annotation type="com.opensimulationplatform">"#
+    );
+    let _ = writeln!(
+        x,
+        r#"        <osp:Algorithm><osp:FixedStepAlgorithm baseStepSize="{:e}"/></osp:Algorithm>"#,
+        spec.step
+    );
+    let _ = writeln!(x, "      </ssc:Annotation>");
+    let _ = writeln!(x, "    </ssd:Annotations>");
+    let _ = writeln!(x, "  </ssd:DefaultExperiment>");
+    let _ = writeln!(x, "</ssd:SystemStructureDescription>");
+    Ok(x)
+}
+
+fn write(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    std::fs::write(path, bytes).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// `target/systems/strut-caster/` and `target/systems/StrutCaster.ssp`.
+pub fn paths() -> (PathBuf, PathBuf) {
+    let systems = target_dir().join("systems");
+    (
+        systems.join(STRUT_CASTER.name),
+        systems.join("StrutCaster.ssp"),
+    )
+}
+
+/// Writes `target/systems/<name>/` (the FMUs, OspSystemStructure.xml, SystemStructure.ssd) and
+/// `target/systems/<Name>.ssp` (SystemStructure.ssd with the FMUs under `resources/`) from the FMUs in
+/// `fmu_dir`; returns the directory and the archive.
+pub fn write_systems(fmu_dir: &Path) -> Result<(PathBuf, PathBuf), String> {
+    let spec = &STRUT_CASTER;
+    output_dir("systems")?;
+    let (dir, ssp) = paths();
+    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut archive: Vec<(String, Vec<u8>)> = vec![(
+        "SystemStructure.ssd".to_owned(),
+        ssd(spec, "resources/")?.into_bytes(),
+    )];
+    for c in spec.components {
+        let source = fmu_dir.join(c.fmu);
+        let bytes = std::fs::read(&source).map_err(|e| format!("{}: {e}", source.display()))?;
+        write(&dir.join(c.fmu), &bytes)?;
+        archive.push((format!("resources/{}", c.fmu), bytes));
+    }
+    write(&dir.join("OspSystemStructure.xml"), osp(spec).as_bytes())?;
+    write(&dir.join("SystemStructure.ssd"), ssd(spec, "")?.as_bytes())?;
+    let entries: Vec<(String, &[u8])> = archive
+        .iter()
+        .map(|(n, b)| (n.clone(), b.as_slice()))
+        .collect();
+    write_zip(&ssp, &entries).map_err(|e| format!("{}: {e}", ssp.display()))?;
+    eprintln!("xtask: wrote {} and {}", dir.display(), ssp.display());
+    Ok((dir, ssp))
+}
