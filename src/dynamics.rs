@@ -19,6 +19,47 @@ pub const QL: usize = 2;
 /// is where the finite-time blow-up of eq. (4) is heading, not a tyre state.
 pub const QL_LIMIT_IN_SIGMA: f64 = 100.0;
 
+/// sin and cos of angles near ψ0, by the angle-addition theorem with the Taylor series of the small difference
+/// δ (to δ⁷ and δ⁸, whose remainders are below 1e-21 for |δ| ≤ 0.02 rad): a quarter of the work of libm's
+/// `sin_cos`, and the same to a few ulps. The stages of a step cut short by a communication point lie within about 1e-2 rad of the
+/// step's start; farther away it falls back to `sin_cos`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NearAngle {
+    psi0: f64,
+    sin0: f64,
+    cos0: f64,
+}
+
+impl NearAngle {
+    /// Where the Taylor series stops being used, rad.
+    const REACH: f64 = 0.02;
+
+    /// The base angle ψ0.
+    pub fn new(psi0: f64) -> NearAngle {
+        let (sin0, cos0) = psi0.sin_cos();
+        NearAngle { psi0, sin0, cos0 }
+    }
+
+    /// (sin ψ, cos ψ).
+    #[inline]
+    pub fn sin_cos(&self, psi: f64) -> (f64, f64) {
+        let d = psi - self.psi0;
+        if d.abs() > Self::REACH {
+            return psi.sin_cos();
+        }
+        let (d2, d4) = (d * d, d * d * d * d);
+        // The Taylor coefficients to δ⁷ and δ⁸ (remainders below 1e-21 for |δ| ≤ REACH), in Estrin's form: the
+        // powers are formed side by side, which shortens the chain of dependent operations every stage waits on.
+        let sin_d = d * ((1.0 - d2 * (1.0 / 6.0)) + d4 * (1.0 / 120.0 - d2 * (1.0 / 5040.0)));
+        let cos_d =
+            (1.0 - 0.5 * d2) + d4 * ((1.0 / 24.0 - d2 * (1.0 / 720.0)) + d4 * (1.0 / 40320.0));
+        (
+            self.sin0 * cos_d + self.cos0 * sin_d,
+            self.cos0 * cos_d - self.sin0 * sin_d,
+        )
+    }
+}
+
 /// The carrier's motion at the king pin J, in ground axes (docs/coupling.md): what a vehicle model drives the
 /// caster with. The paper's model is [`Carrier::towed`]: J moves along X at speed V, and the carrier neither turns
 /// nor accelerates.
@@ -135,10 +176,15 @@ impl Dynamics {
 
     /// dΩ/dt of eq. (1) on a moving carrier: the king-pin spring and damper act on the yaw relative to the
     /// carrier, and J's acceleration adds the term m l_C (a_y cos ψ − a_x sin ψ) (docs/coupling.md). With the
-    /// carrier at rest in yaw and unaccelerated it is eq. (1), bit for bit.
-    fn yaw_acceleration(&self, c: &Carrier, x: &State, t: &TyreForces) -> f64 {
+    /// carrier at rest in yaw and unaccelerated it is eq. (1), bit for bit. `(sin, cos)` are those of ψ.
+    fn yaw_acceleration(
+        &self,
+        c: &Carrier,
+        x: &State,
+        t: &TyreForces,
+        (sin, cos): (f64, f64),
+    ) -> f64 {
         let p = &self.params;
-        let (sin, cos) = x[PSI].sin_cos();
         (t.torque - p.l * t.force - p.d_t * (x[OMEGA] - c.theta_dot) - p.k_t * (x[PSI] - c.theta)
             + p.m * p.l_c * (c.a_y * cos - c.a_x * sin))
             / self.inertia
@@ -152,16 +198,23 @@ impl Dynamics {
     /// dx/dt on the moving carrier `c` (docs/coupling.md): eq. (4) with the rolling speed u = v_J·e_t and the
     /// lateral speed w = −v_J·e_n of the king pin in place of V cos ψ and V sin ψ, and eq. (1) as in
     /// [`Dynamics::yaw_acceleration`].
+    #[inline]
     pub fn rhs_carried(&self, region: Region, c: &Carrier, x: &State) -> State {
+        self.rhs_with_trig(region, c, x, x[PSI].sin_cos())
+    }
+
+    /// [`Dynamics::rhs_carried`] with sin ψ and cos ψ given (for [`NearAngle`]).
+    #[inline]
+    pub fn rhs_with_trig(&self, region: Region, c: &Carrier, x: &State, trig: (f64, f64)) -> State {
         let p = &self.params;
-        let (psi, omega, q) = (x[PSI], x[OMEGA], x[QL]);
+        let (omega, q) = (x[OMEGA], x[QL]);
         let t = self.tyre.forces(region, q);
-        let (sin, cos) = psi.sin_cos();
+        let (sin, cos) = trig;
         let w = c.v * sin - c.v_y * cos;
         let u = c.v * cos + c.v_y * sin;
         State::new(
             omega,
-            self.yaw_acceleration(c, x, &t),
+            self.yaw_acceleration(c, x, &t, trig),
             w - (p.a - p.l) * omega + q / p.sigma * (q * omega - u),
         )
     }
@@ -265,8 +318,12 @@ impl Dynamics {
     /// ∂(dx/dt)/∂(V, V_y, a_x, a_y, θ, θ̇) of [`Dynamics::rhs_carried`], one column per input in the order of
     /// [`Carrier::as_array`] (it does not depend on the inputs).
     pub fn d_rhs_d_carrier(&self, x: &State) -> [State; 6] {
+        self.d_rhs_d_carrier_with_trig(x, x[PSI].sin_cos())
+    }
+
+    /// [`Dynamics::d_rhs_d_carrier`] with sin ψ and cos ψ given.
+    pub fn d_rhs_d_carrier_with_trig(&self, x: &State, (sin, cos): (f64, f64)) -> [State; 6] {
         let p = &self.params;
-        let (sin, cos) = x[PSI].sin_cos();
         let (j, q_over_sigma) = (self.inertia, x[QL] / p.sigma);
         [
             State::new(0.0, 0.0, sin - q_over_sigma * cos),
@@ -288,6 +345,25 @@ impl Dynamics {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sin_and_cos_near_a_base_angle_equal_libm_to_a_few_ulps() {
+        let mut worst: f64 = 0.0;
+        for i in 0..2000 {
+            let psi0 = -7.0 + 14.0 * (i as f64 * 0.618_033_988_749_895).fract();
+            let near = NearAngle::new(psi0);
+            for j in -50..=50 {
+                let psi = psi0 + 0.02 * j as f64 / 50.0 * (1.0 - 1e-12);
+                let (s, c) = near.sin_cos(psi);
+                let (s0, c0) = psi.sin_cos();
+                worst = worst.max((s - s0).abs()).max((c - c0).abs());
+            }
+        }
+        assert!(worst < 8.0 * f64::EPSILON, "{worst:e}");
+        // Beyond the reach it is libm's, bit for bit.
+        let near = NearAngle::new(0.3);
+        assert_eq!(near.sin_cos(0.3 + 0.2), (0.5f64).sin_cos());
+    }
 
     #[test]
     fn jacobian_matches_finite_differences_in_every_region() {

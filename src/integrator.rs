@@ -6,6 +6,8 @@
 //! dense output of that step, so that the caller can look for switching-surface crossings inside it and cut the
 //! step there ([`Dop853::restart`]).
 
+pub mod short_step;
+
 use nalgebra::SVector;
 
 use crate::snapshot::{Persist, Reader, SnapshotError, Writer};
@@ -19,6 +21,8 @@ const ERROR_ORDER: f64 = 7.0;
 const SAFETY: f64 = 0.9;
 const MIN_FACTOR: f64 = 0.2;
 const MAX_FACTOR: f64 = 10.0;
+/// Short steps taken by the Dormand–Prince pair, after RK4's estimate refused one, before RK4 is tried again.
+pub const RK4_PAUSE: u64 = 32;
 
 #[allow(clippy::excessive_precision)] // the published digits, kept as published
 const C: [f64; STAGES_DENSE] = [
@@ -270,6 +274,33 @@ pub enum StepError {
     },
 }
 
+/// A continuous extension of one step: what event location reads.
+pub trait Interpolant<const N: usize> {
+    /// Start of the interval.
+    fn t_start(&self) -> f64;
+    /// End of the interval.
+    fn t_end(&self) -> f64;
+    /// The interpolant at t.
+    fn eval(&self, t: f64) -> SVector<f64, N>;
+    /// One component of the interpolant at t.
+    fn eval_component(&self, t: f64, i: usize) -> f64;
+}
+
+impl<const N: usize> Interpolant<N> for DenseOutput<N> {
+    fn t_start(&self) -> f64 {
+        DenseOutput::t_start(self)
+    }
+    fn t_end(&self) -> f64 {
+        DenseOutput::t_end(self)
+    }
+    fn eval(&self, t: f64) -> SVector<f64, N> {
+        DenseOutput::eval(self, t)
+    }
+    fn eval_component(&self, t: f64, i: usize) -> f64 {
+        DenseOutput::eval_component(self, t, i)
+    }
+}
+
 /// The 7th-order continuous extension of one accepted step, valid on [t_old, t_end] (t_end is the step's end,
 /// or the time the step was cut at).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -329,6 +360,8 @@ pub struct Dop853<const N: usize> {
     tol: Tolerances<N>,
     dense: Option<DenseOutput<N>>,
     stats: Stats,
+    /// Short steps to go before RK4 is tried again, after its estimate refused one.
+    rk4_paused_for: u64,
 }
 
 impl<const N: usize> Dop853<N> {
@@ -344,19 +377,35 @@ impl<const N: usize> Dop853<N> {
         if !(self.h.is_finite() && self.h >= 0.0) {
             return Err("the integrator's step size is not finite and non-negative");
         }
+        if self.rk4_paused_for > RK4_PAUSE {
+            return Err("the integrator's pause of RK4 is longer than it ever is");
+        }
         if !positive(self.tol.rtol) || !self.tol.atol.iter().all(|&a| positive(a)) {
             return Err("the integrator's tolerances are not positive and finite");
         }
-        match &self.dense {
-            Some(d)
-                if ![d.t_old, d.h, d.t_end].iter().all(|x| x.is_finite())
-                    || !finite(&d.y_old)
-                    || !d.coeffs.iter().all(finite) =>
-            {
-                Err("the integrator's dense output is not finite")
-            }
-            _ => Ok(()),
+        let Some(d) = &self.dense else {
+            return Ok(());
+        };
+        if ![d.t_old, d.h, d.t_end].iter().all(|x| x.is_finite())
+            || !finite(&d.y_old)
+            || !d.coeffs.iter().all(finite)
+        {
+            return Err("the integrator's dense output is not finite");
         }
+        // A step's interpolant spans [t_old, t_old + h] and is read only there (cut at t_end ≤ t_old + h); with
+        // its coefficients summing to a finite bound, it cannot overflow inside, and it meets the state at t_end.
+        let span_ok = d.h > 0.0 && d.t_old <= d.t_end && d.t_end - d.t_old <= d.h * (1.0 + 1e-12);
+        let bounded = (0..N).all(|i| {
+            (d.y_old[i].abs() + d.coeffs.iter().map(|c| c[i].abs()).sum::<f64>()).is_finite()
+        });
+        let meets = (d.eval(d.t_end) - self.y)
+            .iter()
+            .zip(self.y.iter())
+            .all(|(e, y)| e.abs() <= 1e-9 * (1.0 + y.abs()));
+        if !(span_ok && bounded && meets) {
+            return Err("the integrator's dense output does not belong to its last step");
+        }
+        Ok(())
     }
 }
 
@@ -375,6 +424,7 @@ impl<const N: usize> Dop853<N> {
             tol,
             dense: None,
             stats: Stats::default(),
+            rk4_paused_for: 0,
         }
     }
 
@@ -386,6 +436,11 @@ impl<const N: usize> Dop853<N> {
     /// Current state.
     pub fn y(&self) -> &SVector<f64, N> {
         &self.y
+    }
+
+    /// f(t, y) at the current point.
+    pub fn f(&self) -> &SVector<f64, N> {
+        &self.f
     }
 
     /// The step size the next step will try (0 before the first step).
@@ -512,7 +567,13 @@ impl<const N: usize> Dop853<N> {
             let finite = err.is_finite()
                 && y_new.iter().all(|v| v.is_finite())
                 && f_new.iter().all(|v| v.is_finite());
-            if finite && err < 1.0 {
+            // The dense output's three extra stages must be finite too, or its interpolant is not (near the
+            // blow-up an accepted step's extra stages can overflow).
+            let dense = (finite && err < 1.0)
+                .then(|| self.dense_output(&mut k, h, &y_new, &f_new, rhs))
+                .filter(|d| d.coeffs.iter().all(|c| c.iter().all(|v| v.is_finite())));
+            let finite = finite && (err >= 1.0 || dense.is_some());
+            if let Some(dense) = dense {
                 let mut factor = if err == 0.0 {
                     MAX_FACTOR
                 } else {
@@ -521,7 +582,7 @@ impl<const N: usize> Dop853<N> {
                 if rejected {
                     factor = factor.min(1.0);
                 }
-                self.dense = Some(self.dense_output(&mut k, h, &y_new, &f_new, rhs));
+                self.dense = Some(dense);
                 self.t += h;
                 self.y = y_new;
                 self.f = f_new;
@@ -538,6 +599,53 @@ impl<const N: usize> Dop853<N> {
             self.stats.rejected += 1;
             rejected = true;
         }
+    }
+
+    /// One step exactly to `t_end`, for a step that the next communication point cuts short ([`short_step`]):
+    /// classical RK4 with its FSAL third-order estimate, or, where that estimate refuses the step, the
+    /// Dormand–Prince 5(4) pair (and for the next [`RK4_PAUSE`] short steps, which are likely as hard). If the
+    /// estimate meets the tolerances, the integrator moves to `t_end` (f there from the last stage, FSAL; the step
+    /// size DOP853 would try next is kept) and the step's dense output is returned. Otherwise nothing moves (the
+    /// work counts as a rejection) and None is returned.
+    pub fn short_step(
+        &mut self,
+        t_end: f64,
+        rhs: &mut impl FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
+    ) -> Option<short_step::ShortDense<N>> {
+        let h = t_end - self.t;
+        // A non-finite stage makes an error estimate NaN or infinite: `meets` refuses it too.
+        let meets = |taken: &short_step::Taken<N>| taken.error <= 1.0;
+        let mut taken = None;
+        if self.rk4_paused_for == 0 {
+            let rk4 = short_step::rk4_step(self.t, &self.y, &self.f, h, &self.tol, rhs);
+            self.stats.rhs_evals += 4;
+            if meets(&rk4) {
+                taken = Some(rk4);
+            } else {
+                self.stats.rejected += 1;
+                self.rk4_paused_for = RK4_PAUSE;
+            }
+        } else {
+            self.rk4_paused_for -= 1;
+        }
+        let taken = match taken {
+            Some(t) => t,
+            None => {
+                let dopri5 = short_step::step(self.t, &self.y, &self.f, h, &self.tol, rhs);
+                self.stats.rhs_evals += 6;
+                if !meets(&dopri5) {
+                    self.stats.rejected += 1;
+                    return None;
+                }
+                dopri5
+            }
+        };
+        self.stats.accepted += 1;
+        self.t = t_end;
+        self.y = taken.y;
+        self.f = taken.f;
+        self.dense = None;
+        Some(taken.dense)
     }
 
     fn dense_output(
@@ -672,6 +780,7 @@ impl<const N: usize> Persist for Dop853<N> {
         self.tol.save(w);
         self.dense.save(w);
         self.stats.save(w);
+        self.rk4_paused_for.save(w);
     }
     fn load(r: &mut Reader) -> Result<Self, SnapshotError> {
         Ok(Dop853 {
@@ -682,6 +791,7 @@ impl<const N: usize> Persist for Dop853<N> {
             tol: Tolerances::load(r)?,
             dense: Option::load(r)?,
             stats: Stats::load(r)?,
+            rk4_paused_for: u64::load(r)?,
         })
     }
 }

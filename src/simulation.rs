@@ -9,8 +9,8 @@ use std::fmt;
 
 use nalgebra::Vector3;
 
-use crate::dynamics::{Carrier, Dynamics, State, PSI, QL};
-use crate::integrator::{bisect, DenseOutput, Dop853, Stats, StepError, Tolerances};
+use crate::dynamics::{Carrier, Dynamics, NearAngle, State, PSI, QL};
+use crate::integrator::{bisect, Dop853, Interpolant, Stats, StepError, Tolerances};
 use crate::params::Parameters;
 use crate::snapshot::{Persist, Reader, SnapshotError, Writer};
 use crate::tyre::{Region, Surface};
@@ -29,8 +29,9 @@ pub const CHATTER_SPACING: f64 = 1e-9;
 /// See [`CHATTER_SPACING`].
 pub const CHATTER_EVENTS: u32 = 16;
 
-/// Sub-intervals of each step in which the switching functions are sampled, so that two crossings of one surface
-/// inside a single step (same sign at both ends) are not missed.
+/// Sub-intervals of each DOP853 step in which the switching functions are sampled, so that two crossings of one
+/// surface inside a single step (same sign at both ends) are not missed. A step cut short by a communication point
+/// gets as many as keep the samples no farther apart.
 const EVENT_SAMPLES: usize = 8;
 
 /// Scale of each state component for the absolute tolerance: atol = tol × nominal. Shimmy at Table 1 reaches
@@ -162,6 +163,31 @@ pub struct Simulation {
     state: State,
     state_region: Region,
     events: u64,
+    /// The inputs were set at the communication time, and the integrator has not restarted there yet.
+    inputs_changed: bool,
+    /// The inputs at the communication time before they changed there.
+    replaced: Option<Carrier>,
+}
+
+/// dx/dt in `region` with the inputs `carrier` given at `inputs_at`, ramping at `rate` if any; with `near`, sin ψ
+/// and cos ψ come from it.
+fn carried_rhs(
+    dynamics: &Dynamics,
+    region: Region,
+    (carrier, rate, inputs_at): (Carrier, Option<Carrier>, f64),
+    near: Option<NearAngle>,
+) -> impl FnMut(f64, &State) -> State + '_ {
+    move |t: f64, x: &State| {
+        let at = match &rate {
+            Some(rate) => carrier.advanced(rate, t - inputs_at),
+            None => carrier,
+        };
+        let trig = match &near {
+            Some(near) => near.sin_cos(x[PSI]),
+            None => x[PSI].sin_cos(),
+        };
+        dynamics.rhs_with_trig(region, &at, x, trig)
+    }
 }
 
 impl Simulation {
@@ -190,6 +216,8 @@ impl Simulation {
             state: x0,
             state_region: region,
             events: 0,
+            inputs_changed: false,
+            replaced: None,
         }
     }
 
@@ -259,25 +287,55 @@ impl Simulation {
         self.set_carrier(carrier, self.carrier_rate());
     }
 
-    /// Changes the inputs from the communication time on: `carrier` there, changing at `rate` (zero: held). The
-    /// integrator, which may be ahead, goes back to the communication point and restarts there with the new
-    /// inputs (its step-size history is kept).
+    /// Changes the inputs from the communication time on: `carrier` there, changing at `rate` (zero: held). At the
+    /// next [`Simulation::advance_to`] the integrator, which may be ahead, goes back to the communication point and
+    /// restarts there with the new inputs (its step-size history is kept).
     pub fn set_carrier(&mut self, carrier: Carrier, rate: Carrier) {
         let rate = (rate != Carrier::default()).then_some(rate);
         if carrier == self.carrier() && rate == self.rate {
             return;
         }
+        if !self.inputs_changed {
+            self.replaced = Some(self.carrier());
+        }
         (self.carrier, self.rate, self.inputs_at) = (carrier, rate, self.time);
+        // The restart waits for the next step: a master that sets its inputs one call at a time pays for one.
+        self.inputs_changed = true;
+    }
+
+    /// Brings the integrator back to the communication point, where the inputs changed, and restarts it there;
+    /// returns sin and cos near ψ there for the step that follows.
+    fn restart_with_new_inputs(&mut self) -> NearAngle {
         if self.integrator.t() != self.time {
             // The crossing that disarmed a surface lies ahead of the point we go back to.
             self.disarmed = None;
             self.domain_exit = None;
         }
         self.active_region = self.state_region;
-        let f = self
-            .dynamics
-            .rhs_carried(self.active_region, &carrier, &self.state);
+        let near = NearAngle::new(self.state[PSI]);
+        // At ψ0 itself `near` gives libm's sin and cos.
+        let trig = near.sin_cos(self.state[PSI]);
+        let f = match self.replaced {
+            // The integrator stopped here, so its f is the right-hand side with the inputs it had: the rhs is
+            // affine in the inputs, and the change is its input Jacobian times theirs (FSAL across the change).
+            Some(before) if self.integrator.t() == self.time => {
+                let columns = self.dynamics.d_rhs_d_carrier_with_trig(&self.state, trig);
+                let (to, from) = (self.carrier.as_array(), before.as_array());
+                let mut f = *self.integrator.f();
+                for (column, (a, b)) in columns.iter().zip(to.iter().zip(from)) {
+                    if a != &b {
+                        f += column * (a - b);
+                    }
+                }
+                f
+            }
+            _ => self
+                .dynamics
+                .rhs_with_trig(self.active_region, &self.carrier, &self.state, trig),
+        };
+        self.replaced = None;
         self.integrator.restart(self.time, self.state, f);
+        near
     }
 
     /// The carrier's motion at time `t`.
@@ -304,6 +362,8 @@ impl Simulation {
         // Crossings in a row, each within CHATTER_SPACING of the one before: the solution chatters on the
         // switching surfaces (Zeno-like), and stepping on would take ever more events for ever less time.
         let mut chatter = (f64::NEG_INFINITY, 0u32);
+        let mut near =
+            std::mem::take(&mut self.inputs_changed).then(|| self.restart_with_new_inputs());
         while self.integrator.t() < target {
             if chatter.1 > CHATTER_EVENTS {
                 return Err(self.fail_at(SimError::Chattering { time: chatter.0 }));
@@ -311,44 +371,45 @@ impl Simulation {
             if let Some(exit) = self.domain_exit {
                 return Err(self.fail_at(exit));
             }
-            let (dynamics, region) = (self.dynamics, self.active_region);
-            let (carrier, rate, inputs_at) = (self.carrier, self.rate, self.inputs_at);
-            let mut rhs = |t: f64, x: &State| {
-                let at = match &rate {
-                    Some(rate) => carrier.advanced(rate, t - inputs_at),
-                    None => carrier,
+            // Inputs set at this communication point will likely change again at the next: a DOP853 step past it
+            // would be thrown away there, so a step that it cuts short is taken by the cheaper pair.
+            let cut_short = near
+                .take()
+                .filter(|_| target - self.time <= self.integrator.next_step_size());
+            if let Some(near) = cut_short {
+                // Samples no farther apart than DOP853's own over the step it would have taken.
+                let natural = self.integrator.next_step_size();
+                let samples =
+                    (EVENT_SAMPLES as f64 * (target - self.time) / natural).ceil() as usize;
+                let taken = {
+                    let inputs = (self.carrier, self.rate, self.inputs_at);
+                    let mut rhs =
+                        carried_rhs(&self.dynamics, self.active_region, inputs, Some(near));
+                    self.integrator.short_step(target, &mut rhs)
                 };
-                dynamics.rhs_carried(region, &at, x)
+                if let Some(dense) = taken {
+                    self.settle(
+                        &dense,
+                        samples.clamp(1, EVENT_SAMPLES),
+                        &mut chatter,
+                        on_event,
+                    );
+                    continue;
+                }
+            }
+            let stepped = {
+                let inputs = (self.carrier, self.rate, self.inputs_at);
+                let mut rhs = carried_rhs(&self.dynamics, self.active_region, inputs, None);
+                self.integrator.step(&mut rhs)
             };
-            if let Err(StepError::StepSizeUnderflow { t, h }) = self.integrator.step(&mut rhs) {
+            if let Err(StepError::StepSizeUnderflow { t, h }) = stepped {
                 return Err(self.fail_at(SimError::Stalled { time: t, h }));
             }
-            self.dense_region = self.active_region;
             let dense = *self
                 .integrator
                 .dense()
                 .expect("an accepted step has a dense output");
-            if let Some(exit) = self.find_domain_exit(&dense) {
-                self.domain_exit = Some(exit);
-                let y = dense.eval(exit.last_time());
-                self.integrator
-                    .restart(exit.last_time(), y, rhs(exit.last_time(), &y));
-                continue;
-            }
-            if let Some(event) = self.find_event(&dense) {
-                self.active_region = event.to;
-                let f =
-                    self.dynamics
-                        .rhs_carried(event.to, &self.carrier_at(event.time), &event.state);
-                self.integrator.restart(event.time, event.state, f);
-                self.events += 1;
-                chatter = if event.time - chatter.0 < CHATTER_SPACING {
-                    (event.time, chatter.1 + 1)
-                } else {
-                    (event.time, 1)
-                };
-                on_event(&event);
-            }
+            self.settle(&dense, EVENT_SAMPLES, &mut chatter, on_event);
         }
         self.time = target;
         if target == self.integrator.t() {
@@ -365,10 +426,45 @@ impl Simulation {
         Ok(())
     }
 
+    /// After an accepted step with continuous extension `dense`: notes where the solution leaves the domain, or
+    /// locates the first region change and restarts the integrator there in the new region.
+    fn settle<D: Interpolant<3>>(
+        &mut self,
+        dense: &D,
+        samples: usize,
+        chatter: &mut (f64, u32),
+        on_event: &mut dyn FnMut(&Event),
+    ) {
+        self.dense_region = self.active_region;
+        if let Some(exit) = self.find_domain_exit(dense) {
+            self.domain_exit = Some(exit);
+            let (t, y) = (exit.last_time(), dense.eval(exit.last_time()));
+            let f = self
+                .dynamics
+                .rhs_carried(self.active_region, &self.carrier_at(t), &y);
+            self.integrator.restart(t, y, f);
+            return;
+        }
+        if let Some(event) = self.find_event(dense, samples) {
+            self.active_region = event.to;
+            let f = self
+                .dynamics
+                .rhs_carried(event.to, &self.carrier_at(event.time), &event.state);
+            self.integrator.restart(event.time, event.state, f);
+            self.events += 1;
+            *chatter = if event.time - chatter.0 < CHATTER_SPACING {
+                (event.time, chatter.1 + 1)
+            } else {
+                (event.time, 1)
+            };
+            on_event(&event);
+        }
+    }
+
     fn fail_at(&mut self, err: SimError) -> SimError {
         let t = err.last_time();
         if t >= self.time {
-            self.state = match (self.integrator.dense(), err) {
+            let state = match (self.integrator.dense(), err) {
                 (
                     _,
                     SimError::LeftDomain { state, .. } | SimError::RollingBackwards { state, .. },
@@ -376,14 +472,19 @@ impl Simulation {
                 (Some(d), _) if d.t_start() <= t && t <= d.t_end() => d.eval(t),
                 _ => *self.integrator.y(),
             };
-            self.state_region = Region::of(self.state[QL], self.dynamics.tyre.q_crit);
-            self.time = t;
+            // Only a sound state becomes the last valid one (a forged FMU state can hold an integrator that is
+            // not); otherwise the communication state stays.
+            if state.iter().all(|x| x.is_finite()) {
+                self.state = state;
+                self.state_region = Region::of(self.state[QL], self.dynamics.tyre.q_crit);
+                self.time = t;
+            }
         }
         err
     }
 
     /// The first time in the step where |q_L| passes the domain limit or the interpolant stops being finite.
-    fn find_domain_exit(&self, dense: &DenseOutput<3>) -> Option<SimError> {
+    fn find_domain_exit<D: Interpolant<3>>(&self, dense: &D) -> Option<SimError> {
         let outside = |t: f64| !self.dynamics.ql_in_domain(dense.eval_component(t, QL));
         // The rolling speed, checked at the end of each internal step (about a millisecond: u stays far from 0 but
         // where a carrier turns the wheel round).
@@ -438,16 +539,17 @@ impl Simulation {
         None
     }
 
-    /// Scans the last step for the first region change and locates it; updates which surface is disarmed.
-    fn find_event(&mut self, dense: &DenseOutput<3>) -> Option<Event> {
+    /// Scans the last step at `samples` equally spaced points for the first region change and locates it;
+    /// updates which surface is disarmed.
+    fn find_event<D: Interpolant<3>>(&mut self, dense: &D, samples: usize) -> Option<Event> {
         let (t0, t1) = (dense.t_start(), dense.t_end());
         let mut disarmed = self.disarmed;
         let mut t_prev = t0;
-        for k in 1..=EVENT_SAMPLES {
-            let t = if k == EVENT_SAMPLES {
+        for k in 1..=samples {
+            let t = if k == samples {
                 t1
             } else {
-                t0 + (t1 - t0) * (k as f64 / EVENT_SAMPLES as f64)
+                t0 + (t1 - t0) * (k as f64 / samples as f64)
             };
             let q = dense.eval_component(t, QL);
             if let Some((surface, to)) = self.exit(q, disarmed) {
@@ -572,7 +674,14 @@ impl Simulation {
         {
             return Err("the simulation's speed, time or state is not finite".to_owned());
         }
-        // Stepping never leaves a state outside the domain: a failed step keeps the last valid one.
+        // Stepping never leaves a state outside the domain: a failed step keeps the last valid one, and the
+        // integrator's own position is the end of an accepted step or a point located inside one.
+        if !self.dynamics.ql_in_domain(self.integrator.y()[QL]) {
+            return Err(format!(
+                "the integrator's qL = {} is outside the model's domain",
+                self.integrator.y()[QL]
+            ));
+        }
         if !self.dynamics.ql_in_domain(self.state[QL]) {
             return Err(format!(
                 "qL = {} is outside the model's domain",
@@ -621,6 +730,8 @@ impl Persist for Simulation {
         self.state.save(w);
         self.state_region.save(w);
         self.events.save(w);
+        self.inputs_changed.save(w);
+        self.replaced.save(w);
     }
     fn load(r: &mut Reader) -> Result<Simulation, SnapshotError> {
         Ok(Simulation {
@@ -637,6 +748,8 @@ impl Persist for Simulation {
             state: State::load(r)?,
             state_region: Region::load(r)?,
             events: u64::load(r)?,
+            inputs_changed: bool::load(r)?,
+            replaced: Option::load(r)?,
         })
     }
 }

@@ -61,14 +61,19 @@ fn tyre(r: i32, q: f64) -> (f64, f64) {
     }
 }
 
-/// Eqs. 1 and 4 with the tyre polynomial of region `r`.
+/// Eqs. 1 and 4 with the tyre polynomial of region `r`, at the default speed.
 fn rhs(r: i32, x: [f64; 3]) -> [f64; 3] {
+    rhs_at(r, V, x)
+}
+
+/// Eqs. 1 and 4 with the tyre polynomial of region `r`, at speed `v`.
+fn rhs_at(r: i32, v: f64, x: [f64; 3]) -> [f64; 3] {
     let [psi, omega, q] = x;
     let (force, torque) = tyre(r, q);
     [
         omega,
         (torque - L * force - D_T * omega - K_T * psi) / (J_C + M * L_C * L_C),
-        V * psi.sin() - (A - L) * omega + q / SIGMA * (q * omega - V * psi.cos()),
+        v * psi.sin() - (A - L) * omega + q / SIGMA * (q * omega - v * psi.cos()),
     ]
 }
 
@@ -76,21 +81,26 @@ fn axpy(x: [f64; 3], a: f64, k: [f64; 3]) -> [f64; 3] {
     std::array::from_fn(|i| x[i] + a * k[i])
 }
 
-fn rk4(r: i32, mut y: [f64; 3], t: f64, n: usize) -> [f64; 3] {
+/// The speed as a function of the time since the start of the step.
+type Speed<'a> = &'a dyn Fn(f64) -> f64;
+
+fn rk4(r: i32, mut y: [f64; 3], t: f64, n: usize, v: Speed) -> [f64; 3] {
     let h = t / n as f64;
-    for _ in 0..n {
-        let k1 = rhs(r, y);
-        let k2 = rhs(r, axpy(y, h / 2.0, k1));
-        let k3 = rhs(r, axpy(y, h / 2.0, k2));
-        let k4 = rhs(r, axpy(y, h, k3));
+    for i in 0..n {
+        let s = i as f64 * h;
+        let k1 = rhs_at(r, v(s), y);
+        let k2 = rhs_at(r, v(s + h / 2.0), axpy(y, h / 2.0, k1));
+        let k3 = rhs_at(r, v(s + h / 2.0), axpy(y, h / 2.0, k2));
+        let k4 = rhs_at(r, v(s + h), axpy(y, h, k3));
         y = std::array::from_fn(|i| y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
     }
     y
 }
 
-/// One RK4 step of length `t` and two of `t/2`, extrapolated: the h⁴ error term cancels.
-fn step(r: i32, y: [f64; 3], t: f64) -> [f64; 3] {
-    let (coarse, fine) = (rk4(r, y, t, 1), rk4(r, y, t, 2));
+/// One RK4 step of length `t` and two of `t/2`, extrapolated (the h⁴ error term cancels), with the speed `v`
+/// a function of the time since the step's start.
+fn step_at(r: i32, y: [f64; 3], t: f64, v: Speed) -> [f64; 3] {
+    let (coarse, fine) = (rk4(r, y, t, 1, v), rk4(r, y, t, 2, v));
     std::array::from_fn(|i| fine[i] + (fine[i] - coarse[i]) / 15.0)
 }
 
@@ -105,36 +115,52 @@ struct Crossing {
 /// Fixed steps of `h` in one region's polynomial; where q_L leaves the region within a step, the crossing is
 /// bisected on the step length to 1e-14 s and the integration restarts there in the new region.
 fn reference(t_end: f64, h: f64) -> ([f64; 3], Vec<Crossing>) {
-    let (mut t, mut y, mut r) = (0.0, X0, region(X0[2]));
+    let (mut y, mut r) = (X0, region(X0[2]));
     let mut crossings = Vec::new();
+    across(&mut y, &mut r, (0.0, t_end), h, &|_| V, &mut crossings);
+    (y, crossings)
+}
+
+/// Integrates (y, region r) over `span` at steps of at most `h`, the speed `v` a function of the time since the
+/// span's start, bisecting crossings as [`reference`] does.
+fn across(
+    y: &mut [f64; 3],
+    r: &mut i32,
+    (t0, t_end): (f64, f64),
+    h: f64,
+    v: Speed,
+    crossings: &mut Vec<Crossing>,
+) {
+    let mut t = t0;
     while t < t_end {
         let s = h.min(t_end - t);
-        let next = step(r, y, s);
-        if region(next[2]) == r {
-            (t, y) = (if s < h { t_end } else { t + s }, next);
+        let since = t - t0;
+        let at = |tau: f64| v(since + tau);
+        let next = step_at(*r, *y, s, &at);
+        if region(next[2]) == *r {
+            (t, *y) = (if s < h { t_end } else { t + s }, next);
             continue;
         }
         let (mut lo, mut hi) = (0.0, s);
         while hi - lo > 1e-14 {
             let mid = 0.5 * (lo + hi);
-            if region(step(r, y, mid)[2]) == r {
+            if region(step_at(*r, *y, mid, &at)[2]) == *r {
                 lo = mid;
             } else {
                 hi = mid;
             }
         }
-        y = step(r, y, hi);
+        *y = step_at(*r, *y, hi, &at);
         t += hi;
         let to = region(y[2]);
         crossings.push(Crossing {
             time: t,
-            state: y,
-            from: r,
+            state: *y,
+            from: *r,
             to,
         });
-        r = to;
+        *r = to;
     }
-    (y, crossings)
 }
 
 #[test]
@@ -213,5 +239,51 @@ fn the_right_hand_side_and_the_tyre_law_equal_the_paper_s_formulas_in_every_regi
                 );
             }
         }
+    }
+}
+
+/// The speed a master sets at the communication point t_k: V = 1 + 0.1 sin t_k, and its rate 0.1 cos t_k.
+fn master_speed(t_k: f64) -> (f64, f64) {
+    (1.0 + 0.1 * t_k.sin(), 0.1 * t_k.cos())
+}
+
+#[test]
+fn inputs_changed_at_every_step_agree_with_the_independent_reference_restarted_at_each_point() {
+    // A master that sets V at every 1 ms step, held over the step or ramping with its derivative. The reference
+    // restarts at each communication point with the same inputs, in 1/8 ms steps.
+    let (comm, t_end): (f64, f64) = (1e-3, 5.0);
+    let steps = (t_end / comm).round() as usize;
+    for ramp in [false, true] {
+        let mut sim = Simulation::new(Parameters::default(), V, State::from(X0), 0.0, 1e-9);
+        let (mut y, mut r) = (X0, region(X0[2]));
+        let mut crossings = Vec::new();
+        let mut worst: f64 = 0.0;
+        for k in 0..steps {
+            let (t, t_next) = (k as f64 * comm, (k + 1) as f64 * comm);
+            let (v, rate) = master_speed(t);
+            let rate = if ramp { rate } else { 0.0 };
+            let carrier = |v: f64| caster_wheel::dynamics::Carrier::towed(v);
+            sim.set_carrier(carrier(v), carrier(rate));
+            sim.advance_to(t_next, &mut |_| {}).unwrap();
+            across(
+                &mut y,
+                &mut r,
+                (t, t_next),
+                comm / 8.0,
+                &|s| v + rate * s,
+                &mut crossings,
+            );
+            worst = (0..3)
+                .map(|i| (sim.state()[i] - y[i]).abs())
+                .fold(worst, f64::max);
+        }
+        eprintln!(
+            "inputs changed at every 1 ms step ({}), default tolerance: {} crossings, largest difference from the \
+             reference {worst:e}",
+            if ramp { "ramping" } else { "held" },
+            crossings.len()
+        );
+        assert!(crossings.len() >= 10, "the run crosses the surfaces");
+        assert!(worst < 1e-8, "{worst:e}");
     }
 }

@@ -355,10 +355,13 @@ fn confirmations(system: &System, out: &Path) -> Result<Vec<Confirmation>, Failu
     Ok(all)
 }
 
-/// 10 s at 1 ms in the own master, nothing recorded.
-fn run_quietly(system: &System, options: Options) -> Result<(), Failure> {
+/// 10 s at 1 ms in the own master, nothing recorded; the wall time of the stepping (the FMUs' unpacking and
+/// instantiation left out).
+fn run_quietly(system: &System, options: Options) -> Result<f64, Failure> {
     let mut master = Master::new(system, options).map_err(fail)?;
-    master.run(10.0, 1e-3, |_| Ok(())).map_err(fail)
+    let start = Instant::now();
+    master.run(10.0, 1e-3, |_| Ok(())).map_err(fail)?;
+    Ok(start.elapsed().as_secs_f64())
 }
 
 /// One FMU of the system fed, step by step, the inputs it received in a coupled run: what it costs by itself.
@@ -370,7 +373,8 @@ struct Replay {
 }
 
 impl Replay {
-    fn run(&self) -> Result<(), Failure> {
+    /// The wall time of the steps.
+    fn run(&self) -> Result<f64, Failure> {
         let mut slave = Slave::instantiate(&self.source, "replay").map_err(fail)?;
         for (name, value) in &self.initial {
             let vr = slave.variable(name).map_err(fail)?.vr;
@@ -383,12 +387,13 @@ impl Replay {
             .map(|n| slave.variable(n).map(|v| v.vr))
             .collect::<Result<Vec<_>, _>>()
             .map_err(fail)?;
+        let start = Instant::now();
         for (k, values) in self.values.iter().enumerate() {
             slave.set_reals(&vrs, values).map_err(fail)?;
             let t = k as f64 * 1e-3;
             slave.do_step(t, (k + 1) as f64 * 1e-3 - t).map_err(fail)?;
         }
-        Ok(())
+        Ok(start.elapsed().as_secs_f64())
     }
 }
 
@@ -450,7 +455,7 @@ fn cost(system: &System, out: &Path) -> Result<Vec<(String, f64)>, Failure> {
         ..EXTRAPOLATED
     };
     let [caster, strut] = replays(system)?;
-    type Contender<'a> = Box<dyn Fn() -> Result<(), Failure> + 'a>;
+    type Contender<'a> = Box<dyn Fn() -> Result<f64, Failure> + 'a>;
     let contenders: [(&str, Contender); 5] = [
         (
             "own master: caster FMU alone, inputs held",
@@ -476,9 +481,7 @@ fn cost(system: &System, out: &Path) -> Result<Vec<(String, f64)>, Failure> {
     let mut best = [f64::INFINITY; 5];
     for _ in 0..ROUNDS {
         for (b, (_, run)) in best.iter_mut().zip(&contenders) {
-            let start = Instant::now();
-            run()?;
-            *b = b.min(start.elapsed().as_secs_f64());
+            *b = b.min(run()?);
         }
     }
     let mut rows: Vec<(String, f64)> = contenders

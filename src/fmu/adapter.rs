@@ -369,7 +369,7 @@ impl Model for CasterWheel {
     const GUID: &'static str = GUID;
     const MODEL_IDENTIFIER: &'static str = MODEL_IDENTIFIER;
     const STATE_MAGIC: [u8; 8] = *b"CWSTATE\0";
-    const STATE_VERSION: u64 = 4;
+    const STATE_VERSION: u64 = 5;
     const DEFAULT_START_TIME: f64 = DEFAULT_START_TIME;
     const DEFAULT_TOLERANCE: f64 = DEFAULT_TOLERANCE;
     const TOLERANCE_RANGE: (f64, f64) = TOLERANCE_RANGE;

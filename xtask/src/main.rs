@@ -192,13 +192,69 @@ fn cosim() -> Result<(), String> {
     )
 }
 
+/// Instructions per communication step of each case of `examples/bench_inputs.rs`, counted by callgrind inside
+/// the FMU's exports and inside the rlib's calls; written to `inputs_instructions.json` and printed.
+fn count_input_instructions(fmu: &Path, out: &Path) -> Result<(), String> {
+    run(cargo().args(["build", "--quiet", "--release", "--example", "bench_inputs"]))?;
+    let binary = target_dir().join("release/examples/bench_inputs");
+    let counted = |case: &str, contender: &str, functions: &[&str]| -> Result<u64, String> {
+        let mut cmd = Command::new("valgrind");
+        cmd.args(["--tool=callgrind", "--callgrind-out-file=/dev/null"]);
+        for f in functions {
+            cmd.arg(format!("--toggle-collect={f}"));
+        }
+        let output = cmd
+            .arg(&binary)
+            .arg(fmu)
+            .args(["--profile", case, contender])
+            .output()
+            .map_err(|e| format!("valgrind: {e}"))?;
+        let log = String::from_utf8_lossy(&output.stderr);
+        log.lines()
+            .find_map(|l| l.split("Collected :").nth(1))
+            .and_then(|n| n.trim().parse().ok())
+            .ok_or_else(|| format!("no instruction count from callgrind for {case}: {log}"))
+    };
+    let mut json = String::from("[\n");
+    println!("instructions per communication step (callgrind):");
+    println!("{:<28} {:>8} {:>10} {:>10}", "V", "step", "FMU", "rlib");
+    let cases = [
+        ("held", 1e-3),
+        ("changed at every step", 1e-3),
+        ("changed, with derivative", 1e-3),
+        ("held", 1e-4),
+        ("changed at every step", 1e-4),
+        ("changed, with derivative", 1e-4),
+    ];
+    for (i, (inputs, step)) in cases.iter().enumerate() {
+        let case = format!("{inputs}@{step:e}");
+        let steps = (10.0_f64 / step).round();
+        let exports = ["fmi2DoStep", "fmi2SetReal", "fmi2SetRealInputDerivatives"];
+        let fmu_count = counted(&case, "fmu", &exports)? as f64 / steps;
+        let calls = ["*Simulation::advance_to", "*Simulation::set_carrier"];
+        let rlib_count = counted(&case, "rlib", &calls)? as f64 / steps;
+        println!("{inputs:<28} {step:>8.0e} {fmu_count:>10.0} {rlib_count:>10.0}");
+        json.push_str(&format!(
+            "  {{\"case\": \"{case}\", \"fmu_instructions_per_step\": {fmu_count:.1}, \
+             \"rlib_instructions_per_step\": {rlib_count:.1}}}{}\n",
+            if i + 1 < cases.len() { "," } else { "" }
+        ));
+    }
+    json.push(']');
+    let path = out.join("inputs_instructions.json");
+    std::fs::write(&path, json).map_err(|e| format!("{}: {e}", path.display()))
+}
+
 /// `cargo xtask bench`: every contender on every scenario, one table, JSON and a work-precision plot in
-/// `target/bench/`.
+/// `target/bench/`; then inputs that change at every step (wall times and callgrind's instruction counts).
 fn bench() -> Result<(), String> {
+    setup::system(setup::Stage::Test)?;
     let fmu = bundle::bundle()?;
     let python = setup::bench_venv()?;
     let out = output_dir("bench")?;
     let (rust, py) = (out.join("rust.json"), out.join("python.json"));
+    run_example("bench_inputs", &fmu, &out.join("inputs.json"), &[])?;
+    count_input_instructions(&fmu, &out)?;
     run_example("bench", &fmu, &rust, &[])?;
     run(Command::new(&python)
         .arg("bench/contenders.py")
