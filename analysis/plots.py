@@ -44,20 +44,34 @@ def tyre(d, out):
     save(fig, out, "tyre")
 
 
+def boundary_branches(rows):
+    """The closed-form boundary as curves: the i-th speed over l while the number of speeds stays the same."""
+    branches, current, count = [], [], -1
+    for row in rows:
+        speeds = row["V"] or []
+        if len(speeds) != count:
+            current = [([], []) for _ in speeds]
+            branches.extend(current)
+            count = len(speeds)
+        for (bv, bl), v in zip(current, speeds):
+            bv.append(v)
+            bl.append(row["l"])
+    return [b for b in branches if len(b[0]) > 1]
+
+
 def stability_chart(d, out):
     c = d["stability_chart"]
     V, l = np.array(c["V"]), np.array(c["l"])
     stable = np.array(c["stable"], dtype=float)
     fig, ax = plt.subplots(figsize=(7, 5))
-    ax.contourf(V, l, stable, levels=[-0.5, 0.5, 1.5], colors=["#f4b6b6", "white"])
-    bl, bv = [], []
-    for row in c["oscillatory_boundary"]:
-        for v in row["V"] or []:
-            bl.append(row["l"])
-            bv.append(v)
-    ax.plot(bv, bl, "k.", ms=2, label="oscillatory boundary (Routh–Hurwitz)")
+    ax.pcolormesh(V, l, stable, cmap=matplotlib.colors.ListedColormap(["#f4b6b6", "white"]), shading="nearest",
+                  rasterized=True)
+    for i, (bv, bl) in enumerate(boundary_branches(c["oscillatory_boundary"])):
+        ax.plot(bv, bl, "k-", lw=1.2, label="oscillatory boundary (Routh–Hurwitz, closed form)" if i == 0 else None)
     ax.axhline(c["static_boundaries"]["l"], color="k", ls="--", lw=1, label="static boundary (a real eigenvalue at 0)")
     ax.axhline(0.069, color="C0", lw=0.8, label="l = 0.069 m (Table 1)")
+    ax.set_xlim(V[0], V[-1])
+    ax.set_ylim(l[0], l[-1])
     ax.set_xlabel("towing speed V, m/s")
     ax.set_ylabel("caster length l = l_C, m")
     ax.set_title("Stability of the straight-line motion (shaded: unstable)")

@@ -17,7 +17,9 @@ use caster_wheel::analysis::{critical_real_part, hopf_points, HopfPoint};
 use caster_wheel::dynamics::{OMEGA, PSI};
 use caster_wheel::params::Parameters;
 use caster_wheel::signal::oscillation;
-use caster_wheel::stability::{hopf_speeds, is_stable, static_boundary_caster_length};
+use caster_wheel::stability::{
+    hopf_boundary_in_caster_length, is_stable, static_boundary_caster_length,
+};
 use caster_wheel::tyre::Tyre;
 use caster_wheel::variables::RealVar;
 use fmi::fmi2::import::Fmi2Import;
@@ -200,14 +202,13 @@ fn main() -> Result<(), String> {
         predictions.join(", ")
     );
 
-    // Stability chart in (V, l) with l = l_C, as in the paper's Fig. 5.
-    let (nv, nl) = (151, 101);
-    let ls: Vec<f64> = (0..nl)
-        .map(|i| -0.2 + 0.5 * i as f64 / (nl - 1) as f64)
-        .collect();
+    // Stability chart in (V, l) with l = l_C, as in the paper's Fig. 5: the shading from a grid finer than the
+    // figure's pixels, the boundary from the closed form at 2,001 lengths, to be drawn as curves.
+    let (nv, nl) = (601, 401);
+    let l_at = |i: usize, n: usize| -0.2 + 0.5 * i as f64 / (n - 1) as f64;
+    let ls: Vec<f64> = (0..nl).map(|i| l_at(i, nl)).collect();
     let vs: Vec<f64> = (0..nv).map(|i| 3.0 * i as f64 / (nv - 1) as f64).collect();
     let mut rows = Vec::new();
-    let mut boundary = Vec::new();
     for &l in &ls {
         let q = Parameters { l, l_c: l, ..p };
         rows.push(format!(
@@ -217,11 +218,11 @@ fn main() -> Result<(), String> {
                 .collect::<Vec<_>>()
                 .join(",")
         ));
-        boundary.push(format!(
-            "{{\"l\": {l:e}, \"V\": {}}}",
-            list(hopf_speeds(&q))
-        ));
     }
+    let boundary: Vec<String> = hopf_boundary_in_caster_length(&p, (l_at(0, 2), l_at(1, 2)), 2001)
+        .into_iter()
+        .map(|(l, speeds)| format!("{{\"l\": {l:e}, \"V\": {}}}", list(speeds)))
+        .collect();
     let _ = writeln!(
         json,
         "  \"stability_chart\": {{\"V\": {}, \"l\": {}, \"stable\": [{}], \"oscillatory_boundary\": [{}], \"static_boundaries\": {{\"V\": 0.0, \"l\": {:e}}}}},",

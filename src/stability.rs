@@ -71,9 +71,90 @@ pub fn is_stable(p: &Parameters, v: f64) -> bool {
     a2 > 0.0 && a0 > 0.0 && a2 * a1 > a0
 }
 
+/// The Hopf speeds of [`hopf_speeds`] along the caster length l = l_C from `l_min` to `l_max` at `n` equal
+/// steps, for drawing the boundary in the (V, l) plane (paper Fig. 5) as curves. Where the number of speeds changes
+/// between two lengths, the length where it changes is bisected to 1e-12 m and added with its double root, so
+/// that the two branches meet at the fold instead of ending a step short of it.
+pub fn hopf_boundary_in_caster_length(
+    p: &Parameters,
+    (l_min, l_max): (f64, f64),
+    n: usize,
+) -> Vec<(f64, Vec<f64>)> {
+    let at = |l: f64| hopf_speeds(&Parameters { l, l_c: l, ..*p });
+    let mut rows: Vec<(f64, Vec<f64>)> = Vec::with_capacity(n + 8);
+    for i in 0..n {
+        let l = l_min + (l_max - l_min) * i as f64 / (n - 1).max(1) as f64;
+        let speeds = at(l);
+        if let Some((l0, before)) = rows.last().cloned() {
+            if before.len().abs_diff(speeds.len()) == 2 {
+                // A pair of speeds appears or vanishes in between: bisect to where, and add the pair there and
+                // the double root, in the order of l.
+                let (mut a, mut b) = (l0, l);
+                while b - a > 1e-12 {
+                    let mid = 0.5 * (a + b);
+                    if at(mid).len() == before.len() {
+                        a = mid;
+                    } else {
+                        b = mid;
+                    }
+                }
+                let vanishes = before.len() > speeds.len();
+                let side = if vanishes { a } else { b };
+                let pair = at(side);
+                let v = 0.5 * (pair[0] + pair[pair.len() - 1]);
+                let fold = (0.5 * (a + b), vec![v; pair.len()]);
+                if vanishes {
+                    rows.extend([(side, pair), fold]);
+                } else {
+                    rows.extend([fold, (side, pair)]);
+                }
+            }
+        }
+        rows.push((l, speeds));
+    }
+    rows
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_boundary_in_the_caster_length_closes_at_its_fold() {
+        let p = Parameters::default();
+        let rows = hopf_boundary_in_caster_length(&p, (-0.05, 0.3), 351);
+        for (l, speeds) in &rows {
+            let here = hopf_speeds(&Parameters {
+                l: *l,
+                l_c: *l,
+                ..p
+            });
+            if here.len() == speeds.len() {
+                for (a, b) in here.iter().zip(speeds) {
+                    assert!((a - b).abs() < 1e-3, "l = {l}: {here:?} vs {speeds:?}");
+                }
+            }
+        }
+        let folds: Vec<&(f64, Vec<f64>)> = rows
+            .iter()
+            .filter(|(_, v)| v.len() == 2 && v[0] == v[1])
+            .collect();
+        assert_eq!(folds.len(), 1, "{folds:?}");
+        let (l, v) = (folds[0].0, folds[0].1[0]);
+        // Just inside the fold the two speeds straddle the double root, a square root's distance apart.
+        let inside = hopf_speeds(&Parameters {
+            l: l - 1e-8,
+            l_c: l - 1e-8,
+            ..p
+        });
+        assert_eq!(inside.len(), 2);
+        assert!(
+            inside[0] < v && v < inside[1] && inside[1] - inside[0] < 1e-2,
+            "{inside:?} around {v}"
+        );
+        // The rows are in the order of l.
+        assert!(rows.windows(2).all(|w| w[0].0 <= w[1].0));
+    }
 
     fn max_real(p: &Parameters, v: f64) -> f64 {
         eigenvalues(p, v)

@@ -152,6 +152,7 @@ pub fn index_html(md: &ModelDescription, figures: &[&str]) -> String {
         "normal_form.png" => "Near each boundary: constant-radius, first-harmonic and exact normal-form cycles against the full model (Fig. 6).",
         "phase_portraits.png" => "Phase portraits at two speeds: an FMU run converging to the limit cycle, with the approximations (Fig. 7).",
         "tyre.png" => "Tyre force and aligning torque with their second derivatives (Figs. 2–3).",
+        "shimmy_map.png" => "Shimmy amplitude over the (V, l) plane from 4,582 FMU runs (cargo xtask sweep), with the closed-form Hopf boundary.",
         _ => "",
     }
     };

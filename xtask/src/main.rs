@@ -8,6 +8,8 @@
 //! - `memcheck`: only the valgrind run.
 //! - `analyse`: stability chart, normal form, Galerkin cycles, periodic orbits and figures (`target/analysis/`).
 //! - `bench`: speed and accuracy of the FMU against the alternatives (`docs/performance.md`).
+//! - `sweep [--scheduler ADDRESS] [--out DIR] [--grid FILE] [--workers N]`: a shimmy map over a parameter grid,
+//!   fmpy runs distributed with Dask (`target/sweep/`, docs/sweeps.md).
 //! - `cosim`: the caster on its strut (`target/systems/`) in libcosim and in the own master, against the monolithic
 //!   model: accuracy, added-mass limits, the stability chart, cost (`target/cosim/`, docs/coupling.md).
 //! - `setup [--check]`: install what the machine lacks, or only report each requirement as present or absent.
@@ -162,13 +164,17 @@ fn test() -> Result<(), String> {
     let cosim = output_dir("cosim")?;
     let osp = system.join("OspSystemStructure.xml");
     run_example("cosim", &osp, &cosim, &[setup::FONT, "--reference"])?;
+    let sweep_dir = output_dir("sweep")?;
+    let limit_cycles = sweep_dir.join("test-reference.json");
+    sweep_reference(&limit_cycles, &["0.5", "1.0", "1.5"])?;
     run(Command::new(python)
         .args(["-m", "pytest", "-q", "tests/python"])
         .env("CASTER_WHEEL_FMU", &fmu)
         .env("CASTER_WHEEL_NATIVE_CSV", &csv)
         .env("STRUT_CASTER_DIR", &system)
         .env("STRUT_CASTER_SSP", &ssp)
-        .env("COSIM_REFERENCE", cosim.join("accuracy.csv")))
+        .env("COSIM_REFERENCE", cosim.join("accuracy.csv"))
+        .env("SWEEP_REFERENCE", &limit_cycles))
 }
 
 /// `cargo xtask cosim`: libcosim's runs of the coupled system (tests/python/strut_caster.py), then the study
@@ -267,6 +273,59 @@ fn bench() -> Result<(), String> {
         .arg(&out))
 }
 
+/// The Hopf boundary in (V, l) from the closed form and the limit cycles at `speeds` with Table 1's l, by
+/// `examples/sweep_reference.rs`, into `out`.
+fn sweep_reference(out: &Path, speeds: &[&str]) -> Result<(), String> {
+    run(cargo()
+        .args([
+            "run",
+            "--quiet",
+            "--release",
+            "--example",
+            "sweep_reference",
+            "--",
+        ])
+        .arg(out)
+        .args(["-0.05", "0.3"])
+        .args(speeds))
+}
+
+/// `cargo xtask sweep [--scheduler ADDRESS] [--out DIR] [--grid FILE] [--workers N]`: a shimmy map over a
+/// parameter grid, FMU runs in fmpy distributed with Dask (`sweep/shimmy_sweep.py`, docs/sweeps.md).
+fn sweep(args: &[String]) -> Result<(), String> {
+    let fmu = bundle::bundle()?;
+    let python = setup::bench_venv()?;
+    let mut out = target_dir().join("sweep");
+    let mut passed = Vec::new();
+    let mut it = args.iter();
+    while let Some(flag) = it.next() {
+        let value = it.next().ok_or_else(|| format!("{flag} needs a value"))?;
+        match flag.as_str() {
+            "--out" => out = PathBuf::from(value),
+            "--scheduler" | "--grid" | "--workers" => {
+                passed.push(flag.clone());
+                passed.push(value.clone());
+            }
+            other => {
+                return Err(format!(
+                    "unknown option {other}: use --scheduler, --out, --grid or --workers"
+                ))
+            }
+        }
+    }
+    std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let reference = out.join("reference.json");
+    sweep_reference(&reference, &[])?;
+    run(Command::new(python)
+        .arg("sweep/shimmy_sweep.py")
+        .arg(&fmu)
+        .arg("--out")
+        .arg(&out)
+        .arg("--reference")
+        .arg(&reference)
+        .args(&passed))
+}
+
 /// `cargo xtask analyse`: the paper's analysis from the model into `target/analysis/` (analysis.json and the
 /// figures), checked against long runs of the packaged FMU.
 fn analyse() -> Result<(), String> {
@@ -294,6 +353,7 @@ fn main() -> ExitCode {
         "memcheck" => bundle::bundle().and_then(|_| memcheck()),
         "bench" => bench(),
         "cosim" => cosim(),
+        "sweep" => sweep(&std::env::args().skip(2).collect::<Vec<_>>()),
         "analyse" => analyse(),
         "setup" if std::env::args().nth(2).as_deref() == Some("--check") => {
             if setup::check() {
@@ -304,7 +364,7 @@ fn main() -> ExitCode {
         }
         "setup" => setup::python_venv().map(|_| ()),
         _ => Err(
-            "usage: cargo xtask <bundle|demo|test|memcheck|bench|analyse|cosim|setup [--check]>"
+            "usage: cargo xtask <bundle|demo|test|memcheck|bench|analyse|cosim|sweep|setup [--check]>"
                 .to_owned(),
         ),
     };

@@ -58,7 +58,7 @@ const REQUIREMENTS: [Requirement; 4] = [
     },
     Requirement {
         package: "python3-venv",
-        purpose: "the venv that holds fmpy, libcosimpy and pytest",
+        purpose: "the venv that holds fmpy, libcosimpy, Dask and pytest",
         stage: Stage::Test,
         proof: Proof::Command(&["python3", "-c", "import venv, ensurepip"]),
     },
@@ -73,11 +73,20 @@ const REQUIREMENTS: [Requirement; 4] = [
 /// The TrueType font of the demo's figure (package fonts-dejavu-core).
 pub const FONT: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
 
-/// Python packages of the test suite: fmpy pinned to the version the FMU was checked against, and libcosimpy
-/// (the Open Simulation Platform's libcosim) as a second importer.
-const PYTHON_PACKAGES: [&str; 4] = ["fmpy==0.3.32", "libcosimpy==0.0.6", "numpy", "pytest"];
+/// Python packages of the test suite: fmpy pinned to the version the FMU was checked against, libcosimpy
+/// (the Open Simulation Platform's libcosim) as a second importer, and Dask with pyarrow for the parameter
+/// sweeps (`cargo xtask sweep`) and their Parquet tables.
+const PYTHON_PACKAGES: [&str; 6] = [
+    "fmpy==0.3.32",
+    "libcosimpy==0.0.6",
+    "numpy",
+    "pytest",
+    "dask[distributed]",
+    "pyarrow",
+];
 
-/// What `cargo xtask bench` and `cargo xtask analyse` need on top of the test suite's packages.
+/// What `cargo xtask bench`, `cargo xtask analyse` and `cargo xtask sweep` need on top of the test suite's
+/// packages.
 const BENCH_PACKAGES: [&str; 2] = ["scipy", "matplotlib"];
 
 /// Whether `name` is a file clang-sys would load as libclang: `libclang`, an optional `-VERSION`, `.so`, and
@@ -256,8 +265,8 @@ pub fn check() -> bool {
     all
 }
 
-const TEST_IMPORTS: &str =
-    "import fmpy, libcosimpy, numpy, pytest; assert fmpy.__version__ == '0.3.32'";
+const TEST_IMPORTS: &str = "import fmpy, libcosimpy, numpy, pytest, dask.distributed, pyarrow; \
+                            assert fmpy.__version__ == '0.3.32'";
 
 fn venv_python() -> PathBuf {
     root().join(".venv").join("bin").join("python")
