@@ -101,3 +101,40 @@ def test_the_tables_hold_every_point_and_a_failure_says_why(tmp_path):
     amplitude = {(float(r["V"]), float(r["l"])): float(r["max_psi"]) for r in rows if r["status"] == "ok"}
     assert amplitude[(1.0, 0.069)] > 0.5
     assert amplitude[(1.5, 0.03)] == 0.0
+
+
+def test_an_existing_cluster_gets_the_module_and_the_fmu_it_is_sent(tmp_path):
+    # A scheduler and a worker of their own, started as a user would (`dask scheduler`, `dask worker`) from an
+    # empty directory and without this project on any path: the sweep's module must arrive by upload and the FMU
+    # by scatter, as on a remote cluster.
+    import subprocess
+    import time
+
+    dask = str(pathlib.Path(sys.executable).with_name("dask"))
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    address_file = tmp_path / "scheduler.json"
+    cwd = tmp_path / "elsewhere"
+    cwd.mkdir()
+    quiet = dict(cwd=cwd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    scheduler = subprocess.Popen(
+        [dask, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file", str(address_file)],
+        **quiet,
+    )
+    worker = None
+    try:
+        for _ in range(200):
+            if address_file.exists() and address_file.read_text().strip():
+                break
+            time.sleep(0.05)
+        address = json.loads(address_file.read_text())["address"]
+        worker = subprocess.Popen([dask, "worker", address, "--nthreads", "1", "--no-dashboard"], **quiet)
+        records, ran, _ = shimmy_sweep.sweep(FMU, POINTS[:3], tmp_path / "remote", scheduler=address)
+    finally:
+        for p in (worker, scheduler):
+            if p is not None:
+                p.terminate()
+                p.wait(timeout=20)
+    serial, _, _ = shimmy_sweep.sweep(FMU, POINTS[:3], tmp_path / "serial", serial=True)
+    assert ran == 3
+    assert same(verdicts(records), verdicts(serial))
+    assert len({r["instance"] for r in records}) == 1
