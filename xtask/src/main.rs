@@ -300,9 +300,19 @@ fn sweep(args: &[String]) -> Result<(), String> {
     let mut it = args.iter();
     while let Some(flag) = it.next() {
         let value = it.next().ok_or_else(|| format!("{flag} needs a value"))?;
+        // Paths are the caller's, relative to where cargo was run; the script runs in the workspace root.
+        let absolute = |p: &str| {
+            std::env::current_dir()
+                .map(|cwd| cwd.join(p))
+                .unwrap_or_else(|_| PathBuf::from(p))
+        };
         match flag.as_str() {
-            "--out" => out = PathBuf::from(value),
-            "--scheduler" | "--grid" | "--workers" => {
+            "--out" => out = absolute(value),
+            "--grid" => {
+                passed.push(flag.clone());
+                passed.push(absolute(value).display().to_string());
+            }
+            "--scheduler" | "--workers" => {
                 passed.push(flag.clone());
                 passed.push(value.clone());
             }
