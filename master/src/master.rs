@@ -1,6 +1,6 @@
 //! Fixed-step co-simulation of a [`System`]: the exchange at each communication point and the step.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Dyn, LU};
 
 use crate::slave::Slave;
 use crate::system::{Endpoint, System};
@@ -207,8 +207,8 @@ impl Master {
         Ok(m)
     }
 
-    fn solve(m: &DMatrix<f64>, rhs: DVector<f64>) -> Result<DVector<f64>, Error> {
-        m.clone().lu().solve(&rhs).ok_or_else(|| {
+    fn solve(lu: &LU<f64, Dyn, Dyn>, rhs: DVector<f64>) -> Result<DVector<f64>, Error> {
+        lu.solve(&rhs).ok_or_else(|| {
             Error::Config("the algebraic loop is singular: I − D has no inverse".into())
         })
     }
@@ -221,11 +221,12 @@ impl Master {
     /// delayed), and with extrapolation the rates of the inputs.
     fn exchange(&mut self) -> Result<(), Error> {
         let mut y = self.read_sources()?;
+        // Factorised once: the loop's values and, with extrapolation, its rates solve with the same I − D.
         let loop_matrix =
             if self.loops.is_empty() || !(self.options.solve_loops || self.options.extrapolate) {
                 None
             } else {
-                Some(self.loop_matrix()?)
+                Some(self.loop_matrix()?.lu())
             };
         if let (true, Some(m)) = (self.options.solve_loops, &loop_matrix) {
             // The outputs are affine in the inputs at fixed state: from u₀ = y(u_old), u = u₀ + (I − D)⁻¹ (y(u₀) − u₀).
