@@ -612,12 +612,18 @@ impl<const N: usize> Dop853<N> {
         t_end: f64,
         rhs: &mut impl FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
     ) -> Option<short_step::ShortDense<N>> {
-        let h = t_end - self.t;
+        let start = short_step::Start {
+            t: self.t,
+            y: &self.y,
+            f: &self.f,
+            h: t_end - self.t,
+            tol: &self.tol,
+        };
         // A non-finite stage makes an error estimate NaN or infinite: `meets` refuses it too.
         let meets = |taken: &short_step::Taken<N>| taken.error <= 1.0;
         let mut taken = None;
         if self.rk4_paused_for == 0 {
-            let rk4 = short_step::rk4_step(self.t, &self.y, &self.f, h, &self.tol, rhs);
+            let rk4 = start.rk4(rhs);
             self.stats.rhs_evals += 4;
             if meets(&rk4) {
                 taken = Some(rk4);
@@ -631,7 +637,7 @@ impl<const N: usize> Dop853<N> {
         let taken = match taken {
             Some(t) => t,
             None => {
-                let dopri5 = short_step::step(self.t, &self.y, &self.f, h, &self.tol, rhs);
+                let dopri5 = start.dopri5(rhs);
                 self.stats.rhs_evals += 6;
                 if !meets(&dopri5) {
                     self.stats.rejected += 1;

@@ -8,6 +8,7 @@ mod support;
 use std::ffi::c_char;
 use std::ptr::null_mut;
 
+use caster_wheel::params::Parameters;
 use caster_wheel::variables::RealVar;
 use fmi_sys::fmi2::*;
 use proptest::prelude::*;
@@ -177,7 +178,12 @@ fn predict(sh: &Shadow, op: Op) -> (Vec<fmi2Status>, Box<dyn Fn(fmi2Status) -> S
             blows_up: sh.blows_up || v <= 0.0,
             ..same
         }),
-        Op::SetDamping(v) if valid(v) && before_init => ok_then(same),
+        // Less damping than Table 1's lets the shimmy grow past 90°, where the wheel would roll backwards and a
+        // step ends in Discard (with none at all it does within 4 s); the model decides where.
+        Op::SetDamping(v) if valid(v) && before_init => ok_then(Shadow {
+            blows_up: sh.blows_up || v < Parameters::default().d_t,
+            ..same
+        }),
         Op::BlowUpStart if before_init => ok_then(Shadow {
             blows_up: true,
             ..same

@@ -113,6 +113,15 @@ pub struct Taken<const N: usize> {
     pub error: f64,
 }
 
+/// Where a short step starts: (t, y) with f = f(t, y), the step h to take exactly, and the tolerances.
+pub struct Start<'a, const N: usize> {
+    pub t: f64,
+    pub y: &'a SVector<f64, N>,
+    pub f: &'a SVector<f64, N>,
+    pub h: f64,
+    pub tol: &'a Tolerances<N>,
+}
+
 impl<const N: usize> Taken<N> {
     /// The step from (t, y) over h to y_new, with f at both ends, the local error estimate `err` and the dense
     /// output's last correction term (zero: the cubic Hermite interpolant).
@@ -141,70 +150,72 @@ impl<const N: usize> Taken<N> {
     }
 }
 
-/// One Dormand–Prince 5(4) step of exactly `h` from (t, y) with f = f(t, y). Six evaluations of `rhs`.
-pub fn step<const N: usize>(
-    t: f64,
-    y: &SVector<f64, N>,
-    f: &SVector<f64, N>,
-    h: f64,
-    tol: &Tolerances<N>,
-    rhs: &mut impl FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
-) -> Taken<N> {
-    // The stages written out: the zeros of the tableau cost nothing.
-    let a = &A;
-    let k1 = *f;
-    let k2 = rhs(t + C[1] * h, &(y + k1 * (a[1][0] * h)));
-    let k3 = rhs(t + C[2] * h, &(y + (k1 * a[2][0] + k2 * a[2][1]) * h));
-    let k4 = rhs(
-        t + C[3] * h,
-        &(y + (k1 * a[3][0] + k2 * a[3][1] + k3 * a[3][2]) * h),
-    );
-    let k5 = rhs(
-        t + C[4] * h,
-        &(y + (k1 * a[4][0] + k2 * a[4][1] + k3 * a[4][2] + k4 * a[4][3]) * h),
-    );
-    let k6 = rhs(
-        t + C[5] * h,
-        &(y + (k1 * a[5][0] + k2 * a[5][1] + k3 * a[5][2] + k4 * a[5][3] + k5 * a[5][4]) * h),
-    );
-    let incr = k1 * a[6][0] + k3 * a[6][2] + k4 * a[6][3] + k5 * a[6][4] + k6 * a[6][5];
-    let y_new = y + incr * h;
-    let k7 = rhs(t + h, &y_new);
-    let err = k1 * E[0] + k3 * E[2] + k4 * E[3] + k5 * E[4] + k6 * E[5] + k7 * E[6];
-    let dense = k1 * D[0] + k3 * D[2] + k4 * D[3] + k5 * D[4] + k6 * D[5] + k7 * D[6];
-    Taken::new((t, h), (y, y_new), (k1, k7), err * h, dense * h, tol)
-}
+impl<const N: usize> Start<'_, N> {
+    /// One Dormand–Prince 5(4) step. Six evaluations of `rhs`.
+    pub fn dopri5(
+        &self,
+        rhs: &mut impl FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
+    ) -> Taken<N> {
+        let Start { t, y, f, h, tol } = *self;
+        // The stages written out: the zeros of the tableau cost nothing.
+        let a = &A;
+        let k1 = *f;
+        let k2 = rhs(t + C[1] * h, &(y + k1 * (a[1][0] * h)));
+        let k3 = rhs(t + C[2] * h, &(y + (k1 * a[2][0] + k2 * a[2][1]) * h));
+        let k4 = rhs(
+            t + C[3] * h,
+            &(y + (k1 * a[3][0] + k2 * a[3][1] + k3 * a[3][2]) * h),
+        );
+        let k5 = rhs(
+            t + C[4] * h,
+            &(y + (k1 * a[4][0] + k2 * a[4][1] + k3 * a[4][2] + k4 * a[4][3]) * h),
+        );
+        let k6 = rhs(
+            t + C[5] * h,
+            &(y + (k1 * a[5][0] + k2 * a[5][1] + k3 * a[5][2] + k4 * a[5][3] + k5 * a[5][4]) * h),
+        );
+        let incr = k1 * a[6][0] + k3 * a[6][2] + k4 * a[6][3] + k5 * a[6][4] + k6 * a[6][5];
+        let y_new = y + incr * h;
+        let k7 = rhs(t + h, &y_new);
+        let err = k1 * E[0] + k3 * E[2] + k4 * E[3] + k5 * E[4] + k6 * E[5] + k7 * E[6];
+        let dense = k1 * D[0] + k3 * D[2] + k4 * D[3] + k5 * D[4] + k6 * D[5] + k7 * D[6];
+        Taken::new((t, h), (y, y_new), (k1, k7), err * h, dense * h, tol)
+    }
 
-/// One classical RK4 step of exactly `h`, with the cubic Hermite dense output and the embedded estimate
-/// b̂ = b + (0, 0, 0, −1/6, 1/6) over (k1, k2, k3, k4, f(t + h, y_new)): it satisfies the four third-order
-/// conditions whatever the weight moved from k4 to the FSAL stage, so y − ŷ = h (k4 − k5)/6 estimates the
-/// third-order error. Four evaluations of `rhs`.
-pub fn rk4_step<const N: usize>(
-    t: f64,
-    y: &SVector<f64, N>,
-    f: &SVector<f64, N>,
-    h: f64,
-    tol: &Tolerances<N>,
-    rhs: &mut impl FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
-) -> Taken<N> {
-    let k1 = *f;
-    let k2 = rhs(t + 0.5 * h, &(y + k1 * (0.5 * h)));
-    let k3 = rhs(t + 0.5 * h, &(y + k2 * (0.5 * h)));
-    let k4 = rhs(t + h, &(y + k3 * h));
-    let y_new = y + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
-    let k5 = rhs(t + h, &y_new);
-    let err = (k4 - k5) * (h / 6.0);
-    Taken::new((t, h), (y, y_new), (k1, k5), err, SVector::zeros(), tol)
+    /// One classical RK4 step, with the cubic Hermite dense output and the embedded estimate
+    /// b̂ = b + (0, 0, 0, −1/6, 1/6) over (k1, k2, k3, k4, f(t + h, y_new)): it satisfies the four third-order
+    /// conditions whatever the weight moved from k4 to the FSAL stage, so y − ŷ = h (k4 − k5)/6 estimates the
+    /// third-order error. Four evaluations of `rhs`.
+    pub fn rk4(&self, rhs: &mut impl FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>) -> Taken<N> {
+        let Start { t, y, f, h, tol } = *self;
+        let k1 = *f;
+        let k2 = rhs(t + 0.5 * h, &(y + k1 * (0.5 * h)));
+        let k3 = rhs(t + 0.5 * h, &(y + k2 * (0.5 * h)));
+        let k4 = rhs(t + h, &(y + k3 * h));
+        let y_new = y + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
+        let k5 = rhs(t + h, &y_new);
+        let err = (k4 - k5) * (h / 6.0);
+        Taken::new((t, h), (y, y_new), (k1, k5), err, SVector::zeros(), tol)
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn tol() -> Tolerances<1> {
-        Tolerances {
-            rtol: 1e-12,
-            atol: SVector::from([1e-12]),
+    const TOL: Tolerances<1> = Tolerances {
+        rtol: 1e-12,
+        atol: SVector::<f64, 1>::new(1e-12),
+    };
+
+    /// From y(0) = y0 with f = y (the exponential).
+    fn start<'a>(y0: &'a SVector<f64, 1>, h: f64, tol: &'a Tolerances<1>) -> Start<'a, 1> {
+        Start {
+            t: 0.0,
+            y: y0,
+            f: y0,
+            h,
+            tol,
         }
     }
 
@@ -215,7 +226,7 @@ mod tests {
         let mut rhs = |_t: f64, y: &SVector<f64, 1>| *y;
         let one = SVector::from([1.0]);
         let mut errors = |h: f64| {
-            let s = step(0.0, &one, &one, h, &tol(), &mut rhs);
+            let s = start(&one, h, &TOL).dopri5(&mut rhs);
             (
                 (s.y[0] - h.exp()).abs(),
                 (s.dense.eval_component(h / 2.0, 0) - (h / 2.0).exp()).abs(),
@@ -231,7 +242,7 @@ mod tests {
         let estimate_order = (coarse.2 / fine.2).log2() - 1.0;
         assert!((estimate_order - 4.0).abs() < 0.3, "{estimate_order}");
         // The dense output meets the solution at both ends.
-        let s = step(0.0, &one, &one, 0.1, &tol(), &mut rhs);
+        let s = start(&one, 0.1, &TOL).dopri5(&mut rhs);
         assert_eq!(s.dense.eval(0.0)[0], 1.0);
         assert!((s.dense.eval(0.1)[0] - s.y[0]).abs() < 1e-15);
         assert_eq!(s.f, s.y);
@@ -242,7 +253,7 @@ mod tests {
         let mut rhs = |_t: f64, y: &SVector<f64, 1>| *y;
         let one = SVector::from([1.0]);
         let errors = |h: f64, rhs: &mut dyn FnMut(f64, &SVector<f64, 1>) -> SVector<f64, 1>| {
-            let s = rk4_step(0.0, &one, &one, h, &tol(), &mut |t, y| rhs(t, y));
+            let s = start(&one, h, &TOL).rk4(&mut |t, y| rhs(t, y));
             (
                 (s.y[0] - h.exp()).abs(),
                 (s.dense.eval_component(h / 2.0, 0) - (h / 2.0).exp()).abs(),
@@ -255,7 +266,7 @@ mod tests {
         // The Hermite cubic interpolates to third order; the estimate falls like the third-order error.
         assert!((order(coarse.1, fine.1) - 3.0).abs() < 0.3, "dense");
         assert!((order(coarse.2, fine.2) - 3.0).abs() < 0.3, "estimate");
-        let s = rk4_step(0.0, &one, &one, 0.1, &tol(), &mut rhs);
+        let s = start(&one, 0.1, &TOL).rk4(&mut rhs);
         assert_eq!(s.dense.eval(0.0)[0], 1.0);
         assert!((s.dense.eval(0.1)[0] - s.y[0]).abs() < 1e-15);
         assert_eq!(s.f, s.y);
