@@ -56,10 +56,41 @@ struct Connection {
     to: Probe,
 }
 
+/// The connections' ends on one FMU, so that the exchange makes one call per FMU rather than one per connection.
+#[derive(Clone, Debug, Default)]
+struct Ends {
+    slave: usize,
+    vrs: Vec<u32>,
+    /// The connection of each value reference.
+    connections: Vec<usize>,
+}
+
+/// Groups the connections' ends by FMU.
+fn ends(connections: &[Connection], end: impl Fn(&Connection) -> Probe) -> Vec<Ends> {
+    let mut groups: Vec<Ends> = Vec::new();
+    for (i, c) in connections.iter().enumerate() {
+        let p = end(c);
+        match groups.iter_mut().find(|g| g.slave == p.slave) {
+            Some(g) => {
+                g.vrs.push(p.vr);
+                g.connections.push(i);
+            }
+            None => groups.push(Ends {
+                slave: p.slave,
+                vrs: vec![p.vr],
+                connections: vec![i],
+            }),
+        }
+    }
+    groups
+}
+
 /// The FMUs of a system, coupled.
 pub struct Master {
     slaves: Vec<Slave>,
     connections: Vec<Connection>,
+    sources: Vec<Ends>,
+    targets: Vec<Ends>,
     options: Options,
     order: Vec<usize>,
     /// (c, k): connection c's source depends directly on connection k's target (the same FMU's input).
@@ -85,6 +116,8 @@ impl Master {
             order: (0..slaves.len()).collect(),
             slaves,
             connections: Vec::new(),
+            sources: Vec::new(),
+            targets: Vec::new(),
             options,
             loops: Vec::new(),
             time: system.start,
@@ -95,6 +128,8 @@ impl Master {
             master.connections.push(connection);
         }
         master.values = vec![0.0; master.connections.len()];
+        master.sources = ends(&master.connections, |c| c.from);
+        master.targets = ends(&master.connections, |c| c.to);
         master.find_loops()?;
         Ok(master)
     }
@@ -182,15 +217,20 @@ impl Master {
 
     fn read_sources(&self) -> Result<DVector<f64>, Error> {
         let mut y = DVector::zeros(self.connections.len());
-        for (yi, c) in y.iter_mut().zip(&self.connections) {
-            *yi = self.slaves[c.from.slave].get_real(c.from.vr)?;
+        for g in &self.sources {
+            let mut values = vec![0.0; g.vrs.len()];
+            self.slaves[g.slave].get_reals(&g.vrs, &mut values)?;
+            for (&c, v) in g.connections.iter().zip(values) {
+                y[c] = v;
+            }
         }
         Ok(y)
     }
 
     fn set_targets(&mut self, values: &DVector<f64>) -> Result<(), Error> {
-        for (c, &v) in self.connections.iter().zip(values.iter()) {
-            self.slaves[c.to.slave].set_reals(&[c.to.vr], &[v])?;
+        for g in &self.targets {
+            let v: Vec<f64> = g.connections.iter().map(|&c| values[c]).collect();
+            self.slaves[g.slave].set_reals(&g.vrs, &v)?;
         }
         Ok(())
     }
@@ -244,12 +284,14 @@ impl Master {
         let zero = vec![0.0; n];
         self.set_rates(&zero)?;
         let mut r0 = DVector::zeros(n);
-        for (r, c) in r0.iter_mut().zip(&self.connections) {
-            let slave = &self.slaves[c.from.slave];
+        for g in &self.sources {
+            let slave = &self.slaves[g.slave];
             if slave.capabilities().output_derivative_order >= 1 {
-                let mut rate = [0.0];
-                slave.output_rates(&[c.from.vr], &mut rate)?;
-                *r = rate[0];
+                let mut rates = vec![0.0; g.vrs.len()];
+                slave.output_rates(&g.vrs, &mut rates)?;
+                for (&c, r) in g.connections.iter().zip(rates) {
+                    r0[c] = r;
+                }
             }
         }
         let rates = match &loop_matrix {
@@ -260,10 +302,11 @@ impl Master {
     }
 
     fn set_rates(&mut self, rates: &[f64]) -> Result<(), Error> {
-        for (i, &rate) in rates.iter().enumerate() {
-            let to = self.connections[i].to;
-            if self.interpolates(to) {
-                self.slaves[to.slave].set_input_rates(&[to.vr], &[rate])?;
+        for g in &self.targets {
+            let slave = &mut self.slaves[g.slave];
+            if slave.capabilities().interpolate_inputs {
+                let r: Vec<f64> = g.connections.iter().map(|&c| rates[c]).collect();
+                slave.set_input_rates(&g.vrs, &r)?;
             }
         }
         Ok(())
