@@ -19,6 +19,7 @@
 
 mod bundle;
 mod docs;
+mod fmi3_xml;
 mod setup;
 mod systems;
 
@@ -363,6 +364,11 @@ fn main() -> ExitCode {
         "memcheck" => bundle::bundle().and_then(|_| memcheck()),
         "bench" => bench(),
         "cosim" => cosim(),
+        // Work in progress (issue 15): the FMI 3.0 modelDescription generated from the FMI 2.0 one.
+        "fmi3-xml" => std::fs::read_to_string(root().join("modelDescription.xml"))
+            .map_err(|e| e.to_string())
+            .and_then(|xml| fmi3_xml::from_fmi2(&xml))
+            .map(|x| print!("{x}")),
         "sweep" => sweep(&std::env::args().skip(2).collect::<Vec<_>>()),
         "analyse" => analyse(),
         "setup" if std::env::args().nth(2).as_deref() == Some("--check") => {
