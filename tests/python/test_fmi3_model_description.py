@@ -1,6 +1,7 @@
 """Work in progress (issue 15): the FMI 3.0 modelDescription that `cargo xtask fmi3-xml` generates from the FMI 2.0
 one validates against the FMI 3.0 schema that fmpy ships, and fmpy's model-structure checks accept it."""
 
+import os
 import pathlib
 import subprocess
 
@@ -11,7 +12,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 def test_the_generated_fmi3_model_description_validates(tmp_path):
     xml = subprocess.run(
-        ["cargo", "xtask", "fmi3-xml"], cwd=ROOT, check=True, capture_output=True, text=True
+        [os.environ.get("CARGO", "cargo"), "xtask", "fmi3-xml"], cwd=ROOT, check=True, capture_output=True, text=True
     ).stdout
     path = tmp_path / "modelDescription.xml"
     path.write_text(xml)
