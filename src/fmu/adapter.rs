@@ -658,10 +658,11 @@ impl Model for CasterWheel {
         dv_known: &[f64],
         dv_unknown: &mut [f64],
     ) -> Result<(), Problem> {
-        let knowns: Vec<RealVar> = resolve(knowns, RealVar::from_vr, "Real")?.collect();
-        let unknowns: Vec<RealVar> = resolve(unknowns, RealVar::from_vr, "Real")?.collect();
+        // Resolved lazily, without collecting: masters call this at every communication point.
+        let knowns = resolve(knowns, RealVar::from_vr, "Real")?;
+        let unknowns = resolve(unknowns, RealVar::from_vr, "Real")?;
         let initializing = state == ModelState::InitializationMode;
-        for &k in &knowns {
+        for k in knowns.clone() {
             let parameter = k.causality() == Causality::Parameter;
             if known_index(k).is_none() && !(parameter && initializing) {
                 return Err(Problem::error(format!(
@@ -683,18 +684,18 @@ impl Model for CasterWheel {
             };
             (at(p0 + h) - at(p0 - h)) / (2.0 * h)
         };
-        for ((&u, out), i) in unknowns.iter().zip(dv_unknown.iter_mut()).zip(0..) {
+        for (u, out) in unknowns.zip(dv_unknown.iter_mut()) {
             let row = sensitivity(&src, u).ok_or_else(|| {
                 Problem::error(format!(
                     "{} refused as an unknown: directional derivatives are provided for the outputs, the \
                      state derivatives and the calculated parameters",
-                    unknowns[i].name()
+                    u.name()
                 ))
             })?;
             *out = knowns
-                .iter()
+                .clone()
                 .zip(dv_known)
-                .map(|(&k, &dv)| {
+                .map(|(k, &dv)| {
                     let partial = match known_index(k) {
                         Some(j) => row[j],
                         None => by_parameter(u, k),
