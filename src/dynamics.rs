@@ -21,8 +21,8 @@ pub const QL_LIMIT_IN_SIGMA: f64 = 100.0;
 
 /// sin and cos of angles near ψ0, by the angle-addition theorem with the Taylor series of the small difference
 /// δ (to δ⁷ and δ⁸, whose remainders are below 1e-21 for |δ| ≤ 0.02 rad): a quarter of the work of libm's
-/// `sin_cos`, and the same to a few ulps. The stages of a step cut short by a communication point lie within about 1e-2 rad of the
-/// step's start; farther away it falls back to `sin_cos`.
+/// `sin_cos`, and the same to a few ulps. The stages of a step cut short by a communication point lie within
+/// about 1e-2 rad of the step's start; farther away it falls back to `sin_cos`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NearAngle {
     psi0: f64,

@@ -163,9 +163,8 @@ pub struct Simulation {
     state: State,
     state_region: Region,
     events: u64,
-    /// The inputs were set at the communication time, and the integrator has not restarted there yet.
-    inputs_changed: bool,
-    /// The inputs at the communication time before they changed there.
+    /// The inputs at the communication time before they changed there, until the integrator restarts there with
+    /// the new ones (at the next step).
     replaced: Option<Carrier>,
 }
 
@@ -216,7 +215,6 @@ impl Simulation {
             state: x0,
             state_region: region,
             events: 0,
-            inputs_changed: false,
             replaced: None,
         }
     }
@@ -295,17 +293,16 @@ impl Simulation {
         if carrier == self.carrier() && rate == self.rate {
             return;
         }
-        if !self.inputs_changed {
+        // The restart waits for the next step: a master that sets its inputs one call at a time pays for one.
+        if self.replaced.is_none() {
             self.replaced = Some(self.carrier());
         }
         (self.carrier, self.rate, self.inputs_at) = (carrier, rate, self.time);
-        // The restart waits for the next step: a master that sets its inputs one call at a time pays for one.
-        self.inputs_changed = true;
     }
 
-    /// Brings the integrator back to the communication point, where the inputs changed, and restarts it there;
-    /// returns sin and cos near ψ there for the step that follows.
-    fn restart_with_new_inputs(&mut self) -> NearAngle {
+    /// Brings the integrator back to the communication point, where the inputs changed from `before`, and
+    /// restarts it there; returns sin and cos near ψ there for the step that follows.
+    fn restart_with_new_inputs(&mut self, before: Carrier) -> NearAngle {
         if self.integrator.t() != self.time {
             // The crossing that disarmed a surface lies ahead of the point we go back to.
             self.disarmed = None;
@@ -315,25 +312,22 @@ impl Simulation {
         let near = NearAngle::new(self.state[PSI]);
         // At ψ0 itself `near` gives libm's sin and cos.
         let trig = near.sin_cos(self.state[PSI]);
-        let f = match self.replaced {
-            // The integrator stopped here, so its f is the right-hand side with the inputs it had: the rhs is
-            // affine in the inputs, and the change is its input Jacobian times theirs (FSAL across the change).
-            Some(before) if self.integrator.t() == self.time => {
-                let columns = self.dynamics.d_rhs_d_carrier_with_trig(&self.state, trig);
-                let (to, from) = (self.carrier.as_array(), before.as_array());
-                let mut f = *self.integrator.f();
-                for (column, (a, b)) in columns.iter().zip(to.iter().zip(from)) {
-                    if a != &b {
-                        f += column * (a - b);
-                    }
+        // Where the integrator stopped here, its f is the right-hand side with the inputs it had: the rhs is affine
+        // in the inputs, and the change is its input Jacobian times theirs (FSAL across the change).
+        let f = if self.integrator.t() == self.time {
+            let columns = self.dynamics.d_rhs_d_carrier_with_trig(&self.state, trig);
+            let (to, from) = (self.carrier.as_array(), before.as_array());
+            let mut f = *self.integrator.f();
+            for (column, (a, b)) in columns.iter().zip(to.iter().zip(from)) {
+                if a != &b {
+                    f += column * (a - b);
                 }
-                f
             }
-            _ => self
-                .dynamics
-                .rhs_with_trig(self.active_region, &self.carrier, &self.state, trig),
+            f
+        } else {
+            self.dynamics
+                .rhs_with_trig(self.active_region, &self.carrier, &self.state, trig)
         };
-        self.replaced = None;
         self.integrator.restart(self.time, self.state, f);
         near
     }
@@ -362,8 +356,10 @@ impl Simulation {
         // Crossings in a row, each within CHATTER_SPACING of the one before: the solution chatters on the
         // switching surfaces (Zeno-like), and stepping on would take ever more events for ever less time.
         let mut chatter = (f64::NEG_INFINITY, 0u32);
-        let mut near =
-            std::mem::take(&mut self.inputs_changed).then(|| self.restart_with_new_inputs());
+        let mut near = self
+            .replaced
+            .take()
+            .map(|before| self.restart_with_new_inputs(before));
         while self.integrator.t() < target {
             if chatter.1 > CHATTER_EVENTS {
                 return Err(self.fail_at(SimError::Chattering { time: chatter.0 }));
@@ -730,7 +726,6 @@ impl Persist for Simulation {
         self.state.save(w);
         self.state_region.save(w);
         self.events.save(w);
-        self.inputs_changed.save(w);
         self.replaced.save(w);
     }
     fn load(r: &mut Reader) -> Result<Simulation, SnapshotError> {
@@ -748,7 +743,6 @@ impl Persist for Simulation {
             state: State::load(r)?,
             state_region: Region::load(r)?,
             events: u64::load(r)?,
-            inputs_changed: bool::load(r)?,
             replaced: Option::load(r)?,
         })
     }

@@ -88,8 +88,7 @@ def settle(times, psi, h):
     """
     if times[-1] < T_MIN:
         return None
-    last = int(round(2.0 / h))
-    if max(abs(x) for x in psi[-last:]) < DECAYED:
+    if last_two_seconds(psi, h) < DECAYED:
         return 0.0, math.nan, True
     ext = []
     for i in range(max(1, len(psi) - 4 * int(round(4.0 / h))), len(psi) - 1):
@@ -196,8 +195,7 @@ def run_point(fmu_bytes, point):
                 psi.append(slave.getReal(psi_vr)[0])
             verdict = settle(times, psi, STEP)
         if verdict is None:
-            ext = settle_amplitude(times, psi)
-            verdict = (ext, math.nan, False)
+            verdict = (last_two_seconds(psi, STEP), math.nan, False)
         record.update(max_psi=verdict[0], period=verdict[1], settled=verdict[2], status="ok", reason="")
         record["t_end"] = times[-1]
         record["run_s"] = time.perf_counter() - ready
@@ -217,10 +215,9 @@ def run_point(fmu_bytes, point):
     return record
 
 
-def settle_amplitude(times, psi):
-    """max|psi| over the last 2 s, for a run that ran out of time."""
-    last = int(round(2.0 / STEP))
-    return max(abs(x) for x in psi[-last:])
+def last_two_seconds(psi, h):
+    """max|psi| over the last 2 s of samples h apart."""
+    return max(abs(x) for x in psi[-int(round(2.0 / h)):])
 
 
 def load_done(jsonl):
