@@ -166,6 +166,12 @@ pub struct Simulation {
     /// The inputs at the communication time before they changed there, until the integrator restarts there with
     /// the new ones (at the next step).
     replaced: Option<Carrier>,
+    /// A crossing located past the communication time, in the step that overshot it: the integrator restarted
+    /// there, and the crossing is reported in the call whose interval holds it.
+    deferred: Option<Event>,
+    /// The last crossing's time and how many crossings in a row came within [`CHATTER_SPACING`] of the one
+    /// before. Kept across calls: a master that returns at every event (FMI 3.0) must still see chattering end.
+    chatter: (f64, u32),
 }
 
 /// dx/dt in `region` with the inputs `carrier` given at `inputs_at`, ramping at `rate` if any; with `near`, sin ψ
@@ -216,6 +222,8 @@ impl Simulation {
             state_region: region,
             events: 0,
             replaced: None,
+            deferred: None,
+            chatter: (f64::NEG_INFINITY, 0),
         }
     }
 
@@ -307,8 +315,9 @@ impl Simulation {
             // The crossing that disarmed a surface lies ahead of the point we go back to.
             self.disarmed = None;
             self.domain_exit = None;
+            self.deferred = None;
+            self.active_region = self.state_region;
         }
-        self.active_region = self.state_region;
         let near = NearAngle::new(self.state[PSI]);
         // At ψ0 itself `near` gives libm's sin and cos.
         let trig = near.sin_cos(self.state[PSI]);
@@ -353,16 +362,40 @@ impl Simulation {
         target: f64,
         on_event: &mut dyn FnMut(&Event),
     ) -> Result<(), SimError> {
-        // Crossings in a row, each within CHATTER_SPACING of the one before: the solution chatters on the
-        // switching surfaces (Zeno-like), and stepping on would take ever more events for ever less time.
-        let mut chatter = (f64::NEG_INFINITY, 0u32);
+        self.advance_until(target, &mut |event| {
+            on_event(event);
+            false
+        })
+        .map(|_| ())
+    }
+
+    /// [`Simulation::advance_to`], where `stop` decides at each located crossing whether to return there (FMI 3.0's
+    /// early return). Stopped, the communication time is the crossing's and the state is continuous there, but
+    /// [`Simulation::region`] and the outputs still belong to the region before it (the left limit) until
+    /// [`Simulation::complete_event`]; the integrator already goes on in the new region. Returns the crossing
+    /// stopped at, if any.
+    pub fn advance_until(
+        &mut self,
+        target: f64,
+        stop: &mut dyn FnMut(&Event) -> bool,
+    ) -> Result<Option<Event>, SimError> {
         let mut near = self
             .replaced
             .take()
             .map(|before| self.restart_with_new_inputs(before));
+        if let Some(event) = self.deferred.filter(|e| e.time <= target) {
+            self.deferred = None;
+            if stop(&event) {
+                return Ok(Some(self.stop_at(event)));
+            }
+        }
         while self.integrator.t() < target {
-            if chatter.1 > CHATTER_EVENTS {
-                return Err(self.fail_at(SimError::Chattering { time: chatter.0 }));
+            // Crossings in a row, each within CHATTER_SPACING of the one before: the solution chatters on the
+            // switching surfaces (Zeno-like), and stepping on would take ever more events for ever less time.
+            if self.chatter.1 > CHATTER_EVENTS {
+                return Err(self.fail_at(SimError::Chattering {
+                    time: self.chatter.0,
+                }));
             }
             if let Some(exit) = self.domain_exit {
                 return Err(self.fail_at(exit));
@@ -384,12 +417,10 @@ impl Simulation {
                     self.integrator.short_step(target, &mut rhs)
                 };
                 if let Some(dense) = taken {
-                    self.settle(
-                        &dense,
-                        samples.clamp(1, EVENT_SAMPLES),
-                        &mut chatter,
-                        on_event,
-                    );
+                    let event = self.settle(&dense, samples.clamp(1, EVENT_SAMPLES));
+                    if let Some(event) = self.report(event, target, stop) {
+                        return Ok(Some(event));
+                    }
                     continue;
                 }
             }
@@ -405,7 +436,10 @@ impl Simulation {
                 .integrator
                 .dense()
                 .expect("an accepted step has a dense output");
-            self.settle(&dense, EVENT_SAMPLES, &mut chatter, on_event);
+            let event = self.settle(&dense, EVENT_SAMPLES);
+            if let Some(event) = self.report(event, target, stop) {
+                return Ok(Some(event));
+            }
         }
         self.time = target;
         if target == self.integrator.t() {
@@ -419,18 +453,47 @@ impl Simulation {
             self.state = dense.eval(target);
             self.state_region = self.dense_region;
         }
-        Ok(())
+        Ok(None)
+    }
+
+    /// A crossing just located: deferred when it lies past `target`, else offered to `stop`; returns it when the
+    /// step stops there.
+    fn report(
+        &mut self,
+        event: Option<Event>,
+        target: f64,
+        stop: &mut dyn FnMut(&Event) -> bool,
+    ) -> Option<Event> {
+        let event = event?;
+        if event.time > target {
+            self.deferred = Some(event);
+            return None;
+        }
+        stop(&event).then(|| self.stop_at(event))
+    }
+
+    /// The communication time becomes the crossing's, where the integrator restarted; the region stays the one
+    /// before until [`Simulation::complete_event`].
+    fn stop_at(&mut self, event: Event) -> Event {
+        self.time = event.time;
+        self.state = event.state;
+        self.state_region = event.from;
+        event
+    }
+
+    /// Event Mode after a stop at a crossing: the region and the outputs become the ones after it. Returns whether
+    /// they changed.
+    pub fn complete_event(&mut self) -> bool {
+        let pending = self.integrator.t() == self.time && self.state_region != self.active_region;
+        if pending {
+            self.state_region = self.active_region;
+        }
+        pending
     }
 
     /// After an accepted step with continuous extension `dense`: notes where the solution leaves the domain, or
-    /// locates the first region change and restarts the integrator there in the new region.
-    fn settle<D: Interpolant<3>>(
-        &mut self,
-        dense: &D,
-        samples: usize,
-        chatter: &mut (f64, u32),
-        on_event: &mut dyn FnMut(&Event),
-    ) {
+    /// locates the first region change, restarts the integrator there in the new region and returns it.
+    fn settle<D: Interpolant<3>>(&mut self, dense: &D, samples: usize) -> Option<Event> {
         self.dense_region = self.active_region;
         if let Some(exit) = self.find_domain_exit(dense) {
             self.domain_exit = Some(exit);
@@ -439,22 +502,24 @@ impl Simulation {
                 .dynamics
                 .rhs_carried(self.active_region, &self.carrier_at(t), &y);
             self.integrator.restart(t, y, f);
-            return;
+            return None;
         }
-        if let Some(event) = self.find_event(dense, samples) {
+        let event = self.find_event(dense, samples);
+        if let Some(event) = event {
             self.active_region = event.to;
             let f = self
                 .dynamics
                 .rhs_carried(event.to, &self.carrier_at(event.time), &event.state);
             self.integrator.restart(event.time, event.state, f);
             self.events += 1;
-            *chatter = if event.time - chatter.0 < CHATTER_SPACING {
+            let chatter = self.chatter;
+            self.chatter = if event.time - chatter.0 < CHATTER_SPACING {
                 (event.time, chatter.1 + 1)
             } else {
                 (event.time, 1)
             };
-            on_event(&event);
         }
+        event
     }
 
     fn fail_at(&mut self, err: SimError) -> SimError {
@@ -579,6 +644,25 @@ impl Simulation {
     }
 }
 
+impl Persist for Event {
+    fn save(&self, w: &mut Writer) {
+        self.time.save(w);
+        self.surface.save(w);
+        self.from.save(w);
+        self.to.save(w);
+        self.state.save(w);
+    }
+    fn load(r: &mut Reader) -> Result<Event, SnapshotError> {
+        Ok(Event {
+            time: f64::load(r)?,
+            surface: Surface::load(r)?,
+            from: Region::load(r)?,
+            to: Region::load(r)?,
+            state: State::load(r)?,
+        })
+    }
+}
+
 impl Persist for Disarmed {
     fn save(&self, w: &mut Writer) {
         self.level.save(w);
@@ -694,6 +778,24 @@ impl Simulation {
         {
             return Err("the disarmed surface is not one of the switching surfaces".to_owned());
         }
+        if self.chatter.0.is_nan() {
+            return Err("the last crossing's time is NaN".to_owned());
+        }
+        // A deferred crossing is where the integrator restarted, ahead of the communication time, into the region
+        // it integrates with.
+        if let Some(e) = self.deferred {
+            let consistent = e.time == self.integrator.t()
+                && e.time > self.time
+                && e.to == self.active_region
+                && e.state.iter().all(|x| x.is_finite());
+            if !consistent {
+                return Err(format!(
+                    "the crossing deferred to t = {} does not belong to the integrator at t = {}",
+                    e.time,
+                    self.integrator.t()
+                ));
+            }
+        }
         self.integrator.soundness()?;
         // The integrator is at the communication time or ahead of it by one step whose dense output covers it.
         let t = self.integrator.t();
@@ -727,6 +829,9 @@ impl Persist for Simulation {
         self.state_region.save(w);
         self.events.save(w);
         self.replaced.save(w);
+        self.deferred.save(w);
+        self.chatter.0.save(w);
+        u64::from(self.chatter.1).save(w);
     }
     fn load(r: &mut Reader) -> Result<Simulation, SnapshotError> {
         Ok(Simulation {
@@ -744,6 +849,14 @@ impl Persist for Simulation {
             state_region: Region::load(r)?,
             events: u64::load(r)?,
             replaced: Option::load(r)?,
+            deferred: Option::load(r)?,
+            chatter: (f64::load(r)?, {
+                let count = u64::load(r)?;
+                u32::try_from(count).map_err(|_| SnapshotError::BadValue {
+                    what: "the chattering count",
+                    value: count,
+                })?
+            }),
         })
     }
 }
@@ -877,6 +990,43 @@ mod tests {
     }
 
     #[test]
+    fn stopping_at_every_event_finds_the_events_of_an_uninterrupted_run_and_defers_those_past_a_point(
+    ) {
+        let x0 = State::new(0.1, 0.0, 0.0);
+        let (one, events) = run(1.0, x0, 3.0, 1e-9);
+        assert!(events.len() > 5, "{} events", events.len());
+        let mut cut = Simulation::new(Parameters::default(), 1.0, x0, 0.0, 1e-9);
+        let (mut stops, mut deferred, mut k) = (Vec::new(), 0, 1);
+        while cut.time() < 3.0 {
+            let target = (k as f64 * 1e-3).min(3.0);
+            match cut.advance_until(target, &mut |_| true).unwrap() {
+                Some(e) => {
+                    assert_eq!(cut.time(), e.time);
+                    assert_eq!(
+                        cut.region(),
+                        e.from,
+                        "the left limit until the event is completed"
+                    );
+                    assert!(cut.complete_event() && cut.region() == e.to);
+                    assert!(!cut.complete_event(), "an event completes once");
+                    stops.push(e);
+                }
+                None => {
+                    k += 1;
+                    deferred += usize::from(cut.deferred.is_some());
+                }
+            }
+        }
+        assert_eq!(stops, events);
+        assert!(
+            deferred > 0,
+            "some crossings lie past a communication point"
+        );
+        assert_eq!(one.stats(), cut.stats());
+        assert_eq!(one.state(), cut.state());
+    }
+
+    #[test]
     fn communication_points_do_not_change_the_internal_steps() {
         let x0 = State::new(0.01, 0.0, 0.0);
         let (one, _) = run(1.0, x0, 10.0, 1e-9);
@@ -912,10 +1062,23 @@ mod tests {
         assert!(forged.dynamics().tyre.q_crit < 1e-20);
         assert!(forged.check_restored().unwrap_err().contains("q_crit"));
         // Run anyway: the event search chatters between the surfaces, and the guard ends it.
+        let mut copy = forged.clone();
         let mut events = 0;
         let err = forged.advance_to(0.35, &mut |_| events += 1).unwrap_err();
         assert!(matches!(err, SimError::Chattering { .. }), "{err}");
         assert!(events <= CHATTER_EVENTS as usize + 3, "{events} events");
         assert!(forged.state().iter().all(|x| x.is_finite()));
+        // Returning at every crossing (FMI 3.0's Event Mode) ends the same way: the count spans the calls.
+        let mut calls = 0;
+        let err = loop {
+            calls += 1;
+            match copy.advance_until(0.35, &mut |_| true) {
+                Ok(Some(_)) => assert!(copy.complete_event()),
+                Ok(None) => panic!("the forged run reached its end"),
+                Err(e) => break e,
+            }
+        };
+        assert!(matches!(err, SimError::Chattering { .. }), "{err}");
+        assert!(calls <= CHATTER_EVENTS as usize + 3, "{calls} calls");
     }
 }

@@ -646,6 +646,8 @@ fn generate_code(root: &Element, vars: &[Variable], model_identifier: &str) -> S
         Path::new(&std::env::var("CARGO_MANIFEST_DIR").unwrap()).join("modelDescription.xml").display().to_string());
     let _ = writeln!(code, "/// Whether the FMU has a `<ModelExchange>` interface.\npub const HAS_MODEL_EXCHANGE: bool = {};", me.is_some());
     let _ = writeln!(code, "/// `numberOfEventIndicators`.\npub const NUMBER_OF_EVENT_INDICATORS: usize = {indicators};");
+    let last_vr = vars.iter().map(|v| v.vr).max().unwrap_or(0);
+    let _ = writeln!(code, "/// The largest value reference of modelDescription.xml: FMI 3.0's `time` and event indicators follow it.\npub const LAST_VALUE_REFERENCE: u32 = {last_vr};");
     if categories != crate::LOG_CATEGORIES {
         fail(&format!(
             "<LogCategories> declares {categories:?}; the runtime logs under {:?}",

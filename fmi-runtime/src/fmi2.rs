@@ -9,36 +9,20 @@
 //! valid for the length passed with it.
 #![allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
 
-use std::ffi::{c_char, CStr};
+use std::ffi::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use fmi_sys::fmi2::*;
 
-use crate::envelope::Handle;
-use crate::instance::{Instance, Saved, StatusKind};
+use crate::ffi::{
+    deserialize, free_state, handle, input, output, panic_text, report, serialize, serialized_size,
+    store, text,
+};
+use crate::instance::{Instance, Standard, StatusKind};
 use crate::logger::{Category, Logger};
 use crate::model::Model;
-use crate::problem::{Problem, Status};
+use crate::problem::Problem;
 use crate::state_machine::{Call, FmuKind};
-
-const OK: fmi2Status = fmi2Status_fmi2OK;
-
-fn to_status(status: Status) -> fmi2Status {
-    match status {
-        Status::Warning => fmi2Status_fmi2Warning,
-        Status::Discard => fmi2Status_fmi2Discard,
-        Status::Error => fmi2Status_fmi2Error,
-        Status::Fatal => fmi2Status_fmi2Fatal,
-    }
-}
-
-fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown payload".to_owned())
-}
 
 /// Runs `body` on the instance behind `c` once the state machine allows `call`, and reports the outcome.
 #[inline]
@@ -55,66 +39,15 @@ unsafe fn with_instance<M: Model>(
     let inst = unsafe { &mut *(c as *mut Instance<M>) };
     let outcome = catch_unwind(AssertUnwindSafe(|| {
         let result = inst.check(call).and_then(|()| body(inst));
-        report(inst, call, result)
+        report(inst.logger(), call.name(), result)
     }));
     outcome.unwrap_or_else(|payload| {
         let problem = inst.poison(call, &panic_text(&*payload));
-        catch_unwind(AssertUnwindSafe(|| report(inst, call, Err(problem))))
-            .unwrap_or(fmi2Status_fmi2Error)
+        catch_unwind(AssertUnwindSafe(|| {
+            report(inst.logger(), call.name(), Err(problem))
+        }))
+        .unwrap_or(fmi2Status_fmi2Error)
     })
-}
-
-#[inline]
-fn report<M: Model>(inst: &Instance<M>, call: Call, result: Result<(), Problem>) -> fmi2Status {
-    match result {
-        Ok(()) => OK,
-        Err(problem) => {
-            inst.logger().log(
-                problem.category(),
-                &format!("{}: {}", call.name(), problem.message),
-            );
-            to_status(problem.status)
-        }
-    }
-}
-
-/// The `n` elements at `ptr`, refusing NULL when `n > 0`.
-#[inline]
-unsafe fn input<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T], Problem> {
-    if n == 0 {
-        return Ok(&[]);
-    }
-    if ptr.is_null() {
-        return Err(Problem::error(format!("{what} is NULL with {n} elements")));
-    }
-    // SAFETY: non-NULL and, by the caller's contract, valid for n elements for the duration of the call.
-    Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
-}
-
-/// The `n` writable elements at `ptr`, refusing NULL when `n > 0`.
-#[inline]
-unsafe fn output<'a, T>(ptr: *mut T, n: usize, what: &str) -> Result<&'a mut [T], Problem> {
-    if n == 0 {
-        return Ok(&mut []);
-    }
-    if ptr.is_null() {
-        return Err(Problem::error(format!("{what} is NULL with {n} elements")));
-    }
-    // SAFETY: non-NULL and, by the caller's contract, valid and exclusively ours for n elements during the call.
-    Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
-}
-
-/// A C string as Rust text (invalid UTF-8 replaced), `None` for NULL.
-unsafe fn text(ptr: *const c_char) -> Option<String> {
-    if ptr.is_null() {
-        return None;
-    }
-    // SAFETY: non-NULL strings passed by the importer are NUL-terminated (FMI 2.0 §2.1.2).
-    Some(
-        unsafe { CStr::from_ptr(ptr) }
-            .to_string_lossy()
-            .into_owned(),
-    )
 }
 
 fn status_kind(kind: fmi2StatusKind) -> Result<StatusKind, Problem> {
@@ -445,34 +378,6 @@ pub unsafe fn fmi2SetString<M: Model + Clone>(
     }
 }
 
-/// The handle behind an `fmi2FMUstate`, refusing NULL and pointers without our tag.
-unsafe fn handle<'a, M>(state: fmi2FMUstate) -> Result<&'a mut Handle<Saved<M>>, Problem> {
-    if state.is_null() {
-        return Err(Problem::error("FMUstate is NULL"));
-    }
-    // SAFETY: a non-NULL FMUstate is one this library returned and the importer has not freed (its contract);
-    // the tag check catches some violations of that contract.
-    let handle = unsafe { &mut *(state as *mut Handle<Saved<M>>) };
-    if handle.is_valid() {
-        Ok(handle)
-    } else {
-        Err(Problem::error("FMUstate is not a live state of this FMU"))
-    }
-}
-
-/// Stores `saved` in `*slot`: a new handle if it is NULL, else the existing handle is overwritten (FMI 2.0
-/// §2.1.8: "If *FMUstate is not NULL, the state is overwritten").
-unsafe fn store<M>(slot: *mut fmi2FMUstate, saved: Saved<M>) -> Result<(), Problem> {
-    let slot = unsafe { output(slot, 1, "FMUstate") }?;
-    if slot[0].is_null() {
-        slot[0] = Box::into_raw(Box::new(Handle::new(saved))) as fmi2FMUstate;
-    } else {
-        // SAFETY: a non-NULL *FMUstate passed to be overwritten is one of ours (the importer's contract).
-        unsafe { handle::<M>(slot[0]) }?.saved = saved;
-    }
-    Ok(())
-}
-
 pub unsafe fn fmi2GetFMUstate<M: Model + Clone>(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
@@ -502,18 +407,7 @@ pub unsafe fn fmi2FreeFMUstate<M: Model + Clone>(
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
     // SAFETY: `FMUstate` is NULL or points to a handle slot (the importer's contract).
-    unsafe {
-        with_instance::<M>(c, Call::FreeFMUstate, |_| {
-            // Freeing nothing is a no-op (FMI 2.0 §2.1.5, §2.1.8: NULL is allowed and ignored).
-            if FMUstate.is_null() || (*FMUstate).is_null() {
-                return Ok(());
-            }
-            handle::<M>(*FMUstate)?.invalidate();
-            drop(Box::from_raw(*FMUstate as *mut Handle<Saved<M>>));
-            *FMUstate = std::ptr::null_mut();
-            Ok(())
-        })
-    }
+    unsafe { with_instance::<M>(c, Call::FreeFMUstate, |_| free_state::<M>(FMUstate)) }
 }
 
 pub unsafe fn fmi2SerializedFMUstateSize<M: Model + Clone>(
@@ -524,9 +418,7 @@ pub unsafe fn fmi2SerializedFMUstateSize<M: Model + Clone>(
     // SAFETY: `FMUstate` is a handle of ours and `size` one writable usize (the importer's contract).
     unsafe {
         with_instance::<M>(c, Call::SerializedFMUstateSize, |_| {
-            let bytes = handle::<M>(FMUstate)?.saved.encode();
-            output(size, 1, "size")?[0] = bytes.len();
-            Ok(())
+            serialized_size::<M>(FMUstate, size)
         })
     }
 }
@@ -540,16 +432,12 @@ pub unsafe fn fmi2SerializeFMUstate<M: Model + Clone>(
     // SAFETY: `FMUstate` is a handle of ours and `serializedState` valid for `size` bytes (the importer's contract).
     unsafe {
         with_instance::<M>(c, Call::SerializeFMUstate, |_| {
-            let bytes = handle::<M>(FMUstate)?.saved.encode();
-            if size < bytes.len() {
-                return Err(Problem::error(format!(
-                    "size = {size} refused: the state needs {} bytes (fmi2SerializedFMUstateSize)",
-                    bytes.len()
-                )));
-            }
-            let out = output(serializedState as *mut u8, bytes.len(), "serializedState")?;
-            out.copy_from_slice(&bytes);
-            Ok(())
+            serialize::<M>(
+                FMUstate,
+                serializedState as *mut u8,
+                size,
+                "fmi2SerializedFMUstateSize",
+            )
         })
     }
 }
@@ -563,20 +451,13 @@ pub unsafe fn fmi2DeSerializeFMUstate<M: Model + Clone>(
     // SAFETY: `serializedState` is valid for `size` bytes and `FMUstate` one handle slot (the importer's contract).
     unsafe {
         with_instance::<M>(c, Call::DeSerializeFMUstate, |inst| {
-            let bytes = input(serializedState as *const u8, size, "serializedState")?;
-            if FMUstate.is_null() {
-                return Err(Problem::error(
-                    "FMUstate is NULL: there is no slot for the state",
-                ));
-            }
-            let saved = Saved::<M>::decode(bytes).map_err(Problem::error)?;
-            if saved.kind() != inst.kind() {
-                return Err(Problem::error(format!(
-                    "the FMU state was taken from a {:?} instance; this one is not",
-                    saved.kind()
-                )));
-            }
-            store(FMUstate, saved)
+            deserialize::<M>(
+                inst.kind(),
+                serializedState as *const u8,
+                size,
+                FMUstate,
+                Standard::Fmi2,
+            )
         })
     }
 }

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use crate::envelope;
 use crate::logger::{Category, Logger};
-use crate::model::{Experiment, Log, Model};
+use crate::model::{Experiment, Log, Model, StepEnd};
 use crate::problem::Problem;
 use crate::state_machine::{list_states, Call, FmuKind, ModelState, ALL_STATES};
 
@@ -147,10 +147,15 @@ impl<M: Model> Instance<M> {
 
     /// A caught panic: the instance may be half-updated, so only `fmi2Reset` and reads remain.
     pub fn poison(&mut self, call: Call, panic_message: &str) -> Problem {
+        self.poison_in(call.name(), "fmi2Reset", panic_message)
+    }
+
+    /// [`Instance::poison`] for the function `name`, naming the standard's `reset`.
+    pub fn poison_in(&mut self, name: &str, reset: &str, panic_message: &str) -> Problem {
         self.state = ModelState::Error;
-        self.trace(|| format!("{} panicked", call.name()));
+        self.trace(|| format!("{name} panicked"));
         Problem::error(format!(
-            "internal error (panic: {panic_message}); the instance is in the error state, call fmi2Reset"
+            "internal error (panic: {panic_message}); the instance is in the error state, call {reset}"
         ))
     }
 
@@ -341,6 +346,18 @@ impl<M: Model> Instance<M> {
         self.trace(|| {
             format!("fmi2DoStep(currentCommunicationPoint = {tc}, communicationStepSize = {h})")
         });
+        self.do_step_until(tc, h, &mut |_| false).map(|_| ())
+    }
+
+    /// [`Instance::do_step`], where `stop` decides at each event inside the step whether the step returns there
+    /// (FMI 3.0's early return).
+    #[inline]
+    pub fn do_step_until(
+        &mut self,
+        tc: f64,
+        h: f64,
+        stop: &mut dyn FnMut(f64) -> bool,
+    ) -> Result<StepEnd, Problem> {
         if !(h.is_finite() && h > 0.0) {
             return Err(Problem::error(format!(
                 "communicationStepSize = {h} refused: it must be finite and > 0"
@@ -363,7 +380,7 @@ impl<M: Model> Instance<M> {
         }
         // A communication point a few ulps ahead of the FMU's time can make tc + h fall behind it.
         self.model
-            .do_step(target.max(now), &self.logger)
+            .do_step_until(target.max(now), &self.logger, stop)
             .map_err(|problem| {
                 self.state = ModelState::StepFailed;
                 Problem {
@@ -378,10 +395,21 @@ impl<M: Model> Instance<M> {
             })
     }
 
-    /// `fmi2EnterEventMode`.
+    /// `fmi2EnterEventMode` (and FMI 3.0's, also in Co-Simulation).
     pub fn enter_event_mode(&mut self) -> Result<(), Problem> {
         self.state = ModelState::EventMode;
         Ok(())
+    }
+
+    /// FMI 3.0's `fmi3EnterStepMode` (Co-Simulation): the discrete states of an event the last step returned at
+    /// take their values after it. Returns whether any changed.
+    pub fn complete_event(&mut self) -> bool {
+        self.model.complete_event()
+    }
+
+    /// FMI 3.0's `fmi3EnterStepMode` (Co-Simulation).
+    pub fn enter_step_mode(&mut self) {
+        self.state = ModelState::StepComplete;
     }
 
     /// `fmi2NewDiscreteStates`: returns whether the simulation must end.
@@ -511,14 +539,24 @@ impl<M: Model + Clone> Instance<M> {
     }
 }
 
+/// The standard whose state machine an FMU state was taken under.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Standard {
+    /// FMI 2.0.
+    Fmi2,
+    /// FMI 3.0, whose Co-Simulation also has an Event Mode.
+    Fmi3,
+}
+
 /// A state the runtime's state machines enter for this interface: stepCanceled and fatal never, and each
 /// interface only its own modes.
-fn reachable(kind: FmuKind, state: ModelState) -> bool {
+fn reachable(kind: FmuKind, state: ModelState, standard: Standard) -> bool {
     use ModelState as S;
     match state {
         S::Instantiated | S::InitializationMode | S::Terminated | S::Error => true,
         S::StepComplete | S::StepFailed => kind == FmuKind::CoSimulation,
-        S::EventMode | S::ContinuousTimeMode => kind == FmuKind::ModelExchange,
+        S::EventMode => kind == FmuKind::ModelExchange || standard == Standard::Fmi3,
+        S::ContinuousTimeMode => kind == FmuKind::ModelExchange,
         S::StepCanceled | S::Fatal => false,
     }
 }
@@ -548,6 +586,11 @@ impl<M: Model> Saved<M> {
 
     /// Reads bytes written by [`Saved::encode`], refusing anything else with a message that says what is wrong.
     pub fn decode(bytes: &[u8]) -> Result<Saved<M>, String> {
+        Self::decode_for(bytes, Standard::Fmi2)
+    }
+
+    /// [`Saved::decode`] for an instance of `standard`.
+    pub fn decode_for(bytes: &[u8], standard: Standard) -> Result<Saved<M>, String> {
         let body = envelope::open::<M>(bytes)?;
         let malformed = |what: &str| format!("the FMU state's body is malformed: {what}");
         let mut r = envelope::Cursor::new(body);
@@ -584,7 +627,7 @@ impl<M: Model> Saved<M> {
         };
         let inconsistent =
             |what: String| malformed(&format!("no instance can be in this state: {what}"));
-        if !reachable(kind, state) {
+        if !reachable(kind, state, standard) {
             return Err(inconsistent(format!(
                 "a {kind:?} instance is never in state {state}"
             )));

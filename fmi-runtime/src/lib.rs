@@ -1,7 +1,9 @@
-//! The generic part of an FMI 2.0 FMU in Rust: everything an FMU needs that is not its model.
+//! The generic part of an FMI 2.0 and FMI 3.0 FMU in Rust: everything an FMU needs that is not its model.
 //!
 //! - [`Model`]: the model side, as one trait (FMI-version-agnostic), implemented once per FMU.
-//! - [`fmi2`] and [`export_fmi2!`]: the C ABI, exported by one macro invocation per FMU crate.
+//! - [`fmi2`] and [`export_fmi2!`]: the FMI 2.0 C ABI, exported by one macro invocation per FMU crate.
+//! - [`fmi3`] and [`export_fmi3!`]: the FMI 3.0 C ABI beside it, over the same model, with [`instance3`]'s
+//!   state machine.
 //! - [`Instance`]: one instance in safe Rust, with the state machines of [`state_machine`].
 //! - [`logger`], [`envelope`] (serialized FMU states), [`resource`] (resource URIs), [`problem`].
 //! - `codegen` (feature `build`): modelDescription.xml to Rust, for the FMU crate's `build.rs`.
@@ -9,9 +11,15 @@
 #[cfg(feature = "ffi")]
 pub mod envelope;
 #[cfg(feature = "ffi")]
+mod ffi;
+#[cfg(feature = "ffi")]
 pub mod fmi2;
 #[cfg(feature = "ffi")]
+pub mod fmi3;
+#[cfg(feature = "ffi")]
 pub mod instance;
+#[cfg(feature = "ffi")]
+pub mod instance3;
 #[cfg(feature = "ffi")]
 pub mod logger;
 #[cfg(feature = "ffi")]
@@ -29,13 +37,16 @@ pub mod codegen;
 /// The C types of the FMI 2.0 headers, for the exports [`export_fmi2!`] writes.
 #[cfg(feature = "ffi")]
 pub use fmi_sys::fmi2 as sys;
+/// The C types of the FMI 3.0 headers, for the exports [`export_fmi3!`] writes.
+#[cfg(feature = "ffi")]
+pub use fmi_sys::fmi3 as sys3;
 
 #[cfg(feature = "ffi")]
-pub use instance::{Instance, Saved, StatusKind, TIME_TOLERANCE};
+pub use instance::{Instance, Saved, Standard, StatusKind, TIME_TOLERANCE};
 #[cfg(feature = "ffi")]
 pub use logger::{Category, Logger};
 #[cfg(feature = "ffi")]
-pub use model::{Experiment, Log, Model};
+pub use model::{Experiment, Log, Model, StepEnd};
 #[cfg(feature = "ffi")]
 pub use problem::{Problem, Status};
 #[cfg(feature = "ffi")]

@@ -7,6 +7,7 @@ use fmi_sys::fmi2::{
     fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status, fmi2Status_fmi2Discard,
     fmi2Status_fmi2Error, fmi2Status_fmi2Fatal, fmi2Status_fmi2OK, fmi2Status_fmi2Warning,
 };
+use fmi_sys::fmi3::{fmi3InstanceEnvironment, fmi3LogMessageCallback};
 
 /// A log category of `<LogCategories>`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -78,11 +79,27 @@ impl Category {
     }
 }
 
-/// The logger callback and environment copied from `fmi2Instantiate`, the instance name, and which categories
-/// are on.
+/// The importer's callback: FMI 2.0's takes the instance name and a printf format, FMI 3.0's a plain message.
+#[derive(Clone, Copy, Debug)]
+enum Callback {
+    Fmi2(fmi2CallbackLogger),
+    Fmi3(fmi3LogMessageCallback),
+}
+
+impl Callback {
+    fn is_some(self) -> bool {
+        match self {
+            Callback::Fmi2(c) => c.is_some(),
+            Callback::Fmi3(c) => c.is_some(),
+        }
+    }
+}
+
+/// The logger callback and environment copied from `fmi2Instantiate` (or an `fmi3Instantiate*`), the instance
+/// name, and which categories are on.
 #[derive(Debug)]
 pub struct Logger {
-    callback: fmi2CallbackLogger,
+    callback: Callback,
     environment: fmi2ComponentEnvironment,
     instance_name: CString,
     enabled: u8,
@@ -116,10 +133,23 @@ impl Logger {
             bits(&STATUS_CATEGORIES)
         };
         Logger {
-            callback,
+            callback: Callback::Fmi2(callback),
             environment,
             instance_name: to_cstring(instance_name),
             enabled,
+        }
+    }
+
+    /// [`Logger::new`] for FMI 3.0's callback.
+    pub fn fmi3(
+        callback: fmi3LogMessageCallback,
+        environment: fmi3InstanceEnvironment,
+        instance_name: &str,
+        logging_on: bool,
+    ) -> Logger {
+        Logger {
+            callback: Callback::Fmi3(callback),
+            ..Logger::new(None, environment, instance_name, logging_on)
         }
     }
 
@@ -166,23 +196,39 @@ impl Logger {
         if !self.enabled(category) {
             return;
         }
-        let Some(callback) = self.callback else {
-            return;
-        };
-        // The message argument is a printf format (FMI 2.0 §2.1.5). Passing the text itself with every '%'
-        // doubled, and no variadic arguments, is as safe as "%s" + text and also reaches loggers that cannot
-        // read variadic arguments (FMPy's Python callbacks print the format string as it is).
-        let message = to_cstring(&message.replace('%', "%%"));
-        // SAFETY: the callback came from the importer's fmi2CallbackFunctions; every string is NUL-terminated
-        // and lives for the call; the format has no conversion left, so no argument is read.
-        unsafe {
-            callback(
-                self.environment,
-                self.instance_name.as_ptr(),
-                category.status(),
-                category.c_name().as_ptr(),
-                message.as_ptr(),
-            );
+        match self.callback {
+            Callback::Fmi2(Some(callback)) => {
+                // The message argument is a printf format (FMI 2.0 §2.1.5). Passing the text itself with every
+                // '%' doubled, and no variadic arguments, is as safe as "%s" + text and also reaches loggers that
+                // cannot read variadic arguments (FMPy's Python callbacks print the format string as it is).
+                let message = to_cstring(&message.replace('%', "%%"));
+                // SAFETY: the callback came from the importer's fmi2CallbackFunctions; every string is
+                // NUL-terminated and lives for the call; the format has no conversion left, so no argument is read.
+                unsafe {
+                    callback(
+                        self.environment,
+                        self.instance_name.as_ptr(),
+                        category.status(),
+                        category.c_name().as_ptr(),
+                        message.as_ptr(),
+                    );
+                }
+            }
+            Callback::Fmi3(Some(callback)) => {
+                // FMI 3.0's message is plain text (§2.3.1), so nothing is escaped.
+                let message = to_cstring(message);
+                // SAFETY: the callback came from the importer's fmi3Instantiate* call; both strings are
+                // NUL-terminated and live for the call; the status codes of FMI 2.0 and 3.0 coincide (0 to 4).
+                unsafe {
+                    callback(
+                        self.environment,
+                        category.status(),
+                        category.c_name().as_ptr(),
+                        message.as_ptr(),
+                    );
+                }
+            }
+            Callback::Fmi2(None) | Callback::Fmi3(None) => {}
         }
     }
 }

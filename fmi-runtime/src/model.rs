@@ -26,6 +26,16 @@ pub struct Experiment {
     pub tolerance: f64,
 }
 
+/// How a Co-Simulation step ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StepEnd {
+    /// At the step's target time.
+    Reached,
+    /// Early, at a switching event at this time (FMI 3.0's early return). The discrete states are still the ones
+    /// before it until [`Model::complete_event`].
+    Event(f64),
+}
+
 /// The model side of an FMU.
 pub trait Model: Sized {
     /// The GUID (FMI 2.0) or instantiation token (FMI 3.0) of modelDescription.xml.
@@ -48,6 +58,9 @@ pub trait Model: Sized {
     const STATES: usize;
     /// Number of event indicators (Model Exchange).
     const EVENT_INDICATORS: usize;
+    /// The largest value reference of modelDescription.xml. The FMI 3.0 description adds `time` at the next one
+    /// and the event indicators after it (so that ModelStructure can name them).
+    const LAST_VALUE_REFERENCE: u32;
 
     /// The model as instantiated: every variable at its start value.
     fn new() -> Self;
@@ -106,7 +119,24 @@ pub trait Model: Sized {
     /// Co-Simulation: integrates to `target`, logging events through `log`. A step the model cannot complete
     /// returns a Discard problem and leaves the last valid state; the runtime then enters stepFailed.
     fn do_step<L: Log>(&mut self, target: f64, log: &L) -> Result<(), Problem>;
-    /// Co-Simulation: the communication time the model is at (after a discarded step: the last valid time).
+    /// Co-Simulation with early return (FMI 3.0): integrates towards `target` as [`Model::do_step`] does, asking
+    /// `stop` at each switching event inside the step whether to return at its time. The default is a model
+    /// without events.
+    fn do_step_until<L: Log>(
+        &mut self,
+        target: f64,
+        log: &L,
+        _stop: &mut dyn FnMut(f64) -> bool,
+    ) -> Result<StepEnd, Problem> {
+        self.do_step(target, log).map(|()| StepEnd::Reached)
+    }
+    /// Co-Simulation, FMI 3.0 Event Mode after a step returned at an event: the discrete states take their values
+    /// after it. Returns whether any changed.
+    fn complete_event(&mut self) -> bool {
+        false
+    }
+    /// The model's time: in Co-Simulation the communication time (after a discarded step: the last valid time),
+    /// in Model Exchange the time the importer set last.
     fn time(&self) -> f64;
 
     /// Model Exchange: the importer sets the time.

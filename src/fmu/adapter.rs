@@ -6,12 +6,12 @@
 use std::borrow::Cow;
 
 use fmi_runtime::logger::Category;
-use fmi_runtime::{Causality, Experiment, FmuKind, Log, Model, ModelState, Problem};
+use fmi_runtime::{Causality, Experiment, FmuKind, Log, Model, ModelState, Problem, StepEnd};
 
 use super::variables::{
     derivative_index, input_index, start_carrier, start_state, state_index, IntegerVar, RealVar,
-    ValueSource, DEFAULT_START_TIME, DEFAULT_TOLERANCE, GUID, MODEL_IDENTIFIER,
-    NUMBER_OF_EVENT_INDICATORS,
+    ValueSource, DEFAULT_START_TIME, DEFAULT_TOLERANCE, GUID, LAST_VALUE_REFERENCE,
+    MODEL_IDENTIFIER, NUMBER_OF_EVENT_INDICATORS,
 };
 use crate::dynamics::{Carrier, Dynamics, State, PSI, QL};
 use crate::model_exchange::ContinuousModel;
@@ -369,12 +369,13 @@ impl Model for CasterWheel {
     const GUID: &'static str = GUID;
     const MODEL_IDENTIFIER: &'static str = MODEL_IDENTIFIER;
     const STATE_MAGIC: [u8; 8] = *b"CWSTATE\0";
-    const STATE_VERSION: u64 = 5;
+    const STATE_VERSION: u64 = 6;
     const DEFAULT_START_TIME: f64 = DEFAULT_START_TIME;
     const DEFAULT_TOLERANCE: f64 = DEFAULT_TOLERANCE;
     const TOLERANCE_RANGE: (f64, f64) = TOLERANCE_RANGE;
     const STATES: usize = 3;
     const EVENT_INDICATORS: usize = NUMBER_OF_EVENT_INDICATORS;
+    const LAST_VALUE_REFERENCE: u32 = LAST_VALUE_REFERENCE;
     const MAX_INPUT_DERIVATIVE_ORDER: i32 = 1;
     const MAX_OUTPUT_DERIVATIVE_ORDER: i32 = 1;
 
@@ -553,6 +554,18 @@ impl Model for CasterWheel {
 
     #[inline]
     fn do_step<L: Log>(&mut self, target: f64, log: &L) -> Result<(), Problem> {
+        self.do_step_until(target, log, &mut |_| false).map(|_| ())
+    }
+
+    /// Events are logged in the step whose interval holds them (one located past the step's end waits for the
+    /// next).
+    #[inline]
+    fn do_step_until<L: Log>(
+        &mut self,
+        target: f64,
+        log: &L,
+        stop: &mut dyn FnMut(f64) -> bool,
+    ) -> Result<StepEnd, Problem> {
         #[cfg(test)]
         if PANIC_NEXT.with(|p| p.replace(false)) {
             panic!("provoked by a test");
@@ -567,16 +580,29 @@ impl Model for CasterWheel {
             if log_events {
                 log.log(Category::Events, &describe_event(e));
             }
+            stop(e.time)
         };
-        let result = sim.advance_to(target, &mut on_event);
+        let result = sim.advance_until(target, &mut on_event);
         // Input derivatives hold for one step: from here on the inputs are held at the values they reached.
         sim.hold_carrier();
-        result.map_err(|e| Problem::discard(e.to_string()))
+        match result {
+            Ok(None) => Ok(StepEnd::Reached),
+            Ok(Some(event)) => Ok(StepEnd::Event(event.time)),
+            Err(e) => Err(Problem::discard(e.to_string())),
+        }
+    }
+
+    fn complete_event(&mut self) -> bool {
+        self.sim.as_mut().is_some_and(Simulation::complete_event)
     }
 
     #[inline]
     fn time(&self) -> f64 {
-        self.sim.as_ref().map_or(self.start, Simulation::time)
+        match (&self.sim, &self.me) {
+            (Some(sim), _) => sim.time(),
+            (None, Some(me)) => me.time,
+            (None, None) => self.start,
+        }
     }
 
     fn set_time(&mut self, time: f64) -> Result<(), Problem> {

@@ -14,7 +14,9 @@ pub mod variables {
     include!(concat!(env!("OUT_DIR"), "/variables.rs"));
 }
 
-use variables::{RealVar, DEFAULT_START_TIME, DEFAULT_TOLERANCE, GUID, MODEL_IDENTIFIER};
+use variables::{
+    RealVar, DEFAULT_START_TIME, DEFAULT_TOLERANCE, GUID, LAST_VALUE_REFERENCE, MODEL_IDENTIFIER,
+};
 
 /// The strut's parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -107,6 +109,7 @@ impl Model for Strut {
     const MODEL_EXCHANGE: bool = false;
     const STATES: usize = 0;
     const EVENT_INDICATORS: usize = 0;
+    const LAST_VALUE_REFERENCE: u32 = LAST_VALUE_REFERENCE;
     const MAX_INPUT_DERIVATIVE_ORDER: i32 = 1;
     const MAX_OUTPUT_DERIVATIVE_ORDER: i32 = 1;
 

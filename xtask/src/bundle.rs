@@ -1,6 +1,8 @@
 //! `cargo xtask bundle`: the FMU archives (FMI 2.0 §2.3) of the workspace's FMUs, the caster wheel and the strut:
 //! modelDescription.xml at the top, the shared library under `binaries/linux64/<modelIdentifier>.so`, and
-//! `documentation/index.html`. Then the coupled systems of `systems.rs` beside them.
+//! `documentation/index.html`. The caster wheel also as an FMI 3.0 archive (§2.5) in `target/fmu/fmi3/`: the
+//! description `fmi3_xml.rs` derives, the same library under `binaries/x86_64-linux/`. Then the coupled systems
+//! of `systems.rs` beside them.
 
 use std::io::Write as _;
 use std::path::PathBuf;
@@ -8,7 +10,7 @@ use std::path::PathBuf;
 use zip::write::SimpleFileOptions;
 use zip::CompressionMethod;
 
-use crate::{cargo, docs, output_dir, root, run, setup, systems, target_dir};
+use crate::{cargo, docs, fmi3_xml, output_dir, root, run, setup, systems, target_dir};
 
 /// One FMU of the workspace: its package, the folder of its modelDescription.xml, its library's name, and whether
 /// its documentation page is the caster wheel's (with the analysis figures) or the generic one.
@@ -17,6 +19,8 @@ struct FmuCrate {
     dir: &'static str,
     library: &'static str,
     caster_page: bool,
+    /// Whether the library also exports FMI 3.0 (and the FMU is packaged a second time for it).
+    fmi3: bool,
 }
 
 const FMUS: [FmuCrate; 2] = [
@@ -25,12 +29,14 @@ const FMUS: [FmuCrate; 2] = [
         dir: "",
         library: "libcaster_wheel.so",
         caster_page: true,
+        fmi3: true,
     },
     FmuCrate {
         package: "strut",
         dir: "strut",
         library: "libstrut.so",
         caster_page: false,
+        fmi3: false,
     },
 ];
 
@@ -90,21 +96,36 @@ fn package(fmu: &FmuCrate) -> Result<PathBuf, String> {
     };
 
     let id = &description.model_identifier;
-    let mut entries: Vec<(String, &[u8])> = vec![
-        ("modelDescription.xml".to_owned(), xml.as_bytes()),
-        (format!("binaries/linux64/{id}.so"), &binary),
-        ("documentation/index.html".to_owned(), html.as_bytes()),
-    ];
-    entries.extend(
-        figures
-            .iter()
-            .map(|(n, b)| (format!("documentation/{n}"), b.as_slice())),
-    );
-    let dir = output_dir("fmu")?;
+    let documentation: Vec<(String, &[u8])> =
+        std::iter::once(("index.html".to_owned(), html.as_bytes()))
+            .chain(figures.iter().map(|(n, b)| (n.clone(), b.as_slice())))
+            .map(|(n, b)| (format!("documentation/{n}"), b))
+            .collect();
+    let archive = |xml: &str, platform: &str, dir: PathBuf| {
+        let mut entries: Vec<(String, &[u8])> = vec![
+            ("modelDescription.xml".to_owned(), xml.as_bytes()),
+            (format!("binaries/{platform}/{id}.so"), &binary),
+        ];
+        entries.extend(documentation.iter().cloned());
+        write_fmu(&dir, id, &entries)
+    };
+    if fmu.fmi3 {
+        let fmi3 = fmi3_xml::from_fmi2(&xml)?;
+        archive(&fmi3, "x86_64-linux", output_dir("fmu/fmi3")?)?;
+    }
+    archive(&xml, "linux64", output_dir("fmu")?)
+}
+
+/// Writes `dir/<id>.fmu` from `entries` (name, bytes).
+fn write_fmu(
+    dir: &std::path::Path,
+    id: &str,
+    entries: &[(String, &[u8])],
+) -> Result<PathBuf, String> {
     let fmu = dir.join(format!("{id}.fmu"));
     // Written aside and renamed, so an importer never sees half an archive.
     let partial = dir.join(format!(".{id}.fmu.partial"));
-    write_zip(&partial, &entries).map_err(|e| format!("{}: {e}", partial.display()))?;
+    write_zip(&partial, entries).map_err(|e| format!("{}: {e}", partial.display()))?;
     std::fs::rename(&partial, &fmu).map_err(|e| format!("{}: {e}", fmu.display()))?;
     eprintln!(
         "xtask: wrote {} ({} bytes)",

@@ -1,10 +1,9 @@
 //! The FMI 3.0 modelDescription, generated from the FMI 2.0 one (the single source of the variables): the same
-//! names and value references, `Real` as `Float64` and `Integer` as `Int32`, ModelStructure by value reference,
-//! the event indicators as variables of their own, and the FMI 3.0 capability flags.
+//! names and value references, `Real` as `Float64` and `Integer` as `Int32`, units through declared types,
+//! ModelStructure by value reference, `time` and the event indicators as variables of their own (numbered after
+//! the FMI 2.0 ones, as the runtime's FMI 3.0 front end expects), and the FMI 3.0 capability flags.
 //!
-//! The first piece of the FMI 3.0 FMU (issue 15): `cargo xtask fmi3-xml` prints it, and
-//! `tests/python/test_fmi3_model_description.py` validates it with fmpy. The FMI 3.0 front end that will serve it
-//! is not written yet, so nothing packages it.
+//! `cargo xtask bundle` packages it as `target/fmu/fmi3/CasterWheel.fmu`; `cargo xtask fmi3-xml` prints it.
 
 use std::fmt::Write as _;
 
@@ -208,13 +207,45 @@ pub fn from_fmi2(fmi2: &str) -> Result<String, String> {
                     "maxOutputDerivativeOrder",
                     cs.get("maxOutputDerivativeOrder").unwrap_or("0")
                 ),
-                ("recommendedIntermediateInputSmoothness", "1"),
+                ("providesIntermediateUpdate", "true"),
                 ("mightReturnEarlyFromDoStep", "true"),
+                ("canReturnEarlyAfterIntermediateUpdate", "true"),
                 ("hasEventMode", "true"),
             ])
         );
     }
-    for section in ["UnitDefinitions", "LogCategories"] {
+    // Units through declared types, one per unit and display unit, as the Reference FMUs write them: some
+    // importers (rust-fmi 0.8) read a Float64's unit only from its type.
+    let unit_type = |t: &Element| -> Option<(String, String, Option<String>)> {
+        let unit = t.get("unit")?.to_owned();
+        let display = t.get("displayUnit").map(str::to_owned);
+        let name = match &display {
+            Some(d) => format!("{unit} ({d})"),
+            None => unit.clone(),
+        };
+        Some((name, unit, display))
+    };
+    let mut types: Vec<(String, String, Option<String>)> = Vec::new();
+    for t in vars.iter().filter_map(|v| v.children.first()) {
+        if let Some(ty) = unit_type(t).filter(|ty| !types.contains(ty)) {
+            types.push(ty);
+        }
+    }
+    for section in ["UnitDefinitions", "TypeDefinitions", "LogCategories"] {
+        if section == "TypeDefinitions" {
+            if !types.is_empty() {
+                let _ = writeln!(x, "  <TypeDefinitions>");
+                for (name, unit, display) in &types {
+                    let mut a = vec![("name", name.as_str()), ("unit", unit.as_str())];
+                    if let Some(d) = display {
+                        a.push(("displayUnit", d));
+                    }
+                    let _ = writeln!(x, "    <Float64Type{}/>", attrs(&a));
+                }
+                let _ = writeln!(x, "  </TypeDefinitions>");
+            }
+            continue;
+        }
         if let Some(s) = root.child(section) {
             let _ = writeln!(x, "  <{section}>");
             for c in &s.children {
@@ -263,9 +294,13 @@ pub fn from_fmi2(fmi2: &str) -> Result<String, String> {
         .iter()
         .filter_map(|k| v.get(k).map(|val| (k.to_string(), val.to_owned())))
         .collect();
+        if let Some((name, _, _)) = unit_type(typed) {
+            a.push(("declaredType".into(), name));
+        }
         for (k, val) in &typed.attrs {
             match k.as_str() {
                 "derivative" => a.push(("derivative".into(), vr_of_index(val)?)),
+                "unit" | "displayUnit" => {}
                 _ => a.push((k.clone(), val.clone())),
             }
         }

@@ -141,6 +141,7 @@ fn memcheck() -> Result<(), String> {
         "alloc",
         "carrier",
         "strut_caster",
+        "fmi3",
     ]
     .map(|t| format!("--test={t}"));
     run(cargo()
@@ -364,7 +365,7 @@ fn main() -> ExitCode {
         "memcheck" => bundle::bundle().and_then(|_| memcheck()),
         "bench" => bench(),
         "cosim" => cosim(),
-        // Work in progress (issue 15): the FMI 3.0 modelDescription generated from the FMI 2.0 one.
+        // The FMI 3.0 modelDescription that the FMI 3.0 FMU carries, generated from the FMI 2.0 one.
         "fmi3-xml" => std::fs::read_to_string(root().join("modelDescription.xml"))
             .map_err(|e| e.to_string())
             .and_then(|xml| fmi3_xml::from_fmi2(&xml))

@@ -1,0 +1,344 @@
+//! Every state-dependent FMI 3.0 export of the packaged FMI 3.0 FMU, in every state a master can drive it into,
+//! for both interfaces, against this file's own transcription of FMI 3.0's state machines (Model Exchange §3.2,
+//! Co-Simulation §4.2, with Event Mode) and the one place where the FMU is deliberately more lenient. A refused
+//! call must return fmi3Error, say in the log where it would be allowed, and leave the instance in its state (read
+//! back from a serialized FMU state); a legal call must not return fmi3Error.
+
+mod fmi3_support;
+mod support;
+
+use std::ptr::null_mut;
+
+use caster_wheel::variables::{IntegerVar, RealVar};
+use fmi3_support::{lib, CsOptions, Fmu, OK};
+use fmi_sys::fmi3::*;
+
+const ERROR: fmi3Status = fmi3Status_fmi3Error;
+
+/// The states of FMI 3.0 this FMU reaches (no Configuration, Reconfiguration, Clock Activation or Intermediate
+/// Update Mode: it has no structural parameters and no clocks, and its callback allows no calls).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum S {
+    Instantiated,
+    Init,
+    Event,
+    Continuous,
+    Step,
+    Discarded,
+    Terminated,
+}
+use S::*;
+
+const CS_STATES: [S; 6] = [Instantiated, Init, Event, Step, Discarded, Terminated];
+const ME_STATES: [S; 5] = [Instantiated, Init, Event, Continuous, Terminated];
+
+/// Where FMI 3.0 allows each function, transcribed from the standard's state machines (the union over both
+/// interfaces; a state of the other interface never occurs). `None`: the function belongs to the other
+/// interface's state machine only, or to one this FMU does not offer, and is refused everywhere.
+fn standard(name: &str, me: bool) -> &'static [S] {
+    const EVERYWHERE: &[S] = &[
+        Instantiated,
+        Init,
+        Event,
+        Continuous,
+        Step,
+        Discarded,
+        Terminated,
+    ];
+    const NOWHERE: &[S] = &[];
+    match name {
+        "fmi3SetDebugLogging" | "fmi3Reset" => EVERYWHERE,
+        "fmi3GetFMUState" | "fmi3SerializedFMUStateSize" | "fmi3GetNumberOfContinuousStates" => {
+            EVERYWHERE
+        }
+        "fmi3GetNumberOfEventIndicators" => EVERYWHERE,
+        "fmi3EnterInitializationMode" => &[Instantiated],
+        "fmi3ExitInitializationMode" => &[Init],
+        "fmi3EnterEventMode" => &[Continuous, Step],
+        "fmi3Terminate" => &[Event, Continuous, Step, Discarded],
+        "fmi3GetFloat64" | "fmi3GetInt32" => &[Init, Event, Continuous, Step, Terminated],
+        "fmi3SetFloat64" => &[Instantiated, Init, Event, Continuous, Step],
+        "fmi3SetInt32" => &[Instantiated, Init, Event, Step],
+        "fmi3GetDirectionalDerivative" | "fmi3GetAdjointDerivative" => {
+            &[Init, Event, Continuous, Step, Terminated]
+        }
+        "fmi3EvaluateDiscreteStates" | "fmi3UpdateDiscreteStates" => &[Event],
+        "fmi3EnterContinuousTimeMode" if me => &[Event],
+        "fmi3CompletedIntegratorStep" | "fmi3SetContinuousStates" if me => &[Continuous],
+        "fmi3SetTime" if me => &[Event, Continuous],
+        "fmi3GetContinuousStateDerivatives"
+        | "fmi3GetEventIndicators"
+        | "fmi3GetContinuousStates"
+        | "fmi3GetNominalsOfContinuousStates"
+            if me =>
+        {
+            &[Init, Event, Continuous, Terminated]
+        }
+        "fmi3EnterStepMode" if !me => &[Event],
+        "fmi3DoStep" if !me => &[Step],
+        "fmi3GetOutputDerivatives" if !me => &[Step, Discarded, Terminated],
+        _ => NOWHERE,
+    }
+}
+
+/// Where the FMU allows more than the table: the values of a discarded step's last valid state can be read, as
+/// FMI 2.0's stepFailed allows (the outputs a master needs to report the failure).
+fn lenient(name: &str, state: S) -> bool {
+    matches!(name, "fmi3GetFloat64" | "fmi3GetInt32") && state == Discarded
+}
+
+/// A call with arguments valid in the states where it is legal.
+type Probe = fn(&Fmu) -> fmi3Status;
+
+fn probes() -> Vec<(&'static str, Probe)> {
+    vec![
+        ("fmi3SetDebugLogging", |f| {
+            // SAFETY: no categories.
+            unsafe { lib().fmi3SetDebugLogging(f.instance, true, 0, std::ptr::null()) }
+        }),
+        ("fmi3Reset", |f| f.reset()),
+        ("fmi3GetFMUState", |f| {
+            let mut state: fmi3FMUState = null_mut();
+            // SAFETY: a valid slot; the state is freed again.
+            unsafe {
+                let status = lib().fmi3GetFMUState(f.instance, &mut state);
+                lib().fmi3FreeFMUState(f.instance, &mut state);
+                status
+            }
+        }),
+        ("fmi3SerializedFMUStateSize", |f| {
+            let mut state: fmi3FMUState = null_mut();
+            let mut size = 0;
+            // SAFETY: valid slots; the state is freed again.
+            unsafe {
+                lib().fmi3GetFMUState(f.instance, &mut state);
+                let status = lib().fmi3SerializedFMUStateSize(f.instance, state, &mut size);
+                lib().fmi3FreeFMUState(f.instance, &mut state);
+                status
+            }
+        }),
+        ("fmi3GetNumberOfContinuousStates", |f| {
+            let mut n = 0;
+            // SAFETY: a valid output.
+            unsafe { lib().fmi3GetNumberOfContinuousStates(f.instance, &mut n) }
+        }),
+        ("fmi3GetNumberOfEventIndicators", |f| {
+            let mut n = 0;
+            // SAFETY: a valid output.
+            unsafe { lib().fmi3GetNumberOfEventIndicators(f.instance, &mut n) }
+        }),
+        ("fmi3EnterInitializationMode", |f| {
+            // SAFETY: a live instance.
+            unsafe { lib().fmi3EnterInitializationMode(f.instance, false, 0.0, 0.0, false, 0.0) }
+        }),
+        ("fmi3ExitInitializationMode", |f| {
+            f.exit_initialization_mode()
+        }),
+        ("fmi3EnterEventMode", |f| f.enter_event_mode()),
+        ("fmi3Terminate", |f| f.terminate()),
+        ("fmi3GetFloat64", |f| f.try_get(&[RealVar::psi.vr()]).0),
+        ("fmi3GetInt32", |f| {
+            let (vr, mut v) = ([IntegerVar::regime.vr()], [0]);
+            // SAFETY: both arrays hold one element.
+            unsafe { lib().fmi3GetInt32(f.instance, vr.as_ptr(), 1, v.as_mut_ptr(), 1) }
+        }),
+        ("fmi3SetFloat64", |f| f.set(&[RealVar::V.vr()], &[1.0])),
+        ("fmi3SetInt32", |f| {
+            // No variable: only the state machine decides.
+            // SAFETY: empty arrays.
+            unsafe { lib().fmi3SetInt32(f.instance, std::ptr::null(), 0, std::ptr::null(), 0) }
+        }),
+        ("fmi3GetDirectionalDerivative", |f| derivative(f, false)),
+        ("fmi3GetAdjointDerivative", |f| derivative(f, true)),
+        ("fmi3EvaluateDiscreteStates", |f| {
+            f.evaluate_discrete_states()
+        }),
+        ("fmi3UpdateDiscreteStates", |f| f.update_discrete_states().0),
+        ("fmi3EnterContinuousTimeMode", |f| {
+            f.enter_continuous_time_mode()
+        }),
+        ("fmi3CompletedIntegratorStep", |f| {
+            let (mut enter, mut terminate) = (false, false);
+            // SAFETY: valid outputs.
+            unsafe {
+                lib().fmi3CompletedIntegratorStep(f.instance, false, &mut enter, &mut terminate)
+            }
+        }),
+        ("fmi3SetContinuousStates", |f| {
+            let x = [0.1, 0.0, 0.0];
+            // SAFETY: three elements.
+            unsafe { lib().fmi3SetContinuousStates(f.instance, x.as_ptr(), 3) }
+        }),
+        ("fmi3SetTime", |f| {
+            // SAFETY: a live instance.
+            unsafe { lib().fmi3SetTime(f.instance, 0.0) }
+        }),
+        ("fmi3GetContinuousStateDerivatives", |f| {
+            fill(f, 3, &lib().fmi3GetContinuousStateDerivatives)
+        }),
+        ("fmi3GetEventIndicators", |f| {
+            fill(f, 5, &lib().fmi3GetEventIndicators)
+        }),
+        ("fmi3GetContinuousStates", |f| {
+            fill(f, 3, &lib().fmi3GetContinuousStates)
+        }),
+        ("fmi3GetNominalsOfContinuousStates", |f| {
+            fill(f, 3, &lib().fmi3GetNominalsOfContinuousStates)
+        }),
+        ("fmi3EnterStepMode", |f| f.enter_step_mode()),
+        ("fmi3DoStep", |f| f.step(0.0, 1e-3).0),
+        ("fmi3GetOutputDerivatives", |f| {
+            let (vr, order, mut v) = ([RealVar::psi.vr()], [1], [0.0]);
+            // SAFETY: one element each.
+            unsafe {
+                lib().fmi3GetOutputDerivatives(
+                    f.instance,
+                    vr.as_ptr(),
+                    1,
+                    order.as_ptr(),
+                    v.as_mut_ptr(),
+                    1,
+                )
+            }
+        }),
+        ("fmi3EnterConfigurationMode", |f| {
+            f.enter_configuration_mode()
+        }),
+        ("fmi3ExitConfigurationMode", |f| f.exit_configuration_mode()),
+    ]
+}
+
+/// One of Model Exchange's array getters, into `n` elements.
+fn fill<E>(
+    f: &Fmu,
+    n: usize,
+    get: &Result<unsafe extern "C" fn(fmi3Instance, *mut f64, usize) -> fmi3Status, E>,
+) -> fmi3Status {
+    let mut values = vec![0.0; n];
+    let Ok(get) = get else {
+        panic!("the library exports every FMI 3.0 function");
+    };
+    // SAFETY: `values` holds n elements.
+    unsafe { get(f.instance, values.as_mut_ptr(), n) }
+}
+
+/// ∂der(psi)/∂Omega, by the directional or the adjoint function.
+fn derivative(f: &Fmu, adjoint: bool) -> fmi3Status {
+    let (unknown, known, seed, mut out) =
+        ([RealVar::der_psi.vr()], [RealVar::Omega.vr()], [1.0], [0.0]);
+    let call = if adjoint {
+        lib().fmi3GetAdjointDerivative.as_ref().ok()
+    } else {
+        lib().fmi3GetDirectionalDerivative.as_ref().ok()
+    };
+    // SAFETY: one element each.
+    unsafe {
+        call.unwrap()(
+            f.instance,
+            unknown.as_ptr(),
+            1,
+            known.as_ptr(),
+            1,
+            seed.as_ptr(),
+            1,
+            out.as_mut_ptr(),
+            1,
+        )
+    }
+}
+
+/// A fresh instance of the interface, driven into `state` by legal calls.
+fn drive(me: bool, state: S) -> Fmu {
+    let fmu = if me {
+        Fmu::model_exchange()
+    } else {
+        Fmu::co_simulation(CsOptions {
+            event_mode: true,
+            early_return: true,
+            request_return: false,
+        })
+    };
+    if state == Instantiated {
+        return fmu;
+    }
+    // SAFETY: a live instance.
+    assert_eq!(
+        unsafe { lib().fmi3EnterInitializationMode(fmu.instance, false, 0.0, 0.0, false, 0.0) },
+        OK
+    );
+    if state == Init {
+        return fmu;
+    }
+    assert_eq!(fmu.exit_initialization_mode(), OK);
+    match state {
+        Event => {}
+        Continuous => assert_eq!(fmu.enter_continuous_time_mode(), OK),
+        Step => assert_eq!(fmu.enter_step_mode(), OK),
+        Discarded => {
+            assert_eq!(fmu.enter_step_mode(), OK);
+            // A carrier heading backwards with the wheel trailing forwards: the first step is discarded.
+            assert_eq!(fmu.set(&[RealVar::V.vr()], &[-1.0]), OK);
+            assert_eq!(fmu.step(0.0, 1e-3).0, fmi3Status_fmi3Discard);
+        }
+        Terminated => assert_eq!(fmu.terminate(), OK),
+        Instantiated | Init => unreachable!(),
+    }
+    fmu.take_log();
+    fmu
+}
+
+/// The runtime's code for each state, as serialized FMU states record it (the body's second byte).
+fn code(state: S) -> u8 {
+    match state {
+        Instantiated => 0,
+        Init => 1,
+        Event => 2,
+        Continuous => 3,
+        Step => 4,
+        Discarded => 5,
+        Terminated => 7,
+    }
+}
+
+#[test]
+fn every_state_dependent_export_in_every_state_follows_the_standards_table() {
+    let mut checked = 0;
+    for me in [false, true] {
+        let states: &[S] = if me { &ME_STATES } else { &CS_STATES };
+        for &state in states {
+            for (name, probe) in probes() {
+                let fmu = drive(me, state);
+                let status = probe(&fmu);
+                let legal = standard(name, me).contains(&state) || lenient(name, state);
+                let interface = if me { "ME" } else { "CS" };
+                if legal {
+                    assert_ne!(
+                        status,
+                        ERROR,
+                        "{interface} {name} in {state:?}: {:?}",
+                        fmu.take_log()
+                    );
+                } else {
+                    assert_eq!(
+                        status, ERROR,
+                        "{interface} {name} in {state:?} must be refused"
+                    );
+                    let log = fmu.take_log().join("\n");
+                    // Configuration Mode is refused everywhere: by the state machine, or where the standard would
+                    // allow it, because there is none.
+                    let why =
+                        log.contains("not allowed in") || log.contains("no Configuration Mode");
+                    assert!(why, "{interface} {name} in {state:?}: {log}");
+                    let bytes = fmi3_support::serialize(&fmu);
+                    assert_eq!(
+                        bytes[support::state_body_offset() + 1],
+                        code(state),
+                        "{interface} {name} in {state:?} changed the state"
+                    );
+                }
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 11 * probes().len());
+}

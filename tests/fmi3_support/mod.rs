@@ -1,0 +1,353 @@
+//! The packaged FMI 3.0 FMU through fmi-sys's FMI 3.0 bindings: the library, unpacked once per process, and one
+//! instance with callbacks that record what the FMU logs and when it calls the intermediate update.
+#![allow(dead_code)]
+
+use std::ffi::{CStr, CString};
+use std::ptr::{null, null_mut};
+use std::sync::{Mutex, OnceLock};
+
+use caster_wheel::variables::{IntegerVar, RealVar, GUID};
+use fmi_sys::fmi3::*;
+
+pub const OK: fmi3Status = fmi3Status_fmi3OK;
+
+/// The library of the packaged FMI 3.0 FMU, unpacked once per process into a directory of its own.
+pub fn lib() -> &'static Fmi3Binding {
+    static LIB: OnceLock<Fmi3Binding> = OnceLock::new();
+    LIB.get_or_init(|| {
+        let fmu = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("target/fmu/fmi3/CasterWheel.fmu");
+        assert!(
+            fmu.exists(),
+            "{} is missing: run `cargo xtask bundle`",
+            fmu.display()
+        );
+        let dir = std::env::temp_dir().join(format!("caster-wheel-fmi3-{}", std::process::id()));
+        let mut archive = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
+        archive.extract(&dir).unwrap();
+        // The standard's place for this platform (FMI 3.0 §2.5.1.1).
+        let so = dir.join("binaries/x86_64-linux/CasterWheel.so");
+        // SAFETY: the library is this project's FMU, whose fmi3 symbols are checked against the headers' types
+        // at its build.
+        unsafe { Fmi3Binding::new(so) }.unwrap()
+    })
+}
+
+/// What the callbacks of one instance record.
+#[derive(Default)]
+pub struct Environment {
+    pub log: Mutex<Vec<(fmi3Status, String)>>,
+    /// (intermediateUpdateTime, canReturnEarly) of every intermediate-update call.
+    pub updates: Mutex<Vec<(f64, bool)>>,
+    /// Whether the intermediate-update callback asks for the return.
+    pub request_return: bool,
+}
+
+pub unsafe extern "C" fn log_message(
+    env: fmi3InstanceEnvironment,
+    status: fmi3Status,
+    _category: fmi3String,
+    message: fmi3String,
+) {
+    // SAFETY: the environment is the `Environment` of the instance, alive as long as it; the message is a C string.
+    let (env, message) = unsafe { (&*(env as *const Environment), CStr::from_ptr(message)) };
+    env.log
+        .lock()
+        .unwrap()
+        .push((status, message.to_string_lossy().into_owned()));
+}
+
+pub unsafe extern "C" fn intermediate_update(
+    env: fmi3InstanceEnvironment,
+    time: fmi3Float64,
+    _set_requested: fmi3Boolean,
+    _get_allowed: fmi3Boolean,
+    _step_finished: fmi3Boolean,
+    can_return_early: fmi3Boolean,
+    early_return_requested: *mut fmi3Boolean,
+    early_return_time: *mut fmi3Float64,
+) {
+    // SAFETY: as in `log_message`; the two outputs are valid for one element each.
+    let env = unsafe { &*(env as *const Environment) };
+    env.updates.lock().unwrap().push((time, can_return_early));
+    unsafe {
+        *early_return_requested = env.request_return && can_return_early;
+        *early_return_time = time;
+    }
+}
+
+/// One FMI 3.0 instance, freed on drop.
+pub struct Fmu {
+    pub instance: fmi3Instance,
+    pub env: Box<Environment>,
+}
+
+impl Drop for Fmu {
+    fn drop(&mut self) {
+        // SAFETY: the instance came from an fmi3Instantiate* call and is freed once.
+        unsafe { lib().fmi3FreeInstance(self.instance) }
+    }
+}
+
+/// How a Co-Simulation instance is created.
+#[derive(Clone, Copy)]
+pub struct CsOptions {
+    pub event_mode: bool,
+    pub early_return: bool,
+    pub request_return: bool,
+}
+
+impl Fmu {
+    pub fn co_simulation(o: CsOptions) -> Fmu {
+        let env = Box::new(Environment {
+            request_return: o.request_return,
+            ..Environment::default()
+        });
+        let name = CString::new("fmi3-cs").unwrap();
+        let token = CString::new(GUID).unwrap();
+        // SAFETY: the strings live for the call; the environment outlives the instance (both owned by `Fmu`).
+        let instance = unsafe {
+            lib().fmi3InstantiateCoSimulation(
+                name.as_ptr(),
+                token.as_ptr(),
+                null(),
+                false,
+                true,
+                o.event_mode,
+                o.early_return,
+                null(),
+                0,
+                &*env as *const Environment as fmi3InstanceEnvironment,
+                Some(log_message),
+                Some(intermediate_update),
+            )
+        };
+        assert!(!instance.is_null(), "fmi3InstantiateCoSimulation");
+        Fmu { instance, env }
+    }
+
+    pub fn model_exchange() -> Fmu {
+        let env = Box::<Environment>::default();
+        let name = CString::new("fmi3-me").unwrap();
+        let token = CString::new(GUID).unwrap();
+        // SAFETY: as in `co_simulation`.
+        let instance = unsafe {
+            lib().fmi3InstantiateModelExchange(
+                name.as_ptr(),
+                token.as_ptr(),
+                null(),
+                false,
+                true,
+                &*env as *const Environment as fmi3InstanceEnvironment,
+                Some(log_message),
+            )
+        };
+        assert!(!instance.is_null(), "fmi3InstantiateModelExchange");
+        Fmu { instance, env }
+    }
+
+    pub fn take_log(&self) -> Vec<String> {
+        std::mem::take(&mut *self.env.log.lock().unwrap())
+            .into_iter()
+            .map(|(_, m)| m)
+            .collect()
+    }
+
+    pub fn last_log(&self) -> String {
+        self.env
+            .log
+            .lock()
+            .unwrap()
+            .last()
+            .map(|(_, m)| m.clone())
+            .unwrap_or_default()
+    }
+
+    pub fn init(&self, start_values: &[(RealVar, f64)], stop: f64) {
+        // SAFETY: a live instance of ours.
+        let status = unsafe {
+            lib().fmi3EnterInitializationMode(self.instance, false, 0.0, 0.0, true, stop)
+        };
+        assert_eq!(status, OK);
+        for &(var, value) in start_values {
+            assert_eq!(self.set(&[var.vr()], &[value]), OK, "{}", self.last_log());
+        }
+        // SAFETY: as above.
+        assert_eq!(
+            unsafe { lib().fmi3ExitInitializationMode(self.instance) },
+            OK,
+            "{}",
+            self.last_log()
+        );
+    }
+
+    pub fn set(&self, vrs: &[u32], values: &[f64]) -> fmi3Status {
+        // SAFETY: both arrays hold their lengths.
+        unsafe {
+            lib().fmi3SetFloat64(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+                values.len(),
+            )
+        }
+    }
+
+    pub fn try_get(&self, vrs: &[u32]) -> (fmi3Status, Vec<f64>) {
+        let mut v = vec![f64::NAN; vrs.len()];
+        // SAFETY: both arrays hold vrs.len() elements.
+        let status = unsafe {
+            lib().fmi3GetFloat64(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                v.as_mut_ptr(),
+                v.len(),
+            )
+        };
+        (status, v)
+    }
+
+    pub fn get(&self, vrs: &[u32]) -> Vec<f64> {
+        let (status, v) = self.try_get(vrs);
+        assert_eq!(status, OK, "{}", self.last_log());
+        v
+    }
+
+    pub fn regime(&self) -> i32 {
+        let (vr, mut v) = ([IntegerVar::regime.vr()], [0]);
+        // SAFETY: both arrays hold one element.
+        let status =
+            unsafe { lib().fmi3GetInt32(self.instance, vr.as_ptr(), 1, v.as_mut_ptr(), 1) };
+        assert_eq!(status, OK);
+        v[0]
+    }
+
+    pub fn states(&self) -> [f64; 3] {
+        let v = self.get(&[RealVar::psi.vr(), RealVar::Omega.vr(), RealVar::qL.vr()]);
+        [v[0], v[1], v[2]]
+    }
+
+    /// fmi3DoStep: (status, eventHandlingNeeded, terminateSimulation, earlyReturn, lastSuccessfulTime).
+    pub fn step(&self, t: f64, h: f64) -> (fmi3Status, bool, bool, bool, f64) {
+        let (mut event, mut terminate, mut early, mut last) = (false, false, false, f64::NAN);
+        // SAFETY: the four outputs are valid locals.
+        let status = unsafe {
+            lib().fmi3DoStep(
+                self.instance,
+                t,
+                h,
+                false,
+                &mut event,
+                &mut terminate,
+                &mut early,
+                &mut last,
+            )
+        };
+        (status, event, terminate, early, last)
+    }
+
+    pub fn exit_initialization_mode(&self) -> fmi3Status {
+        // SAFETY: a live instance of ours.
+        unsafe { lib().fmi3ExitInitializationMode(self.instance) }
+    }
+
+    pub fn evaluate_discrete_states(&self) -> fmi3Status {
+        // SAFETY: a live instance of ours.
+        unsafe { lib().fmi3EvaluateDiscreteStates(self.instance) }
+    }
+
+    pub fn exit_configuration_mode(&self) -> fmi3Status {
+        // SAFETY: a live instance of ours.
+        unsafe { lib().fmi3ExitConfigurationMode(self.instance) }
+    }
+
+    pub fn enter_configuration_mode(&self) -> fmi3Status {
+        // SAFETY: a live instance of ours.
+        unsafe { lib().fmi3EnterConfigurationMode(self.instance) }
+    }
+
+    pub fn enter_continuous_time_mode(&self) -> fmi3Status {
+        // SAFETY: a live instance of ours.
+        unsafe { lib().fmi3EnterContinuousTimeMode(self.instance) }
+    }
+
+    pub fn enter_event_mode(&self) -> fmi3Status {
+        // SAFETY: a live instance of ours.
+        unsafe { lib().fmi3EnterEventMode(self.instance) }
+    }
+
+    pub fn enter_step_mode(&self) -> fmi3Status {
+        // SAFETY: a live instance of ours.
+        unsafe { lib().fmi3EnterStepMode(self.instance) }
+    }
+
+    pub fn reset(&self) -> fmi3Status {
+        // SAFETY: a live instance of ours.
+        unsafe { lib().fmi3Reset(self.instance) }
+    }
+
+    pub fn terminate(&self) -> fmi3Status {
+        // SAFETY: a live instance of ours.
+        unsafe { lib().fmi3Terminate(self.instance) }
+    }
+
+    pub fn update_discrete_states(&self) -> (fmi3Status, bool) {
+        let (mut need, mut terminate, mut nominals, mut values, mut defined, mut next) =
+            (true, true, true, true, true, 0.0);
+        // SAFETY: the six outputs are valid locals.
+        let status = unsafe {
+            lib().fmi3UpdateDiscreteStates(
+                self.instance,
+                &mut need,
+                &mut terminate,
+                &mut nominals,
+                &mut values,
+                &mut defined,
+                &mut next,
+            )
+        };
+        if status == OK {
+            assert!(!need && !nominals && !values && !defined);
+        }
+        (status, terminate)
+    }
+}
+
+/// Serializes the instance's current state.
+pub fn serialize(fmu: &Fmu) -> Vec<u8> {
+    let mut state: fmi3FMUState = null_mut();
+    let mut size = 0;
+    // SAFETY: a live instance; the slot and the buffer are valid.
+    unsafe {
+        assert_eq!(lib().fmi3GetFMUState(fmu.instance, &mut state), OK);
+        assert_eq!(
+            lib().fmi3SerializedFMUStateSize(fmu.instance, state, &mut size),
+            OK
+        );
+        let mut bytes = vec![0u8; size];
+        assert_eq!(
+            lib().fmi3SerializeFMUState(fmu.instance, state, bytes.as_mut_ptr(), size),
+            OK
+        );
+        assert_eq!(lib().fmi3FreeFMUState(fmu.instance, &mut state), OK);
+        assert!(state.is_null());
+        bytes
+    }
+}
+
+/// Restores serialized bytes into `fmu`; returns the status of the deserialization (the state is set only on OK).
+pub fn restore(fmu: &Fmu, bytes: &[u8]) -> fmi3Status {
+    let mut state: fmi3FMUState = null_mut();
+    // SAFETY: a live instance; the bytes and the slot are valid.
+    unsafe {
+        let status =
+            lib().fmi3DeserializeFMUState(fmu.instance, bytes.as_ptr(), bytes.len(), &mut state);
+        if status == OK {
+            assert_eq!(lib().fmi3SetFMUState(fmu.instance, state), OK);
+            assert_eq!(lib().fmi3FreeFMUState(fmu.instance, &mut state), OK);
+        }
+        status
+    }
+}
