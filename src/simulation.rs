@@ -383,10 +383,11 @@ impl Simulation {
             .replaced
             .take()
             .map(|before| self.restart_with_new_inputs(before));
-        if let Some(event) = self.deferred.filter(|e| e.time <= target) {
-            self.deferred = None;
-            if stop(&event) {
-                return Ok(Some(self.stop_at(event)));
+        if self.deferred.as_ref().is_some_and(|e| e.time <= target) {
+            if let Some(event) = self.deferred.take() {
+                if stop(&event) {
+                    return Ok(Some(self.stop_at(event)));
+                }
             }
         }
         while self.integrator.t() < target {

@@ -12,14 +12,21 @@ use crate::model::Model;
 use crate::problem::{Problem, Status};
 use crate::state_machine::FmuKind;
 
-/// The status code of a call's outcome, logging a refusal as "`call`: why" (FMI 2.0 and 3.0 number their
-/// statuses alike, OK = 0 to Fatal = 4).
+/// The status code of a call's outcome, logging a refusal as "`call()`: why" (FMI 2.0 and 3.0 number their
+/// statuses alike, OK = 0 to Fatal = 4). The name is looked up only for the log line: this runs on every call.
 #[inline]
-pub fn report(logger: &Logger, call: &str, result: Result<(), Problem>) -> c_uint {
+pub fn report(
+    logger: &Logger,
+    call: impl FnOnce() -> &'static str,
+    result: Result<(), Problem>,
+) -> c_uint {
     match result {
         Ok(()) => 0,
         Err(problem) => {
-            logger.log(problem.category(), &format!("{call}: {}", problem.message));
+            logger.log(
+                problem.category(),
+                &format!("{}: {}", call(), problem.message),
+            );
             match problem.status {
                 Status::Warning => 1,
                 Status::Discard => 2,

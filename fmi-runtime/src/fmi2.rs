@@ -39,12 +39,12 @@ unsafe fn with_instance<M: Model>(
     let inst = unsafe { &mut *(c as *mut Instance<M>) };
     let outcome = catch_unwind(AssertUnwindSafe(|| {
         let result = inst.check(call).and_then(|()| body(inst));
-        report(inst.logger(), call.name(), result)
+        report(inst.logger(), || call.name(), result)
     }));
     outcome.unwrap_or_else(|payload| {
         let problem = inst.poison(call, &panic_text(&*payload));
         catch_unwind(AssertUnwindSafe(|| {
-            report(inst.logger(), call.name(), Err(problem))
+            report(inst.logger(), || call.name(), Err(problem))
         }))
         .unwrap_or(fmi2Status_fmi2Error)
     })

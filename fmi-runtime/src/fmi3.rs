@@ -51,7 +51,7 @@ unsafe fn with_fmu<M: Model>(
     let fmu = unsafe { &mut *(instance as *mut Fmu3<M>) };
     let outcome = catch_unwind(AssertUnwindSafe(|| {
         let result = fmu.instance.check(call).and_then(|()| body(fmu));
-        report(fmu.instance.inner().logger(), call.name(), result)
+        report(fmu.instance.inner().logger(), || call.name(), result)
     }));
     outcome.unwrap_or_else(|payload| {
         let problem =
@@ -59,7 +59,7 @@ unsafe fn with_fmu<M: Model>(
                 .inner_mut()
                 .poison_in(call.name(), "fmi3Reset", &panic_text(&*payload));
         catch_unwind(AssertUnwindSafe(|| {
-            report(fmu.instance.inner().logger(), call.name(), Err(problem))
+            report(fmu.instance.inner().logger(), || call.name(), Err(problem))
         }))
         .unwrap_or(fmi3Status_fmi3Error)
     })
