@@ -134,6 +134,7 @@ impl Call3 {
     /// The states in which FMI 3.0 allows the call for this interface (the state-machine figures of §3.2 and
     /// §4.2; reads are also allowed in Step Discarded and after an error, as FMI 2.0 allows, so that a master can
     /// see the last valid values).
+    #[inline]
     pub fn allowed_states(self, kind: FmuKind) -> StateSet {
         let me = kind == FmuKind::ModelExchange;
         let reachable = if me {
@@ -144,6 +145,7 @@ impl Call3 {
         self.states(me) & reachable
     }
 
+    #[inline]
     fn states(self, me: bool) -> StateSet {
         let only = |yes: bool, states: StateSet| if yes { states } else { 0 };
         match self {
@@ -362,6 +364,7 @@ impl<M: Model> Instance3<M> {
     /// `fmi3DoStep`. With `eventModeUsed` and `earlyReturnAllowed` the step returns at each event, for the master
     /// to handle in Event Mode. Otherwise `intermediate_update` is asked at each event whether to return there
     /// (the importer's intermediate-update callback), and events are handled inside the step as FMI 2.0 does.
+    #[inline]
     pub fn do_step(
         &mut self,
         tc: f64,
@@ -382,13 +385,14 @@ impl<M: Model> Instance3<M> {
                 early_return: false,
                 last_successful_time,
             },
-            StepEnd::Event(_) => {
+            StepEnd::Event(t) => {
                 if !in_event_mode {
                     self.inner.complete_event();
                 }
                 StepReport {
                     event_handling_needed: in_event_mode,
-                    early_return: true,
+                    // An event on the step's end is handled there, but the step did not end early.
+                    early_return: t < tc + h,
                     last_successful_time,
                 }
             }
@@ -397,6 +401,7 @@ impl<M: Model> Instance3<M> {
 
     /// `fmi3GetFloat64`: the model's variables, `time` and the event indicators (Model Exchange) that FMI 3.0
     /// numbers after them.
+    #[inline]
     pub fn get_float64(&self, vrs: &[u32], values: &mut [f64]) -> Result<(), Problem> {
         let last = M::LAST_VALUE_REFERENCE;
         if vrs.iter().all(|&vr| vr <= last) {

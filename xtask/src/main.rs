@@ -262,6 +262,7 @@ fn bench() -> Result<(), String> {
     let out = output_dir("bench")?;
     let (rust, py) = (out.join("rust.json"), out.join("python.json"));
     run_example("bench_inputs", &fmu, &out.join("inputs.json"), &[])?;
+    run_example("bench_fmi3", &fmu, &out.join("fmi3.json"), &[])?;
     count_input_instructions(&fmu, &out)?;
     run_example("bench", &fmu, &rust, &[])?;
     run(Command::new(&python)
