@@ -149,7 +149,12 @@ fn instantiate<M: Model>(
     let resource_dir = resources
         .filter(|path| !path.is_empty())
         .map(std::path::PathBuf::from);
-    Ok(Instance::new(logger, kind, resource_dir))
+    Ok(Instance::of_standard(
+        Standard::Fmi3,
+        logger,
+        kind,
+        resource_dir,
+    ))
 }
 
 /// Boxes a created instance for the importer, or logs why there is none and returns NULL.

@@ -40,6 +40,7 @@ impl Log for Logger {
 /// One instance of an FMU with model `M`.
 #[derive(Debug)]
 pub struct Instance<M> {
+    standard: Standard,
     logger: Logger,
     kind: FmuKind,
     state: ModelState,
@@ -82,9 +83,20 @@ pub fn status_not_provided(kind: StatusKind, type_name: &str) -> Problem {
 }
 
 impl<M: Model> Instance<M> {
-    /// A freshly instantiated FMU with the start values of modelDescription.xml.
+    /// A freshly instantiated FMI 2.0 FMU with the start values of modelDescription.xml.
     pub fn new(logger: Logger, kind: FmuKind, resource_dir: Option<PathBuf>) -> Instance<M> {
+        Self::of_standard(Standard::Fmi2, logger, kind, resource_dir)
+    }
+
+    /// [`Instance::new`] behind the C functions of `standard`, whose names its messages use.
+    pub fn of_standard(
+        standard: Standard,
+        logger: Logger,
+        kind: FmuKind,
+        resource_dir: Option<PathBuf>,
+    ) -> Instance<M> {
         Instance {
+            standard,
             logger,
             kind,
             state: ModelState::Instantiated,
@@ -371,10 +383,16 @@ impl<M: Model> Instance<M> {
             )));
         }
         let target = tc + h;
+        let fmi3 = self.standard == Standard::Fmi3;
         if let Some(stop) = self.experiment.stop {
             if target > stop + TIME_TOLERANCE * stop.abs().max(1.0) {
+                let from = if fmi3 {
+                    "fmi3EnterInitializationMode"
+                } else {
+                    "fmi2SetupExperiment"
+                };
                 return Err(Problem::error(format!(
-                    "step to t = {target} refused: it goes past stopTime = {stop} of fmi2SetupExperiment"
+                    "step to t = {target} refused: it goes past stopTime = {stop} of {from}"
                 )));
             }
         }
@@ -383,10 +401,15 @@ impl<M: Model> Instance<M> {
             .do_step_until(target.max(now), &self.logger, stop)
             .map_err(|problem| {
                 self.state = ModelState::StepFailed;
+                let (last, terminated) = if fmi3 {
+                    ("lastSuccessfulTime", "terminateSimulation")
+                } else {
+                    ("fmi2LastSuccessfulTime", "fmi2Terminated")
+                };
                 Problem {
                     message: format!(
                         "step from t = {tc} to {target} discarded: {}. The outputs hold the last valid state, at \
-                         t = {} (fmi2LastSuccessfulTime); fmi2Terminated is true",
+                         t = {} ({last}); {terminated} is true",
                         problem.message,
                         self.model.time()
                     ),

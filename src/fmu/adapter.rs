@@ -203,7 +203,7 @@ impl CasterWheel {
         match var.causality() {
             Causality::Parameter if !before_init => Err(Problem::error(format!(
                 "{name} = {value} refused: {name} is a fixed parameter, settable only before \
-                 fmi2ExitInitializationMode (the instance is in state {})",
+                 ExitInitializationMode (the instance is in state {})",
                 state
             ))),
             Causality::Parameter => Parameters::check_one(var.name(), value).map_err(|e| {
@@ -218,7 +218,7 @@ impl CasterWheel {
                 if !before_init {
                     Err(Problem::error(format!(
                         "{name} = {value} refused: {name} is a state with initial=\"exact\", settable only before \
-                         fmi2ExitInitializationMode (the instance is in state {})",
+                         ExitInitializationMode (the instance is in state {})",
                         state
                     )))
                 } else if !value.is_finite() {
@@ -250,13 +250,13 @@ impl CasterWheel {
             )));
         }
         Err(Problem::error(
-            "the model is not initialized yet (call fmi2EnterInitializationMode)",
+            "the model is not initialized yet (call EnterInitializationMode)",
         ))
     }
 
     fn continuous_mut(&mut self) -> Result<&mut ContinuousModel, Problem> {
         self.me.as_mut().ok_or_else(|| {
-            Problem::error("the model is not initialized yet (call fmi2ExitInitializationMode)")
+            Problem::error("the model is not initialized yet (call ExitInitializationMode)")
         })
     }
 
@@ -762,7 +762,7 @@ impl Model for CasterWheel {
             )
         } else if let Some(me) = &self.me {
             format!(
-                "statistics at t = {} s: {} right-hand-side evaluations (fmi2GetDerivatives), {} region changes",
+                "statistics at t = {} s: {} right-hand-side evaluations (GetDerivatives calls), {} region changes",
                 me.time,
                 self.derivative_calls,
                 me.event_count()

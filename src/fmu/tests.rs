@@ -55,7 +55,7 @@ fn fixed_parameters_and_states_are_refused_after_initialization_but_the_input_is
     for var in [RealVar::d_t, RealVar::psi] {
         let err = i.set_real(&[var.vr()], &[0.5]).unwrap_err();
         assert!(
-            err.message.contains("before fmi2ExitInitializationMode"),
+            err.message.contains("before ExitInitializationMode"),
             "{}",
             err.message
         );
