@@ -407,33 +407,40 @@ impl<M: Model> Instance3<M> {
         if vrs.iter().all(|&vr| vr <= last) {
             return self.inner.get_real(vrs, values);
         }
-        let mut indicators: Option<Vec<f64>> = None;
+        let mut indicators = None;
         for (value, &vr) in values.iter_mut().zip(vrs) {
             *value = if vr <= last {
                 self.inner.model().get_real(vr, self.inner.state())?
             } else if vr == last + 1 {
                 self.inner.model().time()
-            } else if let Some(i) = (vr - last - 2)
-                .try_into()
-                .ok()
-                .filter(|&i: &usize| i < M::EVENT_INDICATORS)
-            {
-                if indicators.is_none() {
-                    if self.inner.kind() != FmuKind::ModelExchange {
-                        return Err(Problem::error(format!(
-                            "value reference {vr} is an event indicator, which only Model Exchange evaluates"
-                        )));
-                    }
-                    let mut z = vec![0.0; M::EVENT_INDICATORS];
-                    self.inner.get_event_indicators(&mut z)?;
-                    indicators = Some(z);
-                }
-                indicators.as_ref().map_or(0.0, |z| z[i])
             } else {
-                return Err(M::unknown_reference(vr, "Float64"));
+                self.event_indicator(vr, (vr - last - 2) as usize, &mut indicators)?
             };
         }
         Ok(())
+    }
+
+    /// Event indicator `i` (value reference `vr`), from all of them evaluated once per call into `cache`.
+    fn event_indicator(
+        &self,
+        vr: u32,
+        i: usize,
+        cache: &mut Option<Vec<f64>>,
+    ) -> Result<f64, Problem> {
+        if i >= M::EVENT_INDICATORS {
+            return Err(M::unknown_reference(vr, "Float64"));
+        }
+        if self.inner.kind() != FmuKind::ModelExchange {
+            return Err(Problem::error(format!(
+                "value reference {vr} is an event indicator, which only Model Exchange evaluates"
+            )));
+        }
+        if cache.is_none() {
+            let mut z = vec![0.0; M::EVENT_INDICATORS];
+            self.inner.get_event_indicators(&mut z)?;
+            *cache = Some(z);
+        }
+        Ok(cache.as_ref().map_or(0.0, |z| z[i]))
     }
 
     /// `fmi3SetFloat64`: all or nothing. `time` and the event indicators are the FMU's to compute.
