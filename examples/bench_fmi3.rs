@@ -61,8 +61,7 @@ fn fmi3(event_mode: bool) -> (f64, Vec<f64>, usize) {
     assert_eq!(status, OK);
     fmu.init(&[(RealVar::psi, 0.1)], STOP);
     if event_mode {
-        fmu.update_discrete_states();
-        fmu.enter_step_mode();
+        fmu.leave_event_mode();
     }
     let vrs = STATES.map(RealVar::vr);
     let n = (STOP / H).round() as usize;
@@ -76,9 +75,7 @@ fn fmi3(event_mode: bool) -> (f64, Vec<f64>, usize) {
         x = black_box(fmu.get(&vrs));
         points += 1;
         if event {
-            fmu.enter_event_mode();
-            fmu.update_discrete_states();
-            fmu.enter_step_mode();
+            fmu.handle_event();
             returns += 1;
         } else {
             k += 1;

@@ -383,11 +383,9 @@ impl Simulation {
             .replaced
             .take()
             .map(|before| self.restart_with_new_inputs(before));
-        if self.deferred.as_ref().is_some_and(|e| e.time <= target) {
-            if let Some(event) = self.deferred.take() {
-                if stop(&event) {
-                    return Ok(Some(self.stop_at(event)));
-                }
+        if let Some(event) = self.deferred.take_if(|e| e.time <= target) {
+            if stop(&event) {
+                return Ok(Some(self.stop_at(event)));
             }
         }
         while self.integrator.t() < target {

@@ -192,8 +192,7 @@ fn a_serialized_state_taken_in_event_mode_restores_there_in_another_instance() {
     };
     let first = Fmu::co_simulation(options);
     first.init(&START, STOP);
-    first.update_discrete_states();
-    first.enter_step_mode();
+    first.leave_event_mode();
     let mut t = 0.0;
     // Step to the first event and enter Event Mode there, before the discrete update.
     loop {
@@ -218,9 +217,7 @@ fn a_serialized_state_taken_in_event_mode_restores_there_in_another_instance() {
             let (status, event, _, _, last) = fmu.step(t, next_point(t) - t);
             assert_eq!(status, OK);
             if event {
-                fmu.enter_event_mode();
-                fmu.update_discrete_states();
-                fmu.enter_step_mode();
+                fmu.handle_event();
                 events += 1;
             }
             t = last;

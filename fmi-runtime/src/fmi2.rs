@@ -42,7 +42,7 @@ unsafe fn with_instance<M: Model>(
         report(inst.logger(), || call.name(), result)
     }));
     outcome.unwrap_or_else(|payload| {
-        let problem = inst.poison(call, &panic_text(&*payload));
+        let problem = inst.poison(call.name(), &panic_text(&*payload));
         catch_unwind(AssertUnwindSafe(|| {
             report(inst.logger(), || call.name(), Err(problem))
         }))

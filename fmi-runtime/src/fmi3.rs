@@ -54,10 +54,10 @@ unsafe fn with_fmu<M: Model>(
         report(fmu.instance.inner().logger(), || call.name(), result)
     }));
     outcome.unwrap_or_else(|payload| {
-        let problem =
-            fmu.instance
-                .inner_mut()
-                .poison_in(call.name(), "fmi3Reset", &panic_text(&*payload));
+        let problem = fmu
+            .instance
+            .inner_mut()
+            .poison(call.name(), &panic_text(&*payload));
         catch_unwind(AssertUnwindSafe(|| {
             report(fmu.instance.inner().logger(), || call.name(), Err(problem))
         }))
@@ -1092,9 +1092,6 @@ pub unsafe fn fmi3DoStep<M: Model + Clone>(
             let early = output(earlyReturn, 1, "earlyReturn")?;
             let last = output(lastSuccessfulTime, 1, "lastSuccessfulTime")?;
             let (tc, h) = (currentCommunicationPoint, communicationStepSize);
-            fmu.instance.inner().trace(|| {
-                format!("fmi3DoStep(currentCommunicationPoint = {tc}, communicationStepSize = {h})")
-            });
             let (callback, environment) = (fmu.intermediate_update, fmu.environment);
             let can_return_early = fmu.instance.early_return_allowed();
             let mut ask = |t: f64| intermediate_update(callback, environment, t, can_return_early);

@@ -9,7 +9,7 @@ use crate::envelope;
 use crate::logger::{Category, Logger};
 use crate::model::{Experiment, Log, Model, StepEnd};
 use crate::problem::Problem;
-use crate::state_machine::{list_states, Call, FmuKind, ModelState, ALL_STATES};
+use crate::state_machine::{list_states, Call, FmuKind, ModelState, StateSet, ALL_STATES};
 
 /// A communication point within this relative distance (of max(|t|, 1 s)) of the FMU's own time is accepted as
 /// that time: masters that accumulate `t += h` drift by a few ulps per step (OMSimulator, for one).
@@ -138,15 +138,29 @@ impl<M: Model> Instance<M> {
         if call.allowed_in(self.kind, self.state) {
             return Ok(());
         }
+        Err(self.not_allowed(call.allowed_states(self.kind)))
+    }
+
+    /// The refusal of a call that is legal only in `allowed`, naming the current state and those, in the terms of
+    /// the instance's standard.
+    pub fn not_allowed(&self, allowed: StateSet) -> Problem {
         let interface = match self.kind {
             FmuKind::CoSimulation => "Co-Simulation",
             FmuKind::ModelExchange => "Model Exchange",
         };
-        Err(Problem::error(format!(
-            "not allowed in state {} of a {interface} instance; it is allowed in {}",
-            self.state,
-            list_states(call.allowed_states(self.kind))
-        )))
+        let (state, allowed) = match self.standard {
+            Standard::Fmi2 => (
+                format!("state {}", self.state),
+                list_states(allowed, |s| s.to_string()),
+            ),
+            Standard::Fmi3 => (
+                self.state.fmi3_name().to_owned(),
+                list_states(allowed, |s| s.fmi3_name().to_owned()),
+            ),
+        };
+        Problem::error(format!(
+            "not allowed in {state} of a {interface} instance; it is allowed in {allowed}"
+        ))
     }
 
     /// Logs `message()` under logAll when that category is on (the closure keeps formatting off the hot path).
@@ -157,15 +171,15 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// A caught panic: the instance may be half-updated, so only `fmi2Reset` and reads remain.
-    pub fn poison(&mut self, call: Call, panic_message: &str) -> Problem {
-        self.poison_in(call.name(), "fmi2Reset", panic_message)
-    }
-
-    /// [`Instance::poison`] for the function `name`, naming the standard's `reset`.
-    pub fn poison_in(&mut self, name: &str, reset: &str, panic_message: &str) -> Problem {
+    /// A caught panic in the function `name`: the instance may be half-updated, so only the standard's reset and
+    /// reads remain.
+    pub fn poison(&mut self, name: &str, panic_message: &str) -> Problem {
         self.state = ModelState::Error;
         self.trace(|| format!("{name} panicked"));
+        let reset = match self.standard {
+            Standard::Fmi2 => "fmi2Reset",
+            Standard::Fmi3 => "fmi3Reset",
+        };
         Problem::error(format!(
             "internal error (panic: {panic_message}); the instance is in the error state, call {reset}"
         ))
@@ -355,9 +369,6 @@ impl<M: Model> Instance<M> {
     /// `fmi2DoStep`: checks the step against the FMU's time and the stop time, then lets the model integrate.
     #[inline]
     pub fn do_step(&mut self, tc: f64, h: f64) -> Result<(), Problem> {
-        self.trace(|| {
-            format!("fmi2DoStep(currentCommunicationPoint = {tc}, communicationStepSize = {h})")
-        });
         self.do_step_until(tc, h, &mut |_| false).map(|_| ())
     }
 
@@ -370,6 +381,13 @@ impl<M: Model> Instance<M> {
         h: f64,
         stop: &mut dyn FnMut(f64) -> bool,
     ) -> Result<StepEnd, Problem> {
+        self.trace(|| {
+            let name = match self.standard {
+                Standard::Fmi2 => "fmi2DoStep",
+                Standard::Fmi3 => "fmi3DoStep",
+            };
+            format!("{name}(currentCommunicationPoint = {tc}, communicationStepSize = {h})")
+        });
         if !(h.is_finite() && h > 0.0) {
             return Err(Problem::error(format!(
                 "communicationStepSize = {h} refused: it must be finite and > 0"

@@ -9,7 +9,7 @@
 use crate::instance::Instance;
 use crate::model::{Model, StepEnd};
 use crate::problem::Problem;
-use crate::state_machine::{set, FmuKind, ModelState, StateSet, ALL_STATES};
+use crate::state_machine::{set, FmuKind, ModelState, StateSet};
 
 use ModelState as S;
 
@@ -213,34 +213,6 @@ impl Call3 {
     }
 }
 
-/// FMI 3.0's name of a state.
-pub fn state_name(state: ModelState) -> &'static str {
-    match state {
-        S::Instantiated => "Instantiated",
-        S::InitializationMode => "Initialization Mode",
-        S::EventMode => "Event Mode",
-        S::ContinuousTimeMode => "Continuous-Time Mode",
-        S::StepComplete => "Step Mode",
-        S::StepFailed | S::StepCanceled => "Step Discarded",
-        S::Terminated => "Terminated",
-        S::Error => "the error state",
-        S::Fatal => "the fatal state",
-    }
-}
-
-fn list_states(states: StateSet) -> String {
-    let names: Vec<&str> = ALL_STATES
-        .into_iter()
-        .filter(|s| states & set(&[*s]) != 0)
-        .map(state_name)
-        .collect();
-    match names.as_slice() {
-        [] => "no state of this FMU".to_owned(),
-        [one] => (*one).to_owned(),
-        [init @ .., last] => format!("{} or {last}", init.join(", ")),
-    }
-}
-
 /// What `fmi3DoStep` reports besides its status.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepReport {
@@ -288,20 +260,11 @@ impl<M: Model> Instance3<M> {
     /// Refuses a call FMI 3.0 does not allow in the current state; the state is left as it is.
     #[inline]
     pub fn check(&self, call: Call3) -> Result<(), Problem> {
-        let (kind, state) = (self.inner.kind(), self.inner.state());
-        let allowed = call.allowed_states(kind);
-        if allowed & set(&[state]) != 0 {
+        let allowed = call.allowed_states(self.inner.kind());
+        if allowed & set(&[self.inner.state()]) != 0 {
             return Ok(());
         }
-        let interface = match kind {
-            FmuKind::CoSimulation => "Co-Simulation",
-            FmuKind::ModelExchange => "Model Exchange",
-        };
-        Err(Problem::error(format!(
-            "not allowed in {} of a {interface} instance; it is allowed in {}",
-            state_name(state),
-            list_states(allowed)
-        )))
+        Err(self.inner.not_allowed(allowed))
     }
 
     /// `fmi3EnterInitializationMode`: the experiment, then Initialization Mode. A warning (a clamped tolerance)
@@ -481,6 +444,7 @@ impl<M: Model> Instance3<M> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::state_machine::list_states;
 
     #[test]
     fn the_standard_sequences_are_legal_and_the_other_interfaces_calls_are_not() {
@@ -524,7 +488,10 @@ mod tests {
     #[test]
     fn refusals_name_the_states_in_fmi3_terms() {
         assert_eq!(
-            list_states(Call3::Terminate.allowed_states(FmuKind::CoSimulation)),
+            list_states(
+                Call3::Terminate.allowed_states(FmuKind::CoSimulation),
+                |s| s.fmi3_name().to_owned()
+            ),
             "Event Mode, Step Mode or Step Discarded"
         );
     }

@@ -336,19 +336,34 @@ impl Call {
     }
 }
 
-/// "a, b or c", for the message that lists where a call would have been legal.
-pub fn list_states(states: StateSet) -> String {
-    let states: Vec<ModelState> = ALL_STATES
+impl ModelState {
+    /// FMI 3.0's name of the state (FMI 3.0 calls stepComplete Step Mode and stepFailed Step Discarded).
+    pub fn fmi3_name(self) -> &'static str {
+        match self {
+            ModelState::Instantiated => "Instantiated",
+            ModelState::InitializationMode => "Initialization Mode",
+            ModelState::EventMode => "Event Mode",
+            ModelState::ContinuousTimeMode => "Continuous-Time Mode",
+            ModelState::StepComplete => "Step Mode",
+            ModelState::StepFailed | ModelState::StepCanceled => "Step Discarded",
+            ModelState::Terminated => "Terminated",
+            ModelState::Error => "the error state",
+            ModelState::Fatal => "the fatal state",
+        }
+    }
+}
+
+/// "a, b or c" of the states' names, for the message that lists where a call would have been legal.
+pub fn list_states(states: StateSet, name: impl Fn(ModelState) -> String) -> String {
+    let names: Vec<String> = ALL_STATES
         .into_iter()
         .filter(|s| states & bit(*s) != 0)
+        .map(name)
         .collect();
-    match states.as_slice() {
+    match names.as_slice() {
         [] => "no state this FMU reaches".to_owned(),
-        [one] => one.to_string(),
-        [init @ .., last] => {
-            let init: Vec<String> = init.iter().map(ModelState::to_string).collect();
-            format!("{} or {last}", init.join(", "))
-        }
+        [one] => one.clone(),
+        [init @ .., last] => format!("{} or {last}", init.join(", ")),
     }
 }
 
@@ -423,9 +438,13 @@ mod tests {
 
     #[test]
     fn state_lists_read_as_english() {
-        assert_eq!(list_states(set(&[S::StepComplete])), "stepComplete");
         assert_eq!(
-            list_states(set(&[S::StepComplete, S::StepFailed, S::Terminated])),
+            list_states(set(&[S::StepComplete]), |s| s.to_string()),
+            "stepComplete"
+        );
+        assert_eq!(
+            list_states(set(&[S::StepComplete, S::StepFailed, S::Terminated]), |s| s
+                .to_string()),
             "stepComplete, stepFailed or terminated"
         );
     }

@@ -97,6 +97,8 @@ pub struct Master {
     loops: Vec<(usize, usize)>,
     time: f64,
     values: Vec<f64>,
+    /// One FMU's values on their way in or out, reused at every exchange (no allocation per step).
+    scratch: Vec<f64>,
 }
 
 impl Master {
@@ -122,6 +124,7 @@ impl Master {
             loops: Vec::new(),
             time: system.start,
             values: Vec::new(),
+            scratch: Vec::new(),
         };
         for (a, b) in &system.connections {
             let connection = master.connection(a, b)?;
@@ -215,23 +218,28 @@ impl Master {
         Ok(())
     }
 
-    fn read_sources(&self) -> Result<DVector<f64>, Error> {
+    fn read_sources(&mut self) -> Result<DVector<f64>, Error> {
         let mut y = DVector::zeros(self.connections.len());
+        let mut values = std::mem::take(&mut self.scratch);
         for g in &self.sources {
-            let mut values = vec![0.0; g.vrs.len()];
+            values.resize(g.vrs.len(), 0.0);
             self.slaves[g.slave].get_reals(&g.vrs, &mut values)?;
-            for (&c, v) in g.connections.iter().zip(values) {
+            for (&c, &v) in g.connections.iter().zip(&values) {
                 y[c] = v;
             }
         }
+        self.scratch = values;
         Ok(y)
     }
 
-    fn set_targets(&mut self, values: &DVector<f64>) -> Result<(), Error> {
+    fn set_targets(&mut self, values: &[f64]) -> Result<(), Error> {
+        let mut v = std::mem::take(&mut self.scratch);
         for g in &self.targets {
-            let v: Vec<f64> = g.connections.iter().map(|&c| values[c]).collect();
+            v.clear();
+            v.extend(g.connections.iter().map(|&c| values[c]));
             self.slaves[g.slave].set_reals(&g.vrs, &v)?;
         }
+        self.scratch = v;
         Ok(())
     }
 
@@ -270,12 +278,12 @@ impl Master {
             };
         if let (true, Some(m)) = (self.options.solve_loops, &loop_matrix) {
             // The outputs are affine in the inputs at fixed state: from u₀ = y(u_old), u = u₀ + (I − D)⁻¹ (y(u₀) − u₀).
-            self.set_targets(&y)?;
+            self.set_targets(y.as_slice())?;
             let residual = self.read_sources()? - &y;
             y += Master::solve(m, residual)?;
         }
-        self.set_targets(&y)?;
-        self.values = y.as_slice().to_vec();
+        self.set_targets(y.as_slice())?;
+        self.values.copy_from_slice(y.as_slice());
         if !self.options.extrapolate {
             return Ok(());
         }
@@ -284,16 +292,18 @@ impl Master {
         let zero = vec![0.0; n];
         self.set_rates(&zero)?;
         let mut r0 = DVector::zeros(n);
+        let mut rates = std::mem::take(&mut self.scratch);
         for g in &self.sources {
             let slave = &self.slaves[g.slave];
             if slave.capabilities().output_derivative_order >= 1 {
-                let mut rates = vec![0.0; g.vrs.len()];
+                rates.resize(g.vrs.len(), 0.0);
                 slave.output_rates(&g.vrs, &mut rates)?;
-                for (&c, r) in g.connections.iter().zip(rates) {
+                for (&c, &r) in g.connections.iter().zip(&rates) {
                     r0[c] = r;
                 }
             }
         }
+        self.scratch = rates;
         let rates = match &loop_matrix {
             Some(m) => Master::solve(m, r0)?,
             None => r0,
@@ -302,13 +312,16 @@ impl Master {
     }
 
     fn set_rates(&mut self, rates: &[f64]) -> Result<(), Error> {
+        let mut r = std::mem::take(&mut self.scratch);
         for g in &self.targets {
             let slave = &mut self.slaves[g.slave];
             if slave.capabilities().interpolate_inputs {
-                let r: Vec<f64> = g.connections.iter().map(|&c| rates[c]).collect();
+                r.clear();
+                r.extend(g.connections.iter().map(|&c| rates[c]));
                 slave.set_input_rates(&g.vrs, &r)?;
             }
         }
+        self.scratch = r;
         Ok(())
     }
 

@@ -293,6 +293,18 @@ impl Fmu {
         unsafe { lib().fmi3Terminate(self.instance) }
     }
 
+    /// The master's side of an event the step returned at: Event Mode, the discrete update, Step Mode.
+    pub fn handle_event(&self) {
+        assert_eq!(self.enter_event_mode(), OK);
+        self.leave_event_mode();
+    }
+
+    /// From Event Mode (after initialization with eventModeUsed, or at an event) to Step Mode.
+    pub fn leave_event_mode(&self) {
+        assert_eq!(self.update_discrete_states(), (OK, false));
+        assert_eq!(self.enter_step_mode(), OK);
+    }
+
     pub fn update_discrete_states(&self) -> (fmi3Status, bool) {
         let (mut need, mut terminate, mut nominals, mut values, mut defined, mut next) =
             (true, true, true, true, true, 0.0);
