@@ -601,17 +601,16 @@ impl<const N: usize> Dop853<N> {
         }
     }
 
-    /// One step exactly to `t_end`, for a step that the next communication point cuts short ([`short_step`]):
+    /// A step from the current time exactly to `t_end` (before the step DOP853 would take next), tried with
     /// classical RK4 with its FSAL third-order estimate, or, where that estimate refuses the step, the
-    /// Dormand–Prince 5(4) pair (and for the next [`RK4_PAUSE`] short steps, which are likely as hard). If the
-    /// estimate meets the tolerances, the integrator moves to `t_end` (f there from the last stage, FSAL; the step
-    /// size DOP853 would try next is kept) and the step's dense output is returned. Otherwise nothing moves (the
-    /// work counts as a rejection) and None is returned.
-    pub fn short_step(
+    /// Dormand–Prince 5(4) pair (and for the next [`RK4_PAUSE`] short steps, which are likely as hard). Returns the
+    /// step if its estimate meets the tolerances, for [`Dop853::accept_short_step`]; nothing moves either way
+    /// (a refusal counts as a rejection).
+    pub fn try_short_step(
         &mut self,
         t_end: f64,
         rhs: &mut impl FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
-    ) -> Option<short_step::ShortDense<N>> {
+    ) -> Option<short_step::Taken<N>> {
         let start = short_step::Start {
             t: self.t,
             y: &self.y,
@@ -621,37 +620,39 @@ impl<const N: usize> Dop853<N> {
         };
         // A non-finite stage makes an error estimate NaN or infinite: `meets` refuses it too.
         let meets = |taken: &short_step::Taken<N>| taken.error <= 1.0;
-        let mut taken = None;
         if self.rk4_paused_for == 0 {
             let rk4 = start.rk4(rhs);
             self.stats.rhs_evals += 4;
             if meets(&rk4) {
-                taken = Some(rk4);
-            } else {
-                self.stats.rejected += 1;
-                self.rk4_paused_for = RK4_PAUSE;
+                return Some(rk4);
             }
+            self.stats.rejected += 1;
+            self.rk4_paused_for = RK4_PAUSE;
         } else {
             self.rk4_paused_for -= 1;
         }
-        let taken = match taken {
-            Some(t) => t,
-            None => {
-                let dopri5 = start.dopri5(rhs);
-                self.stats.rhs_evals += 6;
-                if !meets(&dopri5) {
-                    self.stats.rejected += 1;
-                    return None;
-                }
-                dopri5
-            }
-        };
+        let dopri5 = start.dopri5(rhs);
+        self.stats.rhs_evals += 6;
+        if !meets(&dopri5) {
+            self.stats.rejected += 1;
+            return None;
+        }
+        Some(dopri5)
+    }
+
+    /// Moves the integrator to `t_end`, the end of the step [`Dop853::try_short_step`] returned for it (f there
+    /// from its last stage, FSAL; the step size DOP853 would try next is kept), and returns the step's dense output.
+    pub fn accept_short_step(
+        &mut self,
+        t_end: f64,
+        taken: short_step::Taken<N>,
+    ) -> short_step::ShortDense<N> {
         self.stats.accepted += 1;
         self.t = t_end;
         self.y = taken.y;
         self.f = taken.f;
         self.dense = None;
-        Some(taken.dense)
+        taken.dense
     }
 
     fn dense_output(

@@ -18,6 +18,46 @@ const DOMAIN_LIMIT_REACHED: f64 = 1e-6;
 /// The number of event indicators: the three switching surfaces, the domain limit and the rolling speed.
 pub const INDICATORS: usize = 5;
 
+/// The event indicators in `region` at `state`: q_L, q_L − q_crit and q_L + q_crit (a sign change of one is a region change), and
+/// limit − |q_L|, which reaches 0 where the state leaves the model's domain (the blow-up of eq. 4), and the
+/// rolling speed u = v_J·e_t, which reaches 0 where the wheel would roll backwards (docs/coupling.md).
+///
+/// None is ever exactly 0. On a switching surface the indicator takes [`BOUNDARY_OFFSET`] with the sign of the
+/// side the active region lies on, so that importers that test `z * z_prev < 0` see the first crossing from
+/// a start on the surface (q_L = 0 by default). The located crossings do not move: away from the surface
+/// the indicator is the switching function itself.
+pub fn event_indicators(
+    dynamics: &Dynamics,
+    region: Region,
+    carrier: &Carrier,
+    state: &State,
+) -> [f64; INDICATORS] {
+    let q = state[QL];
+    let mut z = [0.0; INDICATORS];
+    for ((z, value), surface) in z
+        .iter_mut()
+        .zip(switching_functions(q, dynamics.tyre.q_crit))
+        .zip(Surface::ALL)
+    {
+        *z = if value != 0.0 {
+            value
+        } else if region.is_above(surface) {
+            BOUNDARY_OFFSET
+        } else {
+            -BOUNDARY_OFFSET
+        };
+    }
+    let margin = dynamics.ql_limit() - q.abs();
+    z[3] = if margin != 0.0 {
+        margin
+    } else {
+        BOUNDARY_OFFSET
+    };
+    let u = carrier.rolling_speed(state[PSI]);
+    z[4] = if u != 0.0 { u } else { BOUNDARY_OFFSET };
+    z
+}
+
 /// What the importer sees of the model between `fmi2ExitInitializationMode` and `fmi2Terminate`.
 #[derive(Clone, Copy, Debug)]
 pub struct ContinuousModel {
@@ -68,39 +108,9 @@ impl ContinuousModel {
             .rhs_carried(self.region, &self.carrier, &self.state)
     }
 
-    /// The event indicators: q_L, q_L − q_crit and q_L + q_crit (a sign change of one is a region change), and
-    /// limit − |q_L|, which reaches 0 where the state leaves the model's domain (the blow-up of eq. 4), and the
-    /// rolling speed u = v_J·e_t, which reaches 0 where the wheel would roll backwards (docs/coupling.md).
-    ///
-    /// None is ever exactly 0. On a switching surface the indicator takes [`BOUNDARY_OFFSET`] with the sign of the
-    /// side the active region lies on, so that importers that test `z * z_prev < 0` see the first crossing from
-    /// a start on the surface (q_L = 0 by default). The located crossings do not move: away from the surface
-    /// the indicator is the switching function itself.
+    /// The event indicators of the model as the importer set it: [`event_indicators`].
     pub fn event_indicators(&self) -> [f64; INDICATORS] {
-        let q = self.state[QL];
-        let mut z = [0.0; INDICATORS];
-        for ((z, value), surface) in z
-            .iter_mut()
-            .zip(switching_functions(q, self.dynamics.tyre.q_crit))
-            .zip(Surface::ALL)
-        {
-            *z = if value != 0.0 {
-                value
-            } else if self.region.is_above(surface) {
-                BOUNDARY_OFFSET
-            } else {
-                -BOUNDARY_OFFSET
-            };
-        }
-        let margin = self.dynamics.ql_limit() - q.abs();
-        z[3] = if margin != 0.0 {
-            margin
-        } else {
-            BOUNDARY_OFFSET
-        };
-        let u = self.carrier.rolling_speed(self.state[PSI]);
-        z[4] = if u != 0.0 { u } else { BOUNDARY_OFFSET };
-        z
+        event_indicators(&self.dynamics, self.region, &self.carrier, &self.state)
     }
 
     /// At an event: the region becomes the one that contains q_L. Returns the change, if there is one.

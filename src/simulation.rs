@@ -138,6 +138,17 @@ struct Disarmed {
     side: f64,
 }
 
+/// A region change found between two samples of a step, before it is located.
+#[derive(Clone, Copy, Debug)]
+struct Exit {
+    /// The surface the active region is left through.
+    surface: Surface,
+    /// The region beyond it.
+    to: Region,
+    /// The samples it lies between.
+    bracket: (f64, f64),
+}
+
 /// The caster wheel in time. Outputs are at the communication time [`Simulation::time`]; the integrator may be
 /// ahead of it.
 #[derive(Clone, Debug)]
@@ -409,14 +420,20 @@ impl Simulation {
                 let natural = self.integrator.next_step_size();
                 let samples =
                     (EVENT_SAMPLES as f64 * (target - self.time) / natural).ceil() as usize;
+                let samples = samples.clamp(1, EVENT_SAMPLES);
                 let taken = {
                     let inputs = (self.carrier, self.rate, self.inputs_at);
                     let mut rhs =
                         carried_rhs(&self.dynamics, self.active_region, inputs, Some(near));
-                    self.integrator.short_step(target, &mut rhs)
+                    self.integrator.try_short_step(target, &mut rhs)
                 };
-                if let Some(dense) = taken {
-                    let event = self.settle(&dense, samples.clamp(1, EVENT_SAMPLES));
+                // A crossing inside would be located on the short step's cubic or quartic interpolant, whose
+                // error its estimate does not bound (at 20 ms steps and tolerance 1e-10 it dominated, 2e-8): such
+                // a step is DOP853's, located on its 7th-order dense output.
+                let taken = taken.filter(|t| self.scan(&t.dense, samples).0.is_none());
+                if let Some(taken) = taken {
+                    let dense = self.integrator.accept_short_step(target, taken);
+                    let event = self.settle(&dense, samples);
                     if let Some(event) = self.report(event, target, stop) {
                         return Ok(Some(event));
                     }
@@ -494,7 +511,7 @@ impl Simulation {
     /// locates the first region change, restarts the integrator there in the new region and returns it.
     fn settle<D: Interpolant<3>>(&mut self, dense: &D, samples: usize) -> Option<Event> {
         self.dense_region = self.active_region;
-        if let Some(exit) = self.find_domain_exit(dense) {
+        if let Some(exit) = self.find_domain_exit(dense, samples) {
             self.domain_exit = Some(exit);
             let (t, y) = (exit.last_time(), dense.eval(exit.last_time()));
             let f = self
@@ -543,18 +560,17 @@ impl Simulation {
         err
     }
 
-    /// The first time in the step where |q_L| passes the domain limit or the interpolant stops being finite.
-    fn find_domain_exit<D: Interpolant<3>>(&self, dense: &D) -> Option<SimError> {
+    /// The first time in the step where |q_L| passes the domain limit, the interpolant stops being finite, or the
+    /// wheel's rolling speed reaches 0; the rolling speed is scanned at the `samples` points region changes are
+    /// found at, so that a dip below 0 that recovers within the step is found too.
+    fn find_domain_exit<D: Interpolant<3>>(&self, dense: &D, samples: usize) -> Option<SimError> {
         let outside = |t: f64| !self.dynamics.ql_in_domain(dense.eval_component(t, QL));
-        // The rolling speed, checked at the end of each internal step (about a millisecond: u stays far from 0 but
-        // where a carrier turns the wheel round).
         let rolling = |t: f64| {
             self.carrier_at(t)
                 .rolling_speed(dense.eval_component(t, PSI))
         };
-        let (t0, t1) = (dense.t_start(), dense.t_end());
-        if rolling(t1) <= 0.0 {
-            let (t_in, _) = bisect(t0, t1, EVENT_TIME_TOLERANCE, |t| {
+        if let Some((before, at)) = self.first_backwards_sample(dense, samples) {
+            let (t_in, _) = bisect(before, at, EVENT_TIME_TOLERANCE, |t| {
                 outside(t) || rolling(t) <= 0.0
             });
             if !outside(t_in) {
@@ -565,6 +581,7 @@ impl Simulation {
                 });
             }
         }
+        let (t0, t1) = (dense.t_start(), dense.t_end());
         if !outside(t1) {
             return None;
         }
@@ -574,6 +591,44 @@ impl Simulation {
             state: dense.eval(t_in),
             ql_limit: self.dynamics.ql_limit(),
         })
+    }
+
+    /// The first of `samples` equally spaced points of the step (its end included) where the rolling speed
+    /// u = v_J·e_t(ψ) is ≤ 0, with the point before it. Most steps are cleared without a sine: u(t) ≥ u(t1) −
+    /// |v_J(t) − v_J(t1)| − |v_J(t1)|·|ψ(t) − ψ(t1)|, since e_t is a unit vector that turns at the rate of ψ.
+    fn first_backwards_sample<D: Interpolant<3>>(
+        &self,
+        dense: &D,
+        samples: usize,
+    ) -> Option<(f64, f64)> {
+        let (t0, t1) = (dense.t_start(), dense.t_end());
+        let at_end = self.carrier_at(t1);
+        let psi_end = dense.eval_component(t1, PSI);
+        let u_end = at_end.rolling_speed(psi_end);
+        let sample = |k: usize| t0 + (t1 - t0) * (k as f64 / samples as f64);
+        if u_end > 0.0 {
+            let speed = at_end.v.hypot(at_end.v_y);
+            let drift = self.rate.map_or(0.0, |r| r.v.hypot(r.v_y) * (t1 - t0));
+            let turn = (1..samples)
+                .map(|k| (dense.eval_component(sample(k), PSI) - psi_end).abs())
+                .fold(0.0, f64::max);
+            if u_end - drift - speed * turn > 0.0 {
+                return None;
+            }
+        }
+        let mut before = t0;
+        for k in 1..=samples {
+            let t = if k == samples { t1 } else { sample(k) };
+            if self
+                .carrier_at(t)
+                .rolling_speed(dense.eval_component(t, PSI))
+                <= 0.0
+            {
+                return Some((before, t));
+            }
+            before = t;
+        }
+        None
     }
 
     /// The surface the current region is left through at `q`, with the region beyond, if q is outside.
@@ -599,9 +654,13 @@ impl Simulation {
         None
     }
 
-    /// Scans the last step at `samples` equally spaced points for the first region change and locates it;
-    /// updates which surface is disarmed.
-    fn find_event<D: Interpolant<3>>(&mut self, dense: &D, samples: usize) -> Option<Event> {
+    /// The first region change among `samples` equally spaced points of the step, and which surface is disarmed
+    /// after the points scanned. Changes nothing.
+    fn scan<D: Interpolant<3>>(
+        &self,
+        dense: &D,
+        samples: usize,
+    ) -> (Option<Exit>, Option<Disarmed>) {
         let (t0, t1) = (dense.t_start(), dense.t_end());
         let mut disarmed = self.disarmed;
         let mut t_prev = t0;
@@ -613,23 +672,14 @@ impl Simulation {
             };
             let q = dense.eval_component(t, QL);
             if let Some((surface, to)) = self.exit(q, disarmed) {
-                let (_, t_hit) = bisect(t_prev, t, EVENT_TIME_TOLERANCE, |s| {
-                    self.exit(dense.eval_component(s, QL), disarmed).is_some()
-                });
-                let level = surface.level(self.dynamics.tyre.q_crit);
-                let side = if to.code() > self.active_region.code() {
-                    1.0
-                } else {
-                    -1.0
-                };
-                self.disarmed = Some(Disarmed { level, side });
-                return Some(Event {
-                    time: t_hit,
-                    surface,
-                    from: self.active_region,
-                    to,
-                    state: dense.eval(t_hit),
-                });
+                return (
+                    Some(Exit {
+                        surface,
+                        to,
+                        bracket: (t_prev, t),
+                    }),
+                    disarmed,
+                );
             }
             if let Some(d) = disarmed {
                 if d.side * (q - d.level) >= REARM_DISTANCE {
@@ -638,8 +688,39 @@ impl Simulation {
             }
             t_prev = t;
         }
-        self.disarmed = disarmed;
-        None
+        (None, disarmed)
+    }
+
+    /// Scans the last step at `samples` equally spaced points for the first region change and locates it;
+    /// updates which surface is disarmed.
+    fn find_event<D: Interpolant<3>>(&mut self, dense: &D, samples: usize) -> Option<Event> {
+        let (found, disarmed) = self.scan(dense, samples);
+        let Some(Exit {
+            surface,
+            to,
+            bracket: (t_prev, t),
+        }) = found
+        else {
+            self.disarmed = disarmed;
+            return None;
+        };
+        let (_, t_hit) = bisect(t_prev, t, EVENT_TIME_TOLERANCE, |s| {
+            self.exit(dense.eval_component(s, QL), disarmed).is_some()
+        });
+        let level = surface.level(self.dynamics.tyre.q_crit);
+        let side = if to.code() > self.active_region.code() {
+            1.0
+        } else {
+            -1.0
+        };
+        self.disarmed = Some(Disarmed { level, side });
+        Some(Event {
+            time: t_hit,
+            surface,
+            from: self.active_region,
+            to,
+            state: dense.eval(t_hit),
+        })
     }
 }
 
@@ -986,6 +1067,57 @@ mod tests {
             1e-9,
         );
         reversed.advance_to(1.0, &mut |_| {}).unwrap();
+    }
+
+    /// A step of length h in which the yaw swings out and back: ψ(t) = base + 0.2 sin(π t / h), towed straight
+    /// (u = V cos ψ).
+    struct Swing {
+        h: f64,
+        base: f64,
+    }
+
+    impl Interpolant<3> for Swing {
+        fn t_start(&self) -> f64 {
+            0.0
+        }
+        fn t_end(&self) -> f64 {
+            self.h
+        }
+        fn eval(&self, t: f64) -> State {
+            State::new(self.eval_component(t, PSI), 0.0, 0.0)
+        }
+        fn eval_component(&self, t: f64, i: usize) -> f64 {
+            if i == PSI {
+                self.base + 0.2 * (std::f64::consts::PI * t / self.h).sin()
+            } else {
+                0.0
+            }
+        }
+    }
+
+    #[test]
+    fn a_rolling_speed_that_dips_below_zero_inside_a_step_is_found_where_it_first_reaches_zero() {
+        use std::f64::consts::{FRAC_PI_2, PI};
+        let sim = Simulation::new(Parameters::default(), 1.0, State::zeros(), 0.0, 1e-9);
+        // From 1.5 rad out to 1.7 and back: u > 0 at both ends of the step, < 0 in its middle.
+        let dip = Swing { h: 0.05, base: 1.5 };
+        assert!(
+            sim.carrier_at(dip.h)
+                .rolling_speed(dip.eval_component(dip.h, PSI))
+                > 0.0
+        );
+        let Some(SimError::RollingBackwards { time, u, .. }) =
+            sim.find_domain_exit(&dip, EVENT_SAMPLES)
+        else {
+            panic!("the dip inside the step is missed")
+        };
+        // Closed form: ψ = π/2 first at sin(π t / h) = (π/2 − 1.5)/0.2.
+        let expected = dip.h / PI * ((FRAC_PI_2 - 1.5) / 0.2).asin();
+        assert!((time - expected).abs() < 1e-12, "{time} vs {expected}");
+        assert!(u.abs() < 1e-11, "{u}");
+        // A swing that stays short of 90° is no exit.
+        let shallow = Swing { h: 0.05, base: 1.0 };
+        assert!(sim.find_domain_exit(&shallow, EVENT_SAMPLES).is_none());
     }
 
     #[test]

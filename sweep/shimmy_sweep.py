@@ -205,7 +205,7 @@ def run_point(fmu_bytes, point):
     except Exception as e:  # a Discard (the blow-up) or an error: recorded with its reason, the instance reset
         reason = entry["messages"][-1] if entry["messages"] else str(e)
         record.update(max_psi=math.nan, period=math.nan, settled=False, status="failed", reason=reason)
-        record["t_end"] = math.nan
+        record["t_end"] = last_successful_time(slave)
         record["run_s"] = time.perf_counter() - start
         record["overhead_s"] = math.nan
     try:
@@ -213,6 +213,17 @@ def run_point(fmu_bytes, point):
     except Exception:
         pass  # an instance in error: fmi2Reset follows anyway
     return record
+
+
+def last_successful_time(slave):
+    """Where a failed run got to: fmi2LastSuccessfulTime after a discarded step (FMI 2.0 §4.2.3), NaN where the run
+    failed before it stepped or the FMU cannot say."""
+    from fmpy.fmi2 import fmi2LastSuccessfulTime
+
+    try:
+        return slave.getRealStatus(fmi2LastSuccessfulTime)
+    except Exception:
+        return math.nan
 
 
 def last_two_seconds(psi, h):

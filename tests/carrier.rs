@@ -5,8 +5,12 @@
 //!   caster's momentum, by finite differences of that solution;
 //! - the packaged FMU coupled to a strut in this file's own master: Jacobi with held values converges to the
 //!   monolithic solution at order 1, with the input and output derivatives at order 2;
+//! - a carrier that turns on a circle and one that yaws back and forth, with l_C ≠ l and a torsional spring,
+//!   against the independent Newton–Euler reference (`independent`), the inputs set through the C ABI with their
+//!   derivatives: the states and loads converge to it at order 2;
 //! - the output derivatives against differences in time; the rolling speed falling to zero is a Discard.
 
+mod independent;
 mod support;
 
 use caster_wheel::coupled::{Strut, StrutCaster};
@@ -324,4 +328,154 @@ fn a_wheel_that_would_roll_backwards_ends_the_step_with_a_discard_naming_u() {
     assert_eq!(turned.do_step(0.0, 1.0), OK);
     assert!((real(&turned, RealVar::psi) - std::f64::consts::PI).abs() < 0.05);
     let _ = OMEGA;
+}
+
+/// The caster of the yawing-carrier tests: l_C ≠ l and a torsional spring, so that every term that involves the
+/// carrier's yaw, its rate or the centre of gravity shows.
+const YAWED: independent::Caster = independent::Caster {
+    l_c: 0.045,
+    k_t: 2.0,
+};
+
+/// A carrier that turns on a circle of radius 2 m at 1 m/s: J = R (sin ωt, 1 − cos ωt), θ = ωt, ω = V/R.
+fn turning(t: f64) -> independent::Pin {
+    let (v, radius) = (1.0, 2.0);
+    let w = v / radius;
+    let (sin, cos) = (w * t).sin_cos();
+    independent::Pin {
+        v: [v * cos, v * sin],
+        a: [-v * w * sin, v * w * cos],
+        theta: w * t,
+        theta_dot: w,
+    }
+}
+
+/// A carrier towed straight at 1 m/s that yaws back and forth: θ = 0.2 sin 2t.
+fn yawing(t: f64) -> independent::Pin {
+    independent::Pin {
+        v: [1.0, 0.0],
+        a: [0.0, 0.0],
+        theta: 0.2 * (2.0 * t).sin(),
+        theta_dot: 0.4 * (2.0 * t).cos(),
+    }
+}
+
+/// The FMU's six carrier inputs for `pin`, in the order V, V_y, a_x, a_y, theta, theta_dot.
+const PIN_INPUTS: [RealVar; 6] = [
+    RealVar::V,
+    RealVar::V_y,
+    RealVar::a_x,
+    RealVar::a_y,
+    RealVar::theta,
+    RealVar::theta_dot,
+];
+
+fn pin_inputs(pin: &independent::Pin) -> [f64; 6] {
+    [
+        pin.v[0],
+        pin.v[1],
+        pin.a[0],
+        pin.a[1],
+        pin.theta,
+        pin.theta_dot,
+    ]
+}
+
+/// The packaged FMU with `caster`, from ψ = θ(0) + 0.05, its inputs set at every communication point of `h` from
+/// `motion` with their time derivatives (central differences of the motion, order 1), against the reference
+/// integrated with the exact motion. Returns the largest differences over the run in the states (scaled by
+/// their nominals) and in the loads F_x, F_y, T_z (scaled by the largest of each).
+fn against_reference(motion: independent::Motion, h: f64, t_end: f64) -> (f64, f64) {
+    let c = YAWED;
+    let x0 = [motion(0.0).theta + 0.05, 0.0, 0.0];
+    let mut start = vec![
+        (RealVar::l_C, c.l_c),
+        (RealVar::k_t, c.k_t),
+        (RealVar::psi, x0[0]),
+    ];
+    start.extend(PIN_INPUTS.into_iter().zip(pin_inputs(&motion(0.0))));
+    let inst = started(&start);
+    let mut reference = independent::Reference::new(c, x0);
+    let mut crossings = Vec::new();
+    let (mut states, mut loads) = (0.0f64, [0.0f64; 3]);
+    let mut largest = [0.0f64; 3];
+    let steps = (t_end / h).round() as usize;
+    for k in 0..=steps {
+        let t = k as f64 * h;
+        let pin = motion(t);
+        let x: Vec<f64> = [RealVar::psi, RealVar::Omega, RealVar::qL]
+            .iter()
+            .map(|&v| real(&inst, v))
+            .collect();
+        for (i, nominal) in [0.1, 1.0, 0.01].iter().enumerate() {
+            states = states.max((x[i] - reference.y[i]).abs() / nominal);
+        }
+        let want = reference.loads(&pin);
+        for (i, var) in [RealVar::F_x, RealVar::F_y, RealVar::T_z]
+            .iter()
+            .enumerate()
+        {
+            loads[i] = loads[i].max((real(&inst, *var) - want[i]).abs());
+            largest[i] = largest[i].max(want[i].abs());
+        }
+        if k == steps {
+            break;
+        }
+        let delta = 1e-5;
+        let (later, earlier) = (
+            pin_inputs(&motion(t + delta)),
+            pin_inputs(&motion(t - delta)),
+        );
+        let rates: Vec<f64> = (0..6)
+            .map(|i| (later[i] - earlier[i]) / (2.0 * delta))
+            .collect();
+        let vrs: Vec<u32> = PIN_INPUTS.iter().map(|v| v.vr()).collect();
+        assert_eq!(inst.set_real(&vrs, &pin_inputs(&pin)), OK);
+        set_input_derivatives(&inst, &PIN_INPUTS, &rates);
+        assert_eq!(
+            inst.do_step(t, (k + 1) as f64 * h - t),
+            OK,
+            "{:?}",
+            inst.log()
+        );
+        reference.across((t, (k + 1) as f64 * h), h / 4.0, motion, &mut crossings);
+    }
+    assert!(
+        crossings.len() >= 4,
+        "the caster shimmies: {} crossings",
+        crossings.len()
+    );
+    let loads = (0..3).map(|i| loads[i] / largest[i]).fold(0.0, f64::max);
+    (states, loads)
+}
+
+#[test]
+fn a_carrier_that_turns_and_one_that_yaws_follow_the_newton_euler_reference_at_order_2() {
+    for (name, motion) in [
+        ("turning", &turning as independent::Motion),
+        ("yawing", &yawing as independent::Motion),
+    ] {
+        let (coarse, fine) = (
+            against_reference(motion, 4e-3, 4.0),
+            against_reference(motion, 2e-3, 4.0),
+        );
+        let orders = ((coarse.0 / fine.0).log2(), (coarse.1 / fine.1).log2());
+        eprintln!(
+            "{name} carrier: states within {:e} / {:e}, loads within {:e} / {:e} (relative) at h = 4 / 2 ms: \
+             orders {:.2} and {:.2}",
+            coarse.0, fine.0, coarse.1, fine.1, orders.0, orders.1
+        );
+        // Measured at 2 ms: states 7.3e-7 and 1.9e-6, loads 1.0e-6 and 7.1e-6.
+        assert!(fine.0 < 5e-6 && fine.1 < 2e-5, "{name}: {fine:?}");
+        assert!(
+            (orders.0 - 2.0).abs() < 0.3,
+            "{name}: states at order {}",
+            orders.0
+        );
+        assert!(
+            (orders.1 - 2.0).abs() < 0.3,
+            "{name}: loads at order {}",
+            orders.1
+        );
+    }
 }

@@ -185,25 +185,8 @@ fn the_intermediate_update_callback_can_stop_the_step_at_an_event() {
 
 #[test]
 fn a_serialized_state_taken_in_event_mode_restores_there_in_another_instance() {
-    let options = CsOptions {
-        event_mode: true,
-        early_return: true,
-        request_return: false,
-    };
-    let first = Fmu::co_simulation(options);
-    first.init(&START, STOP);
-    first.leave_event_mode();
-    let mut t = 0.0;
-    // Step to the first event and enter Event Mode there, before the discrete update.
-    loop {
-        let (status, event, _, _, last) = first.step(t, next_point(t) - t);
-        assert_eq!(status, OK);
-        t = last;
-        if event {
-            break;
-        }
-    }
-    assert_eq!(first.enter_event_mode(), OK);
+    let first = at_first_event_in_event_mode();
+    let t = first.get(&[TIME_VR])[0];
     let bytes = serialize(&first);
     // The rest of the run, once from the original and once from a copy made in a fresh instance.
     let finish = |fmu: &Fmu| {
@@ -224,7 +207,11 @@ fn a_serialized_state_taken_in_event_mode_restores_there_in_another_instance() {
         }
         (fmu.states(), events)
     };
-    let second = Fmu::co_simulation(options);
+    let second = Fmu::co_simulation(CsOptions {
+        event_mode: true,
+        early_return: true,
+        request_return: false,
+    });
     assert_eq!(restore(&second, &bytes), OK, "{}", second.last_log());
     // Restored in Event Mode: stepping is refused until Step Mode.
     assert_eq!(second.step(t, H).0, ERROR);
@@ -248,7 +235,7 @@ fn a_serialized_state_taken_in_event_mode_restores_there_in_another_instance() {
     let me = Fmu::model_exchange();
     assert_eq!(restore(&me, &bytes), ERROR);
     assert!(me.last_log().contains("CoSimulation"), "{}", me.last_log());
-    // FMI 2.0 has no Co-Simulation Event Mode: its front end refuses this state.
+    // The state records its standard: the FMI 2.0 front end refuses it, saying why.
     let fmi2 = support::raw::Inst::new(true);
     let mut state = null_mut();
     // SAFETY: a live FMI 2.0 instance; the bytes and the slot are valid.
@@ -264,10 +251,95 @@ fn a_serialized_state_taken_in_event_mode_restores_there_in_another_instance() {
     assert!(
         fmi2.log()
             .iter()
-            .any(|m| m.contains("never in state eventMode")),
+            .any(|m| m.contains("taken from an instance of FMI 3.0")),
         "{:?}",
         fmi2.log()
     );
+}
+
+/// Steps an instance with Event Mode to its first event and enters Event Mode there.
+fn at_first_event_in_event_mode() -> Fmu {
+    let fmu = Fmu::co_simulation(CsOptions {
+        event_mode: true,
+        early_return: true,
+        request_return: false,
+    });
+    fmu.init(&START, STOP);
+    fmu.leave_event_mode();
+    let mut t = 0.0;
+    loop {
+        let (status, event, _, _, last) = fmu.step(t, next_point(t) - t);
+        assert_eq!(status, OK);
+        t = last;
+        if event {
+            break;
+        }
+    }
+    assert_eq!(fmu.enter_event_mode(), OK);
+    fmu
+}
+
+/// An instance created without `eventModeUsed` has no Event Mode: a state taken in Event Mode (or by an instance
+/// that may hold an event for Event Mode) is refused, by bytes and by handle, with the reason, and the instance
+/// goes on from where it was. A state of an instance without Event Mode restores into one with it.
+#[test]
+fn a_state_from_event_mode_is_refused_by_an_instance_without_event_mode() {
+    let plain = CsOptions {
+        event_mode: false,
+        early_return: false,
+        request_return: false,
+    };
+    let saved_in_event_mode = at_first_event_in_event_mode();
+    let bytes = serialize(&saved_in_event_mode);
+    let target = Fmu::co_simulation(plain);
+    target.init(&START, STOP);
+    assert_eq!(target.step(0.0, H).0, OK);
+    let before = serialize(&target);
+    assert_eq!(restore(&target, &bytes), ERROR);
+    let log = target.last_log();
+    assert!(log.contains("eventModeUsed = false"), "{log}");
+    assert!(log.contains("eventMode"), "{log}");
+    // By handle: a state taken from the other instance.
+    let mut state: fmi3FMUState = null_mut();
+    // SAFETY: live instances; the slot is valid and the state is freed again.
+    unsafe {
+        assert_eq!(
+            lib().fmi3GetFMUState(saved_in_event_mode.instance, &mut state),
+            OK
+        );
+        assert_eq!(lib().fmi3SetFMUState(target.instance, state), ERROR);
+        assert_eq!(
+            lib().fmi3FreeFMUState(saved_in_event_mode.instance, &mut state),
+            OK
+        );
+    }
+    assert!(target.last_log().contains("eventModeUsed = false"));
+    // Nothing changed, and the instance steps on.
+    assert_eq!(serialize(&target), before);
+    assert_eq!(target.step(H, H).0, OK);
+
+    // The other way round is well defined: Step Mode without an event is a state of both kinds of instance.
+    let source = Fmu::co_simulation(plain);
+    source.init(&START, STOP);
+    let mut t = 0.0;
+    while t < 0.5 {
+        assert_eq!(source.step(t, 0.01).0, OK);
+        t += 0.01;
+    }
+    let with_events = Fmu::co_simulation(CsOptions {
+        event_mode: true,
+        early_return: false,
+        request_return: false,
+    });
+    assert_eq!(
+        restore(&with_events, &serialize(&source)),
+        OK,
+        "{}",
+        with_events.last_log()
+    );
+    assert_eq!(with_events.get(&[TIME_VR]), source.get(&[TIME_VR]));
+    assert_eq!(with_events.states(), source.states());
+    assert_eq!(with_events.step(t, 0.01).0, OK);
 }
 
 #[test]

@@ -247,14 +247,19 @@ fn derivative(f: &Fmu, adjoint: bool) -> fmi3Status {
     }
 }
 
-/// A fresh instance of the interface, driven into `state` by legal calls.
+/// A fresh instance of the interface, driven into `state` by legal calls (Co-Simulation with Event Mode).
 fn drive(me: bool, state: S) -> Fmu {
+    drive_with(me, true, state)
+}
+
+/// As [`drive`], with Co-Simulation's Event Mode and early return on or off.
+fn drive_with(me: bool, event_mode: bool, state: S) -> Fmu {
     let fmu = if me {
         Fmu::model_exchange()
     } else {
         Fmu::co_simulation(CsOptions {
-            event_mode: true,
-            early_return: true,
+            event_mode,
+            early_return: event_mode,
             request_return: false,
         })
     };
@@ -270,12 +275,18 @@ fn drive(me: bool, state: S) -> Fmu {
         return fmu;
     }
     assert_eq!(fmu.exit_initialization_mode(), OK);
+    // Without Event Mode, Co-Simulation goes straight to Step Mode.
+    let enter_step_mode = || {
+        if me || event_mode {
+            assert_eq!(fmu.enter_step_mode(), OK);
+        }
+    };
     match state {
         Event => {}
         Continuous => assert_eq!(fmu.enter_continuous_time_mode(), OK),
-        Step => assert_eq!(fmu.enter_step_mode(), OK),
+        Step => enter_step_mode(),
         Discarded => {
-            assert_eq!(fmu.enter_step_mode(), OK);
+            enter_step_mode();
             // A carrier heading backwards with the wheel trailing forwards: the first step is discarded.
             assert_eq!(fmu.set(&[RealVar::V.vr()], &[-1.0]), OK);
             assert_eq!(fmu.step(0.0, 1e-3).0, fmi3Status_fmi3Discard);
@@ -341,4 +352,128 @@ fn every_state_dependent_export_in_every_state_follows_the_standards_table() {
         }
     }
     assert_eq!(checked, 11 * probes().len());
+}
+
+/// fmusim and OMSimulator read every variable of the description, locals included, by value reference, at
+/// every output point: in one call for all of them and one per variable. Each must answer in every state where
+/// FMI 3.0 allows reads, in both interfaces, with the same value either way, and leave the state as it was.
+#[test]
+fn every_declared_variable_reads_wherever_the_standard_allows_reads() {
+    let declared = fmi3_support::declared_variables();
+    for name in [
+        "time",
+        "psi",
+        "regime",
+        "z_qL",
+        "z_rolling_speed",
+        "der(qL)",
+    ] {
+        assert!(
+            declared.iter().any(|v| v.name == name),
+            "{name} is declared"
+        );
+    }
+    let floats: Vec<u32> = declared.iter().filter(|v| v.float).map(|v| v.vr).collect();
+    let ints: Vec<u32> = declared.iter().filter(|v| !v.float).map(|v| v.vr).collect();
+    let cases: [(&str, bool, bool, &[S]); 3] = [
+        ("CS", false, false, &[Init, Step, Discarded, Terminated]),
+        (
+            "CS with Event Mode",
+            false,
+            true,
+            &[Init, Event, Step, Discarded, Terminated],
+        ),
+        ("ME", true, false, &[Init, Event, Continuous, Terminated]),
+    ];
+    let mut read = 0;
+    for (interface, me, event_mode, states) in cases {
+        for &state in states {
+            let fmu = drive_with(me, event_mode, state);
+            let before = fmi3_support::serialize(&fmu);
+            let (status, together) = fmu.try_get(&floats);
+            assert_eq!(status, OK, "{interface} in {state:?}: {:?}", fmu.take_log());
+            for (v, value) in declared.iter().filter(|v| v.float).zip(&together) {
+                let (status, alone) = fmu.try_get(&[v.vr]);
+                assert_eq!(
+                    status,
+                    OK,
+                    "{interface} {} in {state:?}: {:?}",
+                    v.name,
+                    fmu.take_log()
+                );
+                assert_eq!(
+                    alone[0].to_bits(),
+                    value.to_bits(),
+                    "{interface} {} in {state:?}",
+                    v.name
+                );
+                assert!(
+                    value.is_finite(),
+                    "{interface} {} in {state:?} = {value}",
+                    v.name
+                );
+                read += 1;
+            }
+            let mut regime = vec![i32::MIN; ints.len()];
+            // SAFETY: both arrays hold ints.len() elements.
+            let status = unsafe {
+                lib().fmi3GetInt32(
+                    fmu.instance,
+                    ints.as_ptr(),
+                    ints.len(),
+                    regime.as_mut_ptr(),
+                    regime.len(),
+                )
+            };
+            assert_eq!(
+                status,
+                OK,
+                "{interface} Int32 in {state:?}: {:?}",
+                fmu.take_log()
+            );
+            assert!(regime.iter().all(|&r| (-1..=1).contains(&r)), "{regime:?}");
+            assert_eq!(
+                fmi3_support::serialize(&fmu),
+                before,
+                "{interface} reads in {state:?} changed the state"
+            );
+        }
+    }
+    assert_eq!(read, 13 * floats.len());
+}
+
+/// In Co-Simulation the event indicators mean what they mean in Model Exchange: the switching functions of the
+/// current state (q_L, q_L ∓ q_crit), the margin to the domain limit and the rolling speed V cos ψ + V_y sin ψ
+/// (docs/model.md, docs/coupling.md), here evaluated from the outputs the FMU reports beside them.
+#[test]
+fn co_simulation_event_indicators_are_the_switching_functions_of_the_current_state() {
+    let fmu = Fmu::co_simulation(CsOptions {
+        event_mode: false,
+        early_return: false,
+        request_return: false,
+    });
+    fmu.init(&[(RealVar::psi, 0.1)], 10.0);
+    let value = |name: &str| {
+        let declared = fmi3_support::declared_variables();
+        let v = declared.iter().find(|v| v.name == name).unwrap();
+        fmu.get(&[v.vr])[0]
+    };
+    let mut t = 0.0;
+    let mut sides = std::collections::BTreeSet::new();
+    for _ in 0..80 {
+        assert_eq!(fmu.step(t, 0.05).0, OK);
+        t += 0.05;
+        let (ql, psi, q_crit) = (value("qL"), value("psi"), value("q_crit"));
+        assert!(q_crit > 0.0);
+        assert_eq!(value("time"), t);
+        assert_eq!(value("z_qL"), ql);
+        assert!((value("z_qL_minus_q_crit") - (ql - q_crit)).abs() <= 1e-18);
+        assert!((value("z_qL_plus_q_crit") - (ql + q_crit)).abs() <= 1e-18);
+        // The domain ends at a slip angle of atan(100): |q_L| = 100 sigma (docs/model.md).
+        assert!((value("z_domain") - (100.0 * value("sigma") - ql.abs())).abs() <= 1e-15);
+        assert!((value("z_rolling_speed") - value("V") * psi.cos()).abs() <= 1e-15);
+        sides.insert(ql > 0.0);
+    }
+    // The run crosses q_L = 0 both ways, so the signs are not those of one region only.
+    assert_eq!(sides.len(), 2, "{sides:?}");
 }

@@ -1,166 +1,33 @@
-//! The model against a reference that shares none of its code: the paper's eqs. 1 and 4-6 and Table 1 typed in
-//! again here, integrated by classical RK4 with Richardson extrapolation, with crossings found by this file's
-//! own bisection. An error in the crate's right-hand side, tyre law, region logic or event location shows here.
+//! The model against a reference that shares none of its code (`independent`: Table 1 and the paper's eqs. 1
+//! and 4-6 typed in again, the yaw equation derived once more, RK4 with Richardson extrapolation, its own
+//! bisection of the crossings). An error in the crate's right-hand side, tyre law, region logic or event location
+//! shows here.
+
+mod independent;
+mod support;
 
 use caster_wheel::dynamics::{Dynamics, State};
 use caster_wheel::params::Parameters;
 use caster_wheel::simulation::Simulation;
 use caster_wheel::tyre::{Region, Tyre};
+use caster_wheel::variables::RealVar;
+use independent::{q_crit, region, tyre, Caster, Crossing, Pin, Reference, TABLE_1};
 
-/// Table 1 of the paper, with l = l_C = 0.069 m.
-const M: f64 = 5.236;
-const J_C: f64 = 0.164;
-const K_T: f64 = 0.0;
-const D_T: f64 = 0.61;
-const A: f64 = 0.04;
-const SIGMA: f64 = 0.12;
-const F: [f64; 3] = [1502.64, 4181.35, 3878.44];
-const MT: [f64; 4] = [19.78, 165.16, 459.60, 426.30];
-const L: f64 = 0.069;
-const L_C: f64 = 0.069;
 /// The default experiment's speed and initial state (psi = 0.01 rad).
 const V: f64 = 1.0;
 const X0: [f64; 3] = [0.01, 0.0, 0.0];
 
-/// q_crit = f2/(3 f3): the force's maximum of the brush model (docs/model.md).
-fn q_crit() -> f64 {
-    F[1] / (3.0 * F[2])
-}
-
-/// The region code of eqs. 5-6 for q_L: −2, −1, 1, 2.
-fn region(q: f64) -> i32 {
-    let qc = q_crit();
-    if q < -qc {
-        -2
-    } else if q < 0.0 {
-        -1
-    } else if q < qc {
-        1
-    } else {
-        2
-    }
-}
-
-/// F and M of eqs. 5-6 with the polynomial of region `r`.
-fn tyre(r: i32, q: f64) -> (f64, f64) {
-    let [f1, f2, f3] = F;
-    let [m1, m2, m3, m4] = MT;
-    let qc = q_crit();
-    let mu_fz = f3 * qc.powi(3) - f2 * qc.powi(2) + f1 * qc;
-    match r {
-        -2 => (-mu_fz, 0.0),
-        -1 => (
-            f3 * q.powi(3) + f2 * q.powi(2) + f1 * q,
-            -m4 * q.powi(4) - m3 * q.powi(3) - m2 * q.powi(2) - m1 * q,
-        ),
-        1 => (
-            f3 * q.powi(3) - f2 * q.powi(2) + f1 * q,
-            m4 * q.powi(4) - m3 * q.powi(3) + m2 * q.powi(2) - m1 * q,
-        ),
-        _ => (mu_fz, 0.0),
-    }
-}
-
-/// Eqs. 1 and 4 with the tyre polynomial of region `r`, at the default speed.
-fn rhs(r: i32, x: [f64; 3]) -> [f64; 3] {
-    rhs_at(r, V, x)
-}
-
-/// Eqs. 1 and 4 with the tyre polynomial of region `r`, at speed `v`.
-fn rhs_at(r: i32, v: f64, x: [f64; 3]) -> [f64; 3] {
-    let [psi, omega, q] = x;
-    let (force, torque) = tyre(r, q);
-    [
-        omega,
-        (torque - L * force - D_T * omega - K_T * psi) / (J_C + M * L_C * L_C),
-        v * psi.sin() - (A - L) * omega + q / SIGMA * (q * omega - v * psi.cos()),
-    ]
-}
-
-fn axpy(x: [f64; 3], a: f64, k: [f64; 3]) -> [f64; 3] {
-    std::array::from_fn(|i| x[i] + a * k[i])
-}
-
-/// The speed as a function of the time since the start of the step.
-type Speed<'a> = &'a dyn Fn(f64) -> f64;
-
-fn rk4(r: i32, mut y: [f64; 3], t: f64, n: usize, v: Speed) -> [f64; 3] {
-    let h = t / n as f64;
-    for i in 0..n {
-        let s = i as f64 * h;
-        let k1 = rhs_at(r, v(s), y);
-        let k2 = rhs_at(r, v(s + h / 2.0), axpy(y, h / 2.0, k1));
-        let k3 = rhs_at(r, v(s + h / 2.0), axpy(y, h / 2.0, k2));
-        let k4 = rhs_at(r, v(s + h), axpy(y, h, k3));
-        y = std::array::from_fn(|i| y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
-    }
-    y
-}
-
-/// One RK4 step of length `t` and two of `t/2`, extrapolated (the h⁴ error term cancels), with the speed `v`
-/// a function of the time since the step's start.
-fn step_at(r: i32, y: [f64; 3], t: f64, v: Speed) -> [f64; 3] {
-    let (coarse, fine) = (rk4(r, y, t, 1, v), rk4(r, y, t, 2, v));
-    std::array::from_fn(|i| fine[i] + (fine[i] - coarse[i]) / 15.0)
-}
-
-/// A crossing the reference found: time, state, regions before and after.
-struct Crossing {
-    time: f64,
-    state: [f64; 3],
-    from: i32,
-    to: i32,
-}
-
-/// Fixed steps of `h` in one region's polynomial; where q_L leaves the region within a step, the crossing is
-/// bisected on the step length to 1e-14 s and the integration restarts there in the new region.
+/// The paper's towing at the default speed, from X0 over [0, t_end] at steps of `h`.
 fn reference(t_end: f64, h: f64) -> ([f64; 3], Vec<Crossing>) {
-    let (mut y, mut r) = (X0, region(X0[2]));
+    let mut reference = Reference::new(TABLE_1, X0);
     let mut crossings = Vec::new();
-    across(&mut y, &mut r, (0.0, t_end), h, &|_| V, &mut crossings);
-    (y, crossings)
+    reference.across((0.0, t_end), h, &|_| Pin::towed(V), &mut crossings);
+    (reference.y, crossings)
 }
 
-/// Integrates (y, region r) over `span` at steps of at most `h`, the speed `v` a function of the time since the
-/// span's start, bisecting crossings as [`reference`] does.
-fn across(
-    y: &mut [f64; 3],
-    r: &mut i32,
-    (t0, t_end): (f64, f64),
-    h: f64,
-    v: Speed,
-    crossings: &mut Vec<Crossing>,
-) {
-    let mut t = t0;
-    while t < t_end {
-        let s = h.min(t_end - t);
-        let since = t - t0;
-        let at = |tau: f64| v(since + tau);
-        let next = step_at(*r, *y, s, &at);
-        if region(next[2]) == *r {
-            (t, *y) = (if s < h { t_end } else { t + s }, next);
-            continue;
-        }
-        let (mut lo, mut hi) = (0.0, s);
-        while hi - lo > 1e-14 {
-            let mid = 0.5 * (lo + hi);
-            if region(step_at(*r, *y, mid, &at)[2]) == *r {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        *y = step_at(*r, *y, hi, &at);
-        t += hi;
-        let to = region(y[2]);
-        crossings.push(Crossing {
-            time: t,
-            state: *y,
-            from: *r,
-            to,
-        });
-        *r = to;
-    }
+/// Eqs. 1 and 4 with the tyre polynomial of region `r`, towed at the default speed.
+fn rhs(r: i32, x: [f64; 3]) -> [f64; 3] {
+    independent::rhs(&TABLE_1, r, &Pin::towed(V), x)
 }
 
 #[test]
@@ -255,7 +122,7 @@ fn inputs_changed_at_every_step_agree_with_the_independent_reference_restarted_a
     let steps = (t_end / comm).round() as usize;
     for ramp in [false, true] {
         let mut sim = Simulation::new(Parameters::default(), V, State::from(X0), 0.0, 1e-9);
-        let (mut y, mut r) = (X0, region(X0[2]));
+        let mut reference = Reference::new(TABLE_1, X0);
         let mut crossings = Vec::new();
         let mut worst: f64 = 0.0;
         for k in 0..steps {
@@ -265,16 +132,14 @@ fn inputs_changed_at_every_step_agree_with_the_independent_reference_restarted_a
             let carrier = |v: f64| caster_wheel::dynamics::Carrier::towed(v);
             sim.set_carrier(carrier(v), carrier(rate));
             sim.advance_to(t_next, &mut |_| {}).unwrap();
-            across(
-                &mut y,
-                &mut r,
+            reference.across(
                 (t, t_next),
                 comm / 8.0,
-                &|s| v + rate * s,
+                &|s| Pin::towed(v + rate * (s - t)),
                 &mut crossings,
             );
             worst = (0..3)
-                .map(|i| (sim.state()[i] - y[i]).abs())
+                .map(|i| (sim.state()[i] - reference.y[i]).abs())
                 .fold(worst, f64::max);
         }
         eprintln!(
@@ -285,5 +150,70 @@ fn inputs_changed_at_every_step_agree_with_the_independent_reference_restarted_a
         );
         assert!(crossings.len() >= 10, "the run crosses the surfaces");
         assert!(worst < 1e-8, "{worst:e}");
+    }
+}
+
+#[test]
+fn inputs_changed_every_5_to_20_ms_at_a_tight_tolerance_stay_close_to_the_reference_through_the_c_abi(
+) {
+    // A master that sets V and its rate every 5, 10 or 20 ms, tolerance 1e-10, with l_C ≠ l: each step the next
+    // point cuts short is taken by the short-step pair, whose error estimate must hold the tolerance; the
+    // reference restarts at each point with the same inputs, in steps of 0.25 ms.
+    use fmi_sys::fmi2::fmi2Status_fmi2OK as OK;
+    let caster = Caster {
+        l_c: 0.05,
+        k_t: 0.0,
+    };
+    let t_end: f64 = 5.0;
+    for comm in [5e-3, 1e-2, 2e-2] {
+        let inst = support::raw::Inst::new(false);
+        let (psi, l_c) = (RealVar::psi.vr(), RealVar::l_C.vr());
+        assert_eq!(inst.set_real(&[psi, l_c], &[X0[0], caster.l_c]), OK);
+        assert_eq!(inst.setup_with(Some(1e-10), None), OK);
+        assert_eq!(inst.enter_init(), OK);
+        assert_eq!(inst.exit_init(), OK);
+        let mut reference = Reference::new(caster, X0);
+        let mut crossings = Vec::new();
+        let mut worst: f64 = 0.0;
+        for k in 0..(t_end / comm).round() as usize {
+            let (t, t_next) = (k as f64 * comm, (k + 1) as f64 * comm);
+            let (v, rate) = master_speed(t);
+            assert_eq!(inst.set_real(&[RealVar::V.vr()], &[v]), OK);
+            let (vr, order) = (RealVar::V.vr(), 1);
+            // SAFETY: one element each.
+            let status = unsafe {
+                support::raw::lib().fmi2SetRealInputDerivatives(inst.c, &vr, 1, &order, &rate)
+            };
+            assert_eq!(status, OK);
+            assert_eq!(inst.do_step(t, t_next - t), OK);
+            reference.across(
+                (t, t_next),
+                2.5e-4,
+                &|s| Pin::towed(v + rate * (s - t)),
+                &mut crossings,
+            );
+            let (_, x) = inst.get_real(&[psi, RealVar::Omega.vr(), RealVar::qL.vr()]);
+            worst = (0..3)
+                .map(|i| (x[i] - reference.y[i]).abs())
+                .fold(worst, f64::max);
+        }
+        eprintln!(
+            "V and its rate set every {} ms, tolerance 1e-10, l_C = {}: {} crossings, largest difference from the \
+             reference {worst:e}",
+            comm * 1e3,
+            caster.l_c,
+            crossings.len()
+        );
+        assert!(crossings.len() >= 10, "the run crosses the surfaces");
+        // Measured: 2.2e-11, 9.5e-10 and 2.0e-8. Where the short-step pair takes the steps (5 and 10 ms) its
+        // estimate must hold the error within a few tolerances; at 20 ms DOP853 takes them, each step's local
+        // error up to the tolerance, and 250 of them add up to within 250 tolerances.
+        let steps = t_end / comm;
+        let bar = if comm < 0.015 {
+            20.0 * 1e-10
+        } else {
+            steps * 1e-10
+        };
+        assert!(worst < bar, "{worst:e} against {bar:e}");
     }
 }

@@ -1,4 +1,4 @@
-//! The bundled coupled system (the caster on its strut: two FMUs, `target/systems/strut-caster/`) in the
+//! The bundled coupled system (the caster on its strut: two FMUs, `target/systems/strut_caster/`) in the
 //! project's own master (`fmi-master`), against the monolithic Lagrangian model (`caster_wheel::coupled`):
 //! - each scheme converges at its order;
 //! - explicit coupling is stable exactly while the strut outweighs the caster's effective mass in the loop

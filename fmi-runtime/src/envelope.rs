@@ -14,8 +14,9 @@
 
 use crate::model::Model;
 
-/// The version of the runtime's part of the body (interface, state, experiment).
-const RUNTIME_VERSION: u64 = 1;
+/// The version of the runtime's part of the body (interface, state, standard, Co-Simulation options, experiment):
+/// 2 since the standard and the options are recorded and states are stored by their fixed codes.
+const RUNTIME_VERSION: u64 = 2;
 
 /// Marks a live handle, so that a pointer that is not one of ours (or one already freed and reused) is likely
 /// caught instead of trusted.

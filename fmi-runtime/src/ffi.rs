@@ -6,11 +6,10 @@
 use std::ffi::{c_char, c_uint, c_void, CStr};
 
 use crate::envelope::Handle;
-use crate::instance::{Saved, Standard};
+use crate::instance::Saved;
 use crate::logger::Logger;
 use crate::model::Model;
 use crate::problem::{Problem, Status};
-use crate::state_machine::FmuKind;
 
 /// The status code of a call's outcome, logging a refusal as "`call()`: why" (FMI 2.0 and 3.0 number their
 /// statuses alike, OK = 0 to Fatal = 4). The name is looked up only for the log line: this runs on every call.
@@ -168,13 +167,12 @@ pub unsafe fn serialize<M: Model>(
     Ok(())
 }
 
-/// A new state in `*slot` from the `size` bytes at `bytes`, which must come from an instance of `kind`.
+/// A new state in `*slot` from the `size` bytes at `bytes`, which `admit` must accept for the instance.
 pub unsafe fn deserialize<M: Model>(
-    kind: FmuKind,
     bytes: *const u8,
     size: usize,
     slot: *mut *mut c_void,
-    standard: Standard,
+    admit: impl FnOnce(&Saved<M>) -> Result<(), Problem>,
 ) -> Result<(), Problem> {
     // SAFETY: the importer's contract, as documented at the top.
     let bytes = unsafe { input(bytes, size, "serializedState") }?;
@@ -183,13 +181,8 @@ pub unsafe fn deserialize<M: Model>(
             "FMUstate is NULL: there is no slot for the state",
         ));
     }
-    let saved = Saved::<M>::decode_for(bytes, standard).map_err(Problem::error)?;
-    if saved.kind() != kind {
-        return Err(Problem::error(format!(
-            "the FMU state was taken from a {:?} instance; this one is not",
-            saved.kind()
-        )));
-    }
+    let saved = Saved::<M>::decode(bytes).map_err(Problem::error)?;
+    admit(&saved)?;
     // SAFETY: as above.
     unsafe { store(slot, saved) }
 }

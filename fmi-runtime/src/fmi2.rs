@@ -18,7 +18,7 @@ use crate::ffi::{
     deserialize, free_state, handle, input, output, panic_text, report, serialize, serialized_size,
     store, text,
 };
-use crate::instance::{Instance, Standard, StatusKind};
+use crate::instance::{EventOptions, Instance, StatusKind};
 use crate::logger::{Category, Logger};
 use crate::model::Model;
 use crate::problem::Problem;
@@ -451,13 +451,9 @@ pub unsafe fn fmi2DeSerializeFMUstate<M: Model + Clone>(
     // SAFETY: `serializedState` is valid for `size` bytes and `FMUstate` one handle slot (the importer's contract).
     unsafe {
         with_instance::<M>(c, Call::DeSerializeFMUstate, |inst| {
-            deserialize::<M>(
-                inst.kind(),
-                serializedState as *const u8,
-                size,
-                FMUstate,
-                Standard::Fmi2,
-            )
+            deserialize::<M>(serializedState as *const u8, size, FMUstate, |saved| {
+                inst.admits(saved, EventOptions::default())
+            })
         })
     }
 }

@@ -619,7 +619,7 @@ pub unsafe fn fmi3GetFMUState<M: Model + Clone>(
     // SAFETY: `FMUState` points to one writable handle slot (the importer's contract).
     unsafe {
         with_instance::<M>(instance, Call3::GetFMUState, |inst| {
-            store(FMUState, inst.inner().save_state())
+            store(FMUState, inst.inner().save_state_with(inst.options()))
         })
     }
 }
@@ -631,8 +631,9 @@ pub unsafe fn fmi3SetFMUState<M: Model + Clone>(
     // SAFETY: `FMUState` is a handle of ours (the importer's contract; checked by its tag).
     unsafe {
         with_instance::<M>(instance, Call3::SetFMUState, |inst| {
+            let options = inst.options();
             inst.inner_mut()
-                .restore_state(&handle::<M>(FMUState)?.saved)
+                .restore_state_with(&handle::<M>(FMUState)?.saved, options)
         })
     }
 }
@@ -686,13 +687,9 @@ pub unsafe fn fmi3DeserializeFMUState<M: Model + Clone>(
     // SAFETY: `serializedState` is valid for `size` bytes and `FMUState` one handle slot (the importer's contract).
     unsafe {
         with_instance::<M>(instance, Call3::DeserializeFMUState, |inst| {
-            deserialize::<M>(
-                inst.inner().kind(),
-                serializedState,
-                size,
-                FMUState,
-                Standard::Fmi3,
-            )
+            deserialize::<M>(serializedState, size, FMUState, |saved| {
+                inst.inner().admits(saved, inst.options())
+            })
         })
     }
 }

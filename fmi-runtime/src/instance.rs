@@ -9,7 +9,7 @@ use crate::envelope;
 use crate::logger::{Category, Logger};
 use crate::model::{Experiment, Log, Model, StepEnd};
 use crate::problem::Problem;
-use crate::state_machine::{list_states, Call, FmuKind, ModelState, StateSet, ALL_STATES};
+use crate::state_machine::{list_states, Call, FmuKind, ModelState, StateSet};
 
 /// A communication point within this relative distance (of max(|t|, 1 s)) of the FMU's own time is accepted as
 /// that time: masters that accumulate `t += h` drift by a few ulps per step (OMSimulator, for one).
@@ -49,10 +49,13 @@ pub struct Instance<M> {
     resource_dir: Option<PathBuf>,
 }
 
-/// What an FMU state holds: everything of an instance but the importer's logger and resource directory.
+/// What an FMU state holds: everything of an instance but the importer's logger and resource directory, and
+/// what decides which states that instance could reach (its standard and Co-Simulation options).
 #[derive(Clone, Debug)]
 pub struct Saved<M> {
     kind: FmuKind,
+    standard: Standard,
+    options: EventOptions,
     state: ModelState,
     experiment: Experiment,
     model: M,
@@ -62,6 +65,29 @@ impl<M> Saved<M> {
     /// The interface of the instance it was taken from.
     pub fn kind(&self) -> FmuKind {
         self.kind
+    }
+}
+
+/// The options of `fmi3InstantiateCoSimulation` that change which states a Co-Simulation instance reaches. FMI
+/// 2.0 and Model Exchange instances have neither (both false).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct EventOptions {
+    /// `eventModeUsed`: the instance has an Event Mode, and a step may end with an event for it to handle.
+    pub event_mode_used: bool,
+    /// `earlyReturnAllowed`: a step may end before its end.
+    pub early_return_allowed: bool,
+}
+
+impl EventOptions {
+    fn code(self) -> u8 {
+        u8::from(self.event_mode_used) | (u8::from(self.early_return_allowed) << 1)
+    }
+
+    fn from_code(code: u8) -> Option<EventOptions> {
+        (code < 4).then_some(EventOptions {
+            event_mode_used: code & 1 != 0,
+            early_return_allowed: code & 2 != 0,
+        })
     }
 }
 
@@ -557,8 +583,15 @@ impl<M: Model> Instance<M> {
 impl<M: Model + Clone> Instance<M> {
     /// `fmi2GetFMUstate`: a copy of everything the model is.
     pub fn save_state(&self) -> Saved<M> {
+        self.save_state_with(EventOptions::default())
+    }
+
+    /// [`Instance::save_state`] for an FMI 3.0 instance created with `options`.
+    pub fn save_state_with(&self, options: EventOptions) -> Saved<M> {
         Saved {
             kind: self.kind,
+            standard: self.standard,
+            options,
             state: self.state,
             experiment: self.experiment,
             model: self.model.clone(),
@@ -567,15 +600,49 @@ impl<M: Model + Clone> Instance<M> {
 
     /// `fmi2SetFMUstate`: the instance becomes exactly what it was when `saved` was taken.
     pub fn restore_state(&mut self, saved: &Saved<M>) -> Result<(), Problem> {
+        self.restore_state_with(saved, EventOptions::default())
+    }
+
+    /// [`Instance::restore_state`] into an FMI 3.0 instance created with `options`.
+    pub fn restore_state_with(
+        &mut self,
+        saved: &Saved<M>,
+        options: EventOptions,
+    ) -> Result<(), Problem> {
+        self.admits(saved, options)?;
+        self.state = saved.state;
+        self.experiment = saved.experiment;
+        self.model = saved.model.clone();
+        Ok(())
+    }
+}
+
+impl<M> Instance<M> {
+    /// Whether this instance, created with `options`, can be in the state `saved` was taken in: the same
+    /// interface and standard, and Event Mode only where the instance has one. A state of an instance with
+    /// `eventModeUsed` may be in Event Mode or hold an event a step returned at, which only Event Mode handles, so
+    /// it is refused by an instance without; the reverse is fine, since such an instance's states are states of
+    /// one with Event Mode too.
+    pub fn admits(&self, saved: &Saved<M>, options: EventOptions) -> Result<(), Problem> {
         if saved.kind != self.kind {
             return Err(Problem::error(format!(
                 "the FMU state was taken from a {:?} instance; this one is {:?}",
                 saved.kind, self.kind
             )));
         }
-        self.state = saved.state;
-        self.experiment = saved.experiment;
-        self.model = saved.model.clone();
+        if saved.standard != self.standard {
+            return Err(Problem::error(format!(
+                "the FMU state was taken from an instance of {}; this one is an instance of {}",
+                saved.standard, self.standard
+            )));
+        }
+        if saved.options.event_mode_used && !options.event_mode_used {
+            return Err(Problem::error(format!(
+                "the FMU state was taken from an instance created with eventModeUsed = true (in state {}); this \
+                 one was created with eventModeUsed = false and has no Event Mode to handle its events in",
+                saved.state
+            )));
+        }
         Ok(())
     }
 }
@@ -589,15 +656,41 @@ pub enum Standard {
     Fmi3,
 }
 
-/// A state the runtime's state machines enter for this interface: stepCanceled and fatal never, and each
-/// interface only its own modes.
-fn reachable(kind: FmuKind, state: ModelState, standard: Standard) -> bool {
+impl Standard {
+    /// The number serialized FMU states store: the standard's major version.
+    const fn code(self) -> u8 {
+        match self {
+            Standard::Fmi2 => 2,
+            Standard::Fmi3 => 3,
+        }
+    }
+
+    fn from_code(code: u8) -> Option<Standard> {
+        [Standard::Fmi2, Standard::Fmi3]
+            .into_iter()
+            .find(|s| s.code() == code)
+    }
+}
+
+impl std::fmt::Display for Standard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Standard::Fmi2 => "FMI 2.0",
+            Standard::Fmi3 => "FMI 3.0",
+        })
+    }
+}
+
+/// A state the runtime's state machines enter for this interface, standard and options: stepCanceled and fatal
+/// never, each interface only its own modes, Co-Simulation's Event Mode only in FMI 3.0 with `eventModeUsed`.
+fn reachable(kind: FmuKind, state: ModelState, standard: Standard, options: EventOptions) -> bool {
     use ModelState as S;
+    let cs = kind == FmuKind::CoSimulation;
     match state {
         S::Instantiated | S::InitializationMode | S::Terminated | S::Error => true,
-        S::StepComplete | S::StepFailed => kind == FmuKind::CoSimulation,
-        S::EventMode => kind == FmuKind::ModelExchange || standard == Standard::Fmi3,
-        S::ContinuousTimeMode => kind == FmuKind::ModelExchange,
+        S::StepComplete | S::StepFailed => cs,
+        S::EventMode => !cs || (standard == Standard::Fmi3 && options.event_mode_used),
+        S::ContinuousTimeMode => !cs,
         S::StepCanceled | S::Fatal => false,
     }
 }
@@ -607,10 +700,9 @@ impl<M: Model> Saved<M> {
     pub fn encode(&self) -> Vec<u8> {
         let mut body = vec![
             u8::from(self.kind == FmuKind::CoSimulation),
-            ALL_STATES
-                .iter()
-                .position(|s| *s == self.state)
-                .expect("every state is listed") as u8,
+            self.state.code(),
+            self.standard.code(),
+            self.options.code(),
         ];
         body.extend_from_slice(&self.experiment.start.to_le_bytes());
         match self.experiment.stop {
@@ -627,29 +719,29 @@ impl<M: Model> Saved<M> {
 
     /// Reads bytes written by [`Saved::encode`], refusing anything else with a message that says what is wrong.
     pub fn decode(bytes: &[u8]) -> Result<Saved<M>, String> {
-        Self::decode_for(bytes, Standard::Fmi2)
-    }
-
-    /// [`Saved::decode`] for an instance of `standard`.
-    pub fn decode_for(bytes: &[u8], standard: Standard) -> Result<Saved<M>, String> {
         let body = envelope::open::<M>(bytes)?;
         let malformed = |what: &str| format!("the FMU state's body is malformed: {what}");
         let mut r = envelope::Cursor::new(body);
-        let kind = match r.u8("the interface").map_err(|e| malformed(&e))? {
+        let mut field = |what: &str| r.u8(what).map_err(|e| malformed(&e));
+        let impossible =
+            |what: &str, v: u8| malformed(&format!("{what} has the impossible value {v}"));
+        let kind = match field("the interface")? {
             1 => FmuKind::CoSimulation,
             0 => FmuKind::ModelExchange,
-            v => {
-                return Err(malformed(&format!(
-                    "the interface has the impossible value {v}"
-                )))
-            }
+            v => return Err(impossible("the interface", v)),
         };
-        let index = r.u8("the state-machine state").map_err(|e| malformed(&e))?;
-        let state = *ALL_STATES.get(usize::from(index)).ok_or_else(|| {
-            malformed(&format!(
-                "the state-machine state has the impossible value {index}"
-            ))
-        })?;
+        let code = field("the state-machine state")?;
+        let state = ModelState::from_code(code)
+            .ok_or_else(|| impossible("the state-machine state", code))?;
+        let code = field("the standard")?;
+        let standard = Standard::from_code(code).ok_or_else(|| impossible("the standard", code))?;
+        let code = field("the Co-Simulation options")?;
+        let options = EventOptions::from_code(code)
+            .filter(|o| {
+                *o == EventOptions::default()
+                    || (standard == Standard::Fmi3 && kind == FmuKind::CoSimulation)
+            })
+            .ok_or_else(|| impossible("the Co-Simulation options", code))?;
         let start = r.f64("the start time").map_err(|e| malformed(&e))?;
         let stop = match r.u8("the stop-time flag").map_err(|e| malformed(&e))? {
             0 => None,
@@ -668,9 +760,9 @@ impl<M: Model> Saved<M> {
         };
         let inconsistent =
             |what: String| malformed(&format!("no instance can be in this state: {what}"));
-        if !reachable(kind, state, standard) {
+        if !reachable(kind, state, standard, options) {
             return Err(inconsistent(format!(
-                "a {kind:?} instance is never in state {state}"
+                "a {kind:?} instance of {standard} ({options:?}) is never in state {state}"
             )));
         }
         if !start.is_finite() || stop.is_some_and(|s| !s.is_finite()) {
@@ -686,6 +778,8 @@ impl<M: Model> Saved<M> {
         let model = M::load(r.rest(), kind, state).map_err(|e| malformed(&e))?;
         Ok(Saved {
             kind,
+            standard,
+            options,
             state,
             experiment,
             model,

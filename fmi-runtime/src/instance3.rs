@@ -6,7 +6,7 @@
 //! a Co-Simulation instance in Event Mode is in eventMode (FMU states record it, so a state saved there restores
 //! there).
 
-use crate::instance::Instance;
+use crate::instance::{EventOptions, Instance};
 use crate::model::{Model, StepEnd};
 use crate::problem::Problem;
 use crate::state_machine::{set, FmuKind, ModelState, StateSet};
@@ -228,8 +228,7 @@ pub struct StepReport {
 #[derive(Debug)]
 pub struct Instance3<M> {
     inner: Instance<M>,
-    event_mode_used: bool,
-    early_return_allowed: bool,
+    options: EventOptions,
 }
 
 impl<M: Model> Instance3<M> {
@@ -237,8 +236,10 @@ impl<M: Model> Instance3<M> {
     pub fn new(inner: Instance<M>, event_mode_used: bool, early_return_allowed: bool) -> Self {
         Instance3 {
             inner,
-            event_mode_used,
-            early_return_allowed,
+            options: EventOptions {
+                event_mode_used,
+                early_return_allowed,
+            },
         }
     }
 
@@ -252,9 +253,14 @@ impl<M: Model> Instance3<M> {
         &mut self.inner
     }
 
+    /// The options the instance was created with (FMU states record them).
+    pub fn options(&self) -> EventOptions {
+        self.options
+    }
+
     /// Whether the importer asked for early return (`earlyReturnAllowed`).
     pub fn early_return_allowed(&self) -> bool {
-        self.early_return_allowed
+        self.options.early_return_allowed
     }
 
     /// Refuses a call FMI 3.0 does not allow in the current state; the state is left as it is.
@@ -289,7 +295,7 @@ impl<M: Model> Instance3<M> {
     /// other Co-Simulation instances to Step Mode (§4.2.1).
     pub fn exit_initialization_mode(&mut self) -> Result<(), Problem> {
         self.inner.exit_initialization_mode()?;
-        if self.inner.kind() == FmuKind::CoSimulation && self.event_mode_used {
+        if self.inner.kind() == FmuKind::CoSimulation && self.options.event_mode_used {
             self.inner.enter_event_mode()?;
         }
         Ok(())
@@ -297,7 +303,7 @@ impl<M: Model> Instance3<M> {
 
     /// `fmi3EnterEventMode`; a Co-Simulation instance needs `eventModeUsed`.
     pub fn enter_event_mode(&mut self) -> Result<(), Problem> {
-        if self.inner.kind() == FmuKind::CoSimulation && !self.event_mode_used {
+        if self.inner.kind() == FmuKind::CoSimulation && !self.options.event_mode_used {
             return Err(Problem::error(
                 "the instance was created with eventModeUsed = false, so it has no Event Mode",
             ));
@@ -334,8 +340,8 @@ impl<M: Model> Instance3<M> {
         h: f64,
         intermediate_update: &mut dyn FnMut(f64) -> bool,
     ) -> Result<StepReport, Problem> {
-        let in_event_mode = self.event_mode_used && self.early_return_allowed;
-        let early = self.early_return_allowed;
+        let in_event_mode = self.options.event_mode_used && self.options.early_return_allowed;
+        let early = self.options.early_return_allowed;
         let mut stop = |t: f64| {
             let requested = intermediate_update(t);
             in_event_mode || (early && requested)
@@ -362,7 +368,7 @@ impl<M: Model> Instance3<M> {
         })
     }
 
-    /// `fmi3GetFloat64`: the model's variables, `time` and the event indicators (Model Exchange) that FMI 3.0
+    /// `fmi3GetFloat64`: the model's variables, `time` and the event indicators (in both interfaces) that FMI 3.0
     /// numbers after them.
     #[inline]
     pub fn get_float64(&self, vrs: &[u32], values: &mut [f64]) -> Result<(), Problem> {
@@ -392,11 +398,6 @@ impl<M: Model> Instance3<M> {
     ) -> Result<f64, Problem> {
         if i >= M::EVENT_INDICATORS {
             return Err(M::unknown_reference(vr, "Float64"));
-        }
-        if self.inner.kind() != FmuKind::ModelExchange {
-            return Err(Problem::error(format!(
-                "value reference {vr} is an event indicator, which only Model Exchange evaluates"
-            )));
         }
         if cache.is_none() {
             let mut z = vec![0.0; M::EVENT_INDICATORS];

@@ -42,7 +42,7 @@ pub use fmi_sys::fmi2 as sys;
 pub use fmi_sys::fmi3 as sys3;
 
 #[cfg(feature = "ffi")]
-pub use instance::{Instance, Saved, Standard, StatusKind, TIME_TOLERANCE};
+pub use instance::{EventOptions, Instance, Saved, Standard, StatusKind, TIME_TOLERANCE};
 #[cfg(feature = "ffi")]
 pub use logger::{Category, Logger};
 #[cfg(feature = "ffi")]

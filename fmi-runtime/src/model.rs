@@ -147,7 +147,8 @@ pub trait Model: Sized {
     fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), Problem>;
     /// Model Exchange: the state derivatives.
     fn derivatives(&mut self, state: ModelState, dx: &mut [f64]) -> Result<(), Problem>;
-    /// Model Exchange: the event indicators.
+    /// The event indicators: called by Model Exchange's `GetEventIndicators`, and in both interfaces by FMI 3.0,
+    /// which declares them as local variables that an importer may read wherever it reads variables.
     fn event_indicators(&self, state: ModelState, z: &mut [f64]) -> Result<(), Problem>;
     /// Model Exchange: the nominal values of the continuous states.
     fn nominals(&self, nominals: &mut [f64]);

@@ -29,6 +29,30 @@ pub enum ModelState {
     Fatal,
 }
 
+impl ModelState {
+    /// The number serialized FMU states store for the state: fixed here, not the enum's order, so that reordering
+    /// the enum cannot change the format (a unit test pins them).
+    pub const fn code(self) -> u8 {
+        match self {
+            ModelState::Instantiated => 0,
+            ModelState::InitializationMode => 1,
+            ModelState::EventMode => 2,
+            ModelState::ContinuousTimeMode => 3,
+            ModelState::StepComplete => 4,
+            ModelState::StepFailed => 5,
+            ModelState::StepCanceled => 6,
+            ModelState::Terminated => 7,
+            ModelState::Error => 8,
+            ModelState::Fatal => 9,
+        }
+    }
+
+    /// The state of [`ModelState::code`] `code`.
+    pub fn from_code(code: u8) -> Option<ModelState> {
+        ALL_STATES.into_iter().find(|s| s.code() == code)
+    }
+}
+
 impl fmt::Display for ModelState {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let name = match self {
@@ -370,6 +394,30 @@ pub fn list_states(states: StateSet, name: impl Fn(ModelState) -> String) -> Str
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The codes are part of the serialized FMU state's format: changing one must be a deliberate format change.
+    #[test]
+    fn state_codes_are_pinned_and_round_trip() {
+        let pinned = [
+            (S::Instantiated, 0),
+            (S::InitializationMode, 1),
+            (S::EventMode, 2),
+            (S::ContinuousTimeMode, 3),
+            (S::StepComplete, 4),
+            (S::StepFailed, 5),
+            (S::StepCanceled, 6),
+            (S::Terminated, 7),
+            (S::Error, 8),
+            (S::Fatal, 9),
+        ];
+        assert_eq!(pinned.len(), ALL_STATES.len());
+        for (state, code) in pinned {
+            assert_eq!(state.code(), code, "{state}");
+            assert_eq!(ModelState::from_code(code), Some(state));
+        }
+        assert_eq!(ModelState::from_code(10), None);
+        assert_eq!(ModelState::from_code(255), None);
+    }
 
     #[test]
     fn the_standard_sequence_is_legal_and_do_step_is_not_legal_before_initialization() {

@@ -635,7 +635,18 @@ impl Model for CasterWheel {
 
     fn event_indicators(&self, state: ModelState, z: &mut [f64]) -> Result<(), Problem> {
         const _: () = assert!(NUMBER_OF_EVENT_INDICATORS == crate::model_exchange::INDICATORS);
-        z.copy_from_slice(&self.continuous(state)?.event_indicators());
+        // Co-Simulation evaluates them too: FMI 3.0 declares them as local variables, which importers read
+        // at every communication point (fmusim, OMSimulator).
+        let values = match &self.sim {
+            Some(sim) => crate::model_exchange::event_indicators(
+                sim.dynamics(),
+                sim.region(),
+                &sim.carrier(),
+                sim.state(),
+            ),
+            None => self.continuous(state)?.event_indicators(),
+        };
+        z.copy_from_slice(&values);
         Ok(())
     }
 

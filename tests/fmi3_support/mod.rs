@@ -33,6 +33,52 @@ pub fn lib() -> &'static Fmi3Binding {
     })
 }
 
+/// The packaged FMI 3.0 FMU's modelDescription.xml, as an importer reads it from the archive.
+pub fn description() -> String {
+    let fmu =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fmu/fmi3/CasterWheel.fmu");
+    let mut archive = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
+    let mut xml = String::new();
+    std::io::Read::read_to_string(
+        &mut archive.by_name("modelDescription.xml").unwrap(),
+        &mut xml,
+    )
+    .unwrap();
+    xml
+}
+
+/// A variable of the description: its name, value reference and type element (`Float64` or `Int32`).
+#[derive(Clone, Debug)]
+pub struct Declared {
+    pub name: String,
+    pub vr: u32,
+    pub float: bool,
+}
+
+/// Every variable of the description, read by a scan of the XML that knows nothing of the crate's tables.
+pub fn declared_variables() -> Vec<Declared> {
+    let xml = description();
+    let variables =
+        &xml[xml.find("<ModelVariables>").unwrap()..xml.find("</ModelVariables>").unwrap()];
+    let attribute = |element: &str, key: &str| -> String {
+        let start = element.find(&format!(" {key}=\"")).unwrap() + key.len() + 3;
+        element[start..][..element[start..].find('"').unwrap()].to_owned()
+    };
+    let mut found = Vec::new();
+    for (tag, float) in [("<Float64 ", true), ("<Int32 ", false)] {
+        for (at, _) in variables.match_indices(tag) {
+            let element = &variables[at..][..variables[at..].find('>').unwrap()];
+            found.push(Declared {
+                name: attribute(element, "name"),
+                vr: attribute(element, "valueReference").parse().unwrap(),
+                float,
+            });
+        }
+    }
+    found.sort_by_key(|v| v.vr);
+    found
+}
+
 /// What the callbacks of one instance record.
 #[derive(Default)]
 pub struct Environment {

@@ -22,7 +22,7 @@ from lxml import etree
 import strut_caster
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-SYSTEM_DIR = pathlib.Path(os.environ.get("STRUT_CASTER_DIR", ROOT / "target" / "systems" / "strut-caster"))
+SYSTEM_DIR = pathlib.Path(os.environ.get("STRUT_CASTER_DIR", ROOT / "target" / "systems" / "strut_caster"))
 SSP = pathlib.Path(os.environ.get("STRUT_CASTER_SSP", ROOT / "target" / "systems" / "StrutCaster.ssp"))
 REFERENCE = pathlib.Path(os.environ.get("COSIM_REFERENCE", ROOT / "target" / "cosim" / "accuracy.csv"))
 OSP_NS = {"osp": "http://opensimulationplatform.com/MSMI/OSPSystemStructure"}

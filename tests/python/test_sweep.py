@@ -9,6 +9,7 @@ import json
 import math
 import os
 import pathlib
+import re
 import sys
 
 import pyarrow.parquet as pq
@@ -96,6 +97,10 @@ def test_the_tables_hold_every_point_and_a_failure_says_why(tmp_path):
     failed = [r for r in rows if r["status"] == "failed"]
     assert len(failed) == 1 and float(failed[0]["l"]) == -0.04
     assert "Discard" in failed[0]["reason"] or "discard" in failed[0]["reason"], failed[0]["reason"]
+    # Its time is where the FMU says the run stopped (fmi2LastSuccessfulTime), the time its message names.
+    named = re.search(r"at t = ([0-9.eE+-]+)", failed[0]["reason"])
+    assert named, failed[0]["reason"]
+    assert 0.0 < float(failed[0]["t_end"]) == float(named.group(1)), (failed[0]["t_end"], failed[0]["reason"])
     # Inside the unstable band the wheel shimmies; outside it (V = 1.5 m/s at l = 0.03 m, above the upper Hopf
     # speed there) the straight line is stable and the map has a settled zero.
     amplitude = {(float(r["V"]), float(r["l"])): float(r["max_psi"]) for r in rows if r["status"] == "ok"}

@@ -83,12 +83,17 @@ impl Inst {
     }
 
     pub fn setup(&self, stop: Option<f64>) -> fmi2Status {
+        self.setup_with(None, stop)
+    }
+
+    /// `fmi2SetupExperiment` from 0 with a relative tolerance and a stop time, where given.
+    pub fn setup_with(&self, tolerance: Option<f64>, stop: Option<f64>) -> fmi2Status {
         // SAFETY: `c` is live.
         unsafe {
             lib().fmi2SetupExperiment(
                 self.c,
-                0,
-                0.0,
+                i32::from(tolerance.is_some()),
+                tolerance.unwrap_or(0.0),
                 0.0,
                 i32::from(stop.is_some()),
                 stop.unwrap_or(0.0),

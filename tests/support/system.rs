@@ -1,4 +1,4 @@
-//! The caster on its strut as the bundle writes it (`target/systems/strut-caster/`), run in the project's own
+//! The caster on its strut as the bundle writes it (`target/systems/strut_caster/`), run in the project's own
 //! master, and the monolithic reference with the same parameters. Shared by `tests/strut_caster.rs` and the
 //! `cosim` example (`cargo xtask cosim`), which includes this file by path.
 
@@ -11,13 +11,13 @@ use fmi_master::{Error, Master, Options, System};
 /// The scales of the shimmy the errors are measured in: y against 1e-4 m, psi against 0.1 rad.
 pub const SCALES: (f64, f64) = (1e-4, 0.1);
 
-/// `target/systems/strut-caster/OspSystemStructure.xml`, or `$STRUT_CASTER_SYSTEM`.
+/// `target/systems/strut_caster/OspSystemStructure.xml`, or `$STRUT_CASTER_SYSTEM`.
 pub fn system_path() -> PathBuf {
     let path = std::env::var_os("STRUT_CASTER_SYSTEM")
         .map(PathBuf::from)
         .unwrap_or_else(|| {
             PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-                .join("target/systems/strut-caster/OspSystemStructure.xml")
+                .join("target/systems/strut_caster/OspSystemStructure.xml")
         });
     assert!(
         path.exists(),

@@ -27,6 +27,7 @@ struct Connection {
 
 /// A coupled system.
 struct SystemSpec {
+    /// An identifier (letters, digits, underscores; not starting with a digit): OMSimulator refuses other names.
     name: &'static str,
     description: &'static str,
     step: f64,
@@ -37,7 +38,7 @@ struct SystemSpec {
 
 /// The caster on the strut: the strut carries the king pin (V_y, a_y, V) and takes the caster's lateral load.
 const STRUT_CASTER: SystemSpec = SystemSpec {
-    name: "strut-caster",
+    name: "strut_caster",
     description:
         "The shimmying caster wheel on a laterally flexible strut (m_s y'' + c_s y' + k_s y = F_y)",
     step: 1e-3,
@@ -136,7 +137,8 @@ fn ssd(spec: &SystemSpec, prefix: &str) -> Result<String, String> {
     xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
     xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
     xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"
-    xmlns:osp="http://opensimulationplatform.com/SSP/OSPAnnotations">"#,
+    xmlns:osp="http://opensimulationplatform.com/SSP/OSPAnnotations"
+    xmlns:oms="https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd">"#,
         spec.name
     );
     let _ = writeln!(
@@ -199,6 +201,21 @@ fn ssd(spec: &SystemSpec, prefix: &str) -> Result<String, String> {
         );
     }
     let _ = writeln!(x, "    </ssd:Connections>");
+    // OMSimulator takes the system's type (a co-simulation with its fixed-step master) only from its own
+    // annotation; without it the import stops. libcosim and fmpy skip annotations of other types.
+    let _ = writeln!(x, "    <ssd:Annotations>");
+    let _ = writeln!(x, r#"      <ssc:Annotation type="org.openmodelica">"#);
+    let _ = writeln!(x, "        <oms:Annotations>");
+    let _ = writeln!(x, "          <oms:SimulationInformation>");
+    let _ = writeln!(
+        x,
+        r#"            <oms:FixedStepMaster description="oms-ma" stepSize="{:e}" relativeTolerance="1e-9"/>"#,
+        spec.step
+    );
+    let _ = writeln!(x, "          </oms:SimulationInformation>");
+    let _ = writeln!(x, "        </oms:Annotations>");
+    let _ = writeln!(x, "      </ssc:Annotation>");
+    let _ = writeln!(x, "    </ssd:Annotations>");
     let _ = writeln!(x, "  </ssd:System>");
     let _ = writeln!(
         x,
@@ -226,7 +243,7 @@ fn write(path: &Path, bytes: &[u8]) -> Result<(), String> {
     std::fs::write(path, bytes).map_err(|e| format!("{}: {e}", path.display()))
 }
 
-/// `target/systems/strut-caster/` and `target/systems/StrutCaster.ssp`.
+/// `target/systems/strut_caster/` and `target/systems/StrutCaster.ssp`.
 pub fn paths() -> (PathBuf, PathBuf) {
     let systems = target_dir().join("systems");
     (
@@ -262,4 +279,36 @@ pub fn write_systems(fmu_dir: &Path) -> Result<(PathBuf, PathBuf), String> {
     write_zip(&ssp, &entries).map_err(|e| format!("{}: {e}", ssp.display()))?;
     eprintln!("xtask: wrote {} and {}", dir.display(), ssp.display());
     Ok((dir, ssp))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn is_identifier(name: &str) -> bool {
+        let mut chars = name.chars();
+        chars
+            .next()
+            .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+            && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+    }
+
+    /// What OMSimulator needs to import the SSP (docs/coupling.md): an identifier for the system's name and its
+    /// fixed-step master's annotation inside `<ssd:System>`, after the connections, with the system's step.
+    #[test]
+    fn the_ssd_has_what_omsimulator_needs() {
+        assert!(is_identifier(STRUT_CASTER.name));
+        assert!(!is_identifier("strut-caster") && !is_identifier("1strut"));
+        let x = ssd(&STRUT_CASTER, "").unwrap();
+        let system = &x[x.find("<ssd:System ").unwrap()..x.find("</ssd:System>").unwrap()];
+        assert!(system.contains(&format!(r#"name="{}""#, STRUT_CASTER.name)));
+        let annotation = system
+            .find(r#"<ssc:Annotation type="org.openmodelica">"#)
+            .unwrap();
+        assert!(system.find("</ssd:Connections>").unwrap() < annotation);
+        let master = &system[annotation..];
+        assert!(master.contains(r#"<oms:FixedStepMaster description="oms-ma" stepSize="1e-3""#));
+        let namespace = r#"xmlns:oms="https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd""#;
+        assert!(x.contains(namespace));
+    }
 }
