@@ -428,14 +428,17 @@ impl Simulation {
                     self.integrator.try_short_step(target, &mut rhs)
                 };
                 // A crossing inside would be located on the short step's cubic or quartic interpolant, whose
-                // error its estimate does not bound (at 20 ms steps and tolerance 1e-10 it dominated, 2e-8): such
-                // a step is DOP853's, located on its 7th-order dense output.
-                let taken = taken.filter(|t| self.scan(&t.dense, samples).0.is_none());
-                if let Some(taken) = taken {
+                // error its estimate does not bound (with V changed every 5 ms at tolerance 1e-10 it made the
+                // largest error, 1.2e-10 against 2.2e-11 now): such a step is DOP853's, located on its 7th-order
+                // dense output.
+                let clear = taken
+                    .map(|t| (self.scan(&t.dense, samples), t))
+                    .filter(|((found, _), _)| found.is_none());
+                if let Some(((_, disarmed), taken)) = clear {
                     let dense = self.integrator.accept_short_step(target, taken);
-                    let event = self.settle(&dense, samples);
-                    if let Some(event) = self.report(event, target, stop) {
-                        return Ok(Some(event));
+                    self.dense_region = self.active_region;
+                    if !self.leaves_domain(&dense, samples) {
+                        self.disarmed = disarmed;
                     }
                     continue;
                 }
@@ -511,13 +514,7 @@ impl Simulation {
     /// locates the first region change, restarts the integrator there in the new region and returns it.
     fn settle<D: Interpolant<3>>(&mut self, dense: &D, samples: usize) -> Option<Event> {
         self.dense_region = self.active_region;
-        if let Some(exit) = self.find_domain_exit(dense, samples) {
-            self.domain_exit = Some(exit);
-            let (t, y) = (exit.last_time(), dense.eval(exit.last_time()));
-            let f = self
-                .dynamics
-                .rhs_carried(self.active_region, &self.carrier_at(t), &y);
-            self.integrator.restart(t, y, f);
+        if self.leaves_domain(dense, samples) {
             return None;
         }
         let event = self.find_event(dense, samples);
@@ -536,6 +533,21 @@ impl Simulation {
             };
         }
         event
+    }
+
+    /// Whether the step with continuous extension `dense` leaves the domain; if so, notes where and restarts the
+    /// integrator there, so that the next call reports it.
+    fn leaves_domain<D: Interpolant<3>>(&mut self, dense: &D, samples: usize) -> bool {
+        let Some(exit) = self.find_domain_exit(dense, samples) else {
+            return false;
+        };
+        self.domain_exit = Some(exit);
+        let (t, y) = (exit.last_time(), dense.eval(exit.last_time()));
+        let f = self
+            .dynamics
+            .rhs_carried(self.active_region, &self.carrier_at(t), &y);
+        self.integrator.restart(t, y, f);
+        true
     }
 
     fn fail_at(&mut self, err: SimError) -> SimError {
@@ -607,8 +619,11 @@ impl Simulation {
         let u_end = at_end.rolling_speed(psi_end);
         let sample = |k: usize| t0 + (t1 - t0) * (k as f64 / samples as f64);
         if u_end > 0.0 {
-            let speed = at_end.v.hypot(at_end.v_y);
-            let drift = self.rate.map_or(0.0, |r| r.v.hypot(r.v_y) * (t1 - t0));
+            // |v|₁ ≥ |v|₂ bounds both without a square root.
+            let speed = at_end.v.abs() + at_end.v_y.abs();
+            let drift = self
+                .rate
+                .map_or(0.0, |r| (r.v.abs() + r.v_y.abs()) * (t1 - t0));
             let turn = (1..samples)
                 .map(|k| (dense.eval_component(sample(k), PSI) - psi_end).abs())
                 .fold(0.0, f64::max);

@@ -591,7 +591,12 @@ fn generate_enum(code: &mut String, enum_name: &str, value_type: &str, vars: &[&
     );
 }
 
-fn generate_code(root: &Element, vars: &[Variable], model_identifier: &str) -> String {
+fn generate_code(
+    root: &Element,
+    vars: &[Variable],
+    model_identifier: &str,
+    xml_path: &Path,
+) -> String {
     let guid = root.attr("guid").unwrap_or_else(|| fail("no guid"));
     let cs = root
         .child("CoSimulation")
@@ -643,7 +648,7 @@ fn generate_code(root: &Element, vars: &[Variable], model_identifier: &str) -> S
     let _ = writeln!(code, "/// `modelIdentifier` of the FMU.\npub const MODEL_IDENTIFIER: &str = {model_identifier:?};");
     let _ = writeln!(code, "/// The GUID the importer must pass to `fmi2Instantiate`.\npub const GUID: &str = {guid:?};");
     let _ = writeln!(code, "/// The modelDescription.xml the FMU was built from, byte for byte.\npub const MODEL_DESCRIPTION: &str = include_str!({:?});",
-        Path::new(&std::env::var("CARGO_MANIFEST_DIR").unwrap()).join("modelDescription.xml").display().to_string());
+        xml_path.display().to_string());
     let _ = writeln!(code, "/// Whether the FMU has a `<ModelExchange>` interface.\npub const HAS_MODEL_EXCHANGE: bool = {};", me.is_some());
     let _ = writeln!(code, "/// `numberOfEventIndicators`.\npub const NUMBER_OF_EVENT_INDICATORS: usize = {indicators};");
     let last_vr = vars.iter().map(|v| v.vr).max().unwrap_or(0);
@@ -677,6 +682,26 @@ fn generate_code(root: &Element, vars: &[Variable], model_identifier: &str) -> S
     code
 }
 
+/// The Rust side of the description `xml` (read from `xml_path`, which the generated code includes), after
+/// checking it and its ModelStructure against `structure`. A description that breaks a rule panics with a message
+/// that starts with "modelDescription.xml: " and names what is wrong: in a build script, that fails the build
+/// with the message; no other panic may come out of here, whatever `xml` holds (the `model_description` fuzz
+/// target checks it).
+pub fn check_and_generate(
+    xml: &str,
+    xml_path: &Path,
+    model_identifier: &str,
+    structure: Structure,
+) -> String {
+    let root = parse(xml);
+    if root.name != "fmiModelDescription" || root.attr("fmiVersion") != Some("2.0") {
+        fail("the root must be <fmiModelDescription fmiVersion=\"2.0\">");
+    }
+    let vars = collect_variables(&root);
+    check_model_structure(&root, &vars, &structure);
+    generate_code(&root, &vars, model_identifier, xml_path)
+}
+
 /// Reads `$CARGO_MANIFEST_DIR/modelDescription.xml`, checks it (and its ModelStructure against `structure`),
 /// and writes `$OUT_DIR/variables.rs`. Fails the build with a message naming what is wrong.
 pub fn generate(model_identifier: &str, structure: Structure) {
@@ -685,13 +710,7 @@ pub fn generate(model_identifier: &str, structure: Structure) {
     println!("cargo:rerun-if-changed={}", xml_path.display());
     let xml = std::fs::read_to_string(&xml_path)
         .unwrap_or_else(|e| fail(&format!("cannot read {}: {e}", xml_path.display())));
-    let root = parse(&xml);
-    if root.name != "fmiModelDescription" || root.attr("fmiVersion") != Some("2.0") {
-        fail("the root must be <fmiModelDescription fmiVersion=\"2.0\">");
-    }
-    let vars = collect_variables(&root);
-    check_model_structure(&root, &vars, &structure);
-    let code = generate_code(&root, &vars, model_identifier);
+    let code = check_and_generate(&xml, &xml_path, model_identifier, structure);
     let out = PathBuf::from(std::env::var("OUT_DIR").unwrap()).join("variables.rs");
     std::fs::write(&out, code)
         .unwrap_or_else(|e| fail(&format!("cannot write {}: {e}", out.display())));

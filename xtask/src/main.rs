@@ -12,6 +12,8 @@
 //!   fmpy runs distributed with Dask (`target/sweep/`, docs/sweeps.md).
 //! - `cosim`: the caster on its strut (`target/systems/`) in libcosim and in the own master, against the monolithic
 //!   model: accuracy, added-mass limits, the stability chart, cost (`target/cosim/`, docs/coupling.md).
+//! - `fuzz [--seconds N]`: coverage-guided fuzzing of the FMU-state parser, call sequences through both C ABIs and
+//!   the codegen's XML reader (`fuzz/`); `test` runs each target for a short time.
 //! - `setup [--check]`: install what the machine lacks, or only report each requirement as present or absent.
 //!
 //! Every command installs what it needs first, from the one list in `setup.rs` (libclang for fmi-sys's bindgen,
@@ -20,6 +22,7 @@
 mod bundle;
 mod docs;
 mod fmi3_xml;
+mod fuzz;
 mod setup;
 mod systems;
 
@@ -151,6 +154,10 @@ fn memcheck() -> Result<(), String> {
         .env(var, runner))
 }
 
+/// How long `cargo xtask test` fuzzes each target: long enough to replay the regressions and grow the kept
+/// corpus a little at each run (`cargo xtask fuzz` runs longer).
+const FUZZ_SECONDS: u32 = 20;
+
 fn test() -> Result<(), String> {
     // Everything in one apt call, before the build needs the first of it.
     setup::system(setup::Stage::Test)?;
@@ -159,6 +166,7 @@ fn test() -> Result<(), String> {
     lint()?;
     run(cargo().args(["test", "--quiet", "--workspace", "--release"]))?;
     memcheck()?;
+    fuzz::fuzz_for(FUZZ_SECONDS)?;
     // The main job doubles as the native reference the fmpy tests compare with, and the own master's run of the
     // coupled system as the one the libcosim tests compare with.
     let csv = run_demo(&fmu)?;
@@ -372,6 +380,7 @@ fn main() -> ExitCode {
             .and_then(|xml| fmi3_xml::from_fmi2(&xml))
             .map(|x| print!("{x}")),
         "sweep" => sweep(&std::env::args().skip(2).collect::<Vec<_>>()),
+        "fuzz" => fuzz::fuzz(&std::env::args().skip(2).collect::<Vec<_>>()),
         "analyse" => analyse(),
         "setup" if std::env::args().nth(2).as_deref() == Some("--check") => {
             if setup::check() {
@@ -382,7 +391,7 @@ fn main() -> ExitCode {
         }
         "setup" => setup::python_venv().map(|_| ()),
         _ => Err(
-            "usage: cargo xtask <bundle|demo|test|memcheck|bench|analyse|cosim|sweep|setup [--check]>"
+            "usage: cargo xtask <bundle|demo|test|memcheck|bench|analyse|cosim|sweep|fuzz|setup [--check]>"
                 .to_owned(),
         ),
     };

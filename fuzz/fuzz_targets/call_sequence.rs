@@ -1,0 +1,353 @@
+//! Arbitrary call sequences with arbitrary arguments through both C ABIs, both interfaces: every call returns a
+//! legal status (never Pending or Fatal), nothing panics or crashes (libFuzzer aborts on a panic, even one the
+//! FMU would contain), and a refused call (Error) leaves the instance as its serialized state was.
+#![no_main]
+
+use std::ptr::null_mut;
+
+use caster_wheel::fmu as abi;
+use caster_wheel::fmu::fmi3_exports as abi3;
+use caster_wheel_fuzz::{legal2, legal3, Fmi2, Fmi3};
+use fmi_sys::fmi2::*;
+use fmi_sys::fmi3::*;
+use libfuzzer_sys::arbitrary::{self, Arbitrary};
+use libfuzzer_sys::fuzz_target;
+
+/// Value references around the model's (0..=42 are the FMI 3.0 ones), and some far off.
+#[derive(Arbitrary, Debug, Clone, Copy)]
+struct Vr(u8);
+
+impl Vr {
+    fn get(self) -> u32 {
+        if self.0 < 48 {
+            u32::from(self.0)
+        } else {
+            u32::from(self.0) * 1_000_003
+        }
+    }
+}
+
+/// Numbers that matter more often than uniform bits would give them.
+#[derive(Arbitrary, Debug, Clone, Copy)]
+enum Num {
+    Small(i8),
+    Bits(u64),
+    Special(u8),
+}
+
+impl Num {
+    fn get(self) -> f64 {
+        match self {
+            Num::Small(k) => f64::from(k) / 16.0,
+            Num::Bits(b) => f64::from_bits(b),
+            Num::Special(k) => [
+                0.0,
+                -0.0,
+                f64::NAN,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::MIN_POSITIVE,
+                1e-300,
+                1e300,
+                1e-13,
+                0.001,
+                1.0,
+                -1.0,
+            ][usize::from(k) % 12],
+        }
+    }
+}
+
+/// A communication step size: any number, but a finite one at most 1 s long (a step of 1e137 s is legal, and
+/// the FMU integrates it, for as long as that takes).
+fn step_size(h: Num) -> f64 {
+    let h = h.get();
+    if h.is_finite() && h.abs() > 1.0 {
+        h.signum()
+    } else {
+        h
+    }
+}
+
+#[derive(Arbitrary, Debug, Clone, Copy)]
+enum Op {
+    Setup {
+        tolerance: Option<Num>,
+        start: Num,
+        stop: Option<Num>,
+    },
+    EnterInit,
+    ExitInit,
+    SetReal(Vr, Num),
+    GetReal(Vr),
+    SetInteger(Vr, i32),
+    GetInteger(Vr),
+    InputDerivative(Vr, i8, Num),
+    OutputDerivative(Vr, i8),
+    Directional(Vr, Vr, Num),
+    /// A step from the instance's own time (`None`) or any point, of a step size.
+    DoStep(Option<Num>, Num),
+    Terminate,
+    Reset,
+    SaveRestore,
+    Status(u8),
+    EnterEventMode,
+    NewDiscreteStates,
+    EnterContinuous,
+    SetTime(Num),
+    SetStates([Num; 3]),
+    Derivatives,
+    Indicators,
+    CompletedStep,
+    DebugLogging(bool, u8),
+}
+
+/// Runs `op` on the FMI 2.0 instance; returns the status.
+///
+/// SAFETY: `c` is a live instance; every array passed holds what the call reads or writes.
+unsafe fn run2(fmu: &Fmi2, op: Op, time: &mut f64) -> fmi2Status {
+    let c = fmu.c;
+    unsafe {
+        match op {
+            Op::Setup {
+                tolerance,
+                start,
+                stop,
+            } => abi::fmi2SetupExperiment(
+                c,
+                i32::from(tolerance.is_some()),
+                tolerance.map_or(0.0, Num::get),
+                start.get(),
+                i32::from(stop.is_some()),
+                stop.map_or(0.0, Num::get),
+            ),
+            Op::EnterInit => abi::fmi2EnterInitializationMode(c),
+            Op::ExitInit => abi::fmi2ExitInitializationMode(c),
+            Op::SetReal(vr, x) => abi::fmi2SetReal(c, &vr.get(), 1, &x.get()),
+            Op::GetReal(vr) => abi::fmi2GetReal(c, &vr.get(), 1, &mut 0.0),
+            Op::SetInteger(vr, x) => abi::fmi2SetInteger(c, &vr.get(), 1, &x),
+            Op::GetInteger(vr) => abi::fmi2GetInteger(c, &vr.get(), 1, &mut 0),
+            Op::InputDerivative(vr, order, x) => {
+                abi::fmi2SetRealInputDerivatives(c, &vr.get(), 1, &i32::from(order), &x.get())
+            }
+            Op::OutputDerivative(vr, order) => {
+                abi::fmi2GetRealOutputDerivatives(c, &vr.get(), 1, &i32::from(order), &mut 0.0)
+            }
+            Op::Directional(u, k, seed) => abi::fmi2GetDirectionalDerivative(
+                c,
+                &u.get(),
+                1,
+                &k.get(),
+                1,
+                &seed.get(),
+                &mut 0.0,
+            ),
+            Op::DoStep(at, h) => {
+                let tc = at.map_or(*time, Num::get);
+                let h = step_size(h);
+                let status = abi::fmi2DoStep(c, tc, h, 1);
+                if status == fmi2Status_fmi2OK {
+                    *time = tc + h;
+                }
+                status
+            }
+            Op::Terminate => abi::fmi2Terminate(c),
+            Op::Reset => {
+                let status = abi::fmi2Reset(c);
+                if status == fmi2Status_fmi2OK {
+                    *time = 0.0;
+                }
+                status
+            }
+            Op::SaveRestore => match fmu.serialize() {
+                Some(bytes) => fmu.restore(&bytes),
+                None => fmi2Status_fmi2Error,
+            },
+            Op::Status(kind) => {
+                let kind = fmi2StatusKind::from(kind % 5);
+                let mut value = 0.0;
+                let real = abi::fmi2GetRealStatus(c, kind, &mut value);
+                let mut flag = 0;
+                let boolean = abi::fmi2GetBooleanStatus(c, kind, &mut flag);
+                if !legal2(boolean) {
+                    return boolean;
+                }
+                real
+            }
+            Op::EnterEventMode => abi::fmi2EnterEventMode(c),
+            Op::NewDiscreteStates => {
+                let mut info = fmi2EventInfo {
+                    newDiscreteStatesNeeded: 0,
+                    terminateSimulation: 0,
+                    nominalsOfContinuousStatesChanged: 0,
+                    valuesOfContinuousStatesChanged: 0,
+                    nextEventTimeDefined: 0,
+                    nextEventTime: 0.0,
+                };
+                abi::fmi2NewDiscreteStates(c, &mut info)
+            }
+            Op::EnterContinuous => abi::fmi2EnterContinuousTimeMode(c),
+            Op::SetTime(t) => abi::fmi2SetTime(c, t.get()),
+            Op::SetStates(x) => abi::fmi2SetContinuousStates(c, x.map(Num::get).as_ptr(), 3),
+            Op::Derivatives => abi::fmi2GetDerivatives(c, [0.0; 3].as_mut_ptr(), 3),
+            Op::Indicators => abi::fmi2GetEventIndicators(c, [0.0; 5].as_mut_ptr(), 5),
+            Op::CompletedStep => {
+                let (mut enter, mut terminate) = (0, 0);
+                abi::fmi2CompletedIntegratorStep(c, 1, &mut enter, &mut terminate)
+            }
+            Op::DebugLogging(on, category) => {
+                let names = ["logEvents", "logStatusError", "logAll", "nonsense"];
+                let name = std::ffi::CString::new(names[usize::from(category) % 4]).unwrap();
+                abi::fmi2SetDebugLogging(c, i32::from(on), 1, &name.as_ptr())
+            }
+        }
+    }
+}
+
+/// Runs `op` on the FMI 3.0 instance; returns the status.
+///
+/// SAFETY: as [`run2`].
+unsafe fn run3(fmu: &Fmi3, op: Op, time: &mut f64) -> fmi3Status {
+    let i = fmu.instance;
+    unsafe {
+        match op {
+            Op::Setup { .. } | Op::Status(_) => abi3::fmi3EnterConfigurationMode(i),
+            Op::EnterInit => abi3::fmi3EnterInitializationMode(i, true, 1e-8, 0.0, false, 0.0),
+            Op::ExitInit => abi3::fmi3ExitInitializationMode(i),
+            Op::SetReal(vr, x) => abi3::fmi3SetFloat64(i, &vr.get(), 1, &x.get(), 1),
+            Op::GetReal(vr) => abi3::fmi3GetFloat64(i, &vr.get(), 1, &mut 0.0, 1),
+            Op::SetInteger(vr, x) => abi3::fmi3SetInt32(i, &vr.get(), 1, &x, 1),
+            Op::GetInteger(vr) => abi3::fmi3GetInt32(i, &vr.get(), 1, &mut 0, 1),
+            Op::InputDerivative(vr, _, x) => {
+                // FMI 3.0 has no input derivatives; an intermediate read stands in.
+                abi3::fmi3GetFloat64(i, &vr.get(), 1, &mut x.get(), 1)
+            }
+            Op::OutputDerivative(vr, order) => {
+                abi3::fmi3GetOutputDerivatives(i, &vr.get(), 1, &i32::from(order), &mut 0.0, 1)
+            }
+            Op::Directional(u, k, seed) => {
+                let status = abi3::fmi3GetDirectionalDerivative(
+                    i,
+                    &u.get(),
+                    1,
+                    &k.get(),
+                    1,
+                    &seed.get(),
+                    1,
+                    &mut 0.0,
+                    1,
+                );
+                if !legal3(status) {
+                    return status;
+                }
+                abi3::fmi3GetAdjointDerivative(
+                    i,
+                    &u.get(),
+                    1,
+                    &k.get(),
+                    1,
+                    &seed.get(),
+                    1,
+                    &mut 0.0,
+                    1,
+                )
+            }
+            Op::DoStep(at, h) => {
+                let tc = at.map_or(*time, Num::get);
+                let (mut need, mut terminate, mut early, mut last) = (false, false, false, 0.0);
+                let status = abi3::fmi3DoStep(
+                    i,
+                    tc,
+                    step_size(h),
+                    true,
+                    &mut need,
+                    &mut terminate,
+                    &mut early,
+                    &mut last,
+                );
+                if status == fmi3Status_fmi3OK {
+                    *time = last;
+                }
+                status
+            }
+            Op::Terminate => abi3::fmi3Terminate(i),
+            Op::Reset => {
+                let status = abi3::fmi3Reset(i);
+                if status == fmi3Status_fmi3OK {
+                    *time = 0.0;
+                }
+                status
+            }
+            Op::SaveRestore => match fmu.serialize() {
+                Some(bytes) => fmu.restore(&bytes),
+                None => fmi3Status_fmi3Error,
+            },
+            Op::EnterEventMode => abi3::fmi3EnterEventMode(i),
+            Op::NewDiscreteStates => {
+                let mut flags = [false; 5];
+                let [a, b, c, d, e] = &mut flags;
+                abi3::fmi3UpdateDiscreteStates(i, a, b, c, d, e, &mut 0.0)
+            }
+            Op::EnterContinuous => {
+                let status = abi3::fmi3EnterContinuousTimeMode(i);
+                if status == fmi3Status_fmi3Error {
+                    return abi3::fmi3EnterStepMode(i);
+                }
+                status
+            }
+            Op::SetTime(t) => abi3::fmi3SetTime(i, t.get()),
+            Op::SetStates(x) => abi3::fmi3SetContinuousStates(i, x.map(Num::get).as_ptr(), 3),
+            Op::Derivatives => abi3::fmi3GetContinuousStateDerivatives(i, [0.0; 3].as_mut_ptr(), 3),
+            Op::Indicators => abi3::fmi3GetEventIndicators(i, [0.0; 5].as_mut_ptr(), 5),
+            Op::CompletedStep => {
+                let (mut enter, mut terminate) = (false, false);
+                abi3::fmi3CompletedIntegratorStep(i, true, &mut enter, &mut terminate)
+            }
+            Op::DebugLogging(on, _) => abi3::fmi3SetDebugLogging(i, on, 0, null_mut()),
+        }
+    }
+}
+
+#[derive(Arbitrary, Debug)]
+struct Sequence {
+    fmi3: bool,
+    model_exchange: bool,
+    event_mode: bool,
+    early_return: bool,
+    ops: Vec<Op>,
+}
+
+fuzz_target!(|s: Sequence| {
+    let mut time = 0.0;
+    if s.fmi3 {
+        let fmu = Fmi3::new(s.model_exchange, s.event_mode, s.early_return);
+        for op in s.ops.into_iter().take(64) {
+            let before = fmu.serialize();
+            // SAFETY: a live instance; `run3` passes valid arrays.
+            let status = unsafe { run3(&fmu, op, &mut time) };
+            assert!(legal3(status), "{op:?}: status {status}");
+            if status == fmi3Status_fmi3Error {
+                assert_eq!(
+                    fmu.serialize(),
+                    before,
+                    "{op:?} was refused but changed the instance"
+                );
+            }
+        }
+    } else {
+        let fmu = Fmi2::new(s.model_exchange);
+        for op in s.ops.into_iter().take(64) {
+            let before = fmu.serialize();
+            // SAFETY: a live instance; `run2` passes valid arrays.
+            let status = unsafe { run2(&fmu, op, &mut time) };
+            assert!(legal2(status), "{op:?}: status {status}");
+            if status == fmi2Status_fmi2Error {
+                assert_eq!(
+                    fmu.serialize(),
+                    before,
+                    "{op:?} was refused but changed the instance"
+                );
+            }
+        }
+    }
+});
