@@ -593,3 +593,36 @@ fn instantiation_refuses_a_wrong_token_and_scheduled_execution() {
     let version = unsafe { CStr::from_ptr(lib().fmi3GetVersion()) };
     assert_eq!(version.to_str(), Ok("3.0"));
 }
+
+/// An event exactly on a step's end must be handled in Event Mode, but the step reached its end: it is no early
+/// return (FMI 3.0 §4.2.2, `earlyReturn`: the step ended before `currentCommunicationPoint +
+/// communicationStepSize`).
+#[test]
+fn an_event_on_the_step_s_end_needs_handling_but_is_no_early_return() {
+    let options = CsOptions {
+        event_mode: true,
+        early_return: true,
+        request_return: false,
+    };
+    // The first event's time, from a run that returns there.
+    let t_event = at_first_event_in_event_mode().get(&[TIME_VR])[0];
+    // A second instance takes one step from the start that ends there: the events do not depend on how a run is
+    // cut into steps.
+    let second = Fmu::co_simulation(options);
+    second.init(&START, STOP);
+    second.leave_event_mode();
+    assert_eq!(0.0 + t_event, t_event);
+    let (status, event, terminate, early, last) = second.step(0.0, t_event);
+    assert_eq!(status, OK, "{}", second.last_log());
+    assert!(event, "the event at the step's end needs handling");
+    assert!(!early, "a step that reached its end did not return early");
+    assert!(!terminate);
+    assert_eq!(last, t_event);
+    // Inside a step the same event is an early return.
+    let third = Fmu::co_simulation(options);
+    third.init(&START, STOP);
+    third.leave_event_mode();
+    let (_, event, _, early, last) = third.step(0.0, 2.0 * t_event);
+    assert!(event && early);
+    assert_eq!(last, t_event);
+}

@@ -43,13 +43,17 @@ fn nightly_cargo() -> Command {
     cmd
 }
 
-/// The nightly toolchain and cargo-fuzz, installing cargo-fuzz from crates.io if it is absent.
-fn tools() -> Result<(), String> {
-    let nightly = Command::new("rustup")
+/// Whether rustup has a nightly toolchain.
+fn has_nightly() -> bool {
+    Command::new("rustup")
         .args(["run", "nightly", "rustc", "--version"])
         .output()
-        .map_err(|e| format!("cannot run rustup: {e}"))?;
-    if !nightly.status.success() {
+        .is_ok_and(|o| o.status.success())
+}
+
+/// The nightly toolchain and cargo-fuzz, installing cargo-fuzz from crates.io if it is absent.
+fn tools() -> Result<(), String> {
+    if !has_nightly() {
         return Err(
             "fuzzing needs the nightly toolchain (libFuzzer's sanitizer flags), which `rustup toolchain list` \
              does not show"
@@ -188,6 +192,19 @@ pub fn fuzz(args: &[String]) -> Result<(), String> {
             .map_err(|_| format!("--seconds takes a whole number, not {n}"))?,
         _ => return Err("usage: cargo xtask fuzz [--seconds N]".to_owned()),
     };
+    fuzz_for(seconds)
+}
+
+/// `cargo xtask test`'s fuzzing: every target for `seconds`. Without a nightly toolchain (which rustup cannot
+/// download here) the tests go on without it, saying so.
+pub fn in_tests(seconds: u32) -> Result<(), String> {
+    if !has_nightly() {
+        eprintln!(
+            "xtask test: WARNING: fuzzing skipped: no nightly toolchain (`rustup toolchain install nightly` \
+             where rustup's server is reachable)"
+        );
+        return Ok(());
+    }
     fuzz_for(seconds)
 }
 

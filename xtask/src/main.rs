@@ -166,7 +166,7 @@ fn test() -> Result<(), String> {
     lint()?;
     run(cargo().args(["test", "--quiet", "--workspace", "--release"]))?;
     memcheck()?;
-    fuzz::fuzz_for(FUZZ_SECONDS)?;
+    fuzz::in_tests(FUZZ_SECONDS)?;
     // The main job doubles as the native reference the fmpy tests compare with, and the own master's run of the
     // coupled system as the one the libcosim tests compare with.
     let csv = run_demo(&fmu)?;
