@@ -257,6 +257,10 @@ fn resident_bytes() -> u64 {
 }
 
 #[test]
+#[cfg_attr(
+    not(all(target_os = "linux", target_arch = "x86_64")),
+    ignore = "reads /proc/self/statm, which under qemu and wine is the emulator's or absent"
+)]
 fn ten_thousand_instantiate_free_cycles_do_not_grow_resident_memory() {
     let cycle = || {
         let inst = Inst::new(false);
@@ -289,6 +293,10 @@ const CHILD_NULL_FUNCTIONS: &str = "CASTER_WHEEL_CHILD_NULL_FUNCTIONS";
 /// With no callback structure there is no logger to tell: the refusal goes to stderr. The call runs in a child
 /// process of this test binary, whose stderr is read back.
 #[test]
+#[cfg_attr(
+    target_arch = "aarch64",
+    ignore = "starts a child of this test binary, which qemu-user cannot without binfmt_misc"
+)]
 fn instantiate_with_null_functions_says_why_on_stderr() {
     let out = std::process::Command::new(std::env::current_exe().unwrap())
         .args([

@@ -78,6 +78,10 @@ const CHILD_STATE: &str = "CASTER_WHEEL_TEST_STATE";
 const CHILD_OUT: &str = "CASTER_WHEEL_TEST_OUT";
 
 #[test]
+#[cfg_attr(
+    target_arch = "aarch64",
+    ignore = "starts a child of this test binary, which qemu-user cannot without binfmt_misc"
+)]
 fn restore_in_another_process_equals_the_uninterrupted_run() {
     let (mut inst, _) = instance(true);
     run(&mut inst, 0, 3000);

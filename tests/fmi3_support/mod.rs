@@ -26,7 +26,13 @@ pub fn lib() -> &'static Fmi3Binding {
         let mut archive = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
         archive.extract(&dir).unwrap();
         // The standard's place for this platform (FMI 3.0 §2.5.1.1).
-        let so = dir.join("binaries/x86_64-linux/CasterWheel.so");
+        let so = dir.join(if cfg!(windows) {
+            "binaries/x86_64-windows/CasterWheel.dll"
+        } else if cfg!(target_arch = "aarch64") {
+            "binaries/aarch64-linux/CasterWheel.so"
+        } else {
+            "binaries/x86_64-linux/CasterWheel.so"
+        });
         // SAFETY: the library is this project's FMU, whose fmi3 symbols are checked against the headers' types
         // at its build.
         unsafe { Fmi3Binding::new(so) }.unwrap()

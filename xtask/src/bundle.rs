@@ -1,8 +1,9 @@
-//! `cargo xtask bundle`: the FMU archives (FMI 2.0 §2.3) of the workspace's FMUs, the caster wheel and the strut:
-//! modelDescription.xml at the top, the shared library under `binaries/linux64/<modelIdentifier>.so`, and
-//! `documentation/index.html`. The caster wheel also as an FMI 3.0 archive (§2.5) in `target/fmu/fmi3/`: the
-//! description `fmi3_xml.rs` derives, the same library under `binaries/x86_64-linux/`. Then the coupled systems
-//! of `systems.rs` beside them.
+//! `cargo xtask bundle [--platforms all|NAME,...]`: the FMU archives (FMI 2.0 §2.3) of the workspace's FMUs, the
+//! caster wheel and the strut: modelDescription.xml at the top, the shared library under
+//! `binaries/linux64/<modelIdentifier>.so`, and `documentation/index.html`. The caster wheel also as an FMI 3.0
+//! archive (§2.5) in `target/fmu/fmi3/`: the description `fmi3_xml.rs` derives, the same library under
+//! `binaries/x86_64-linux/`. With `--platforms` the archives also carry the libraries of the other platforms of
+//! `cross.rs` (`win64`, `aarch64-linux`). Then the coupled systems of `systems.rs` beside them.
 
 use std::io::Write as _;
 use std::path::PathBuf;
@@ -10,10 +11,11 @@ use std::path::PathBuf;
 use zip::write::SimpleFileOptions;
 use zip::CompressionMethod;
 
-use crate::{cargo, docs, fmi3_xml, output_dir, root, run, setup, systems, target_dir};
+use crate::cross::{self, Platform, LINUX64};
+use crate::{cargo, docs, fmi3_xml, output_dir, root, run, setup, systems};
 
-/// One FMU of the workspace: its package, the folder of its modelDescription.xml, its library's name, and whether
-/// its documentation page is the caster wheel's (with the analysis figures) or the generic one.
+/// One FMU of the workspace: its package, the folder of its modelDescription.xml, its library's crate name, and
+/// whether its documentation page is the caster wheel's (with the analysis figures) or the generic one.
 struct FmuCrate {
     package: &'static str,
     dir: &'static str,
@@ -27,14 +29,14 @@ const FMUS: [FmuCrate; 2] = [
     FmuCrate {
         package: "caster-wheel",
         dir: "",
-        library: "libcaster_wheel.so",
+        library: "caster_wheel",
         caster_page: true,
         fmi3: true,
     },
     FmuCrate {
         package: "strut",
         dir: "strut",
-        library: "libstrut.so",
+        library: "strut",
         caster_page: false,
         fmi3: false,
     },
@@ -48,6 +50,11 @@ pub fn bundle() -> Result<PathBuf, String> {
 
 /// [`bundle`], returning every FMU's path, the caster wheel's first.
 pub fn bundle_all() -> Result<Vec<PathBuf>, String> {
+    bundle_for(&[LINUX64])
+}
+
+/// [`bundle_all`] with the libraries of every platform in `platforms` (the host's first) in each archive.
+pub fn bundle_for(platforms: &[Platform]) -> Result<Vec<PathBuf>, String> {
     setup::system(setup::Stage::Build)?;
     let mut build = cargo();
     build.args(["build", "--quiet", "--release", "--lib"]);
@@ -55,18 +62,39 @@ pub fn bundle_all() -> Result<Vec<PathBuf>, String> {
         build.args(["--package", fmu.package]);
     }
     run(&mut build)?;
-    let fmus: Vec<PathBuf> = FMUS.iter().map(package).collect::<Result<_, _>>()?;
+    let packages: Vec<&str> = FMUS.iter().map(|f| f.package).collect();
+    for platform in platforms.iter().filter(|p| p.target.is_some()) {
+        setup::system(setup::Stage::Cross)?;
+        let started = std::time::Instant::now();
+        cross::build(platform, &packages)?;
+        eprintln!(
+            "xtask: built the {} libraries in {:.0} s",
+            platform.name,
+            started.elapsed().as_secs_f64()
+        );
+    }
+    let fmus: Vec<PathBuf> = FMUS
+        .iter()
+        .map(|f| package(f, platforms))
+        .collect::<Result<_, _>>()?;
     systems::write_systems(&output_dir("fmu")?)?;
     Ok(fmus)
 }
 
-fn package(fmu: &FmuCrate) -> Result<PathBuf, String> {
+fn package(fmu: &FmuCrate, platforms: &[Platform]) -> Result<PathBuf, String> {
     let xml_path = root().join(fmu.dir).join("modelDescription.xml");
     let xml =
         std::fs::read_to_string(&xml_path).map_err(|e| format!("{}: {e}", xml_path.display()))?;
     let description = docs::ModelDescription::parse(&xml)?;
-    let library = target_dir().join("release").join(fmu.library);
-    let binary = std::fs::read(&library).map_err(|e| format!("{}: {e}", library.display()))?;
+    let binaries: Vec<(Platform, Vec<u8>)> = platforms
+        .iter()
+        .map(|p| {
+            let library = p.release_dir().join(p.library_file(fmu.library));
+            let bytes =
+                std::fs::read(&library).map_err(|e| format!("{}: {e}", library.display()))?;
+            Ok((*p, bytes))
+        })
+        .collect::<Result<_, String>>()?;
     // The analysis figures committed under docs/analysis (made by `cargo xtask analyse`) go into the caster
     // wheel's documentation next to the page that shows them.
     let figure_dir = root().join("docs").join("analysis");
@@ -101,19 +129,21 @@ fn package(fmu: &FmuCrate) -> Result<PathBuf, String> {
             .chain(figures.iter().map(|(n, b)| (n.clone(), b.as_slice())))
             .map(|(n, b)| (format!("documentation/{n}"), b))
             .collect();
-    let archive = |xml: &str, platform: &str, dir: PathBuf| {
-        let mut entries: Vec<(String, &[u8])> = vec![
-            ("modelDescription.xml".to_owned(), xml.as_bytes()),
-            (format!("binaries/{platform}/{id}.so"), &binary),
-        ];
+    let archive = |xml: &str, folder: fn(&Platform) -> &'static str, dir: PathBuf| {
+        let mut entries: Vec<(String, &[u8])> =
+            vec![("modelDescription.xml".to_owned(), xml.as_bytes())];
+        for (p, bytes) in &binaries {
+            let name = format!("binaries/{}/{id}.{}", folder(p), p.extension());
+            entries.push((name, bytes.as_slice()));
+        }
         entries.extend(documentation.iter().cloned());
         write_fmu(&dir, id, &entries)
     };
     if fmu.fmi3 {
         let fmi3 = fmi3_xml::from_fmi2(&xml)?;
-        archive(&fmi3, "x86_64-linux", output_dir("fmu/fmi3")?)?;
+        archive(&fmi3, |p| p.fmi3, output_dir("fmu/fmi3")?)?;
     }
-    archive(&xml, "linux64", output_dir("fmu")?)
+    archive(&xml, |p| p.fmi2, output_dir("fmu")?)
 }
 
 /// Writes `dir/<id>.fmu` from `entries` (name, bytes).

@@ -1,10 +1,14 @@
 //! `cargo xtask <command>`: the project's automation.
 //!
-//! - `bundle`: release build of the cdylibs, packaged as `target/fmu/CasterWheel.fmu` and `target/fmu/Strut.fmu`.
+//! - `bundle [--platforms all|NAME,...]`: release build of the cdylibs, packaged as `target/fmu/CasterWheel.fmu`
+//!   and `target/fmu/Strut.fmu`; with `--platforms`, the Windows x86_64 and Linux aarch64 libraries in the same
+//!   archives (`cross.rs`).
 //! - `demo`: bundle, then run the default experiment through the FMU's C ABI and draw its figure (the README's
 //!   first command).
-//! - `test`: set the machine up, bundle, then run every Rust and Python test (the README's second command),
-//!   the native harness once more under valgrind memcheck included.
+//! - `test`: set the machine up, bundle for every platform, then run every Rust and Python test (the README's second
+//!   command), the native harness once more under valgrind memcheck, and the tests of the other platforms under
+//!   wine and qemu (`platforms.rs`) included.
+//! - `platforms`: bundle for every platform, then only the tests of each under its runner (part of `test`).
 //! - `memcheck`: only the valgrind run.
 //! - `analyse`: stability chart, normal form, Galerkin cycles, periodic orbits and figures (`target/analysis/`).
 //! - `bench`: speed and accuracy of the FMU against the alternatives (`docs/performance.md`).
@@ -20,9 +24,11 @@
 //! the figure's font, valgrind, a `.venv` with fmpy), so each works on a fresh machine.
 
 mod bundle;
+mod cross;
 mod docs;
 mod fmi3_xml;
 mod fuzz;
+mod platforms;
 mod setup;
 mod systems;
 
@@ -161,11 +167,19 @@ const FUZZ_SECONDS: u32 = 20;
 fn test() -> Result<(), String> {
     // Everything in one apt call, before the build needs the first of it.
     setup::system(setup::Stage::Test)?;
-    let fmu = bundle::bundle()?;
+    setup::system(setup::Stage::Cross)?;
+    let fmu = bundle::bundle_for(&cross::ALL)?.remove(0);
     let python = setup::python_venv()?;
     lint()?;
     run(cargo().args(["test", "--quiet", "--workspace", "--release"]))?;
     memcheck()?;
+    let xml =
+        std::fs::read_to_string(root().join("modelDescription.xml")).map_err(|e| e.to_string())?;
+    platforms::test(
+        &cross::ALL,
+        &fmu,
+        &docs::ModelDescription::parse(&xml)?.guid,
+    )?;
     fuzz::in_tests(FUZZ_SECONDS)?;
     // The main job doubles as the native reference the fmpy tests compare with, and the own master's run of the
     // coupled system as the one the libcosim tests compare with.
@@ -361,10 +375,32 @@ fn analyse() -> Result<(), String> {
         .arg(&out))
 }
 
+/// `cargo xtask platforms`: the archives for every platform, and only the tests of the platforms (part of
+/// `cargo xtask test`).
+fn test_platforms() -> Result<(), String> {
+    setup::system(setup::Stage::Cross)?;
+    let fmu = bundle::bundle_for(&cross::ALL)?.remove(0);
+    let xml =
+        std::fs::read_to_string(root().join("modelDescription.xml")).map_err(|e| e.to_string())?;
+    let guid = docs::ModelDescription::parse(&xml)?.guid;
+    platforms::test(&cross::ALL, &fmu, &guid)
+}
+
+/// `cargo xtask bundle [--platforms all|NAME,...]`.
+fn bundle_command(args: &[String]) -> Result<Vec<PathBuf>, String> {
+    match args {
+        [] => bundle::bundle_all(),
+        [flag, list] if flag == "--platforms" => bundle::bundle_for(&cross::parse(list)?),
+        _ => Err(
+            "usage: cargo xtask bundle [--platforms all|linux64,win64,aarch64-linux]".to_owned(),
+        ),
+    }
+}
+
 fn main() -> ExitCode {
     let command = std::env::args().nth(1).unwrap_or_default();
     let result = match command.as_str() {
-        "bundle" => bundle::bundle_all().map(|fmus| {
+        "bundle" => bundle_command(&std::env::args().skip(2).collect::<Vec<_>>()).map(|fmus| {
             for fmu in fmus {
                 println!("{}", fmu.display());
             }
@@ -381,6 +417,7 @@ fn main() -> ExitCode {
             .map(|x| print!("{x}")),
         "sweep" => sweep(&std::env::args().skip(2).collect::<Vec<_>>()),
         "fuzz" => fuzz::fuzz(&std::env::args().skip(2).collect::<Vec<_>>()),
+        "platforms" => test_platforms(),
         "analyse" => analyse(),
         "setup" if std::env::args().nth(2).as_deref() == Some("--check") => {
             if setup::check() {
@@ -391,7 +428,7 @@ fn main() -> ExitCode {
         }
         "setup" => setup::python_venv().map(|_| ()),
         _ => Err(
-            "usage: cargo xtask <bundle|demo|test|memcheck|bench|analyse|cosim|sweep|fuzz|setup [--check]>"
+            "usage: cargo xtask <bundle|demo|test|platforms|memcheck|bench|analyse|cosim|sweep|fuzz|setup [--check]>"
                 .to_owned(),
         ),
     };

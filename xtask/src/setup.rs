@@ -19,6 +19,21 @@ pub enum Stage {
     Demo,
     /// The test suite (`cargo xtask test`).
     Test,
+    /// The binaries for Windows and 64-bit ARM Linux (`cargo xtask bundle --platforms all`, and the tests of them
+    /// in `cargo xtask test`): Debian's Rust with the standard library's sources, to build std for those targets,
+    /// the cross linkers and C libraries, and wine and qemu, which run what is built. It needs the build's
+    /// requirements, not the test suite's.
+    Cross,
+}
+
+impl Stage {
+    /// Whether a requirement of stage `of` is needed for this stage.
+    fn needs(self, of: Stage) -> bool {
+        match self {
+            Stage::Cross => of == Stage::Cross || of == Stage::Build,
+            _ => of <= self,
+        }
+    }
 }
 
 /// How a requirement is proved present.
@@ -43,7 +58,7 @@ struct Requirement {
 }
 
 /// Everything the project installs with apt, in one place.
-const REQUIREMENTS: [Requirement; 4] = [
+const REQUIREMENTS: [Requirement; 13] = [
     Requirement {
         package: "libclang-dev",
         purpose: "libclang, which fmi-sys's bindgen loads to read the FMI headers",
@@ -55,6 +70,60 @@ const REQUIREMENTS: [Requirement; 4] = [
         purpose: "the font the demo's figure is drawn with",
         stage: Stage::Demo,
         proof: Proof::File(FONT),
+    },
+    Requirement {
+        package: "rustc-web",
+        purpose: "a rustc that builds std for another target (rustup can fetch no other target's std here)",
+        stage: Stage::Cross,
+        proof: Proof::File(crate::cross::RUSTC),
+    },
+    Requirement {
+        package: "cargo-web",
+        purpose: "the cargo of that rustc, for -Zbuild-std",
+        stage: Stage::Cross,
+        proof: Proof::File(crate::cross::CARGO),
+    },
+    Requirement {
+        package: "rust-web-src",
+        purpose: "the standard library's sources that -Zbuild-std compiles",
+        stage: Stage::Cross,
+        proof: Proof::File("/usr/lib/rustlib/src/rust/library/Cargo.toml"),
+    },
+    Requirement {
+        package: "gcc-mingw-w64-x86-64",
+        purpose: "the linker and C runtime of x86_64-pc-windows-gnu (the Windows DLL, the C importer)",
+        stage: Stage::Cross,
+        proof: Proof::Program("x86_64-w64-mingw32-gcc"),
+    },
+    Requirement {
+        package: "binutils-mingw-w64-x86-64",
+        purpose: "objdump, which lists the DLLs the Windows binary imports",
+        stage: Stage::Cross,
+        proof: Proof::Program("x86_64-w64-mingw32-objdump"),
+    },
+    Requirement {
+        package: "gcc-aarch64-linux-gnu",
+        purpose: "the linker of aarch64-unknown-linux-gnu",
+        stage: Stage::Cross,
+        proof: Proof::Program("aarch64-linux-gnu-gcc"),
+    },
+    Requirement {
+        package: "libc6-dev-arm64-cross",
+        purpose: "the aarch64 C library to link and run against",
+        stage: Stage::Cross,
+        proof: Proof::File("/usr/aarch64-linux-gnu/lib/libc.so.6"),
+    },
+    Requirement {
+        package: "wine64",
+        purpose: "runs the Windows binaries: the tests and the C importer",
+        stage: Stage::Cross,
+        proof: Proof::File(crate::cross::WINE),
+    },
+    Requirement {
+        package: "qemu-user-static",
+        purpose: "runs the aarch64 binaries: the tests and the C importer",
+        stage: Stage::Cross,
+        proof: Proof::Program("qemu-aarch64-static"),
     },
     Requirement {
         package: "python3-venv",
@@ -215,7 +284,7 @@ fn apt_install(packages: &[&str]) -> Result<(), String> {
 pub fn system(stage: Stage) -> Result<(), String> {
     let missing: Vec<&Requirement> = REQUIREMENTS
         .iter()
-        .filter(|r| r.stage <= stage && !r.present())
+        .filter(|r| stage.needs(r.stage) && !r.present())
         .collect();
     if missing.is_empty() {
         return Ok(());
