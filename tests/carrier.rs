@@ -360,15 +360,8 @@ fn yawing(t: f64) -> independent::Pin {
     }
 }
 
-/// The FMU's six carrier inputs for `pin`, in the order V, V_y, a_x, a_y, theta, theta_dot.
-const PIN_INPUTS: [RealVar; 6] = [
-    RealVar::V,
-    RealVar::V_y,
-    RealVar::a_x,
-    RealVar::a_y,
-    RealVar::theta,
-    RealVar::theta_dot,
-];
+/// The FMU's six carrier inputs, in the order of [`pin_inputs`]: V, V_y, a_x, a_y, theta, theta_dot.
+const PIN_INPUTS: [RealVar; 6] = caster_wheel::variables::CARRIER_INPUTS;
 
 fn pin_inputs(pin: &independent::Pin) -> [f64; 6] {
     [

@@ -7,7 +7,7 @@ use std::ptr::null_mut;
 
 use caster_wheel::fmu as abi;
 use caster_wheel::fmu::fmi3_exports as abi3;
-use caster_wheel_fuzz::{legal2, legal3, Fmi2, Fmi3};
+use caster_wheel_fuzz::{checked, legal, Fmi2, Fmi3, Fmu};
 use fmi_sys::fmi2::*;
 use fmi_sys::fmi3::*;
 use libfuzzer_sys::arbitrary::{self, Arbitrary};
@@ -67,6 +67,20 @@ fn step_size(h: Num) -> f64 {
     } else {
         h
     }
+}
+
+/// `status`, after `then` where it is OK.
+fn on_ok(status: u32, then: impl FnOnce()) -> u32 {
+    if status == caster_wheel_fuzz::OK {
+        then();
+    }
+    status
+}
+
+/// A state taken and put back: an Error where the FMU takes none in this state.
+fn save_restore(fmu: &impl Fmu) -> u32 {
+    fmu.serialize()
+        .map_or(caster_wheel_fuzz::ERROR, |bytes| fmu.restore(&bytes))
 }
 
 #[derive(Arbitrary, Debug, Clone, Copy)]
@@ -145,31 +159,18 @@ unsafe fn run2(fmu: &Fmi2, op: Op, time: &mut f64) -> fmi2Status {
             Op::DoStep(at, h) => {
                 let tc = at.map_or(*time, Num::get);
                 let h = step_size(h);
-                let status = abi::fmi2DoStep(c, tc, h, 1);
-                if status == fmi2Status_fmi2OK {
-                    *time = tc + h;
-                }
-                status
+                on_ok(abi::fmi2DoStep(c, tc, h, 1), || *time = tc + h)
             }
             Op::Terminate => abi::fmi2Terminate(c),
-            Op::Reset => {
-                let status = abi::fmi2Reset(c);
-                if status == fmi2Status_fmi2OK {
-                    *time = 0.0;
-                }
-                status
-            }
-            Op::SaveRestore => match fmu.serialize() {
-                Some(bytes) => fmu.restore(&bytes),
-                None => fmi2Status_fmi2Error,
-            },
+            Op::Reset => on_ok(abi::fmi2Reset(c), || *time = 0.0),
+            Op::SaveRestore => save_restore(fmu),
             Op::Status(kind) => {
                 let kind = fmi2StatusKind::from(kind % 5);
                 let mut value = 0.0;
                 let real = abi::fmi2GetRealStatus(c, kind, &mut value);
                 let mut flag = 0;
                 let boolean = abi::fmi2GetBooleanStatus(c, kind, &mut flag);
-                if !legal2(boolean) {
+                if !legal(boolean) {
                     return boolean;
                 }
                 real
@@ -237,7 +238,7 @@ unsafe fn run3(fmu: &Fmi3, op: Op, time: &mut f64) -> fmi3Status {
                     &mut 0.0,
                     1,
                 );
-                if !legal3(status) {
+                if !legal(status) {
                     return status;
                 }
                 abi3::fmi3GetAdjointDerivative(
@@ -253,35 +254,12 @@ unsafe fn run3(fmu: &Fmi3, op: Op, time: &mut f64) -> fmi3Status {
                 )
             }
             Op::DoStep(at, h) => {
-                let tc = at.map_or(*time, Num::get);
-                let (mut need, mut terminate, mut early, mut last) = (false, false, false, 0.0);
-                let status = abi3::fmi3DoStep(
-                    i,
-                    tc,
-                    step_size(h),
-                    true,
-                    &mut need,
-                    &mut terminate,
-                    &mut early,
-                    &mut last,
-                );
-                if status == fmi3Status_fmi3OK {
-                    *time = last;
-                }
-                status
+                let (status, _, last) = fmu.step(at.map_or(*time, Num::get), step_size(h));
+                on_ok(status, || *time = last)
             }
             Op::Terminate => abi3::fmi3Terminate(i),
-            Op::Reset => {
-                let status = abi3::fmi3Reset(i);
-                if status == fmi3Status_fmi3OK {
-                    *time = 0.0;
-                }
-                status
-            }
-            Op::SaveRestore => match fmu.serialize() {
-                Some(bytes) => fmu.restore(&bytes),
-                None => fmi3Status_fmi3Error,
-            },
+            Op::Reset => on_ok(abi3::fmi3Reset(i), || *time = 0.0),
+            Op::SaveRestore => save_restore(fmu),
             Op::EnterEventMode => abi3::fmi3EnterEventMode(i),
             Op::NewDiscreteStates => {
                 let mut flags = [false; 5];
@@ -319,35 +297,18 @@ struct Sequence {
 
 fuzz_target!(|s: Sequence| {
     let mut time = 0.0;
+    let ops = s.ops.into_iter().take(64);
     if s.fmi3 {
         let fmu = Fmi3::new(s.model_exchange, s.event_mode, s.early_return);
-        for op in s.ops.into_iter().take(64) {
-            let before = fmu.serialize();
+        for op in ops {
             // SAFETY: a live instance; `run3` passes valid arrays.
-            let status = unsafe { run3(&fmu, op, &mut time) };
-            assert!(legal3(status), "{op:?}: status {status}");
-            if status == fmi3Status_fmi3Error {
-                assert_eq!(
-                    fmu.serialize(),
-                    before,
-                    "{op:?} was refused but changed the instance"
-                );
-            }
+            checked(&fmu, op, || unsafe { run3(&fmu, op, &mut time) });
         }
     } else {
         let fmu = Fmi2::new(s.model_exchange);
-        for op in s.ops.into_iter().take(64) {
-            let before = fmu.serialize();
+        for op in ops {
             // SAFETY: a live instance; `run2` passes valid arrays.
-            let status = unsafe { run2(&fmu, op, &mut time) };
-            assert!(legal2(status), "{op:?}: status {status}");
-            if status == fmi2Status_fmi2Error {
-                assert_eq!(
-                    fmu.serialize(),
-                    before,
-                    "{op:?} was refused but changed the instance"
-                );
-            }
+            checked(&fmu, op, || unsafe { run2(&fmu, op, &mut time) });
         }
     }
 });

@@ -5,10 +5,11 @@
 //! finite states.
 #![no_main]
 
+use caster_wheel::fmu as abi;
+use caster_wheel::fmu::fmi3_exports as abi3;
 use caster_wheel::variables::{RealVar, LAST_VALUE_REFERENCE};
-use caster_wheel_fuzz::{body, legal2, legal3, sealed, Fmi2, Fmi3};
+use caster_wheel_fuzz::{body, checked, sealed, Fmi2, Fmi3, Fmu, OK};
 use fmi_sys::fmi2::*;
-use fmi_sys::fmi3::*;
 use libfuzzer_sys::fuzz_target;
 
 /// The bytes to deserialize, from the fuzzer's `data` and a valid state `template`, by `how`.
@@ -40,6 +41,24 @@ fn forge(how: u8, template: &[u8], data: &[u8]) -> Vec<u8> {
 
 const STATES: [u32; 3] = [RealVar::psi.vr(), RealVar::Omega.vr(), RealVar::qL.vr()];
 
+/// Restores `bytes` into `target` (checked: a legal status, a refusal changes nothing); then, if the state was
+/// accepted, one step (`step`, checked the same way) and a read of the states, which must be finite.
+fn restore_and_step<F: Fmu>(
+    target: &F,
+    bytes: &[u8],
+    step: impl FnOnce() -> u32,
+    read: impl FnOnce(&mut [f64; 3]) -> u32,
+) {
+    if checked(target, "restore", || target.restore(bytes)) != OK {
+        return;
+    }
+    checked(target, "the first step after a restore", step);
+    let mut x = [0.0; 3];
+    if read(&mut x) == OK {
+        assert!(x.iter().all(|v| v.is_finite()), "{x:?}");
+    }
+}
+
 fn fmi2(mode: u8, data: &[u8]) {
     let me = mode & 2 != 0;
     let steps = [0, 3, 50, 120][usize::from(mode >> 5 & 3)];
@@ -48,47 +67,21 @@ fn fmi2(mode: u8, data: &[u8]) {
         .expect("a started instance saves");
     let bytes = forge(mode >> 3, &template, data);
     let target = Fmi2::started(me, 7);
-    let before = target.serialize();
-    let status = target.restore(&bytes);
-    assert!(legal2(status), "status {status}");
-    if status != fmi2Status_fmi2OK {
-        assert_eq!(
-            target.serialize(),
-            before,
-            "a refused state changed the instance"
-        );
-        return;
-    }
+    let c = target.c;
     // SAFETY: a live instance; the outputs hold what the calls write.
-    unsafe {
+    let step = || unsafe {
         let mut t = f64::NAN;
-        let at = caster_wheel::fmu::fmi2GetRealStatus(
-            target.c,
-            fmi2StatusKind_fmi2LastSuccessfulTime,
-            &mut t,
-        );
-        let before = target.serialize();
-        let step = if me {
-            let mut dx = [0.0; 3];
-            caster_wheel::fmu::fmi2GetDerivatives(target.c, dx.as_mut_ptr(), 3)
+        abi::fmi2GetRealStatus(c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut t);
+        if me {
+            abi::fmi2GetDerivatives(c, [0.0; 3].as_mut_ptr(), 3)
         } else {
-            caster_wheel::fmu::fmi2DoStep(target.c, t, 0.01, 1)
-        };
-        assert!(legal2(at) && legal2(step), "{at} {step}");
-        if step == fmi2Status_fmi2Error {
-            assert_eq!(
-                target.serialize(),
-                before,
-                "a refused step changed the instance"
-            );
+            abi::fmi2DoStep(c, t, 0.01, 1)
         }
-        let mut x = [0.0; 3];
-        if caster_wheel::fmu::fmi2GetReal(target.c, STATES.as_ptr(), 3, x.as_mut_ptr())
-            == fmi2Status_fmi2OK
-        {
-            assert!(x.iter().all(|v| v.is_finite()), "{x:?}");
-        }
-    }
+    };
+    // SAFETY: as above.
+    let read =
+        |x: &mut [f64; 3]| unsafe { abi::fmi2GetReal(c, STATES.as_ptr(), 3, x.as_mut_ptr()) };
+    restore_and_step(&target, &bytes, step, read);
 }
 
 fn fmi3(mode: u8, data: &[u8]) {
@@ -102,64 +95,22 @@ fn fmi3(mode: u8, data: &[u8]) {
     // The target's own Event Mode from the data: a state of one with Event Mode must be refused by one without.
     let target_event_mode = data.last().is_some_and(|b| b & 1 != 0);
     let target = Fmi3::started(me, target_event_mode, 7);
-    let before = target.serialize();
-    let status = target.restore(&bytes);
-    assert!(legal3(status), "status {status}");
-    if status != fmi3Status_fmi3OK {
-        assert_eq!(
-            target.serialize(),
-            before,
-            "a refused state changed the instance"
-        );
-        return;
-    }
+    let i = target.instance;
     // SAFETY: a live instance; the outputs hold what the calls write.
-    unsafe {
-        let time = LAST_VALUE_REFERENCE + 1;
+    let step = || unsafe {
         let mut t = f64::NAN;
-        let read =
-            caster_wheel::fmu::fmi3_exports::fmi3GetFloat64(target.instance, &time, 1, &mut t, 1);
-        let before = target.serialize();
-        let step = if me {
-            let mut dx = [0.0; 3];
-            caster_wheel::fmu::fmi3_exports::fmi3GetContinuousStateDerivatives(
-                target.instance,
-                dx.as_mut_ptr(),
-                3,
-            )
+        abi3::fmi3GetFloat64(i, &(LAST_VALUE_REFERENCE + 1), 1, &mut t, 1);
+        if me {
+            abi3::fmi3GetContinuousStateDerivatives(i, [0.0; 3].as_mut_ptr(), 3)
         } else {
-            let (mut need, mut terminate, mut early, mut last) = (false, false, false, 0.0);
-            caster_wheel::fmu::fmi3_exports::fmi3DoStep(
-                target.instance,
-                t,
-                0.01,
-                true,
-                &mut need,
-                &mut terminate,
-                &mut early,
-                &mut last,
-            )
-        };
-        assert!(legal3(read) && legal3(step), "{read} {step}");
-        if step == fmi3Status_fmi3Error {
-            assert_eq!(
-                target.serialize(),
-                before,
-                "a refused step changed the instance"
-            );
+            target.step(t, 0.01).0
         }
-        let mut x = [0.0; 3];
-        if caster_wheel::fmu::fmi3_exports::fmi3GetFloat64(
-            target.instance,
-            STATES.as_ptr(),
-            3,
-            x.as_mut_ptr(),
-            3,
-        ) == fmi3Status_fmi3OK
-        {
-            assert!(x.iter().all(|v| v.is_finite()), "{x:?}");
-        }
-    }
+    };
+    // SAFETY: as above.
+    let read = |x: &mut [f64; 3]| unsafe {
+        abi3::fmi3GetFloat64(i, STATES.as_ptr(), 3, x.as_mut_ptr(), 3)
+    };
+    restore_and_step(&target, &bytes, step, read);
 }
 
 fuzz_target!(|data: &[u8]| {

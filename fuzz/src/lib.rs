@@ -11,27 +11,39 @@ use caster_wheel::variables::GUID;
 use fmi_sys::fmi2::*;
 use fmi_sys::fmi3::*;
 
-/// The statuses an FMI 2.0 function of this FMU may return: never fmi2Pending (no step runs asynchronously) and
-/// never fmi2Fatal (nothing corrupts the instance for good).
-pub fn legal2(status: fmi2Status) -> bool {
-    [
-        fmi2Status_fmi2OK,
-        fmi2Status_fmi2Warning,
-        fmi2Status_fmi2Discard,
-        fmi2Status_fmi2Error,
-    ]
-    .contains(&status)
+/// fmi2Status and fmi3Status share their codes for these.
+pub const OK: u32 = 0;
+pub const ERROR: u32 = 3;
+
+/// The statuses a function of this FMU may return, in either standard: OK, Warning, Discard, Error; never
+/// Pending (no step runs asynchronously) and never Fatal (nothing corrupts an instance for good).
+pub fn legal(status: u32) -> bool {
+    status <= ERROR
 }
 
-/// As [`legal2`], for FMI 3.0.
-pub fn legal3(status: fmi3Status) -> bool {
-    [
-        fmi3Status_fmi3OK,
-        fmi3Status_fmi3Warning,
-        fmi3Status_fmi3Discard,
-        fmi3Status_fmi3Error,
-    ]
-    .contains(&status)
+/// What the targets ask of an instance of either standard.
+pub trait Fmu {
+    /// The serialized FMU state, or None where the FMU refuses to take one.
+    fn serialize(&self) -> Option<Vec<u8>>;
+    /// Deserializes `bytes` and, where that succeeds, sets the state: the status of the first call that did not
+    /// return OK, or OK.
+    fn restore(&self, bytes: &[u8]) -> u32;
+}
+
+/// `call` on `fmu`, checked: its status is legal, and a refusal (Error) leaves the instance as its serialized
+/// state was.
+pub fn checked<F: Fmu>(fmu: &F, what: impl std::fmt::Debug, call: impl FnOnce() -> u32) -> u32 {
+    let before = fmu.serialize();
+    let status = call();
+    assert!(legal(status), "{what:?}: status {status}");
+    if status == ERROR {
+        assert_eq!(
+            fmu.serialize(),
+            before,
+            "{what:?} was refused but changed the instance"
+        );
+    }
+    status
 }
 
 /// An FMI 2.0 instance, freed on drop.
@@ -95,9 +107,10 @@ impl Fmi2 {
         }
         fmu
     }
+}
 
-    /// The serialized FMU state, or None where the FMU refuses to take one.
-    pub fn serialize(&self) -> Option<Vec<u8>> {
+impl Fmu for Fmi2 {
+    fn serialize(&self) -> Option<Vec<u8>> {
         let mut state: fmi2FMUstate = null_mut();
         // SAFETY: a live instance; the slots and the buffer are valid; the state is freed again.
         unsafe {
@@ -116,9 +129,7 @@ impl Fmi2 {
         }
     }
 
-    /// fmi2DeSerializeFMUstate and, where it accepts the bytes, fmi2SetFMUstate: the status of the first call that
-    /// did not return OK, or OK.
-    pub fn restore(&self, bytes: &[u8]) -> fmi2Status {
+    fn restore(&self, bytes: &[u8]) -> u32 {
         let mut state: fmi2FMUstate = null_mut();
         // SAFETY: a live instance; the bytes and the slot are valid; the state is freed again.
         unsafe {
@@ -234,17 +245,7 @@ impl Fmi3 {
             }
             let mut t = 0.0;
             for _ in 0..steps {
-                let (mut need, mut terminate, mut early, mut last) = (false, false, false, 0.0);
-                let status = abi3::fmi3DoStep(
-                    fmu.instance,
-                    t,
-                    0.01,
-                    true,
-                    &mut need,
-                    &mut terminate,
-                    &mut early,
-                    &mut last,
-                );
+                let (status, need, last) = fmu.step(t, 0.01);
                 assert_eq!(status, ok);
                 t = last;
                 if need {
@@ -263,8 +264,28 @@ impl Fmi3 {
         fmu
     }
 
-    /// The serialized FMU state, or None where the FMU refuses to take one.
-    pub fn serialize(&self) -> Option<Vec<u8>> {
+    /// One fmi3DoStep of `h` from `t`: its status, whether an event needs handling, and where the step ended.
+    pub fn step(&self, t: f64, h: f64) -> (u32, bool, f64) {
+        let (mut need, mut terminate, mut early, mut last) = (false, false, false, t);
+        // SAFETY: a live instance; the four outputs are valid locals.
+        let status = unsafe {
+            abi3::fmi3DoStep(
+                self.instance,
+                t,
+                h,
+                true,
+                &mut need,
+                &mut terminate,
+                &mut early,
+                &mut last,
+            )
+        };
+        (status, need, last)
+    }
+}
+
+impl Fmu for Fmi3 {
+    fn serialize(&self) -> Option<Vec<u8>> {
         let mut state: fmi3FMUState = null_mut();
         let ok = fmi3Status_fmi3OK;
         // SAFETY: a live instance; the slots and the buffer are valid; the state is freed again.
@@ -287,8 +308,7 @@ impl Fmi3 {
         }
     }
 
-    /// fmi3DeserializeFMUState and, where it accepts the bytes, fmi3SetFMUState.
-    pub fn restore(&self, bytes: &[u8]) -> fmi3Status {
+    fn restore(&self, bytes: &[u8]) -> u32 {
         let mut state: fmi3FMUState = null_mut();
         let ok = fmi3Status_fmi3OK;
         // SAFETY: a live instance; the bytes and the slot are valid; the state is freed again.
