@@ -1,4 +1,5 @@
-//! A towed caster wheel that shimmies, as an FMI 2.0 Co-Simulation FMU and as a Rust library.
+//! A towed caster wheel that shimmies, as an FMU (FMI 2.0 and FMI 3.0, Co-Simulation and Model Exchange) and as a Rust
+//! library.
 //!
 //! The model is the one-degree-of-freedom yaw model with a semi-stationary (stretched-string) tyre of the paper
 //! "Nonlinear analysis of a shimmying wheel with contact-force characteristics featuring higher-order

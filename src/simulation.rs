@@ -156,7 +156,6 @@ pub struct Simulation {
     dynamics: Dynamics,
     /// The carrier's motion at [`Simulation::inputs_at`] (the paper's model: [`Carrier::towed`]).
     carrier: Carrier,
-    /// How fast each input changes within a step (the master's input derivatives; zero: held).
     /// How fast each input changes within a step (the master's input derivatives); `None` while they are held,
     /// so that held inputs, the common case, cost no extrapolation.
     rate: Option<Carrier>,

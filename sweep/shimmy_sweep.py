@@ -25,7 +25,7 @@ import sys
 import tempfile
 import time
 
-# The settling rule (docs/analysis.md, "Shimmy maps").
+# The settling rule (docs/sweeps.md, "One run, and when it has settled").
 STEP = 0.01  # communication step, s: the extrema are refined by a parabola through three samples
 CHECK_EVERY = 100  # steps between checks of the rule
 T_MIN = 10.0  # s simulated before any verdict

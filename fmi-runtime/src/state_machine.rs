@@ -71,8 +71,7 @@ impl fmt::Display for ModelState {
     }
 }
 
-/// The exported functions whose legality depends on the state (`fmi2FreeInstance` is legal everywhere and the
-/// FMU-state and directional-derivative functions are refused as unsupported).
+/// The exported FMI 2.0 functions whose legality depends on the state (`fmi2FreeInstance` is legal everywhere).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Call {
     SetDebugLogging,
