@@ -83,11 +83,11 @@ impl EventOptions {
         u8::from(self.event_mode_used) | (u8::from(self.early_return_allowed) << 1)
     }
 
-    fn from_code(code: u8) -> Option<EventOptions> {
-        (code < 4).then_some(EventOptions {
+    fn from_code(code: u8) -> EventOptions {
+        EventOptions {
             event_mode_used: code & 1 != 0,
             early_return_allowed: code & 2 != 0,
-        })
+        }
     }
 }
 
@@ -736,16 +736,27 @@ impl<M: Model> Saved<M> {
         let code = field("the standard")?;
         let standard = Standard::from_code(code).ok_or_else(|| impossible("the standard", code))?;
         let code = field("the Co-Simulation options")?;
-        let options = EventOptions::from_code(code)
-            .filter(|o| {
-                *o == EventOptions::default()
-                    || (standard == Standard::Fmi3 && kind == FmuKind::CoSimulation)
-            })
-            .ok_or_else(|| impossible("the Co-Simulation options", code))?;
+        // Only an FMI 3.0 Co-Simulation instance has options; two flags.
+        let has_options = standard == Standard::Fmi3 && kind == FmuKind::CoSimulation;
+        if code > 3 || (code != 0 && !has_options) {
+            return Err(impossible("the Co-Simulation options", code));
+        }
+        let options = EventOptions::from_code(code);
+        let inconsistent =
+            |what: String| malformed(&format!("no instance can be in this state: {what}"));
+        let not_finite = || inconsistent("the experiment's times are not finite".to_owned());
         let start = r.f64("the start time").map_err(|e| malformed(&e))?;
+        if !start.is_finite() {
+            return Err(not_finite());
+        }
+        // Checked where it is read: a check of the Option afterwards compiles to a read of None's payload,
+        // which valgrind reports as a jump on an uninitialised value.
         let stop = match r.u8("the stop-time flag").map_err(|e| malformed(&e))? {
             0 => None,
-            1 => Some(r.f64("the stop time").map_err(|e| malformed(&e))?),
+            1 => match r.f64("the stop time").map_err(|e| malformed(&e))? {
+                stop if stop.is_finite() => Some(stop),
+                _ => return Err(not_finite()),
+            },
             v => {
                 return Err(malformed(&format!(
                     "the stop-time flag has the impossible value {v}"
@@ -758,17 +769,10 @@ impl<M: Model> Saved<M> {
             stop,
             tolerance,
         };
-        let inconsistent =
-            |what: String| malformed(&format!("no instance can be in this state: {what}"));
         if !reachable(kind, state, standard, options) {
             return Err(inconsistent(format!(
                 "a {kind:?} instance of {standard} ({options:?}) is never in state {state}"
             )));
-        }
-        if !start.is_finite() || stop.is_some_and(|s| !s.is_finite()) {
-            return Err(inconsistent(
-                "the experiment's times are not finite".to_owned(),
-            ));
         }
         if !(tolerance.is_finite() && tolerance > 0.0) {
             return Err(inconsistent(format!(

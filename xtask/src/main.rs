@@ -151,6 +151,7 @@ fn memcheck() -> Result<(), String> {
         "carrier",
         "strut_caster",
         "fmi3",
+        "model_structure",
     ]
     .map(|t| format!("--test={t}"));
     run(cargo()
