@@ -427,7 +427,7 @@ fn main() -> ExitCode {
                 Err("some requirements are absent: `cargo xtask setup` installs them".to_owned())
             }
         }
-        "setup" => setup::python_venv().map(|_| ()),
+        "setup" => setup::python_venv().and_then(|_| setup::system(setup::Stage::Cross)),
         _ => Err(
             "usage: cargo xtask <bundle|demo|test|platforms|memcheck|bench|analyse|cosim|sweep|fuzz|setup [--check]>"
                 .to_owned(),
