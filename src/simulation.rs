@@ -28,6 +28,8 @@ pub const REARM_DISTANCE: f64 = 1e-12;
 pub const CHATTER_SPACING: f64 = 1e-9;
 /// See [`CHATTER_SPACING`].
 pub const CHATTER_EVENTS: u32 = 16;
+/// The shortest internal step, relative to max(|t|, 1 s): below it the run stalls ([`SimError::Stalled`]).
+pub const MIN_STEP_IN_SECONDS: f64 = 16.0 * f64::EPSILON;
 
 /// Sub-intervals of each DOP853 step in which the switching functions are sampled, so that two crossings of one
 /// surface inside a single step (same sign at both ends) are not missed. A step cut short by a communication point
@@ -408,6 +410,14 @@ impl Simulation {
             }
             if let Some(exit) = self.domain_exit {
                 return Err(self.fail_at(exit));
+            }
+            // Steps this short on the model's time scale (seconds) mean a stiffness no explicit method can
+            // integrate: parameters far outside the physical (a cornering stiffness f1 of 1e297 N/m needs steps of
+            // about 1e-297 s, which a fuzzed FMU state held). The run stalls instead of taking them for ever.
+            let h = self.integrator.next_step_size();
+            if h > 0.0 && h < MIN_STEP_IN_SECONDS * self.integrator.t().abs().max(1.0) {
+                let time = self.integrator.t();
+                return Err(self.fail_at(SimError::Stalled { time, h }));
             }
             // Inputs set at this communication point will likely change again at the next: a DOP853 step past it
             // would be thrown away there, so a step that it cuts short is taken by the cheaper pair.
@@ -1047,6 +1057,26 @@ mod tests {
         // Further steps fail at the same point.
         let again = sim.advance_to(11.0, &mut |_| {}).unwrap_err();
         assert_eq!(again.last_time(), time);
+    }
+
+    #[test]
+    fn parameters_too_stiff_for_any_step_stall_instead_of_hanging() {
+        // f1 = 1e297 N/m passes the parameters' checks (finite, positive) but needs steps of about 1e-297 s.
+        let p = Parameters {
+            f1: 1e297,
+            ..Parameters::default()
+        };
+        assert!(p.validate().is_ok());
+        let mut sim = Simulation::new(p, 1.0, State::new(0.1, 0.0, 0.0), 0.0, 1e-9);
+        let err = sim.advance_to(0.01, &mut |_| {}).unwrap_err();
+        let SimError::Stalled { time, h } = err else {
+            panic!("{err}")
+        };
+        assert!(h < MIN_STEP_IN_SECONDS && time < 1e-9, "{err}");
+        assert!(err.to_string().contains("stalled"), "{err}");
+        // The default run never comes near the floor.
+        let (sim, _) = run(1.0, State::new(0.01, 0.0, 0.0), 40.0, 1e-12);
+        assert!(sim.time() == 40.0);
     }
 
     #[test]
