@@ -30,6 +30,9 @@ pub const CHATTER_SPACING: f64 = 1e-9;
 pub const CHATTER_EVENTS: u32 = 16;
 /// The shortest internal step, relative to max(|t|, 1 s): below it the run stalls ([`SimError::Stalled`]).
 pub const MIN_STEP_IN_SECONDS: f64 = 16.0 * f64::EPSILON;
+/// The most internal steps one call may take, per simulated second (at least one second's worth): beyond it the
+/// run stalls ([`SimError::Stalled`]).
+pub const MAX_STEPS_PER_SECOND: f64 = 100_000.0;
 
 /// Sub-intervals of each DOP853 step in which the switching functions are sampled, so that two crossings of one
 /// surface inside a single step (same sign at both ends) are not missed. A step cut short by a communication point
@@ -114,9 +117,12 @@ impl fmt::Display for SimError {
                  (finite-time blow-up when qL*Omega > V*cos(psi))",
                 state[0], state[1]
             ),
-            SimError::Stalled { time, h } => {
-                write!(f, "the integrator stalled at t = {time}: step size {h:e} s underflows")
-            }
+            SimError::Stalled { time, h } => write!(
+                f,
+                "the integrator stalled at t = {time}: steps of {h:e} s cannot reach the end of the communication \
+                 step (the step size underflows, or the parameters make the model stiffer than an explicit method \
+                 can follow)"
+            ),
             SimError::RollingBackwards { time, u, .. } => write!(
                 f,
                 "the wheel's rolling speed u = V cos(psi) + V_y sin(psi) falls to {u:e} m/s at t = {time}: it would roll \
@@ -400,7 +406,18 @@ impl Simulation {
                 return Ok(Some(self.stop_at(event)));
             }
         }
+        let budget =
+            (MAX_STEPS_PER_SECOND * (target - self.time).max(1.0)).min(u64::MAX as f64) as u64;
+        let mut steps = 0u64;
         while self.integrator.t() < target {
+            // Like CVODE's mxstep: more internal steps than any physical run needs (measured: about 22 a second
+            // at the default tolerance) mean parameters that make the model too stiff to integrate, and the call
+            // ends instead of running for hours.
+            steps += 1;
+            if steps > budget {
+                let (time, h) = (self.integrator.t(), self.integrator.next_step_size());
+                return Err(self.fail_at(SimError::Stalled { time, h }));
+            }
             // Crossings in a row, each within CHATTER_SPACING of the one before: the solution chatters on the
             // switching surfaces (Zeno-like), and stepping on would take ever more events for ever less time.
             if self.chatter.1 > CHATTER_EVENTS {
@@ -1074,7 +1091,16 @@ mod tests {
         };
         assert!(h < MIN_STEP_IN_SECONDS && time < 1e-9, "{err}");
         assert!(err.to_string().contains("stalled"), "{err}");
-        // The default run never comes near the floor.
+        // A stiffness whose steps stay above the floor but need far more of them than any physical run ends at
+        // the step budget.
+        let stiff = Parameters {
+            f1: 1e16,
+            ..Parameters::default()
+        };
+        let mut sim = Simulation::new(stiff, 1.0, State::new(0.1, 0.0, 0.0), 0.0, 1e-9);
+        let err = sim.advance_to(0.01, &mut |_| {}).unwrap_err();
+        assert!(matches!(err, SimError::Stalled { .. }), "{err}");
+        // The default run never comes near the floor or the budget.
         let (sim, _) = run(1.0, State::new(0.01, 0.0, 0.0), 40.0, 1e-12);
         assert!(sim.time() == 40.0);
     }

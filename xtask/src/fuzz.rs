@@ -23,8 +23,9 @@ pub const TARGETS: [&str; 3] = ["fmu_state", "call_sequence", "model_description
 /// The cargo-fuzz release that `cargo install` brings when the machine has none.
 const CARGO_FUZZ: &str = "0.13.2";
 
-/// An input that runs longer than this (s) is reported as a hang.
-const TIMEOUT: u32 = 10;
+/// An input that runs longer than this (s) is reported as a hang. A call sequence may hold a dozen DoSteps that each
+/// end at the FMU's step budget (half a second each under AddressSanitizer).
+const TIMEOUT: u32 = 30;
 
 /// `cargo` of the nightly toolchain, through rustup, without the stable toolchain's variables that the outer cargo
 /// set for xtask.
