@@ -406,15 +406,17 @@ impl Simulation {
                 return Ok(Some(self.stop_at(event)));
             }
         }
-        let budget =
-            (MAX_STEPS_PER_SECOND * (target - self.time).max(1.0)).min(u64::MAX as f64) as u64;
+        let start = self.time;
         let mut steps = 0u64;
         while self.integrator.t() < target {
             // Like CVODE's mxstep: more internal steps than any physical run needs (measured: about 22 a second
             // at the default tolerance) mean parameters that make the model too stiff to integrate, and the call
             // ends instead of running for hours.
             steps += 1;
-            if steps > budget {
+            // The budget is at least a second's worth; only past that is it worked out (not on every call).
+            if steps > MAX_STEPS_PER_SECOND as u64
+                && steps as f64 > MAX_STEPS_PER_SECOND * (target - start).max(1.0)
+            {
                 let (time, h) = (self.integrator.t(), self.integrator.next_step_size());
                 return Err(self.fail_at(SimError::Stalled { time, h }));
             }
