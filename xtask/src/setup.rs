@@ -58,7 +58,7 @@ struct Requirement {
 }
 
 /// Everything the project installs with apt, in one place.
-const REQUIREMENTS: [Requirement; 13] = [
+const REQUIREMENTS: [Requirement; 14] = [
     Requirement {
         package: "libclang-dev",
         purpose: "libclang, which fmi-sys's bindgen loads to read the FMI headers",
@@ -109,9 +109,15 @@ const REQUIREMENTS: [Requirement; 13] = [
     },
     Requirement {
         package: "libc6-dev-arm64-cross",
-        purpose: "the aarch64 C library to link and run against",
+        purpose: "the aarch64 C library's startup files and linker script, which the link loads",
         stage: Stage::Cross,
-        proof: Proof::File("/usr/aarch64-linux-gnu/lib/libc.so.6"),
+        proof: Proof::File("/usr/aarch64-linux-gnu/lib/crt1.o"),
+    },
+    Requirement {
+        package: "libclang-common-14-dev",
+        purpose: "clang's own headers (stddef.h), which bindgen needs to read the FMI headers for Windows",
+        stage: Stage::Cross,
+        proof: Proof::Command(&["sh", "-c", "ls /usr/lib/llvm-*/lib/clang/*/include/stddef.h"]),
     },
     Requirement {
         package: "wine64",
