@@ -453,8 +453,8 @@ fn co_simulation_event_indicators_are_the_switching_functions_of_the_current_sta
         request_return: false,
     });
     fmu.init(&[(RealVar::psi, 0.1)], 10.0);
+    let declared = fmi3_support::declared_variables();
     let value = |name: &str| {
-        let declared = fmi3_support::declared_variables();
         let v = declared.iter().find(|v| v.name == name).unwrap();
         fmu.get(&[v.vr])[0]
     };

@@ -174,13 +174,7 @@ fn test() -> Result<(), String> {
     lint()?;
     run(cargo().args(["test", "--quiet", "--workspace", "--release"]))?;
     memcheck()?;
-    let xml =
-        std::fs::read_to_string(root().join("modelDescription.xml")).map_err(|e| e.to_string())?;
-    platforms::test(
-        &cross::ALL,
-        &fmu,
-        &docs::ModelDescription::parse(&xml)?.guid,
-    )?;
+    platforms::test(&cross::ALL, &fmu)?;
     fuzz::in_tests(FUZZ_SECONDS)?;
     // The main job doubles as the native reference the fmpy tests compare with, and the own master's run of the
     // coupled system as the one the libcosim tests compare with.
@@ -381,10 +375,7 @@ fn analyse() -> Result<(), String> {
 fn test_platforms() -> Result<(), String> {
     setup::system(setup::Stage::Cross)?;
     let fmu = bundle::bundle_for(&cross::ALL)?.remove(0);
-    let xml =
-        std::fs::read_to_string(root().join("modelDescription.xml")).map_err(|e| e.to_string())?;
-    let guid = docs::ModelDescription::parse(&xml)?.guid;
-    platforms::test(&cross::ALL, &fmu, &guid)
+    platforms::test(&cross::ALL, &fmu)
 }
 
 /// `cargo xtask bundle [--platforms all|NAME,...]`.

@@ -324,8 +324,11 @@ fn harness(platform: &Platform, fmu: &Path) -> Result<(), String> {
 }
 
 /// Everything above, for `platforms` (the host's first) and the caster wheel's archive `fmu`.
-pub fn test(platforms: &[Platform], fmu: &Path, guid: &str) -> Result<(), String> {
+pub fn test(platforms: &[Platform], fmu: &Path) -> Result<(), String> {
     assert_eq!(platforms[0], LINUX64);
+    let xml = root().join("modelDescription.xml");
+    let xml = std::fs::read_to_string(&xml).map_err(|e| format!("{}: {e}", xml.display()))?;
+    let guid = &crate::docs::ModelDescription::parse(&xml)?.guid;
     if platforms.contains(&WIN64) {
         check_imports()?;
         wine_prefix()?;
