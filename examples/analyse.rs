@@ -310,7 +310,7 @@ fn main() -> Result<(), String> {
         let mut sim = caster_wheel::simulation::Simulation::new(p, v, exact.start, 0.0, 1e-10);
         let (mut op, mut oo) = (Vec::new(), Vec::new());
         for i in 1..=400 {
-            sim.advance_to(exact.period * i as f64 / 400.0, &mut |_| {})
+            sim.advance_to(exact.period * i as f64 / 400.0, |_| false)
                 .map_err(|e| e.to_string())?;
             op.push(sim.state()[PSI]);
             oo.push(sim.state()[OMEGA]);

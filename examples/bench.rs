@@ -137,7 +137,7 @@ fn fmu_run(import: &Fmi2Import, speed: f64, comm: f64, tol: f64) -> (State, u64,
 fn rlib_run(speed: f64, comm: f64, tol: f64) -> (State, u64, u64) {
     let mut sim = Simulation::new(Parameters::default(), speed, start_state(), 0.0, tol);
     for t in comm_points(comm).into_iter().skip(1) {
-        sim.advance_to(t, &mut |_| {}).unwrap();
+        sim.advance_to(t, |_| false).unwrap();
         black_box(sim.outputs());
     }
     (*sim.state(), sim.stats().rhs_evals, sim.event_count())

@@ -108,7 +108,7 @@ fn rlib_run(case: Case, tol: f64) -> Vec<State> {
         if let Some((speed, rate)) = case.inputs.at(t) {
             sim.set_carrier(Carrier::towed(speed), Carrier::towed(rate));
         }
-        sim.advance_to((k + 1) as f64 * case.step, &mut |_| {})
+        sim.advance_to((k + 1) as f64 * case.step, |_| false)
             .unwrap();
         states.push(*sim.state());
     }

@@ -99,8 +99,9 @@ enum Rule {
 }
 
 impl Parameters {
-    /// The names of the parameters, in the order of Table 1.
-    pub const NAMES: [&'static str; 15] = [
+    /// The names of the parameters in Table 1's order, as [`ParameterError`] names them (modelDescription.xml
+    /// names them alike).
+    const NAMES: [&'static str; 15] = [
         "m", "J_C", "k_t", "d_t", "a", "sigma", "f1", "f2", "f3", "m1", "m2", "m3", "m4", "l",
         "l_C",
     ];
@@ -211,31 +212,27 @@ impl Parameters {
         ((self.f3 * q - self.f2) * q + self.f1) * q
     }
 
-    /// The value of a parameter by its name, `None` for a name that is not a parameter.
-    pub fn get(&self, name: &str) -> Option<f64> {
-        self.table().find(|(n, _, _)| *n == name).map(|(_, x, _)| x)
+    /// The parameters in Table 1's order (m, J_C, k_t, d_t, a, σ, f1, f2, f3, m1–m4, l, l_C): how they are
+    /// persisted.
+    pub fn to_array(&self) -> [f64; 15] {
+        let mut copy = *self;
+        copy.fields().map(|v| *v)
     }
 
-    /// Sets a parameter by its name; returns false for a name that is not a parameter. Does not validate: the
-    /// set is validated as a whole when it is used.
-    pub fn set(&mut self, name: &str, value: f64) -> bool {
-        let index = Self::NAMES.iter().position(|n| *n == name);
-        match index {
-            Some(i) => {
-                *self.fields()[i] = value;
-                true
-            }
-            None => false,
+    /// The parameters from [`Parameters::to_array`]'s order. Does not validate.
+    pub fn from_array(values: [f64; 15]) -> Parameters {
+        let mut p = Parameters::default();
+        for (field, value) in p.fields().into_iter().zip(values) {
+            *field = value;
         }
+        p
     }
 
     /// Checks one value against the rules with every other parameter at its default (used when it is set, to
-    /// name the culprit early).
-    pub fn check_one(name: &str, value: f64) -> Result<(), ParameterError> {
+    /// name the culprit early): `set` changes the one parameter.
+    pub fn check_one(set: impl FnOnce(&mut Parameters)) -> Result<(), ParameterError> {
         let mut p = Parameters::default();
-        if !p.set(name, value) {
-            return Ok(());
-        }
+        set(&mut p);
         p.validate()
     }
 }
@@ -283,25 +280,36 @@ mod tests {
 
     #[test]
     fn each_rule_names_the_parameter_and_value() {
-        for (var, bad) in [
-            ("m", 0.0),
-            ("m", -1.0),
-            ("sigma", f64::NAN),
-            ("d_t", -0.1),
-            ("m4", f64::INFINITY),
-            ("l", f64::NEG_INFINITY),
+        type Set = fn(&mut Parameters, f64);
+        let (m, sigma, d_t, m4, l): (Set, Set, Set, Set, Set) = (
+            |p, x| p.m = x,
+            |p, x| p.sigma = x,
+            |p, x| p.d_t = x,
+            |p, x| p.m4 = x,
+            |p, x| p.l = x,
+        );
+        for (var, set, bad) in [
+            ("m", m, 0.0),
+            ("m", m, -1.0),
+            ("sigma", sigma, f64::NAN),
+            ("d_t", d_t, -0.1),
+            ("m4", m4, f64::INFINITY),
+            ("l", l, f64::NEG_INFINITY),
         ] {
-            let err = Parameters::check_one(var, bad).unwrap_err();
+            let err = Parameters::check_one(|p| set(p, bad)).unwrap_err();
             assert_eq!(err.name, var);
             assert!(err.value.to_bits() == bad.to_bits());
             assert!(err.to_string().contains(var));
         }
         // Zero is legal where the rule is >= 0, and any finite caster length is.
-        for (var, ok) in [("k_t", 0.0), ("m2", 0.0), ("l", -0.2)] {
-            Parameters::check_one(var, ok).unwrap();
-        }
+        Parameters::check_one(|p| p.k_t = 0.0).unwrap();
+        Parameters::check_one(|p| p.m2 = 0.0).unwrap();
+        Parameters::check_one(|p| p.l = -0.2).unwrap();
         // J_C + m l_C^2 overflows for a huge l_C.
-        assert_eq!(Parameters::check_one("l_C", 1e200).unwrap_err().name, "l_C");
+        assert_eq!(
+            Parameters::check_one(|p| p.l_c = 1e200).unwrap_err().name,
+            "l_C"
+        );
     }
 
     #[test]
@@ -313,6 +321,6 @@ mod tests {
         assert!(e.rule.contains("q_crit"), "{e}");
         p.f2 = 3.0 * p.f3 * 2e-9;
         assert_eq!(p.validate(), Ok(()));
-        assert!(Parameters::check_one("f3", 1e30).is_err());
+        assert!(Parameters::check_one(|p| p.f3 = 1e30).is_err());
     }
 }

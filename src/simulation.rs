@@ -1,7 +1,7 @@
 //! A simulation of the caster wheel in time: the DOP853 integrator driven across the tyre's switching surfaces,
 //! with each crossing located on the dense output and the integration restarted on the other side.
 //!
-//! This is the model-side half of Co-Simulation: `fmi2DoStep` is [`Simulation::advance_to`]. The internal step
+//! This is the model-side half of Co-Simulation: `fmi2DoStep` and `fmi3DoStep` are [`Simulation::advance_to`]. The internal step
 //! sequence does not depend on the communication points: a target inside the current step is served from the
 //! dense output, and integration restarts only at events and when the towing speed changes.
 
@@ -373,29 +373,16 @@ impl Simulation {
             .loads(self.state_region, &self.carrier(), &self.state)
     }
 
-    /// Integrates to `target` (≥ the communication time), calling `on_event` for every located crossing, and
-    /// makes `target` the communication time. On error the communication time and state are the last valid ones.
-    pub fn advance_to(
+    /// Integrates to `target` (≥ the communication time) and makes it the communication time, calling `stop`
+    /// for every located crossing: `stop` returning true returns there (FMI 3.0's early return). Stopped, the
+    /// communication time is the crossing's and the state is continuous there, but [`Simulation::region`] and
+    /// the outputs still belong to the region before it (the left limit) until [`Simulation::complete_event`];
+    /// the integrator already goes on in the new region. Returns the crossing stopped at, if any. On error the
+    /// communication time and state are the last valid ones.
+    pub fn advance_to<S: FnMut(&Event) -> bool>(
         &mut self,
         target: f64,
-        on_event: &mut dyn FnMut(&Event),
-    ) -> Result<(), SimError> {
-        self.advance_until(target, &mut |event| {
-            on_event(event);
-            false
-        })
-        .map(|_| ())
-    }
-
-    /// [`Simulation::advance_to`], where `stop` decides at each located crossing whether to return there (FMI 3.0's
-    /// early return). Stopped, the communication time is the crossing's and the state is continuous there, but
-    /// [`Simulation::region`] and the outputs still belong to the region before it (the left limit) until
-    /// [`Simulation::complete_event`]; the integrator already goes on in the new region. Returns the crossing
-    /// stopped at, if any.
-    pub fn advance_until(
-        &mut self,
-        target: f64,
-        stop: &mut dyn FnMut(&Event) -> bool,
+        mut stop: S,
     ) -> Result<Option<Event>, SimError> {
         let mut near = self
             .replaced
@@ -484,7 +471,7 @@ impl Simulation {
                 .dense()
                 .expect("an accepted step has a dense output");
             let event = self.settle(&dense, EVENT_SAMPLES);
-            if let Some(event) = self.report(event, target, stop) {
+            if let Some(event) = self.report(event, target, &mut stop) {
                 return Ok(Some(event));
             }
         }
@@ -505,11 +492,11 @@ impl Simulation {
 
     /// A crossing just located: deferred when it lies past `target`, else offered to `stop`; returns it when the
     /// step stops there.
-    fn report(
+    fn report<S: FnMut(&Event) -> bool>(
         &mut self,
         event: Option<Event>,
         target: f64,
-        stop: &mut dyn FnMut(&Event) -> bool,
+        stop: &mut S,
     ) -> Option<Event> {
         let event = event?;
         if event.time > target {
@@ -992,7 +979,11 @@ mod tests {
     fn run(speed: f64, x0: State, t_end: f64, tol: f64) -> (Simulation, Vec<Event>) {
         let mut sim = Simulation::new(Parameters::default(), speed, x0, 0.0, tol);
         let mut events = Vec::new();
-        sim.advance_to(t_end, &mut |e| events.push(*e)).unwrap();
+        sim.advance_to(t_end, |e| {
+            events.push(*e);
+            false
+        })
+        .unwrap();
         (sim, events)
     }
 
@@ -1059,7 +1050,7 @@ mod tests {
             0.0,
             1e-9,
         );
-        let err = sim.advance_to(10.0, &mut |_| {}).unwrap_err();
+        let err = sim.advance_to(10.0, |_| false).unwrap_err();
         let SimError::LeftDomain {
             time,
             state,
@@ -1074,7 +1065,7 @@ mod tests {
         assert!((state[QL].abs() - ql_limit).abs() < 1e-6 * ql_limit);
         assert!(state[PSI].is_finite() && state[OMEGA].is_finite());
         // Further steps fail at the same point.
-        let again = sim.advance_to(11.0, &mut |_| {}).unwrap_err();
+        let again = sim.advance_to(11.0, |_| false).unwrap_err();
         assert_eq!(again.last_time(), time);
     }
 
@@ -1087,7 +1078,7 @@ mod tests {
         };
         assert!(p.validate().is_ok());
         let mut sim = Simulation::new(p, 1.0, State::new(0.1, 0.0, 0.0), 0.0, 1e-9);
-        let err = sim.advance_to(0.01, &mut |_| {}).unwrap_err();
+        let err = sim.advance_to(0.01, |_| false).unwrap_err();
         let SimError::Stalled { time, h } = err else {
             panic!("{err}")
         };
@@ -1100,7 +1091,7 @@ mod tests {
             ..Parameters::default()
         };
         let mut sim = Simulation::new(stiff, 1.0, State::new(0.1, 0.0, 0.0), 0.0, 1e-9);
-        let err = sim.advance_to(0.01, &mut |_| {}).unwrap_err();
+        let err = sim.advance_to(0.01, |_| false).unwrap_err();
         assert!(matches!(err, SimError::Stalled { .. }), "{err}");
         // The default run never comes near the floor or the budget.
         let (sim, _) = run(1.0, State::new(0.01, 0.0, 0.0), 40.0, 1e-12);
@@ -1116,7 +1107,7 @@ mod tests {
             0.0,
             1e-9,
         );
-        let err = sim.advance_to(10.0, &mut |_| {}).unwrap_err();
+        let err = sim.advance_to(10.0, |_| false).unwrap_err();
         let SimError::RollingBackwards { time, state, u } = err else {
             panic!("{err}")
         };
@@ -1138,7 +1129,7 @@ mod tests {
             0.0,
             1e-9,
         );
-        reversed.advance_to(1.0, &mut |_| {}).unwrap();
+        reversed.advance_to(1.0, |_| false).unwrap();
     }
 
     /// A step of length h in which the yaw swings out and back: ψ(t) = base + 0.2 sin(π t / h), towed straight
@@ -1202,7 +1193,7 @@ mod tests {
         let (mut stops, mut deferred, mut k) = (Vec::new(), 0, 1);
         while cut.time() < 3.0 {
             let target = (k as f64 * 1e-3).min(3.0);
-            match cut.advance_until(target, &mut |_| true).unwrap() {
+            match cut.advance_to(target, |_| true).unwrap() {
                 Some(e) => {
                     assert_eq!(cut.time(), e.time);
                     assert_eq!(
@@ -1237,7 +1228,7 @@ mod tests {
         let mut t = 0.0;
         for i in 0..10_000 {
             t = (i + 1) as f64 * 1e-3;
-            cut.advance_to(t, &mut |_| {}).unwrap();
+            cut.advance_to(t, |_| false).unwrap();
         }
         assert_eq!(t, 10.0);
         assert_eq!(one.stats(), cut.stats());
@@ -1253,7 +1244,7 @@ mod tests {
             0.0,
             1e-9,
         );
-        sim.advance_to(0.3, &mut |_| {}).unwrap();
+        sim.advance_to(0.3, |_| false).unwrap();
         assert_eq!(sim.check_restored(), Ok(()));
         let mut w = Writer::new();
         sim.save(&mut w);
@@ -1267,7 +1258,12 @@ mod tests {
         // Run anyway: the event search chatters between the surfaces, and the guard ends it.
         let mut copy = forged.clone();
         let mut events = 0;
-        let err = forged.advance_to(0.35, &mut |_| events += 1).unwrap_err();
+        let err = forged
+            .advance_to(0.35, |_| {
+                events += 1;
+                false
+            })
+            .unwrap_err();
         assert!(matches!(err, SimError::Chattering { .. }), "{err}");
         assert!(events <= CHATTER_EVENTS as usize + 3, "{events} events");
         assert!(forged.state().iter().all(|x| x.is_finite()));
@@ -1275,7 +1271,7 @@ mod tests {
         let mut calls = 0;
         let err = loop {
             calls += 1;
-            match copy.advance_until(0.35, &mut |_| true) {
+            match copy.advance_to(0.35, |_| true) {
                 Ok(Some(_)) => assert!(copy.complete_event()),
                 Ok(None) => panic!("the forged run reached its end"),
                 Err(e) => break e,

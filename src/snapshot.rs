@@ -272,16 +272,16 @@ impl Persist for Carrier {
 
 impl Persist for Parameters {
     fn save(&self, w: &mut Writer) {
-        for name in Parameters::NAMES {
-            w.put_f64(self.get(name).expect("a parameter"));
+        for value in self.to_array() {
+            w.put_f64(value);
         }
     }
     fn load(r: &mut Reader) -> Result<Parameters, SnapshotError> {
-        let mut p = Parameters::default();
-        for name in Parameters::NAMES {
-            p.set(name, r.f64("a parameter")?);
+        let mut values = [0.0; 15];
+        for value in &mut values {
+            *value = r.f64("a parameter")?;
         }
-        Ok(p)
+        Ok(Parameters::from_array(values))
     }
 }
 

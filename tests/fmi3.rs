@@ -9,13 +9,12 @@ mod support;
 use std::ffi::{c_char, CStr, CString};
 use std::ptr::{null, null_mut};
 
-use caster_wheel::variables::{RealVar, GUID, LAST_VALUE_REFERENCE};
+use caster_wheel::variables::{RealVar, DESCRIPTION, GUID, TIME_VR};
 use fmi3_support::{lib, log_message, restore, serialize, CsOptions, Environment, Fmu, OK};
 use fmi_sys::fmi3::*;
 use support::{Options, Steps};
 const ERROR: fmi3Status = fmi3Status_fmi3Error;
 const DISCARD: fmi3Status = fmi3Status_fmi3Discard;
-const TIME_VR: u32 = LAST_VALUE_REFERENCE + 1;
 
 const START: [(RealVar, f64); 1] = [(RealVar::psi, 0.1)];
 const STOP: f64 = 4.0;
@@ -369,7 +368,7 @@ fn model_exchange_matches_the_fmi2_interfaces_indicators_and_adjoint_derivatives
         OK
     );
     let by_vr: Vec<u32> = (0..nz as u32)
-        .map(|i| LAST_VALUE_REFERENCE + 2 + i)
+        .map(|i| DESCRIPTION.event_indicator_vr(i as usize))
         .collect();
     assert_eq!(fmu.get(&by_vr), z);
 

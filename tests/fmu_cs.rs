@@ -130,7 +130,7 @@ fn results_do_not_depend_on_how_the_run_is_cut_into_communication_steps() {
     );
     let tol = state_tolerance();
     for (t, row) in run.time.iter().zip(&run.values).skip(1) {
-        sim.advance_to(*t, &mut |_| {}).unwrap();
+        sim.advance_to(*t, |_| false).unwrap();
         for i in 0..3 {
             assert!(
                 (row[i] - sim.state()[i]).abs() <= 1e-3 * tol[i],
@@ -154,8 +154,11 @@ fn the_fmu_equals_the_rust_library_called_directly() {
     );
     let mut events = 0;
     for (k, row) in traj.values.iter().enumerate().skip(1) {
-        sim.advance_to(k as f64 * 1e-3, &mut |_| events += 1)
-            .unwrap();
+        sim.advance_to(k as f64 * 1e-3, |_| {
+            events += 1;
+            false
+        })
+        .unwrap();
         let x = sim.state();
         let (f, m, alpha) = sim.outputs();
         let want = [x[0], x[1], x[2], f, m, alpha];

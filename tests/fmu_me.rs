@@ -127,8 +127,11 @@ fn an_rk4_importer_with_event_location_matches_co_simulation() {
         1e-11,
     );
     let mut events = Vec::new();
-    sim.advance_to(t_end, &mut |e| events.push((e.time, e.to.code())))
-        .unwrap();
+    sim.advance_to(t_end, |e| {
+        events.push((e.time, e.to.code()));
+        false
+    })
+    .unwrap();
     assert_eq!(events.len(), 23);
     assert_eq!(changes.len(), events.len());
     let mut worst_time: f64 = 0.0;
@@ -217,8 +220,11 @@ fn a_product_test_importer_from_the_default_start_sees_the_region_changes_of_co_
         1e-11,
     );
     let mut located = Vec::new();
-    sim.advance_to(t_end, &mut |e| located.push((e.time, e.to.code())))
-        .unwrap();
+    sim.advance_to(t_end, |e| {
+        located.push((e.time, e.to.code()));
+        false
+    })
+    .unwrap();
     assert_eq!(located.len(), 23);
     let regions = |v: &[(f64, i32)]| v.iter().map(|e| e.1).collect::<Vec<_>>();
     assert_eq!(regions(&seen), regions(&located));

@@ -235,7 +235,7 @@ fn after_a_blow_up_set_fmu_state_lets_the_master_continue() {
         0.0,
         caster_wheel::variables::DEFAULT_TOLERANCE,
     );
-    let err = sim.advance_to(5.0, &mut |_| {}).unwrap_err();
+    let err = sim.advance_to(5.0, |_| false).unwrap_err();
     assert_eq!(err.last_time(), last);
     assert_eq!(sim.time(), last);
     assert_eq!(

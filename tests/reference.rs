@@ -34,7 +34,11 @@ fn rhs(r: i32, x: [f64; 3]) -> [f64; 3] {
 fn dop853_with_events_agrees_with_an_independent_extrapolated_rk4_over_10_s() {
     let mut sim = Simulation::new(Parameters::default(), V, State::from(X0), 0.0, 1e-12);
     let mut events = Vec::new();
-    sim.advance_to(10.0, &mut |e| events.push(*e)).unwrap();
+    sim.advance_to(10.0, |e| {
+        events.push(*e);
+        false
+    })
+    .unwrap();
     let (y_end, crossings) = reference(10.0, 2e-4);
 
     assert_eq!(crossings.len(), 23);
@@ -131,7 +135,7 @@ fn inputs_changed_at_every_step_agree_with_the_independent_reference_restarted_a
             let rate = if ramp { rate } else { 0.0 };
             let carrier = |v: f64| caster_wheel::dynamics::Carrier::towed(v);
             sim.set_carrier(carrier(v), carrier(rate));
-            sim.advance_to(t_next, &mut |_| {}).unwrap();
+            sim.advance_to(t_next, |_| false).unwrap();
             reference.across(
                 (t, t_next),
                 comm / 8.0,

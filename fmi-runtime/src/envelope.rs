@@ -62,11 +62,11 @@ fn version<M: Model>() -> u64 {
 
 /// `body` in the envelope of model `M`.
 pub fn seal<M: Model>(body: &[u8]) -> Vec<u8> {
-    let mut bytes = Vec::with_capacity(48 + M::GUID.len() + body.len());
+    let mut bytes = Vec::with_capacity(48 + M::DESCRIPTION.guid.len() + body.len());
     bytes.extend_from_slice(&M::STATE_MAGIC);
     bytes.extend_from_slice(&version::<M>().to_le_bytes());
-    bytes.extend_from_slice(&(M::GUID.len() as u64).to_le_bytes());
-    bytes.extend_from_slice(M::GUID.as_bytes());
+    bytes.extend_from_slice(&(M::DESCRIPTION.guid.len() as u64).to_le_bytes());
+    bytes.extend_from_slice(M::DESCRIPTION.guid.as_bytes());
     bytes.extend_from_slice(&(body.len() as u64).to_le_bytes());
     bytes.extend_from_slice(body);
     let sum = fnv1a(&bytes);
@@ -127,7 +127,7 @@ pub fn open<M: Model>(bytes: &[u8]) -> Result<&[u8], String> {
     if r.take(8, "the magic number").map_err(truncated)? != M::STATE_MAGIC {
         return Err(format!(
             "the bytes are not a {} FMU state (wrong magic number)",
-            M::MODEL_IDENTIFIER
+            M::DESCRIPTION.model_identifier
         ));
     }
     let found = r.u64("the format version").map_err(truncated)?;
@@ -139,11 +139,11 @@ pub fn open<M: Model>(bytes: &[u8]) -> Result<&[u8], String> {
     }
     let guid_len = r.u64("the GUID length").map_err(truncated)?;
     let guid = r.take(guid_len, "the GUID").map_err(truncated)?;
-    if guid != M::GUID.as_bytes() {
+    if guid != M::DESCRIPTION.guid.as_bytes() {
         return Err(format!(
             "the FMU state belongs to the model with GUID {:?}; this FMU is {}",
             String::from_utf8_lossy(guid),
-            M::GUID
+            M::DESCRIPTION.guid
         ));
     }
     let body_len = r.u64("the body length").map_err(truncated)?;

@@ -4,6 +4,7 @@
 #![allow(clippy::missing_safety_doc)]
 
 use std::ffi::{c_char, c_uint, c_void, CStr};
+use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use crate::envelope::Handle;
 use crate::instance::Saved;
@@ -44,6 +45,49 @@ const _: () = {
     assert!(fmi2Status_fmi2Error == 3 && fmi3Status_fmi3Error == 3);
     assert!(fmi2Status_fmi2Fatal == 4 && fmi3Status_fmi3Fatal == 4);
 };
+
+/// What an importer's handle points to, as both front ends' entry guard sees it: a state machine that allows
+/// or refuses each call, a logger, and a poisoned state after a caught panic.
+pub trait Guarded {
+    /// The calls of the standard's state machine.
+    type Call: Copy;
+    /// Refuses `call` where the state machine does not allow it.
+    fn allow(&mut self, call: Self::Call) -> Result<(), Problem>;
+    /// The C function's name, for log lines.
+    fn name(call: Self::Call) -> &'static str;
+    /// The importer's logger.
+    fn logger(&self) -> &Logger;
+    /// Puts the instance in the error state after a panic in `name`, and says so.
+    fn poison(&mut self, name: &str, panic_message: &str) -> Problem;
+}
+
+/// The one entry guard of every instance function of both standards: runs `body` on the `T` behind `handle`
+/// once its state machine allows `call`, inside `catch_unwind` (no panic crosses the C boundary), and turns the
+/// outcome into a status and a log line. NULL is an error.
+#[inline]
+pub unsafe fn guard<T: Guarded>(
+    handle: *mut c_void,
+    call: T::Call,
+    body: impl FnOnce(&mut T) -> Result<(), Problem>,
+) -> c_uint {
+    if handle.is_null() {
+        return 3;
+    }
+    // SAFETY: a non-NULL handle is a live `Box<T>` from this front end's instantiate (the importer's contract),
+    // and the standard forbids calling one instance from two threads at once, so this is the only reference.
+    let target = unsafe { &mut *(handle as *mut T) };
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
+        let result = target.allow(call).and_then(|()| body(target));
+        report(target.logger(), || T::name(call), result)
+    }));
+    outcome.unwrap_or_else(|payload| {
+        let problem = target.poison(T::name(call), &panic_text(&*payload));
+        catch_unwind(AssertUnwindSafe(|| {
+            report(target.logger(), || T::name(call), Err(problem))
+        }))
+        .unwrap_or(3)
+    })
+}
 
 /// The text of a caught panic.
 pub fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {

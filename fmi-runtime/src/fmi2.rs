@@ -15,14 +15,46 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use fmi_sys::fmi2::*;
 
 use crate::ffi::{
-    deserialize, free_state, handle, input, output, panic_text, report, serialize, serialized_size,
-    store, text,
+    deserialize, free_state, guard, handle, input, output, serialize, serialized_size, store, text,
+    Guarded,
 };
-use crate::instance::{EventOptions, Instance, StatusKind};
+use crate::instance::{Dialect, EventOptions, Instance, Standard, StatusKind};
 use crate::logger::{Category, Logger};
-use crate::model::Model;
+use crate::model::{Fmu, Model};
 use crate::problem::Problem;
 use crate::state_machine::{Call, FmuKind};
+
+/// The FMI 2.0 words of the shared instance's messages.
+pub static DIALECT: Dialect = Dialect {
+    standard: Standard::Fmi2,
+    do_step: "fmi2DoStep",
+    reset: "fmi2Reset",
+    stop_time_from: "fmi2SetupExperiment",
+    last_successful_time: "fmi2LastSuccessfulTime",
+    terminated: "fmi2Terminated",
+    state_name: |s| s.to_string(),
+    state_prefix: "state ",
+    token: "fmuGUID",
+    model_exchange_refused:
+        "fmuType = fmi2ModelExchange refused: this FMU offers Co-Simulation only",
+};
+
+impl<M: Model> Guarded for Instance<M> {
+    type Call = Call;
+    #[inline]
+    fn allow(&mut self, call: Call) -> Result<(), Problem> {
+        self.check(call)
+    }
+    fn name(call: Call) -> &'static str {
+        call.name()
+    }
+    fn logger(&self) -> &Logger {
+        Instance::logger(self)
+    }
+    fn poison(&mut self, name: &str, panic_message: &str) -> Problem {
+        Instance::poison(self, name, panic_message)
+    }
+}
 
 /// Runs `body` on the instance behind `c` once the state machine allows `call`, and reports the outcome.
 #[inline]
@@ -31,23 +63,8 @@ unsafe fn with_instance<M: Model>(
     call: Call,
     body: impl FnOnce(&mut Instance<M>) -> Result<(), Problem>,
 ) -> fmi2Status {
-    if c.is_null() {
-        return fmi2Status_fmi2Error;
-    }
-    // SAFETY: a non-NULL component is a live `Box<Instance>` from fmi2Instantiate (the importer's contract), and
-    // the standard forbids calling one instance from two threads at once, so this is the only reference.
-    let inst = unsafe { &mut *(c as *mut Instance<M>) };
-    let outcome = catch_unwind(AssertUnwindSafe(|| {
-        let result = inst.check(call).and_then(|()| body(inst));
-        report(inst.logger(), || call.name(), result)
-    }));
-    outcome.unwrap_or_else(|payload| {
-        let problem = inst.poison(call.name(), &panic_text(&*payload));
-        catch_unwind(AssertUnwindSafe(|| {
-            report(inst.logger(), || call.name(), Err(problem))
-        }))
-        .unwrap_or(fmi2Status_fmi2Error)
-    })
+    // SAFETY: `c` is NULL or a live instance of ours (the importer's contract).
+    unsafe { guard::<Instance<M>>(c, call, body) }
 }
 
 fn status_kind(kind: fmi2StatusKind) -> Result<StatusKind, Problem> {
@@ -71,7 +88,7 @@ pub fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()
 }
 
-pub unsafe fn fmi2Instantiate<M: Model + Clone>(
+pub unsafe fn fmi2Instantiate<M: Fmu>(
     instanceName: fmi2String,
     fmuType: fmi2Type,
     fmuGUID: fmi2String,
@@ -84,7 +101,7 @@ pub unsafe fn fmi2Instantiate<M: Model + Clone>(
         if functions.is_null() {
             eprintln!(
                 "{}: fmi2Instantiate: functions is NULL; no instance created",
-                M::MODEL_IDENTIFIER
+                M::DESCRIPTION.model_identifier
             );
             return std::ptr::null_mut();
         }
@@ -122,40 +139,15 @@ fn instantiate<M: Model>(
     guid: Option<String>,
     resources: Option<String>,
 ) -> Result<Instance<M>, (Logger, String)> {
-    if name.as_deref().is_none_or(str::is_empty) {
-        return Err((logger, "instanceName is NULL or empty".to_owned()));
-    }
     #[allow(non_upper_case_globals)]
     let kind = match fmu_type {
-        fmi2Type_fmi2CoSimulation => FmuKind::CoSimulation,
-        fmi2Type_fmi2ModelExchange if M::MODEL_EXCHANGE => FmuKind::ModelExchange,
-        fmi2Type_fmi2ModelExchange => {
-            return Err((
-                logger,
-                "fmuType = fmi2ModelExchange refused: this FMU offers Co-Simulation only"
-                    .to_owned(),
-            ))
-        }
-        other => {
-            return Err((
-                logger,
-                format!(
-                    "fmuType = {other} refused: it is neither Model Exchange nor Co-Simulation"
-                ),
-            ))
-        }
+        fmi2Type_fmi2CoSimulation => Ok(FmuKind::CoSimulation),
+        fmi2Type_fmi2ModelExchange => Ok(FmuKind::ModelExchange),
+        other => Err(format!(
+            "fmuType = {other} refused: it is neither Model Exchange nor Co-Simulation"
+        )),
     };
-    if guid.as_deref() != Some(M::GUID) {
-        return Err((
-            logger,
-            format!(
-                "fmuGUID = {:?} does not match this binary's {}: the modelDescription.xml belongs to another build",
-                guid.unwrap_or_default(),
-                M::GUID
-            ),
-        ));
-    }
-    let resource_dir = match resources
+    let resource_dir = |logger: &Logger| match resources
         .as_deref()
         .map(crate::resource::directory_from_uri)
     {
@@ -169,7 +161,7 @@ fn instantiate<M: Model>(
         }
         None => None,
     };
-    let instance = Instance::new(logger, kind, resource_dir);
+    let instance = Instance::create(&DIALECT, logger, name, kind, guid, resource_dir)?;
     instance.trace(|| {
         format!(
             "fmi2Instantiate: {} instance created (resources: {:?})",
@@ -183,7 +175,7 @@ fn instantiate<M: Model>(
     Ok(instance)
 }
 
-pub unsafe fn fmi2FreeInstance<M: Model + Clone>(c: fmi2Component) {
+pub unsafe fn fmi2FreeInstance<M: Fmu>(c: fmi2Component) {
     if c.is_null() {
         return;
     }
@@ -193,7 +185,7 @@ pub unsafe fn fmi2FreeInstance<M: Model + Clone>(c: fmi2Component) {
     let _ = catch_unwind(AssertUnwindSafe(move || drop(instance)));
 }
 
-pub unsafe fn fmi2SetDebugLogging<M: Model + Clone>(
+pub unsafe fn fmi2SetDebugLogging<M: Fmu>(
     c: fmi2Component,
     loggingOn: fmi2Boolean,
     nCategories: usize,
@@ -216,7 +208,7 @@ pub unsafe fn fmi2SetDebugLogging<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2SetupExperiment<M: Model + Clone>(
+pub unsafe fn fmi2SetupExperiment<M: Fmu>(
     c: fmi2Component,
     toleranceDefined: fmi2Boolean,
     tolerance: fmi2Real,
@@ -234,7 +226,7 @@ pub unsafe fn fmi2SetupExperiment<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2EnterInitializationMode<M: Model + Clone>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2EnterInitializationMode<M: Fmu>(c: fmi2Component) -> fmi2Status {
     // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
     unsafe {
         with_instance::<M>(
@@ -245,7 +237,7 @@ pub unsafe fn fmi2EnterInitializationMode<M: Model + Clone>(c: fmi2Component) ->
     }
 }
 
-pub unsafe fn fmi2ExitInitializationMode<M: Model + Clone>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2ExitInitializationMode<M: Fmu>(c: fmi2Component) -> fmi2Status {
     // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
     unsafe {
         with_instance::<M>(
@@ -256,17 +248,17 @@ pub unsafe fn fmi2ExitInitializationMode<M: Model + Clone>(c: fmi2Component) -> 
     }
 }
 
-pub unsafe fn fmi2Terminate<M: Model + Clone>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2Terminate<M: Fmu>(c: fmi2Component) -> fmi2Status {
     // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
     unsafe { with_instance::<M>(c, Call::Terminate, Instance::<M>::terminate) }
 }
 
-pub unsafe fn fmi2Reset<M: Model + Clone>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2Reset<M: Fmu>(c: fmi2Component) -> fmi2Status {
     // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
     unsafe { with_instance::<M>(c, Call::Reset, Instance::<M>::reset) }
 }
 
-pub unsafe fn fmi2GetReal<M: Model + Clone>(
+pub unsafe fn fmi2GetReal<M: Fmu>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -280,7 +272,7 @@ pub unsafe fn fmi2GetReal<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2GetInteger<M: Model + Clone>(
+pub unsafe fn fmi2GetInteger<M: Fmu>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -294,7 +286,7 @@ pub unsafe fn fmi2GetInteger<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2GetBoolean<M: Model + Clone>(
+pub unsafe fn fmi2GetBoolean<M: Fmu>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -308,7 +300,7 @@ pub unsafe fn fmi2GetBoolean<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2GetString<M: Model + Clone>(
+pub unsafe fn fmi2GetString<M: Fmu>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -322,7 +314,7 @@ pub unsafe fn fmi2GetString<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2SetReal<M: Model + Clone>(
+pub unsafe fn fmi2SetReal<M: Fmu>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -336,7 +328,7 @@ pub unsafe fn fmi2SetReal<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2SetInteger<M: Model + Clone>(
+pub unsafe fn fmi2SetInteger<M: Fmu>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -350,7 +342,7 @@ pub unsafe fn fmi2SetInteger<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2SetBoolean<M: Model + Clone>(
+pub unsafe fn fmi2SetBoolean<M: Fmu>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -364,7 +356,7 @@ pub unsafe fn fmi2SetBoolean<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2SetString<M: Model + Clone>(
+pub unsafe fn fmi2SetString<M: Fmu>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -378,10 +370,7 @@ pub unsafe fn fmi2SetString<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2GetFMUstate<M: Model + Clone>(
-    c: fmi2Component,
-    FMUstate: *mut fmi2FMUstate,
-) -> fmi2Status {
+pub unsafe fn fmi2GetFMUstate<M: Fmu>(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
     // SAFETY: `FMUstate` points to one writable handle slot (the importer's contract).
     unsafe {
         with_instance::<M>(c, Call::GetFMUstate, |inst| {
@@ -390,10 +379,7 @@ pub unsafe fn fmi2GetFMUstate<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2SetFMUstate<M: Model + Clone>(
-    c: fmi2Component,
-    FMUstate: fmi2FMUstate,
-) -> fmi2Status {
+pub unsafe fn fmi2SetFMUstate<M: Fmu>(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
     // SAFETY: `FMUstate` is a handle of ours (the importer's contract; checked by its tag).
     unsafe {
         with_instance::<M>(c, Call::SetFMUstate, |inst| {
@@ -402,7 +388,7 @@ pub unsafe fn fmi2SetFMUstate<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2FreeFMUstate<M: Model + Clone>(
+pub unsafe fn fmi2FreeFMUstate<M: Fmu>(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
@@ -410,7 +396,7 @@ pub unsafe fn fmi2FreeFMUstate<M: Model + Clone>(
     unsafe { with_instance::<M>(c, Call::FreeFMUstate, |_| free_state::<M>(FMUstate)) }
 }
 
-pub unsafe fn fmi2SerializedFMUstateSize<M: Model + Clone>(
+pub unsafe fn fmi2SerializedFMUstateSize<M: Fmu>(
     c: fmi2Component,
     FMUstate: fmi2FMUstate,
     size: *mut usize,
@@ -423,7 +409,7 @@ pub unsafe fn fmi2SerializedFMUstateSize<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2SerializeFMUstate<M: Model + Clone>(
+pub unsafe fn fmi2SerializeFMUstate<M: Fmu>(
     c: fmi2Component,
     FMUstate: fmi2FMUstate,
     serializedState: *mut fmi2Byte,
@@ -442,7 +428,7 @@ pub unsafe fn fmi2SerializeFMUstate<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2DeSerializeFMUstate<M: Model + Clone>(
+pub unsafe fn fmi2DeSerializeFMUstate<M: Fmu>(
     c: fmi2Component,
     serializedState: *const fmi2Byte,
     size: usize,
@@ -458,7 +444,7 @@ pub unsafe fn fmi2DeSerializeFMUstate<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2GetDirectionalDerivative<M: Model + Clone>(
+pub unsafe fn fmi2GetDirectionalDerivative<M: Fmu>(
     c: fmi2Component,
     vUnknown_ref: *const fmi2ValueReference,
     nUnknown: usize,
@@ -482,12 +468,12 @@ pub unsafe fn fmi2GetDirectionalDerivative<M: Model + Clone>(
 
 // ---- Model Exchange functions (FMI 2.0 §3.2) ----
 
-pub unsafe fn fmi2EnterEventMode<M: Model + Clone>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2EnterEventMode<M: Fmu>(c: fmi2Component) -> fmi2Status {
     // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
     unsafe { with_instance::<M>(c, Call::EnterEventMode, Instance::<M>::enter_event_mode) }
 }
 
-pub unsafe fn fmi2NewDiscreteStates<M: Model + Clone>(
+pub unsafe fn fmi2NewDiscreteStates<M: Fmu>(
     c: fmi2Component,
     eventInfo: *mut fmi2EventInfo,
 ) -> fmi2Status {
@@ -509,7 +495,7 @@ pub unsafe fn fmi2NewDiscreteStates<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2EnterContinuousTimeMode<M: Model + Clone>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2EnterContinuousTimeMode<M: Fmu>(c: fmi2Component) -> fmi2Status {
     // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
     unsafe {
         with_instance::<M>(
@@ -520,7 +506,7 @@ pub unsafe fn fmi2EnterContinuousTimeMode<M: Model + Clone>(c: fmi2Component) ->
     }
 }
 
-pub unsafe fn fmi2CompletedIntegratorStep<M: Model + Clone>(
+pub unsafe fn fmi2CompletedIntegratorStep<M: Fmu>(
     c: fmi2Component,
     _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
     enterEventMode: *mut fmi2Boolean,
@@ -538,12 +524,12 @@ pub unsafe fn fmi2CompletedIntegratorStep<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2SetTime<M: Model + Clone>(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+pub unsafe fn fmi2SetTime<M: Fmu>(c: fmi2Component, time: fmi2Real) -> fmi2Status {
     // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
     unsafe { with_instance::<M>(c, Call::SetTime, |inst| inst.set_time(time)) }
 }
 
-pub unsafe fn fmi2SetContinuousStates<M: Model + Clone>(
+pub unsafe fn fmi2SetContinuousStates<M: Fmu>(
     c: fmi2Component,
     x: *const fmi2Real,
     nx: usize,
@@ -556,7 +542,7 @@ pub unsafe fn fmi2SetContinuousStates<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2GetDerivatives<M: Model + Clone>(
+pub unsafe fn fmi2GetDerivatives<M: Fmu>(
     c: fmi2Component,
     derivatives: *mut fmi2Real,
     nx: usize,
@@ -569,7 +555,7 @@ pub unsafe fn fmi2GetDerivatives<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2GetEventIndicators<M: Model + Clone>(
+pub unsafe fn fmi2GetEventIndicators<M: Fmu>(
     c: fmi2Component,
     eventIndicators: *mut fmi2Real,
     ni: usize,
@@ -582,7 +568,7 @@ pub unsafe fn fmi2GetEventIndicators<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2GetContinuousStates<M: Model + Clone>(
+pub unsafe fn fmi2GetContinuousStates<M: Fmu>(
     c: fmi2Component,
     x: *mut fmi2Real,
     nx: usize,
@@ -595,7 +581,7 @@ pub unsafe fn fmi2GetContinuousStates<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2GetNominalsOfContinuousStates<M: Model + Clone>(
+pub unsafe fn fmi2GetNominalsOfContinuousStates<M: Fmu>(
     c: fmi2Component,
     x_nominal: *mut fmi2Real,
     nx: usize,
@@ -610,7 +596,7 @@ pub unsafe fn fmi2GetNominalsOfContinuousStates<M: Model + Clone>(
 
 // ---- Co-Simulation functions (FMI 2.0 §4.2) ----
 
-pub unsafe fn fmi2SetRealInputDerivatives<M: Model + Clone>(
+pub unsafe fn fmi2SetRealInputDerivatives<M: Fmu>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -629,7 +615,7 @@ pub unsafe fn fmi2SetRealInputDerivatives<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2GetRealOutputDerivatives<M: Model + Clone>(
+pub unsafe fn fmi2GetRealOutputDerivatives<M: Fmu>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -648,7 +634,7 @@ pub unsafe fn fmi2GetRealOutputDerivatives<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2DoStep<M: Model + Clone>(
+pub unsafe fn fmi2DoStep<M: Fmu>(
     c: fmi2Component,
     currentCommunicationPoint: fmi2Real,
     communicationStepSize: fmi2Real,
@@ -657,17 +643,19 @@ pub unsafe fn fmi2DoStep<M: Model + Clone>(
     // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
     unsafe {
         with_instance::<M>(c, Call::DoStep, |inst| {
-            inst.do_step(currentCommunicationPoint, communicationStepSize)
+            // FMI 2.0 has no early return: every event is handled inside the step.
+            inst.do_step(currentCommunicationPoint, communicationStepSize, |_| false)
+                .map(|_| ())
         })
     }
 }
 
-pub unsafe fn fmi2CancelStep<M: Model + Clone>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2CancelStep<M: Fmu>(c: fmi2Component) -> fmi2Status {
     // SAFETY: `c` is NULL or an instance of ours (the importer's contract).
     unsafe { with_instance::<M>(c, Call::CancelStep, |_| Ok(())) }
 }
 
-pub unsafe fn fmi2GetStatus<M: Model + Clone>(
+pub unsafe fn fmi2GetStatus<M: Fmu>(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2Status,
@@ -684,7 +672,7 @@ pub unsafe fn fmi2GetStatus<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2GetRealStatus<M: Model + Clone>(
+pub unsafe fn fmi2GetRealStatus<M: Fmu>(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2Real,
@@ -699,7 +687,7 @@ pub unsafe fn fmi2GetRealStatus<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2GetIntegerStatus<M: Model + Clone>(
+pub unsafe fn fmi2GetIntegerStatus<M: Fmu>(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2Integer,
@@ -716,7 +704,7 @@ pub unsafe fn fmi2GetIntegerStatus<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2GetBooleanStatus<M: Model + Clone>(
+pub unsafe fn fmi2GetBooleanStatus<M: Fmu>(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2Boolean,
@@ -731,7 +719,7 @@ pub unsafe fn fmi2GetBooleanStatus<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi2GetStringStatus<M: Model + Clone>(
+pub unsafe fn fmi2GetStringStatus<M: Fmu>(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2String,
@@ -749,7 +737,7 @@ pub unsafe fn fmi2GetStringStatus<M: Model + Clone>(
 }
 
 /// Exports every FMI 2.0 function, unmangled, for the model type `$model` (an implementation of
-/// [`Model`](crate::Model)): one invocation per FMU crate, at its root. Each export is checked at compile time
+/// [`Fmu`](crate::model::Fmu)): one invocation per FMU crate, at its root. Each export is checked at compile time
 /// against its type in the official headers (through fmi-sys).
 #[macro_export]
 macro_rules! export_fmi2 {
@@ -762,532 +750,77 @@ macro_rules! export_fmi2 {
         pub extern "C" fn fmi2GetVersion() -> *const ::std::ffi::c_char {
             $crate::fmi2::fmi2GetVersion()
         }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2Instantiate(
-            instanceName: $crate::sys::fmi2String,
-            fmuType: $crate::sys::fmi2Type,
-            fmuGUID: $crate::sys::fmi2String,
-            fmuResourceLocation: $crate::sys::fmi2String,
-            functions: *const $crate::sys::fmi2CallbackFunctions,
-            _visible: $crate::sys::fmi2Boolean,
-            loggingOn: $crate::sys::fmi2Boolean,
-        ) -> $crate::sys::fmi2Component {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe {
-                $crate::fmi2::fmi2Instantiate::<$model>(
-                    instanceName,
-                    fmuType,
-                    fmuGUID,
-                    fmuResourceLocation,
-                    functions,
-                    _visible,
-                    loggingOn,
-                )
-            }
+        const _: $crate::sys::fmi2GetTypesPlatformTYPE = Some(fmi2GetTypesPlatform);
+        const _: $crate::sys::fmi2GetVersionTYPE = Some(fmi2GetVersion);
+        $crate::__fmi2_exports! { $model;
+            fmi2Instantiate, fmi2InstantiateTYPE (instanceName: fmi2String, fmuType: fmi2Type, fmuGUID: fmi2String, fmuResourceLocation: fmi2String, functions: *const fmi2CallbackFunctions, _visible: fmi2Boolean, loggingOn: fmi2Boolean) -> fmi2Component;
+            fmi2FreeInstance, fmi2FreeInstanceTYPE (c: fmi2Component) -> ();
+            fmi2SetDebugLogging, fmi2SetDebugLoggingTYPE (c: fmi2Component, loggingOn: fmi2Boolean, nCategories: usize, categories: *const fmi2String) -> fmi2Status;
+            fmi2SetupExperiment, fmi2SetupExperimentTYPE (c: fmi2Component, toleranceDefined: fmi2Boolean, tolerance: fmi2Real, startTime: fmi2Real, stopTimeDefined: fmi2Boolean, stopTime: fmi2Real) -> fmi2Status;
+            fmi2EnterInitializationMode, fmi2EnterInitializationModeTYPE (c: fmi2Component) -> fmi2Status;
+            fmi2ExitInitializationMode, fmi2ExitInitializationModeTYPE (c: fmi2Component) -> fmi2Status;
+            fmi2Terminate, fmi2TerminateTYPE (c: fmi2Component) -> fmi2Status;
+            fmi2Reset, fmi2ResetTYPE (c: fmi2Component) -> fmi2Status;
+            fmi2GetReal, fmi2GetRealTYPE (c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Real) -> fmi2Status;
+            fmi2GetInteger, fmi2GetIntegerTYPE (c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Integer) -> fmi2Status;
+            fmi2GetBoolean, fmi2GetBooleanTYPE (c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, _value: *mut fmi2Boolean) -> fmi2Status;
+            fmi2GetString, fmi2GetStringTYPE (c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, _value: *mut fmi2String) -> fmi2Status;
+            fmi2SetReal, fmi2SetRealTYPE (c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Real) -> fmi2Status;
+            fmi2SetInteger, fmi2SetIntegerTYPE (c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Integer) -> fmi2Status;
+            fmi2SetBoolean, fmi2SetBooleanTYPE (c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, _value: *const fmi2Boolean) -> fmi2Status;
+            fmi2SetString, fmi2SetStringTYPE (c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, _value: *const fmi2String) -> fmi2Status;
+            fmi2GetFMUstate, fmi2GetFMUstateTYPE (c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status;
+            fmi2SetFMUstate, fmi2SetFMUstateTYPE (c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status;
+            fmi2FreeFMUstate, fmi2FreeFMUstateTYPE (c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status;
+            fmi2SerializedFMUstateSize, fmi2SerializedFMUstateSizeTYPE (c: fmi2Component, FMUstate: fmi2FMUstate, size: *mut usize) -> fmi2Status;
+            fmi2SerializeFMUstate, fmi2SerializeFMUstateTYPE (c: fmi2Component, FMUstate: fmi2FMUstate, serializedState: *mut fmi2Byte, size: usize) -> fmi2Status;
+            fmi2DeSerializeFMUstate, fmi2DeSerializeFMUstateTYPE (c: fmi2Component, serializedState: *const fmi2Byte, size: usize, FMUstate: *mut fmi2FMUstate) -> fmi2Status;
+            fmi2GetDirectionalDerivative, fmi2GetDirectionalDerivativeTYPE (c: fmi2Component, vUnknown_ref: *const fmi2ValueReference, nUnknown: usize, vKnown_ref: *const fmi2ValueReference, nKnown: usize, dvKnown: *const fmi2Real, dvUnknown: *mut fmi2Real) -> fmi2Status;
+            fmi2EnterEventMode, fmi2EnterEventModeTYPE (c: fmi2Component) -> fmi2Status;
+            fmi2NewDiscreteStates, fmi2NewDiscreteStatesTYPE (c: fmi2Component, eventInfo: *mut fmi2EventInfo) -> fmi2Status;
+            fmi2EnterContinuousTimeMode, fmi2EnterContinuousTimeModeTYPE (c: fmi2Component) -> fmi2Status;
+            fmi2CompletedIntegratorStep, fmi2CompletedIntegratorStepTYPE (c: fmi2Component, _noSetFMUStatePriorToCurrentPoint: fmi2Boolean, enterEventMode: *mut fmi2Boolean, terminateSimulation: *mut fmi2Boolean) -> fmi2Status;
+            fmi2SetTime, fmi2SetTimeTYPE (c: fmi2Component, time: fmi2Real) -> fmi2Status;
+            fmi2SetContinuousStates, fmi2SetContinuousStatesTYPE (c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status;
+            fmi2GetDerivatives, fmi2GetDerivativesTYPE (c: fmi2Component, derivatives: *mut fmi2Real, nx: usize) -> fmi2Status;
+            fmi2GetEventIndicators, fmi2GetEventIndicatorsTYPE (c: fmi2Component, eventIndicators: *mut fmi2Real, ni: usize) -> fmi2Status;
+            fmi2GetContinuousStates, fmi2GetContinuousStatesTYPE (c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status;
+            fmi2GetNominalsOfContinuousStates, fmi2GetNominalsOfContinuousStatesTYPE (c: fmi2Component, x_nominal: *mut fmi2Real, nx: usize) -> fmi2Status;
+            fmi2SetRealInputDerivatives, fmi2SetRealInputDerivativesTYPE (c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, order: *const fmi2Integer, value: *const fmi2Real) -> fmi2Status;
+            fmi2GetRealOutputDerivatives, fmi2GetRealOutputDerivativesTYPE (c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, order: *const fmi2Integer, value: *mut fmi2Real) -> fmi2Status;
+            fmi2DoStep, fmi2DoStepTYPE (c: fmi2Component, currentCommunicationPoint: fmi2Real, communicationStepSize: fmi2Real, _noSetFMUStatePriorToCurrentPoint: fmi2Boolean) -> fmi2Status;
+            fmi2CancelStep, fmi2CancelStepTYPE (c: fmi2Component) -> fmi2Status;
+            fmi2GetStatus, fmi2GetStatusTYPE (c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status;
+            fmi2GetRealStatus, fmi2GetRealStatusTYPE (c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status;
+            fmi2GetIntegerStatus, fmi2GetIntegerStatusTYPE (c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Integer) -> fmi2Status;
+            fmi2GetBooleanStatus, fmi2GetBooleanStatusTYPE (c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status;
+            fmi2GetStringStatus, fmi2GetStringStatusTYPE (c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status;
         }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2FreeInstance(c: $crate::sys::fmi2Component) {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2FreeInstance::<$model>(c) }
+    };
+}
+
+/// The body of [`export_fmi2!`]: one unmangled wrapper per signature, and a constant that holds it as the
+/// header's function type, so a signature that drifts from the standard's fails to compile.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi2_exports {
+    ($model:ty; $($name:ident, $ty:ident ($($arg:ident: $argty:ty),*) -> $ret:ty;)*) => {
+        /// The model type the FMI 2.0 exports are for (named here, where the invocation's paths resolve).
+        type Fmi2Model = $model;
+
+        /// The unmangled FMI 2.0 exports.
+        #[allow(non_snake_case, clippy::too_many_arguments, clippy::missing_safety_doc, clippy::unused_unit)]
+        pub mod fmi2_exports {
+            use $crate::sys::*;
+            $(
+                #[no_mangle]
+                pub unsafe extern "C" fn $name($($arg: $argty),*) -> $ret {
+                    // SAFETY: the importer's contract, passed on unchanged.
+                    unsafe { $crate::fmi2::$name::<super::Fmi2Model>($($arg),*) }
+                }
+                const _: $ty = Some($name);
+            )*
         }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2SetDebugLogging(
-            c: $crate::sys::fmi2Component,
-            loggingOn: $crate::sys::fmi2Boolean,
-            nCategories: usize,
-            categories: *const $crate::sys::fmi2String,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe {
-                $crate::fmi2::fmi2SetDebugLogging::<$model>(c, loggingOn, nCategories, categories)
-            }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2SetupExperiment(
-            c: $crate::sys::fmi2Component,
-            toleranceDefined: $crate::sys::fmi2Boolean,
-            tolerance: $crate::sys::fmi2Real,
-            startTime: $crate::sys::fmi2Real,
-            stopTimeDefined: $crate::sys::fmi2Boolean,
-            stopTime: $crate::sys::fmi2Real,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe {
-                $crate::fmi2::fmi2SetupExperiment::<$model>(
-                    c,
-                    toleranceDefined,
-                    tolerance,
-                    startTime,
-                    stopTimeDefined,
-                    stopTime,
-                )
-            }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2EnterInitializationMode(
-            c: $crate::sys::fmi2Component,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2EnterInitializationMode::<$model>(c) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2ExitInitializationMode(
-            c: $crate::sys::fmi2Component,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2ExitInitializationMode::<$model>(c) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2Terminate(
-            c: $crate::sys::fmi2Component,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2Terminate::<$model>(c) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2Reset(
-            c: $crate::sys::fmi2Component,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2Reset::<$model>(c) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2GetReal(
-            c: $crate::sys::fmi2Component,
-            vr: *const $crate::sys::fmi2ValueReference,
-            nvr: usize,
-            value: *mut $crate::sys::fmi2Real,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2GetReal::<$model>(c, vr, nvr, value) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2GetInteger(
-            c: $crate::sys::fmi2Component,
-            vr: *const $crate::sys::fmi2ValueReference,
-            nvr: usize,
-            value: *mut $crate::sys::fmi2Integer,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2GetInteger::<$model>(c, vr, nvr, value) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2GetBoolean(
-            c: $crate::sys::fmi2Component,
-            vr: *const $crate::sys::fmi2ValueReference,
-            nvr: usize,
-            _value: *mut $crate::sys::fmi2Boolean,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2GetBoolean::<$model>(c, vr, nvr, _value) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2GetString(
-            c: $crate::sys::fmi2Component,
-            vr: *const $crate::sys::fmi2ValueReference,
-            nvr: usize,
-            _value: *mut $crate::sys::fmi2String,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2GetString::<$model>(c, vr, nvr, _value) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2SetReal(
-            c: $crate::sys::fmi2Component,
-            vr: *const $crate::sys::fmi2ValueReference,
-            nvr: usize,
-            value: *const $crate::sys::fmi2Real,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2SetReal::<$model>(c, vr, nvr, value) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2SetInteger(
-            c: $crate::sys::fmi2Component,
-            vr: *const $crate::sys::fmi2ValueReference,
-            nvr: usize,
-            value: *const $crate::sys::fmi2Integer,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2SetInteger::<$model>(c, vr, nvr, value) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2SetBoolean(
-            c: $crate::sys::fmi2Component,
-            vr: *const $crate::sys::fmi2ValueReference,
-            nvr: usize,
-            _value: *const $crate::sys::fmi2Boolean,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2SetBoolean::<$model>(c, vr, nvr, _value) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2SetString(
-            c: $crate::sys::fmi2Component,
-            vr: *const $crate::sys::fmi2ValueReference,
-            nvr: usize,
-            _value: *const $crate::sys::fmi2String,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2SetString::<$model>(c, vr, nvr, _value) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2GetFMUstate(
-            c: $crate::sys::fmi2Component,
-            FMUstate: *mut $crate::sys::fmi2FMUstate,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2GetFMUstate::<$model>(c, FMUstate) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2SetFMUstate(
-            c: $crate::sys::fmi2Component,
-            FMUstate: $crate::sys::fmi2FMUstate,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2SetFMUstate::<$model>(c, FMUstate) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2FreeFMUstate(
-            c: $crate::sys::fmi2Component,
-            FMUstate: *mut $crate::sys::fmi2FMUstate,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2FreeFMUstate::<$model>(c, FMUstate) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
-            c: $crate::sys::fmi2Component,
-            FMUstate: $crate::sys::fmi2FMUstate,
-            size: *mut usize,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2SerializedFMUstateSize::<$model>(c, FMUstate, size) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2SerializeFMUstate(
-            c: $crate::sys::fmi2Component,
-            FMUstate: $crate::sys::fmi2FMUstate,
-            serializedState: *mut $crate::sys::fmi2Byte,
-            size: usize,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe {
-                $crate::fmi2::fmi2SerializeFMUstate::<$model>(c, FMUstate, serializedState, size)
-            }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
-            c: $crate::sys::fmi2Component,
-            serializedState: *const $crate::sys::fmi2Byte,
-            size: usize,
-            FMUstate: *mut $crate::sys::fmi2FMUstate,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe {
-                $crate::fmi2::fmi2DeSerializeFMUstate::<$model>(c, serializedState, size, FMUstate)
-            }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
-            c: $crate::sys::fmi2Component,
-            vUnknown_ref: *const $crate::sys::fmi2ValueReference,
-            nUnknown: usize,
-            vKnown_ref: *const $crate::sys::fmi2ValueReference,
-            nKnown: usize,
-            dvKnown: *const $crate::sys::fmi2Real,
-            dvUnknown: *mut $crate::sys::fmi2Real,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe {
-                $crate::fmi2::fmi2GetDirectionalDerivative::<$model>(
-                    c,
-                    vUnknown_ref,
-                    nUnknown,
-                    vKnown_ref,
-                    nKnown,
-                    dvKnown,
-                    dvUnknown,
-                )
-            }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2EnterEventMode(
-            c: $crate::sys::fmi2Component,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2EnterEventMode::<$model>(c) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2NewDiscreteStates(
-            c: $crate::sys::fmi2Component,
-            eventInfo: *mut $crate::sys::fmi2EventInfo,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2NewDiscreteStates::<$model>(c, eventInfo) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(
-            c: $crate::sys::fmi2Component,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2EnterContinuousTimeMode::<$model>(c) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
-            c: $crate::sys::fmi2Component,
-            _noSetFMUStatePriorToCurrentPoint: $crate::sys::fmi2Boolean,
-            enterEventMode: *mut $crate::sys::fmi2Boolean,
-            terminateSimulation: *mut $crate::sys::fmi2Boolean,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe {
-                $crate::fmi2::fmi2CompletedIntegratorStep::<$model>(
-                    c,
-                    _noSetFMUStatePriorToCurrentPoint,
-                    enterEventMode,
-                    terminateSimulation,
-                )
-            }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2SetTime(
-            c: $crate::sys::fmi2Component,
-            time: $crate::sys::fmi2Real,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2SetTime::<$model>(c, time) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2SetContinuousStates(
-            c: $crate::sys::fmi2Component,
-            x: *const $crate::sys::fmi2Real,
-            nx: usize,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2SetContinuousStates::<$model>(c, x, nx) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2GetDerivatives(
-            c: $crate::sys::fmi2Component,
-            derivatives: *mut $crate::sys::fmi2Real,
-            nx: usize,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2GetDerivatives::<$model>(c, derivatives, nx) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2GetEventIndicators(
-            c: $crate::sys::fmi2Component,
-            eventIndicators: *mut $crate::sys::fmi2Real,
-            ni: usize,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2GetEventIndicators::<$model>(c, eventIndicators, ni) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2GetContinuousStates(
-            c: $crate::sys::fmi2Component,
-            x: *mut $crate::sys::fmi2Real,
-            nx: usize,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2GetContinuousStates::<$model>(c, x, nx) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
-            c: $crate::sys::fmi2Component,
-            x_nominal: *mut $crate::sys::fmi2Real,
-            nx: usize,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2GetNominalsOfContinuousStates::<$model>(c, x_nominal, nx) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
-            c: $crate::sys::fmi2Component,
-            vr: *const $crate::sys::fmi2ValueReference,
-            nvr: usize,
-            _order: *const $crate::sys::fmi2Integer,
-            _value: *const $crate::sys::fmi2Real,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe {
-                $crate::fmi2::fmi2SetRealInputDerivatives::<$model>(c, vr, nvr, _order, _value)
-            }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
-            c: $crate::sys::fmi2Component,
-            vr: *const $crate::sys::fmi2ValueReference,
-            nvr: usize,
-            _order: *const $crate::sys::fmi2Integer,
-            _value: *mut $crate::sys::fmi2Real,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe {
-                $crate::fmi2::fmi2GetRealOutputDerivatives::<$model>(c, vr, nvr, _order, _value)
-            }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2DoStep(
-            c: $crate::sys::fmi2Component,
-            currentCommunicationPoint: $crate::sys::fmi2Real,
-            communicationStepSize: $crate::sys::fmi2Real,
-            _noSetFMUStatePriorToCurrentPoint: $crate::sys::fmi2Boolean,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe {
-                $crate::fmi2::fmi2DoStep::<$model>(
-                    c,
-                    currentCommunicationPoint,
-                    communicationStepSize,
-                    _noSetFMUStatePriorToCurrentPoint,
-                )
-            }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2CancelStep(
-            c: $crate::sys::fmi2Component,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2CancelStep::<$model>(c) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2GetStatus(
-            c: $crate::sys::fmi2Component,
-            s: $crate::sys::fmi2StatusKind,
-            value: *mut $crate::sys::fmi2Status,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2GetStatus::<$model>(c, s, value) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2GetRealStatus(
-            c: $crate::sys::fmi2Component,
-            s: $crate::sys::fmi2StatusKind,
-            value: *mut $crate::sys::fmi2Real,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2GetRealStatus::<$model>(c, s, value) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2GetIntegerStatus(
-            c: $crate::sys::fmi2Component,
-            s: $crate::sys::fmi2StatusKind,
-            value: *mut $crate::sys::fmi2Integer,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2GetIntegerStatus::<$model>(c, s, value) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2GetBooleanStatus(
-            c: $crate::sys::fmi2Component,
-            s: $crate::sys::fmi2StatusKind,
-            value: *mut $crate::sys::fmi2Boolean,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2GetBooleanStatus::<$model>(c, s, value) }
-        }
-        #[no_mangle]
-        #[allow(non_snake_case)]
-        pub unsafe extern "C" fn fmi2GetStringStatus(
-            c: $crate::sys::fmi2Component,
-            s: $crate::sys::fmi2StatusKind,
-            value: *mut $crate::sys::fmi2String,
-        ) -> $crate::sys::fmi2Status {
-            // SAFETY: the importer's contract, passed on unchanged.
-            unsafe { $crate::fmi2::fmi2GetStringStatus::<$model>(c, s, value) }
-        }
-        const _: () = {
-            let _: $crate::sys::fmi2GetTypesPlatformTYPE = Some(fmi2GetTypesPlatform);
-            let _: $crate::sys::fmi2GetVersionTYPE = Some(fmi2GetVersion);
-            let _: $crate::sys::fmi2InstantiateTYPE = Some(fmi2Instantiate);
-            let _: $crate::sys::fmi2FreeInstanceTYPE = Some(fmi2FreeInstance);
-            let _: $crate::sys::fmi2SetDebugLoggingTYPE = Some(fmi2SetDebugLogging);
-            let _: $crate::sys::fmi2SetupExperimentTYPE = Some(fmi2SetupExperiment);
-            let _: $crate::sys::fmi2EnterInitializationModeTYPE = Some(fmi2EnterInitializationMode);
-            let _: $crate::sys::fmi2ExitInitializationModeTYPE = Some(fmi2ExitInitializationMode);
-            let _: $crate::sys::fmi2TerminateTYPE = Some(fmi2Terminate);
-            let _: $crate::sys::fmi2ResetTYPE = Some(fmi2Reset);
-            let _: $crate::sys::fmi2GetRealTYPE = Some(fmi2GetReal);
-            let _: $crate::sys::fmi2GetIntegerTYPE = Some(fmi2GetInteger);
-            let _: $crate::sys::fmi2GetBooleanTYPE = Some(fmi2GetBoolean);
-            let _: $crate::sys::fmi2GetStringTYPE = Some(fmi2GetString);
-            let _: $crate::sys::fmi2SetRealTYPE = Some(fmi2SetReal);
-            let _: $crate::sys::fmi2SetIntegerTYPE = Some(fmi2SetInteger);
-            let _: $crate::sys::fmi2SetBooleanTYPE = Some(fmi2SetBoolean);
-            let _: $crate::sys::fmi2SetStringTYPE = Some(fmi2SetString);
-            let _: $crate::sys::fmi2GetFMUstateTYPE = Some(fmi2GetFMUstate);
-            let _: $crate::sys::fmi2SetFMUstateTYPE = Some(fmi2SetFMUstate);
-            let _: $crate::sys::fmi2FreeFMUstateTYPE = Some(fmi2FreeFMUstate);
-            let _: $crate::sys::fmi2SerializedFMUstateSizeTYPE = Some(fmi2SerializedFMUstateSize);
-            let _: $crate::sys::fmi2SerializeFMUstateTYPE = Some(fmi2SerializeFMUstate);
-            let _: $crate::sys::fmi2DeSerializeFMUstateTYPE = Some(fmi2DeSerializeFMUstate);
-            let _: $crate::sys::fmi2GetDirectionalDerivativeTYPE =
-                Some(fmi2GetDirectionalDerivative);
-            let _: $crate::sys::fmi2EnterEventModeTYPE = Some(fmi2EnterEventMode);
-            let _: $crate::sys::fmi2NewDiscreteStatesTYPE = Some(fmi2NewDiscreteStates);
-            let _: $crate::sys::fmi2EnterContinuousTimeModeTYPE = Some(fmi2EnterContinuousTimeMode);
-            let _: $crate::sys::fmi2CompletedIntegratorStepTYPE = Some(fmi2CompletedIntegratorStep);
-            let _: $crate::sys::fmi2SetTimeTYPE = Some(fmi2SetTime);
-            let _: $crate::sys::fmi2SetContinuousStatesTYPE = Some(fmi2SetContinuousStates);
-            let _: $crate::sys::fmi2GetDerivativesTYPE = Some(fmi2GetDerivatives);
-            let _: $crate::sys::fmi2GetEventIndicatorsTYPE = Some(fmi2GetEventIndicators);
-            let _: $crate::sys::fmi2GetContinuousStatesTYPE = Some(fmi2GetContinuousStates);
-            let _: $crate::sys::fmi2GetNominalsOfContinuousStatesTYPE =
-                Some(fmi2GetNominalsOfContinuousStates);
-            let _: $crate::sys::fmi2SetRealInputDerivativesTYPE = Some(fmi2SetRealInputDerivatives);
-            let _: $crate::sys::fmi2GetRealOutputDerivativesTYPE =
-                Some(fmi2GetRealOutputDerivatives);
-            let _: $crate::sys::fmi2DoStepTYPE = Some(fmi2DoStep);
-            let _: $crate::sys::fmi2CancelStepTYPE = Some(fmi2CancelStep);
-            let _: $crate::sys::fmi2GetStatusTYPE = Some(fmi2GetStatus);
-            let _: $crate::sys::fmi2GetRealStatusTYPE = Some(fmi2GetRealStatus);
-            let _: $crate::sys::fmi2GetIntegerStatusTYPE = Some(fmi2GetIntegerStatus);
-            let _: $crate::sys::fmi2GetBooleanStatusTYPE = Some(fmi2GetBooleanStatus);
-            let _: $crate::sys::fmi2GetStringStatusTYPE = Some(fmi2GetStringStatus);
-        };
+        pub use self::fmi2_exports::*;
     };
 }

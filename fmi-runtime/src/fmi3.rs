@@ -18,13 +18,13 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use fmi_sys::fmi3::*;
 
 use crate::ffi::{
-    deserialize, free_state, handle, input, output, panic_text, report, serialize, serialized_size,
-    store, text,
+    deserialize, free_state, guard, handle, input, output, serialize, serialized_size, store, text,
+    Guarded,
 };
-use crate::instance::{Instance, Standard};
+use crate::instance::{Dialect, Instance, Standard};
 use crate::instance3::{Call3, Instance3};
 use crate::logger::{Category, Logger};
-use crate::model::Model;
+use crate::model::Fmu;
 use crate::problem::{Problem, Status};
 use crate::state_machine::FmuKind;
 
@@ -36,38 +36,51 @@ pub struct Fmu3<M> {
     environment: fmi3InstanceEnvironment,
 }
 
+/// The FMI 3.0 words of the shared instance's messages.
+pub static DIALECT: Dialect = Dialect {
+    standard: Standard::Fmi3,
+    do_step: "fmi3DoStep",
+    reset: "fmi3Reset",
+    stop_time_from: "fmi3EnterInitializationMode",
+    last_successful_time: "lastSuccessfulTime",
+    terminated: "terminateSimulation",
+    state_name: |s| s.fmi3_name().to_owned(),
+    state_prefix: "",
+    token: "instantiationToken",
+    model_exchange_refused: "this FMU offers Co-Simulation only",
+};
+
+impl<M: Fmu> Guarded for Fmu3<M> {
+    type Call = Call3;
+    #[inline]
+    fn allow(&mut self, call: Call3) -> Result<(), Problem> {
+        self.instance.check(call)
+    }
+    fn name(call: Call3) -> &'static str {
+        call.name()
+    }
+    fn logger(&self) -> &Logger {
+        self.instance.inner().logger()
+    }
+    fn poison(&mut self, name: &str, panic_message: &str) -> Problem {
+        self.instance.inner_mut().poison(name, panic_message)
+    }
+}
+
 /// Runs `body` on the FMU behind `instance` once FMI 3.0's state machine allows `call`, and reports the outcome.
 #[inline]
-unsafe fn with_fmu<M: Model>(
+unsafe fn with_fmu<M: Fmu>(
     instance: fmi3Instance,
     call: Call3,
     body: impl FnOnce(&mut Fmu3<M>) -> Result<(), Problem>,
 ) -> fmi3Status {
-    if instance.is_null() {
-        return fmi3Status_fmi3Error;
-    }
-    // SAFETY: a non-NULL instance is a live `Box<Fmu3>` from an fmi3Instantiate* call (the importer's contract),
-    // and the standard forbids calling one instance from two threads at once, so this is the only reference.
-    let fmu = unsafe { &mut *(instance as *mut Fmu3<M>) };
-    let outcome = catch_unwind(AssertUnwindSafe(|| {
-        let result = fmu.instance.check(call).and_then(|()| body(fmu));
-        report(fmu.instance.inner().logger(), || call.name(), result)
-    }));
-    outcome.unwrap_or_else(|payload| {
-        let problem = fmu
-            .instance
-            .inner_mut()
-            .poison(call.name(), &panic_text(&*payload));
-        catch_unwind(AssertUnwindSafe(|| {
-            report(fmu.instance.inner().logger(), || call.name(), Err(problem))
-        }))
-        .unwrap_or(fmi3Status_fmi3Error)
-    })
+    // SAFETY: `instance` is NULL or a live instance of ours (the importer's contract).
+    unsafe { guard::<Fmu3<M>>(instance, call, body) }
 }
 
 /// [`with_fmu`] for a body that needs only the instance.
 #[inline]
-unsafe fn with_instance<M: Model>(
+unsafe fn with_instance<M: Fmu>(
     instance: fmi3Instance,
     call: Call3,
     body: impl FnOnce(&mut Instance3<M>) -> Result<(), Problem>,
@@ -101,7 +114,7 @@ pub fn fmi3GetVersion() -> *const c_char {
     c"3.0".as_ptr()
 }
 
-pub unsafe fn fmi3SetDebugLogging<M: Model + Clone>(
+pub unsafe fn fmi3SetDebugLogging<M: Fmu>(
     instance: fmi3Instance,
     loggingOn: fmi3Boolean,
     nCategories: usize,
@@ -121,44 +134,24 @@ pub unsafe fn fmi3SetDebugLogging<M: Model + Clone>(
 }
 
 /// The instance both instantiate functions create, or why not (logged through `logger`).
-fn instantiate<M: Model>(
+fn instantiate<M: Fmu>(
     logger: Logger,
     name: Option<String>,
     kind: FmuKind,
     token: Option<String>,
     resources: Option<String>,
 ) -> Result<Instance<M>, (Logger, String)> {
-    if name.as_deref().is_none_or(str::is_empty) {
-        return Err((logger, "instanceName is NULL or empty".to_owned()));
-    }
-    if kind == FmuKind::ModelExchange && !M::MODEL_EXCHANGE {
-        return Err((logger, "this FMU offers Co-Simulation only".to_owned()));
-    }
-    if token.as_deref() != Some(M::GUID) {
-        return Err((
-            logger,
-            format!(
-                "instantiationToken = {:?} does not match this binary's {}: the modelDescription.xml belongs to \
-                 another build",
-                token.unwrap_or_default(),
-                M::GUID
-            ),
-        ));
-    }
     // FMI 3.0 passes a file path (with a trailing separator), not a URI.
-    let resource_dir = resources
-        .filter(|path| !path.is_empty())
-        .map(std::path::PathBuf::from);
-    Ok(Instance::of_standard(
-        Standard::Fmi3,
-        logger,
-        kind,
-        resource_dir,
-    ))
+    let resource_dir = |_: &Logger| {
+        resources
+            .filter(|path| !path.is_empty())
+            .map(std::path::PathBuf::from)
+    };
+    Instance::create(&DIALECT, logger, name, Ok(kind), token, resource_dir)
 }
 
 /// Boxes a created instance for the importer, or logs why there is none and returns NULL.
-fn into_handle<M: Model>(
+fn into_handle<M: Fmu>(
     created: Result<Instance<M>, (Logger, String)>,
     call: &str,
     make: impl FnOnce(Instance<M>) -> Fmu3<M>,
@@ -178,7 +171,7 @@ fn into_handle<M: Model>(
     }
 }
 
-pub unsafe fn fmi3InstantiateModelExchange<M: Model + Clone>(
+pub unsafe fn fmi3InstantiateModelExchange<M: Fmu>(
     instanceName: fmi3String,
     instantiationToken: fmi3String,
     resourcePath: fmi3String,
@@ -212,7 +205,7 @@ pub unsafe fn fmi3InstantiateModelExchange<M: Model + Clone>(
     .unwrap_or(std::ptr::null_mut())
 }
 
-pub unsafe fn fmi3InstantiateCoSimulation<M: Model + Clone>(
+pub unsafe fn fmi3InstantiateCoSimulation<M: Fmu>(
     instanceName: fmi3String,
     instantiationToken: fmi3String,
     resourcePath: fmi3String,
@@ -246,7 +239,16 @@ pub unsafe fn fmi3InstantiateCoSimulation<M: Model + Clone>(
                 ),
             );
         }
-        let created = instantiate::<M>(logger, name, FmuKind::CoSimulation, token, resources);
+        let created = if eventModeUsed && !M::DESCRIPTION.has_event_mode() {
+            Err((
+                logger,
+                "eventModeUsed = true refused: this FMU has no Event Mode (hasEventMode = false: its steps have \
+                 no events to stop at)"
+                    .to_owned(),
+            ))
+        } else {
+            instantiate::<M>(logger, name, FmuKind::CoSimulation, token, resources)
+        };
         into_handle(created, "fmi3InstantiateCoSimulation", |inst| Fmu3 {
             instance: Instance3::new(inst, eventModeUsed, earlyReturnAllowed),
             intermediate_update: intermediateUpdate,
@@ -256,7 +258,7 @@ pub unsafe fn fmi3InstantiateCoSimulation<M: Model + Clone>(
     .unwrap_or(std::ptr::null_mut())
 }
 
-pub unsafe fn fmi3InstantiateScheduledExecution<M: Model + Clone>(
+pub unsafe fn fmi3InstantiateScheduledExecution<M: Fmu>(
     instanceName: fmi3String,
     _instantiationToken: fmi3String,
     _resourcePath: fmi3String,
@@ -281,7 +283,7 @@ pub unsafe fn fmi3InstantiateScheduledExecution<M: Model + Clone>(
     std::ptr::null_mut()
 }
 
-pub unsafe fn fmi3FreeInstance<M: Model + Clone>(instance: fmi3Instance) {
+pub unsafe fn fmi3FreeInstance<M: Fmu>(instance: fmi3Instance) {
     if instance.is_null() {
         return;
     }
@@ -290,7 +292,7 @@ pub unsafe fn fmi3FreeInstance<M: Model + Clone>(instance: fmi3Instance) {
     let _ = catch_unwind(AssertUnwindSafe(move || drop(fmu)));
 }
 
-pub unsafe fn fmi3EnterInitializationMode<M: Model + Clone>(
+pub unsafe fn fmi3EnterInitializationMode<M: Fmu>(
     instance: fmi3Instance,
     toleranceDefined: fmi3Boolean,
     tolerance: fmi3Float64,
@@ -310,7 +312,7 @@ pub unsafe fn fmi3EnterInitializationMode<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi3ExitInitializationMode<M: Model + Clone>(instance: fmi3Instance) -> fmi3Status {
+pub unsafe fn fmi3ExitInitializationMode<M: Fmu>(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: `instance` is NULL or an instance of ours (the importer's contract).
     unsafe {
         with_instance::<M>(
@@ -321,12 +323,12 @@ pub unsafe fn fmi3ExitInitializationMode<M: Model + Clone>(instance: fmi3Instanc
     }
 }
 
-pub unsafe fn fmi3EnterEventMode<M: Model + Clone>(instance: fmi3Instance) -> fmi3Status {
+pub unsafe fn fmi3EnterEventMode<M: Fmu>(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: `instance` is NULL or an instance of ours (the importer's contract).
     unsafe { with_instance::<M>(instance, Call3::EnterEventMode, Instance3::enter_event_mode) }
 }
 
-pub unsafe fn fmi3Terminate<M: Model + Clone>(instance: fmi3Instance) -> fmi3Status {
+pub unsafe fn fmi3Terminate<M: Fmu>(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: `instance` is NULL or an instance of ours (the importer's contract).
     unsafe {
         with_instance::<M>(instance, Call3::Terminate, |inst| {
@@ -335,7 +337,7 @@ pub unsafe fn fmi3Terminate<M: Model + Clone>(instance: fmi3Instance) -> fmi3Sta
     }
 }
 
-pub unsafe fn fmi3Reset<M: Model + Clone>(instance: fmi3Instance) -> fmi3Status {
+pub unsafe fn fmi3Reset<M: Fmu>(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: `instance` is NULL or an instance of ours (the importer's contract).
     unsafe { with_instance::<M>(instance, Call3::Reset, |inst| inst.inner_mut().reset()) }
 }
@@ -343,7 +345,7 @@ pub unsafe fn fmi3Reset<M: Model + Clone>(instance: fmi3Instance) -> fmi3Status 
 // ---- Getting and setting variable values (FMI 3.0 §2.3.3) ----
 
 /// A getter of scalar variables: checks `nValues`, turns the arrays into slices and lets `get` fill the values.
-unsafe fn get_values<M: Model, T>(
+unsafe fn get_values<M: Fmu, T>(
     instance: fmi3Instance,
     valueReferences: *const fmi3ValueReference,
     nValueReferences: usize,
@@ -365,7 +367,7 @@ unsafe fn get_values<M: Model, T>(
 }
 
 /// A setter of scalar variables, as [`get_values`] for a getter; `call` says which state table applies.
-unsafe fn set_values<M: Model, T>(
+unsafe fn set_values<M: Fmu, T>(
     instance: fmi3Instance,
     call: Call3,
     valueReferences: *const fmi3ValueReference,
@@ -387,7 +389,7 @@ unsafe fn set_values<M: Model, T>(
     }
 }
 
-pub unsafe fn fmi3GetFloat64<M: Model + Clone>(
+pub unsafe fn fmi3GetFloat64<M: Fmu>(
     instance: fmi3Instance,
     valueReferences: *const fmi3ValueReference,
     nValueReferences: usize,
@@ -407,7 +409,7 @@ pub unsafe fn fmi3GetFloat64<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi3SetFloat64<M: Model + Clone>(
+pub unsafe fn fmi3SetFloat64<M: Fmu>(
     instance: fmi3Instance,
     valueReferences: *const fmi3ValueReference,
     nValueReferences: usize,
@@ -428,7 +430,7 @@ pub unsafe fn fmi3SetFloat64<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi3GetInt32<M: Model + Clone>(
+pub unsafe fn fmi3GetInt32<M: Fmu>(
     instance: fmi3Instance,
     valueReferences: *const fmi3ValueReference,
     nValueReferences: usize,
@@ -448,7 +450,7 @@ pub unsafe fn fmi3GetInt32<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi3SetInt32<M: Model + Clone>(
+pub unsafe fn fmi3SetInt32<M: Fmu>(
     instance: fmi3Instance,
     valueReferences: *const fmi3ValueReference,
     nValueReferences: usize,
@@ -470,7 +472,7 @@ pub unsafe fn fmi3SetInt32<M: Model + Clone>(
 }
 
 /// A getter or setter of a type the model has no variables of: any value reference is refused.
-unsafe fn absent_type<M: Model>(
+unsafe fn absent_type<M: Fmu>(
     instance: fmi3Instance,
     call: Call3,
     type_name: &str,
@@ -491,7 +493,7 @@ unsafe fn absent_type<M: Model>(
 /// The getters and setters of the types the runtime's models have no variables of.
 macro_rules! absent_types {
     ($($get:ident, $set:ident, $ty:ty, $name:literal;)*) => {$(
-        pub unsafe fn $get<M: Model + Clone>(
+        pub unsafe fn $get<M: Fmu>(
             instance: fmi3Instance,
             valueReferences: *const fmi3ValueReference,
             nValueReferences: usize,
@@ -502,7 +504,7 @@ macro_rules! absent_types {
             unsafe { absent_type::<M>(instance, Call3::Get, $name, valueReferences, nValueReferences) }
         }
 
-        pub unsafe fn $set<M: Model + Clone>(
+        pub unsafe fn $set<M: Fmu>(
             instance: fmi3Instance,
             valueReferences: *const fmi3ValueReference,
             nValueReferences: usize,
@@ -530,7 +532,7 @@ absent_types! {
     fmi3GetString, fmi3SetString, fmi3String, "String";
 }
 
-pub unsafe fn fmi3GetBinary<M: Model + Clone>(
+pub unsafe fn fmi3GetBinary<M: Fmu>(
     instance: fmi3Instance,
     valueReferences: *const fmi3ValueReference,
     nValueReferences: usize,
@@ -550,7 +552,7 @@ pub unsafe fn fmi3GetBinary<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi3SetBinary<M: Model + Clone>(
+pub unsafe fn fmi3SetBinary<M: Fmu>(
     instance: fmi3Instance,
     valueReferences: *const fmi3ValueReference,
     nValueReferences: usize,
@@ -573,7 +575,7 @@ pub unsafe fn fmi3SetBinary<M: Model + Clone>(
 // ---- Variable dependencies, Configuration Mode, clocks: not offered ----
 
 /// The refusal of a function the FMU does not offer.
-unsafe fn not_offered<M: Model>(instance: fmi3Instance, call: Call3, why: &str) -> fmi3Status {
+unsafe fn not_offered<M: Fmu>(instance: fmi3Instance, call: Call3, why: &str) -> fmi3Status {
     // SAFETY: `instance` is NULL or an instance of ours (the importer's contract).
     unsafe { with_instance::<M>(instance, call, |_| Err(Problem::error(why.to_owned()))) }
 }
@@ -585,7 +587,7 @@ const NO_CLOCKS: &str = "the FMU has no clocks";
 /// The functions of what the FMU does not offer: each refuses with `why`, after the state machine's check.
 macro_rules! not_offered {
     ($($name:ident($($arg:ident: $ty:ty),*) => $call:ident, $why:expr;)*) => {$(
-        pub unsafe fn $name<M: Model + Clone>(instance: fmi3Instance, $($arg: $ty),*) -> fmi3Status {
+        pub unsafe fn $name<M: Fmu>(instance: fmi3Instance, $($arg: $ty),*) -> fmi3Status {
             // SAFETY: passed on unchanged.
             unsafe { not_offered::<M>(instance, Call3::$call, $why) }
         }
@@ -612,7 +614,7 @@ not_offered! {
 
 // ---- FMU states (FMI 3.0 §2.3.6), in the runtime's self-checking envelope ----
 
-pub unsafe fn fmi3GetFMUState<M: Model + Clone>(
+pub unsafe fn fmi3GetFMUState<M: Fmu>(
     instance: fmi3Instance,
     FMUState: *mut fmi3FMUState,
 ) -> fmi3Status {
@@ -624,7 +626,7 @@ pub unsafe fn fmi3GetFMUState<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi3SetFMUState<M: Model + Clone>(
+pub unsafe fn fmi3SetFMUState<M: Fmu>(
     instance: fmi3Instance,
     FMUState: fmi3FMUState,
 ) -> fmi3Status {
@@ -638,7 +640,7 @@ pub unsafe fn fmi3SetFMUState<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi3FreeFMUState<M: Model + Clone>(
+pub unsafe fn fmi3FreeFMUState<M: Fmu>(
     instance: fmi3Instance,
     FMUState: *mut fmi3FMUState,
 ) -> fmi3Status {
@@ -646,7 +648,7 @@ pub unsafe fn fmi3FreeFMUState<M: Model + Clone>(
     unsafe { with_instance::<M>(instance, Call3::FreeFMUState, |_| free_state::<M>(FMUState)) }
 }
 
-pub unsafe fn fmi3SerializedFMUStateSize<M: Model + Clone>(
+pub unsafe fn fmi3SerializedFMUStateSize<M: Fmu>(
     instance: fmi3Instance,
     FMUState: fmi3FMUState,
     size: *mut usize,
@@ -659,7 +661,7 @@ pub unsafe fn fmi3SerializedFMUStateSize<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi3SerializeFMUState<M: Model + Clone>(
+pub unsafe fn fmi3SerializeFMUState<M: Fmu>(
     instance: fmi3Instance,
     FMUState: fmi3FMUState,
     serializedState: *mut fmi3Byte,
@@ -678,7 +680,7 @@ pub unsafe fn fmi3SerializeFMUState<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi3DeserializeFMUState<M: Model + Clone>(
+pub unsafe fn fmi3DeserializeFMUState<M: Fmu>(
     instance: fmi3Instance,
     serializedState: *const fmi3Byte,
     size: usize,
@@ -698,7 +700,7 @@ pub unsafe fn fmi3DeserializeFMUState<M: Model + Clone>(
 
 /// The directional or the adjoint derivative: `seed` has as many elements as `n_seed_of` the unknowns and knowns
 /// says, `sensitivity` as many as `n_sensitivity_of`.
-unsafe fn partial_derivatives<M: Model>(
+unsafe fn partial_derivatives<M: Fmu>(
     instance: fmi3Instance,
     call: Call3,
     (unknowns, nUnknowns): (*const fmi3ValueReference, usize),
@@ -723,7 +725,7 @@ unsafe fn partial_derivatives<M: Model>(
     }
 }
 
-pub unsafe fn fmi3GetDirectionalDerivative<M: Model + Clone>(
+pub unsafe fn fmi3GetDirectionalDerivative<M: Fmu>(
     instance: fmi3Instance,
     unknowns: *const fmi3ValueReference,
     nUnknowns: usize,
@@ -748,7 +750,7 @@ pub unsafe fn fmi3GetDirectionalDerivative<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi3GetAdjointDerivative<M: Model + Clone>(
+pub unsafe fn fmi3GetAdjointDerivative<M: Fmu>(
     instance: fmi3Instance,
     unknowns: *const fmi3ValueReference,
     nUnknowns: usize,
@@ -775,13 +777,13 @@ pub unsafe fn fmi3GetAdjointDerivative<M: Model + Clone>(
 
 // ---- Event Mode (FMI 3.0 §3.2.2, §4.2.2) ----
 
-pub unsafe fn fmi3EvaluateDiscreteStates<M: Model + Clone>(instance: fmi3Instance) -> fmi3Status {
+pub unsafe fn fmi3EvaluateDiscreteStates<M: Fmu>(instance: fmi3Instance) -> fmi3Status {
     // Without clocks there is nothing to evaluate before fmi3UpdateDiscreteStates.
     // SAFETY: `instance` is NULL or an instance of ours (the importer's contract).
     unsafe { with_instance::<M>(instance, Call3::EvaluateDiscreteStates, |_| Ok(())) }
 }
 
-pub unsafe fn fmi3UpdateDiscreteStates<M: Model + Clone>(
+pub unsafe fn fmi3UpdateDiscreteStates<M: Fmu>(
     instance: fmi3Instance,
     discreteStatesNeedUpdate: *mut fmi3Boolean,
     terminateSimulation: *mut fmi3Boolean,
@@ -809,7 +811,7 @@ pub unsafe fn fmi3UpdateDiscreteStates<M: Model + Clone>(
 
 // ---- Model Exchange (FMI 3.0 §3.2) ----
 
-pub unsafe fn fmi3EnterContinuousTimeMode<M: Model + Clone>(instance: fmi3Instance) -> fmi3Status {
+pub unsafe fn fmi3EnterContinuousTimeMode<M: Fmu>(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: `instance` is NULL or an instance of ours (the importer's contract).
     unsafe {
         with_instance::<M>(instance, Call3::EnterContinuousTimeMode, |inst| {
@@ -818,7 +820,7 @@ pub unsafe fn fmi3EnterContinuousTimeMode<M: Model + Clone>(instance: fmi3Instan
     }
 }
 
-pub unsafe fn fmi3CompletedIntegratorStep<M: Model + Clone>(
+pub unsafe fn fmi3CompletedIntegratorStep<M: Fmu>(
     instance: fmi3Instance,
     _noSetFMUStatePriorToCurrentPoint: fmi3Boolean,
     enterEventMode: *mut fmi3Boolean,
@@ -839,10 +841,7 @@ pub unsafe fn fmi3CompletedIntegratorStep<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi3SetTime<M: Model + Clone>(
-    instance: fmi3Instance,
-    time: fmi3Float64,
-) -> fmi3Status {
+pub unsafe fn fmi3SetTime<M: Fmu>(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status {
     // SAFETY: `instance` is NULL or an instance of ours (the importer's contract).
     unsafe {
         with_instance::<M>(instance, Call3::SetTime, |inst| {
@@ -851,7 +850,7 @@ pub unsafe fn fmi3SetTime<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi3SetContinuousStates<M: Model + Clone>(
+pub unsafe fn fmi3SetContinuousStates<M: Fmu>(
     instance: fmi3Instance,
     continuousStates: *const fmi3Float64,
     nContinuousStates: usize,
@@ -869,7 +868,7 @@ pub unsafe fn fmi3SetContinuousStates<M: Model + Clone>(
 }
 
 /// One of Model Exchange's arrays (`n` elements at `values`, the argument `what`), filled by `fill`.
-unsafe fn model_array<M: Model>(
+unsafe fn model_array<M: Fmu>(
     instance: fmi3Instance,
     call: Call3,
     values: *mut fmi3Float64,
@@ -885,7 +884,7 @@ unsafe fn model_array<M: Model>(
     }
 }
 
-pub unsafe fn fmi3GetContinuousStateDerivatives<M: Model + Clone>(
+pub unsafe fn fmi3GetContinuousStateDerivatives<M: Fmu>(
     instance: fmi3Instance,
     derivatives: *mut fmi3Float64,
     nContinuousStates: usize,
@@ -903,7 +902,7 @@ pub unsafe fn fmi3GetContinuousStateDerivatives<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi3GetEventIndicators<M: Model + Clone>(
+pub unsafe fn fmi3GetEventIndicators<M: Fmu>(
     instance: fmi3Instance,
     eventIndicators: *mut fmi3Float64,
     nEventIndicators: usize,
@@ -921,7 +920,7 @@ pub unsafe fn fmi3GetEventIndicators<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi3GetContinuousStates<M: Model + Clone>(
+pub unsafe fn fmi3GetContinuousStates<M: Fmu>(
     instance: fmi3Instance,
     continuousStates: *mut fmi3Float64,
     nContinuousStates: usize,
@@ -939,7 +938,7 @@ pub unsafe fn fmi3GetContinuousStates<M: Model + Clone>(
     }
 }
 
-pub unsafe fn fmi3GetNominalsOfContinuousStates<M: Model + Clone>(
+pub unsafe fn fmi3GetNominalsOfContinuousStates<M: Fmu>(
     instance: fmi3Instance,
     nominals: *mut fmi3Float64,
     nContinuousStates: usize,
@@ -958,7 +957,7 @@ pub unsafe fn fmi3GetNominalsOfContinuousStates<M: Model + Clone>(
 }
 
 /// One of the counts (`value` into `*count`, the argument `what`).
-unsafe fn count<M: Model>(
+unsafe fn count<M: Fmu>(
     instance: fmi3Instance,
     call: Call3,
     count: *mut usize,
@@ -974,7 +973,7 @@ unsafe fn count<M: Model>(
     }
 }
 
-pub unsafe fn fmi3GetNumberOfEventIndicators<M: Model + Clone>(
+pub unsafe fn fmi3GetNumberOfEventIndicators<M: Fmu>(
     instance: fmi3Instance,
     nEventIndicators: *mut usize,
 ) -> fmi3Status {
@@ -985,12 +984,12 @@ pub unsafe fn fmi3GetNumberOfEventIndicators<M: Model + Clone>(
             Call3::GetNumberOfEventIndicators,
             nEventIndicators,
             "nEventIndicators",
-            M::EVENT_INDICATORS,
+            M::DESCRIPTION.event_indicators,
         )
     }
 }
 
-pub unsafe fn fmi3GetNumberOfContinuousStates<M: Model + Clone>(
+pub unsafe fn fmi3GetNumberOfContinuousStates<M: Fmu>(
     instance: fmi3Instance,
     nContinuousStates: *mut usize,
 ) -> fmi3Status {
@@ -1001,14 +1000,14 @@ pub unsafe fn fmi3GetNumberOfContinuousStates<M: Model + Clone>(
             Call3::GetNumberOfContinuousStates,
             nContinuousStates,
             "nContinuousStates",
-            M::STATES,
+            M::DESCRIPTION.states,
         )
     }
 }
 
 // ---- Co-Simulation (FMI 3.0 §4.2) ----
 
-pub unsafe fn fmi3EnterStepMode<M: Model + Clone>(instance: fmi3Instance) -> fmi3Status {
+pub unsafe fn fmi3EnterStepMode<M: Fmu>(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: `instance` is NULL or an instance of ours (the importer's contract).
     unsafe {
         with_instance::<M>(instance, Call3::EnterStepMode, |inst| {
@@ -1018,7 +1017,7 @@ pub unsafe fn fmi3EnterStepMode<M: Model + Clone>(instance: fmi3Instance) -> fmi
     }
 }
 
-pub unsafe fn fmi3GetOutputDerivatives<M: Model + Clone>(
+pub unsafe fn fmi3GetOutputDerivatives<M: Fmu>(
     instance: fmi3Instance,
     valueReferences: *const fmi3ValueReference,
     nValueReferences: usize,
@@ -1071,7 +1070,7 @@ fn intermediate_update(
     requested
 }
 
-pub unsafe fn fmi3DoStep<M: Model + Clone>(
+pub unsafe fn fmi3DoStep<M: Fmu>(
     instance: fmi3Instance,
     currentCommunicationPoint: fmi3Float64,
     communicationStepSize: fmi3Float64,

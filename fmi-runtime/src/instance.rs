@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use crate::envelope;
 use crate::logger::{Category, Logger};
-use crate::model::{Experiment, Log, Model, StepEnd};
+use crate::model::{CoSimulation, Experiment, Log, Model, ModelExchange, StepEnd};
 use crate::problem::Problem;
 use crate::state_machine::{list_states, Call, FmuKind, ModelState, StateSet};
 
@@ -37,10 +37,37 @@ impl Log for Logger {
     }
 }
 
+/// The words of the standard an instance serves, for its messages. Each front end passes its own at
+/// instantiation ([`crate::fmi2::DIALECT`], [`crate::fmi3::DIALECT`]), so the shared instance names the
+/// importer's functions without branching on the standard.
+#[derive(Debug)]
+pub struct Dialect {
+    /// The standard: what an FMU state records, and what decides the states an instance can reach.
+    pub standard: Standard,
+    /// The step function.
+    pub do_step: &'static str,
+    /// The reset function.
+    pub reset: &'static str,
+    /// The function that sets the stop time.
+    pub stop_time_from: &'static str,
+    /// Where the importer reads the last successful time of a discarded step.
+    pub last_successful_time: &'static str,
+    /// Where the importer reads that the simulation must end.
+    pub terminated: &'static str,
+    /// A state of the state machine, as the standard names it.
+    pub state_name: fn(ModelState) -> String,
+    /// What precedes the current state's name in a refusal ("state " in FMI 2.0's lower-case names).
+    pub state_prefix: &'static str,
+    /// The instantiate argument that carries the GUID or instantiation token.
+    pub token: &'static str,
+    /// The refusal of a Model Exchange instance of a Co-Simulation-only FMU.
+    pub model_exchange_refused: &'static str,
+}
+
 /// One instance of an FMU with model `M`.
 #[derive(Debug)]
 pub struct Instance<M> {
-    standard: Standard,
+    dialect: &'static Dialect,
     logger: Logger,
     kind: FmuKind,
     state: ModelState,
@@ -93,9 +120,9 @@ impl EventOptions {
 
 fn default_experiment<M: Model>() -> Experiment {
     Experiment {
-        start: M::DEFAULT_START_TIME,
+        start: M::DESCRIPTION.default_start_time,
         stop: None,
-        tolerance: M::DEFAULT_TOLERANCE,
+        tolerance: M::DESCRIPTION.default_tolerance,
     }
 }
 
@@ -109,20 +136,16 @@ pub fn status_not_provided(kind: StatusKind, type_name: &str) -> Problem {
 }
 
 impl<M: Model> Instance<M> {
-    /// A freshly instantiated FMI 2.0 FMU with the start values of modelDescription.xml.
-    pub fn new(logger: Logger, kind: FmuKind, resource_dir: Option<PathBuf>) -> Instance<M> {
-        Self::of_standard(Standard::Fmi2, logger, kind, resource_dir)
-    }
-
-    /// [`Instance::new`] behind the C functions of `standard`, whose names its messages use.
-    pub fn of_standard(
-        standard: Standard,
+    /// A freshly instantiated FMU with the start values of modelDescription.xml, behind the C functions whose
+    /// names `dialect` gives.
+    pub fn new(
+        dialect: &'static Dialect,
         logger: Logger,
         kind: FmuKind,
         resource_dir: Option<PathBuf>,
     ) -> Instance<M> {
         Instance {
-            standard,
+            dialect,
             logger,
             kind,
             state: ModelState::Instantiated,
@@ -130,6 +153,43 @@ impl<M: Model> Instance<M> {
             model: M::new(),
             resource_dir,
         }
+    }
+
+    /// The one instantiate of both standards, after the front end decoded its arguments: refuses an empty name,
+    /// an interface `kind` the front end could not decode or the FMU does not offer, and a token of another
+    /// build; then asks the front end for the resource directory (which may log through the logger).
+    pub fn create(
+        dialect: &'static Dialect,
+        logger: Logger,
+        name: Option<String>,
+        kind: Result<FmuKind, String>,
+        token: Option<String>,
+        resource_dir: impl FnOnce(&Logger) -> Option<PathBuf>,
+    ) -> Result<Instance<M>, (Logger, String)> {
+        if name.as_deref().is_none_or(str::is_empty) {
+            return Err((logger, "instanceName is NULL or empty".to_owned()));
+        }
+        let kind = match kind {
+            Ok(FmuKind::ModelExchange) if !M::DESCRIPTION.model_exchange => {
+                return Err((logger, dialect.model_exchange_refused.to_owned()))
+            }
+            Ok(kind) => kind,
+            Err(why) => return Err((logger, why)),
+        };
+        let guid = M::DESCRIPTION.guid;
+        if token.as_deref() != Some(guid) {
+            return Err((
+                logger,
+                format!(
+                    "{} = {:?} does not match this binary's {guid}: the modelDescription.xml belongs to another \
+                     build",
+                    dialect.token,
+                    token.unwrap_or_default(),
+                ),
+            ));
+        }
+        let dir = resource_dir(&logger);
+        Ok(Instance::new(dialect, logger, kind, dir))
     }
 
     /// The logger, for messages the entry points write themselves.
@@ -174,16 +234,11 @@ impl<M: Model> Instance<M> {
             FmuKind::CoSimulation => "Co-Simulation",
             FmuKind::ModelExchange => "Model Exchange",
         };
-        let (state, allowed) = match self.standard {
-            Standard::Fmi2 => (
-                format!("state {}", self.state),
-                list_states(allowed, |s| s.to_string()),
-            ),
-            Standard::Fmi3 => (
-                self.state.fmi3_name().to_owned(),
-                list_states(allowed, |s| s.fmi3_name().to_owned()),
-            ),
-        };
+        let name = self.dialect.state_name;
+        let (state, allowed) = (
+            format!("{}{}", self.dialect.state_prefix, name(self.state)),
+            list_states(allowed, name),
+        );
         Problem::error(format!(
             "not allowed in {state} of a {interface} instance; it is allowed in {allowed}"
         ))
@@ -202,12 +257,9 @@ impl<M: Model> Instance<M> {
     pub fn poison(&mut self, name: &str, panic_message: &str) -> Problem {
         self.state = ModelState::Error;
         self.trace(|| format!("{name} panicked"));
-        let reset = match self.standard {
-            Standard::Fmi2 => "fmi2Reset",
-            Standard::Fmi3 => "fmi3Reset",
-        };
         Problem::error(format!(
-            "internal error (panic: {panic_message}); the instance is in the error state, call {reset}"
+            "internal error (panic: {panic_message}); the instance is in the error state, call {}",
+            self.dialect.reset
         ))
     }
 
@@ -241,7 +293,7 @@ impl<M: Model> Instance<M> {
                 )));
             }
         }
-        let requested = tolerance.unwrap_or(M::DEFAULT_TOLERANCE);
+        let requested = tolerance.unwrap_or(M::DESCRIPTION.default_tolerance);
         if !(requested.is_finite() && requested > 0.0) {
             return Err(Problem::error(format!(
                 "tolerance = {requested} refused: it must be finite and > 0"
@@ -340,19 +392,22 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    /// `fmi2SetRealInputDerivatives`: all or nothing, orders up to [`Model::MAX_INPUT_DERIVATIVE_ORDER`].
+    /// `fmi2SetRealInputDerivatives`: all or nothing, orders up to [`Description::max_input_derivative_order`](crate::Description::max_input_derivative_order).
     pub fn set_input_derivatives(
         &mut self,
         vrs: &[u32],
         orders: &[i32],
         values: &[f64],
-    ) -> Result<(), Problem> {
+    ) -> Result<(), Problem>
+    where
+        M: CoSimulation,
+    {
         for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {
-            if !(1..=M::MAX_INPUT_DERIVATIVE_ORDER).contains(&order) {
+            if !(1..=M::DESCRIPTION.max_input_derivative_order).contains(&order) {
                 return Err(Problem::error(format!(
                     "order = {order} for value reference {vr} refused: input derivatives of order 1 to {} are \
                      supported",
-                    M::MAX_INPUT_DERIVATIVE_ORDER
+                    M::DESCRIPTION.max_input_derivative_order
                 )));
             }
             self.model.check_input_derivative(vr, value)?;
@@ -363,19 +418,22 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    /// `fmi2GetRealOutputDerivatives`, orders up to [`Model::MAX_OUTPUT_DERIVATIVE_ORDER`].
+    /// `fmi2GetRealOutputDerivatives`, orders up to [`Description::max_output_derivative_order`](crate::Description::max_output_derivative_order).
     pub fn get_output_derivatives(
         &self,
         vrs: &[u32],
         orders: &[i32],
         values: &mut [f64],
-    ) -> Result<(), Problem> {
+    ) -> Result<(), Problem>
+    where
+        M: CoSimulation,
+    {
         for ((value, &vr), &order) in values.iter_mut().zip(vrs).zip(orders) {
-            if !(1..=M::MAX_OUTPUT_DERIVATIVE_ORDER).contains(&order) {
+            if !(1..=M::DESCRIPTION.max_output_derivative_order).contains(&order) {
                 return Err(Problem::error(format!(
                     "order = {order} for value reference {vr} refused: output derivatives of order 1 to {} are \
                      provided",
-                    M::MAX_OUTPUT_DERIVATIVE_ORDER
+                    M::DESCRIPTION.max_output_derivative_order
                 )));
             }
             *value = self.model.output_derivative(vr)?;
@@ -392,27 +450,25 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// `fmi2DoStep`: checks the step against the FMU's time and the stop time, then lets the model integrate.
+    /// `fmi2DoStep` and `fmi3DoStep`: checks the step against the FMU's time and the stop time, then lets the
+    /// model integrate; `stop` decides at each event inside the step whether the step returns there (FMI 3.0's
+    /// early return; FMI 2.0 passes a policy that never stops).
     #[inline]
-    pub fn do_step(&mut self, tc: f64, h: f64) -> Result<(), Problem> {
-        self.do_step_until(tc, h, &mut |_| false).map(|_| ())
-    }
-
-    /// [`Instance::do_step`], where `stop` decides at each event inside the step whether the step returns there
-    /// (FMI 3.0's early return).
-    #[inline]
-    pub fn do_step_until(
+    pub fn do_step<S: FnMut(f64) -> bool>(
         &mut self,
         tc: f64,
         h: f64,
-        stop: &mut dyn FnMut(f64) -> bool,
-    ) -> Result<StepEnd, Problem> {
+        stop: S,
+    ) -> Result<StepEnd, Problem>
+    where
+        M: CoSimulation,
+    {
+        let dialect = self.dialect;
         self.trace(|| {
-            let name = match self.standard {
-                Standard::Fmi2 => "fmi2DoStep",
-                Standard::Fmi3 => "fmi3DoStep",
-            };
-            format!("{name}(currentCommunicationPoint = {tc}, communicationStepSize = {h})")
+            format!(
+                "{}(currentCommunicationPoint = {tc}, communicationStepSize = {h})",
+                dialect.do_step
+            )
         });
         if !(h.is_finite() && h > 0.0) {
             return Err(Problem::error(format!(
@@ -427,35 +483,27 @@ impl<M: Model> Instance<M> {
             )));
         }
         let target = tc + h;
-        let fmi3 = self.standard == Standard::Fmi3;
         if let Some(stop) = self.experiment.stop {
             if target > stop + TIME_TOLERANCE * stop.abs().max(1.0) {
-                let from = if fmi3 {
-                    "fmi3EnterInitializationMode"
-                } else {
-                    "fmi2SetupExperiment"
-                };
                 return Err(Problem::error(format!(
-                    "step to t = {target} refused: it goes past stopTime = {stop} of {from}"
+                    "step to t = {target} refused: it goes past stopTime = {stop} of {}",
+                    dialect.stop_time_from
                 )));
             }
         }
         // A communication point a few ulps ahead of the FMU's time can make tc + h fall behind it.
         self.model
-            .do_step_until(target.max(now), &self.logger, stop)
+            .do_step(target.max(now), &self.logger, stop)
             .map_err(|problem| {
                 self.state = ModelState::StepFailed;
-                let (last, terminated) = if fmi3 {
-                    ("lastSuccessfulTime", "terminateSimulation")
-                } else {
-                    ("fmi2LastSuccessfulTime", "fmi2Terminated")
-                };
                 Problem {
                     message: format!(
                         "step from t = {tc} to {target} discarded: {}. The outputs hold the last valid state, at \
-                         t = {} ({last}); {terminated} is true",
+                         t = {} ({}); {} is true",
                         problem.message,
-                        self.model.time()
+                        self.model.time(),
+                        dialect.last_successful_time,
+                        dialect.terminated,
                     ),
                     ..problem
                 }
@@ -470,7 +518,10 @@ impl<M: Model> Instance<M> {
 
     /// FMI 3.0's `fmi3EnterStepMode` (Co-Simulation): the discrete states of an event the last step returned at
     /// take their values after it. Returns whether any changed.
-    pub fn complete_event(&mut self) -> bool {
+    pub fn complete_event(&mut self) -> bool
+    where
+        M: CoSimulation,
+    {
         self.model.complete_event()
     }
 
@@ -480,7 +531,10 @@ impl<M: Model> Instance<M> {
     }
 
     /// `fmi2NewDiscreteStates`: returns whether the simulation must end.
-    pub fn new_discrete_states(&mut self) -> Result<bool, Problem> {
+    pub fn new_discrete_states(&mut self) -> Result<bool, Problem>
+    where
+        M: ModelExchange,
+    {
         self.model.update_discrete_states(&self.logger)
     }
 
@@ -491,12 +545,18 @@ impl<M: Model> Instance<M> {
     }
 
     /// `fmi2CompletedIntegratorStep`: no step event is ever needed; returns terminateSimulation.
-    pub fn completed_integrator_step(&mut self) -> Result<bool, Problem> {
+    pub fn completed_integrator_step(&mut self) -> Result<bool, Problem>
+    where
+        M: ModelExchange,
+    {
         self.model.completed_integrator_step(&self.logger)
     }
 
     /// `fmi2SetTime`.
-    pub fn set_time(&mut self, time: f64) -> Result<(), Problem> {
+    pub fn set_time(&mut self, time: f64) -> Result<(), Problem>
+    where
+        M: ModelExchange,
+    {
         if !time.is_finite() {
             return Err(Problem::error(format!(
                 "time = {time} refused: it must be finite"
@@ -516,32 +576,44 @@ impl<M: Model> Instance<M> {
     }
 
     /// `fmi2SetContinuousStates`.
-    pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), Problem> {
-        Self::check_length("nx", x.len(), M::STATES)?;
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), Problem>
+    where
+        M: ModelExchange,
+    {
+        Self::check_length("nx", x.len(), M::DESCRIPTION.states)?;
         self.model.set_continuous_states(x)
     }
 
     /// `fmi2GetContinuousStates`.
-    pub fn get_continuous_states(&self, x: &mut [f64]) -> Result<(), Problem> {
-        Self::check_length("nx", x.len(), M::STATES)?;
+    pub fn get_continuous_states(&self, x: &mut [f64]) -> Result<(), Problem>
+    where
+        M: ModelExchange,
+    {
+        Self::check_length("nx", x.len(), M::DESCRIPTION.states)?;
         self.model.continuous_states(self.state, x)
     }
 
     /// `fmi2GetDerivatives`.
-    pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Result<(), Problem> {
-        Self::check_length("nx", dx.len(), M::STATES)?;
+    pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Result<(), Problem>
+    where
+        M: ModelExchange,
+    {
+        Self::check_length("nx", dx.len(), M::DESCRIPTION.states)?;
         self.model.derivatives(self.state, dx)
     }
 
     /// `fmi2GetEventIndicators`.
     pub fn get_event_indicators(&self, z: &mut [f64]) -> Result<(), Problem> {
-        Self::check_length("ni", z.len(), M::EVENT_INDICATORS)?;
+        Self::check_length("ni", z.len(), M::DESCRIPTION.event_indicators)?;
         self.model.event_indicators(self.state, z)
     }
 
     /// `fmi2GetNominalsOfContinuousStates`.
-    pub fn get_nominals(&self, nominals: &mut [f64]) -> Result<(), Problem> {
-        Self::check_length("nx", nominals.len(), M::STATES)?;
+    pub fn get_nominals(&self, nominals: &mut [f64]) -> Result<(), Problem>
+    where
+        M: ModelExchange,
+    {
+        Self::check_length("nx", nominals.len(), M::DESCRIPTION.states)?;
         self.model.nominals(nominals);
         Ok(())
     }
@@ -590,7 +662,7 @@ impl<M: Model + Clone> Instance<M> {
     pub fn save_state_with(&self, options: EventOptions) -> Saved<M> {
         Saved {
             kind: self.kind,
-            standard: self.standard,
+            standard: self.dialect.standard,
             options,
             state: self.state,
             experiment: self.experiment,
@@ -630,10 +702,10 @@ impl<M> Instance<M> {
                 saved.kind, self.kind
             )));
         }
-        if saved.standard != self.standard {
+        if saved.standard != self.dialect.standard {
             return Err(Problem::error(format!(
                 "the FMU state was taken from an instance of {}; this one is an instance of {}",
-                saved.standard, self.standard
+                saved.standard, self.dialect.standard
             )));
         }
         if saved.options.event_mode_used && !options.event_mode_used {

@@ -7,7 +7,7 @@
 //! there).
 
 use crate::instance::{EventOptions, Instance};
-use crate::model::{Model, StepEnd};
+use crate::model::{Fmu, StepEnd};
 use crate::problem::Problem;
 use crate::state_machine::{set, FmuKind, ModelState, StateSet};
 
@@ -231,7 +231,7 @@ pub struct Instance3<M> {
     options: EventOptions,
 }
 
-impl<M: Model> Instance3<M> {
+impl<M: Fmu> Instance3<M> {
     /// A Model Exchange instance, or a Co-Simulation one with the options of `fmi3InstantiateCoSimulation`.
     pub fn new(inner: Instance<M>, event_mode_used: bool, early_return_allowed: bool) -> Self {
         Instance3 {
@@ -346,7 +346,7 @@ impl<M: Model> Instance3<M> {
             let requested = intermediate_update(t);
             in_event_mode || (early && requested)
         };
-        let end = self.inner.do_step_until(tc, h, &mut stop)?;
+        let end = self.inner.do_step(tc, h, &mut stop)?;
         let last_successful_time = self.inner.model().time();
         Ok(match end {
             StepEnd::Reached => StepReport {
@@ -372,7 +372,7 @@ impl<M: Model> Instance3<M> {
     /// numbers after them.
     #[inline]
     pub fn get_float64(&self, vrs: &[u32], values: &mut [f64]) -> Result<(), Problem> {
-        let last = M::LAST_VALUE_REFERENCE;
+        let last = M::DESCRIPTION.last_value_reference;
         if vrs.iter().all(|&vr| vr <= last) {
             return self.inner.get_real(vrs, values);
         }
@@ -380,27 +380,22 @@ impl<M: Model> Instance3<M> {
         for (value, &vr) in values.iter_mut().zip(vrs) {
             *value = if vr <= last {
                 self.inner.model().get_real(vr, self.inner.state())?
-            } else if vr == last + 1 {
+            } else if vr == M::DESCRIPTION.time_vr() {
                 self.inner.model().time()
             } else {
-                self.event_indicator(vr, (vr - last - 2) as usize, &mut indicators)?
+                self.event_indicator(vr, &mut indicators)?
             };
         }
         Ok(())
     }
 
-    /// Event indicator `i` (value reference `vr`), from all of them evaluated once per call into `cache`.
-    fn event_indicator(
-        &self,
-        vr: u32,
-        i: usize,
-        cache: &mut Option<Vec<f64>>,
-    ) -> Result<f64, Problem> {
-        if i >= M::EVENT_INDICATORS {
+    /// The event indicator with value reference `vr`, from all of them evaluated once per call into `cache`.
+    fn event_indicator(&self, vr: u32, cache: &mut Option<Vec<f64>>) -> Result<f64, Problem> {
+        let Some(i) = M::DESCRIPTION.event_indicator_index(vr) else {
             return Err(M::unknown_reference(vr, "Float64"));
-        }
+        };
         if cache.is_none() {
-            let mut z = vec![0.0; M::EVENT_INDICATORS];
+            let mut z = vec![0.0; M::DESCRIPTION.event_indicators];
             self.inner.get_event_indicators(&mut z)?;
             *cache = Some(z);
         }
@@ -409,9 +404,9 @@ impl<M: Model> Instance3<M> {
 
     /// `fmi3SetFloat64`: all or nothing. `time` and the event indicators are the FMU's to compute.
     pub fn set_float64(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), Problem> {
-        let last = M::LAST_VALUE_REFERENCE;
+        let last = M::DESCRIPTION.last_value_reference;
         if let Some(&vr) = vrs.iter().find(|&&vr| vr > last) {
-            let what = if vr == last + 1 {
+            let what = if vr == M::DESCRIPTION.time_vr() {
                 "time, the independent variable (fmi3SetTime sets it in Model Exchange)"
             } else {
                 "not a variable that can be set"

@@ -6,7 +6,9 @@
 //!   state machine.
 //! - [`Instance`]: one instance in safe Rust, with the state machines of [`state_machine`].
 //! - [`logger`], [`envelope`] (serialized FMU states), [`resource`] (resource URIs), [`problem`].
-//! - `codegen` (feature `build`): modelDescription.xml to Rust, for the FMU crate's `build.rs`.
+//! - [`description`]: what an FMU declares beside its XML, and what the runtime reads of both.
+//! - `codegen` (feature `build`): modelDescription.xml and the declaration to Rust and to the FMI 3.0
+//!   description, for the FMU crate's `build.rs`.
 
 #[cfg(feature = "ffi")]
 pub mod envelope;
@@ -33,6 +35,9 @@ pub mod state_machine;
 
 #[cfg(feature = "build")]
 pub mod codegen;
+pub mod description;
+
+pub use description::{Declaration, Description, Fmi3, Structure};
 
 /// The C types of the FMI 2.0 headers, for the exports [`export_fmi2!`] writes.
 #[cfg(feature = "ffi")]
@@ -42,11 +47,11 @@ pub use fmi_sys::fmi2 as sys;
 pub use fmi_sys::fmi3 as sys3;
 
 #[cfg(feature = "ffi")]
-pub use instance::{EventOptions, Instance, Saved, Standard, StatusKind, TIME_TOLERANCE};
+pub use instance::{Dialect, EventOptions, Instance, Saved, Standard, StatusKind, TIME_TOLERANCE};
 #[cfg(feature = "ffi")]
 pub use logger::{Category, Logger};
 #[cfg(feature = "ffi")]
-pub use model::{Experiment, Log, Model, StepEnd};
+pub use model::{CoSimulation, Experiment, Fmu, Log, Model, ModelExchange, StepEnd};
 #[cfg(feature = "ffi")]
 pub use problem::{Problem, Status};
 #[cfg(feature = "ffi")]

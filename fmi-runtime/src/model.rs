@@ -1,8 +1,11 @@
-//! What the runtime asks of a model: the model side of an FMU, as one trait. Nothing in it is FMI 2.0's own
-//! (no C types, no fmi2 names), so an FMI 3.0 front end can sit over the same implementation. The runtime calls
-//! it only after the state machine has allowed the call, with its arguments checked (lengths, NULL pointers), and
-//! is generic over it: every call is monomorphised, with no dynamic dispatch on the step path.
+//! What the runtime asks of a model: the model side of an FMU, as three traits by interface — [`Model`] (what
+//! every FMU has), [`CoSimulation`] and [`ModelExchange`] — and [`Fmu`], all three together, which the exports
+//! take. Nothing in them is a standard's own (no C types, no fmi2 or fmi3 names), so the FMI 2.0 and FMI 3.0
+//! front ends sit over the same implementation. The runtime calls them only after the state machine has allowed
+//! the call, with its arguments checked (lengths, NULL pointers), and is generic over them: every call is
+//! monomorphised, with no dynamic dispatch on the step path.
 
+use crate::description::Description;
 use crate::logger::Category;
 use crate::problem::Problem;
 use crate::state_machine::{FmuKind, ModelState};
@@ -36,31 +39,17 @@ pub enum StepEnd {
     Event(f64),
 }
 
-/// The model side of an FMU.
+/// What every FMU's model has, whatever the interface: its description, its variables, initialization, its
+/// FMU state and its directional derivatives.
 pub trait Model: Sized {
-    /// The GUID (FMI 2.0) or instantiation token (FMI 3.0) of modelDescription.xml.
-    const GUID: &'static str;
-    /// `modelIdentifier`: the name of the shared library.
-    const MODEL_IDENTIFIER: &'static str;
+    /// The facts of modelDescription.xml and the declaration: the generated `variables::DESCRIPTION`.
+    const DESCRIPTION: Description;
     /// The first eight bytes of a serialized FMU state, so that another model's bytes are told apart at once.
     const STATE_MAGIC: [u8; 8];
     /// The version of the model's part of the serialized state; bump it when [`Model::save`] changes.
     const STATE_VERSION: u64;
-    /// The DefaultExperiment's start time and tolerance.
-    const DEFAULT_START_TIME: f64;
-    /// See [`Model::DEFAULT_START_TIME`].
-    const DEFAULT_TOLERANCE: f64;
     /// Tolerances outside this range are clamped, with a warning.
     const TOLERANCE_RANGE: (f64, f64);
-    /// Whether the FMU offers Model Exchange as well as Co-Simulation.
-    const MODEL_EXCHANGE: bool = true;
-    /// Number of continuous states (Model Exchange).
-    const STATES: usize;
-    /// Number of event indicators (Model Exchange).
-    const EVENT_INDICATORS: usize;
-    /// The largest value reference of modelDescription.xml. The FMI 3.0 description adds `time` at the next one
-    /// and the event indicators after it (so that ModelStructure can name them).
-    const LAST_VALUE_REFERENCE: u32;
 
     /// The model as instantiated: every variable at its start value.
     fn new() -> Self;
@@ -91,71 +80,20 @@ pub trait Model: Sized {
     /// Sets a value [`Model::check_integer`] accepted.
     fn set_integer(&mut self, vr: u32, value: i32);
 
-    /// The highest order of input derivatives the model takes (`canInterpolateInputs`: at least 1).
-    const MAX_INPUT_DERIVATIVE_ORDER: i32 = 0;
-    /// `maxOutputDerivativeOrder`.
-    const MAX_OUTPUT_DERIVATIVE_ORDER: i32 = 0;
-
-    /// Whether `value` may be the first time derivative of the input `vr` (Co-Simulation).
-    fn check_input_derivative(&self, vr: u32, _value: f64) -> Result<(), Problem> {
-        Err(Problem::error(format!(
-            "value reference {vr}: the model takes no input derivatives"
-        )))
-    }
-    /// Sets the first derivative of an input, which holds for the next communication step: within it the input
-    /// follows u + u'·(t − tc).
-    fn set_input_derivative(&mut self, _vr: u32, _value: f64) {}
-    /// The first time derivative of the output `vr` at the communication point.
-    fn output_derivative(&self, vr: u32) -> Result<f64, Problem> {
-        Err(Problem::error(format!(
-            "value reference {vr}: the model provides no output derivatives"
-        )))
-    }
-
     /// Leaves Initialization Mode: validates the values set as a whole and starts the model for `kind`. On an
     /// error the model stays as it was, so the master can correct the values.
     fn initialize(&mut self, kind: FmuKind, experiment: &Experiment) -> Result<(), Problem>;
 
-    /// Co-Simulation: integrates to `target`, logging events through `log`. A step the model cannot complete
-    /// returns a Discard problem and leaves the last valid state; the runtime then enters stepFailed.
-    fn do_step<L: Log>(&mut self, target: f64, log: &L) -> Result<(), Problem>;
-    /// Co-Simulation with early return (FMI 3.0): integrates towards `target` as [`Model::do_step`] does, asking
-    /// `stop` at each switching event inside the step whether to return at its time. The default is a model
-    /// without events.
-    fn do_step_until<L: Log>(
-        &mut self,
-        target: f64,
-        log: &L,
-        _stop: &mut dyn FnMut(f64) -> bool,
-    ) -> Result<StepEnd, Problem> {
-        self.do_step(target, log).map(|()| StepEnd::Reached)
-    }
-    /// Co-Simulation, FMI 3.0 Event Mode after a step returned at an event: the discrete states take their values
-    /// after it. Returns whether any changed.
-    fn complete_event(&mut self) -> bool {
-        false
-    }
     /// The model's time: in Co-Simulation the communication time (after a discarded step: the last valid time),
     /// in Model Exchange the time the importer set last.
     fn time(&self) -> f64;
 
-    /// Model Exchange: the importer sets the time.
-    fn set_time(&mut self, time: f64) -> Result<(), Problem>;
-    /// Model Exchange: the continuous state (in Initialization Mode: the initial one).
-    fn continuous_states(&self, state: ModelState, x: &mut [f64]) -> Result<(), Problem>;
-    /// Model Exchange: the importer sets the continuous state.
-    fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), Problem>;
-    /// Model Exchange: the state derivatives.
-    fn derivatives(&mut self, state: ModelState, dx: &mut [f64]) -> Result<(), Problem>;
-    /// The event indicators: called by Model Exchange's `GetEventIndicators`, and in both interfaces by FMI 3.0,
-    /// which declares them as local variables that an importer may read wherever it reads variables.
-    fn event_indicators(&self, state: ModelState, z: &mut [f64]) -> Result<(), Problem>;
-    /// Model Exchange: the nominal values of the continuous states.
-    fn nominals(&self, nominals: &mut [f64]);
-    /// Model Exchange, at an event: updates the discrete states; returns whether the simulation must end.
-    fn update_discrete_states<L: Log>(&mut self, log: &L) -> Result<bool, Problem>;
-    /// Model Exchange, after an accepted integrator step: returns whether the simulation must end.
-    fn completed_integrator_step<L: Log>(&mut self, log: &L) -> Result<bool, Problem>;
+    /// The event indicators (as many as [`Description::event_indicators`]): called by Model Exchange's
+    /// `GetEventIndicators`, and in both interfaces by FMI 3.0, which declares them as local variables that an
+    /// importer may read wherever it reads variables. A model without events has none to write.
+    fn event_indicators(&self, _state: ModelState, _z: &mut [f64]) -> Result<(), Problem> {
+        Ok(())
+    }
 
     /// The directional derivative Σ ∂unknown/∂known · seed, for each unknown.
     fn directional_derivative(
@@ -175,3 +113,79 @@ pub trait Model: Sized {
     /// The model's work so far, as logged under logStatistics.
     fn statistics(&self) -> String;
 }
+
+/// Co-Simulation, which every FMU of the runtime offers: stepping, and the input and output derivatives of
+/// [`Description::max_input_derivative_order`] and [`Description::max_output_derivative_order`].
+pub trait CoSimulation: Model {
+    /// Integrates towards `target`, logging events through `log` and asking `stop` at each switching event
+    /// inside the step whether to return at its time (FMI 3.0's early return; FMI 2.0 never stops). A step the
+    /// model cannot complete returns a Discard problem and leaves the last valid state; the runtime then enters
+    /// stepFailed.
+    fn do_step<L: Log, S: FnMut(f64) -> bool>(
+        &mut self,
+        target: f64,
+        log: &L,
+        stop: S,
+    ) -> Result<StepEnd, Problem>;
+    /// FMI 3.0 Event Mode after a step returned at an event: the discrete states take their values after it.
+    /// Returns whether any changed. A model without events has nothing to complete.
+    fn complete_event(&mut self) -> bool {
+        false
+    }
+
+    /// Whether `value` may be the first time derivative of the input `vr`.
+    fn check_input_derivative(&self, vr: u32, _value: f64) -> Result<(), Problem> {
+        Err(Problem::error(format!(
+            "value reference {vr}: the model takes no input derivatives"
+        )))
+    }
+    /// Sets the first derivative of an input, which holds for the next communication step: within it the input
+    /// follows u + u'·(t − tc).
+    fn set_input_derivative(&mut self, _vr: u32, _value: f64) {}
+    /// The first time derivative of the output `vr` at the communication point.
+    fn output_derivative(&self, vr: u32) -> Result<f64, Problem> {
+        Err(Problem::error(format!(
+            "value reference {vr}: the model provides no output derivatives"
+        )))
+    }
+}
+
+/// Model Exchange. A Co-Simulation-only FMU ([`Description::model_exchange`] false) implements it with no items:
+/// the runtime refuses to instantiate it for Model Exchange, so these defaults are never reached from an importer.
+pub trait ModelExchange: Model {
+    /// The importer sets the time.
+    fn set_time(&mut self, _time: f64) -> Result<(), Problem> {
+        Err(no_model_exchange())
+    }
+    /// The continuous state (in Initialization Mode: the initial one).
+    fn continuous_states(&self, _state: ModelState, _x: &mut [f64]) -> Result<(), Problem> {
+        Err(no_model_exchange())
+    }
+    /// The importer sets the continuous state.
+    fn set_continuous_states(&mut self, _x: &[f64]) -> Result<(), Problem> {
+        Err(no_model_exchange())
+    }
+    /// The state derivatives.
+    fn derivatives(&mut self, _state: ModelState, _dx: &mut [f64]) -> Result<(), Problem> {
+        Err(no_model_exchange())
+    }
+    /// The nominal values of the continuous states.
+    fn nominals(&self, _nominals: &mut [f64]) {}
+    /// At an event: updates the discrete states; returns whether the simulation must end.
+    fn update_discrete_states<L: Log>(&mut self, _log: &L) -> Result<bool, Problem> {
+        Err(no_model_exchange())
+    }
+    /// After an accepted integrator step: returns whether the simulation must end.
+    fn completed_integrator_step<L: Log>(&mut self, _log: &L) -> Result<bool, Problem> {
+        Err(no_model_exchange())
+    }
+}
+
+fn no_model_exchange() -> Problem {
+    Problem::error("this FMU offers Co-Simulation only")
+}
+
+/// A model the exports serve: both interfaces' traits and `Clone` (for FMU states).
+pub trait Fmu: CoSimulation + ModelExchange + Clone {}
+
+impl<M: CoSimulation + ModelExchange + Clone> Fmu for M {}

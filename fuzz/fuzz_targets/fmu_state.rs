@@ -7,7 +7,7 @@
 
 use caster_wheel::fmu as abi;
 use caster_wheel::fmu::fmi3_exports as abi3;
-use caster_wheel::variables::{RealVar, LAST_VALUE_REFERENCE};
+use caster_wheel::variables::{RealVar, TIME_VR};
 use caster_wheel_fuzz::{body, checked, sealed, Fmi2, Fmi3, Fmu, OK};
 use fmi_sys::fmi2::*;
 use libfuzzer_sys::fuzz_target;
@@ -99,7 +99,7 @@ fn fmi3(mode: u8, data: &[u8]) {
     // SAFETY: a live instance; the outputs hold what the calls write.
     let step = || unsafe {
         let mut t = f64::NAN;
-        abi3::fmi3GetFloat64(i, &(LAST_VALUE_REFERENCE + 1), 1, &mut t, 1);
+        abi3::fmi3GetFloat64(i, &TIME_VR, 1, &mut t, 1);
         if me {
             abi3::fmi3GetContinuousStateDerivatives(i, [0.0; 3].as_mut_ptr(), 3)
         } else {

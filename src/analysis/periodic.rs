@@ -84,10 +84,11 @@ fn first_return(
                 20.0 * period_guess
             ));
         }
-        sim.advance_to(k as f64 * dt, &mut |e| {
+        sim.advance_to(k as f64 * dt, |e| {
             if returned.is_none() && e.surface == Surface::Zero && e.to == Region::AdhesionPos {
                 returned = Some((e.time, e.state));
             }
+            false
         })
         .map_err(|e| e.to_string())?;
         let x = sim.state();
@@ -206,10 +207,11 @@ pub fn shoot(
 pub fn settle(p: &Parameters, v: f64, duration: f64) -> Result<(Vector2<f64>, f64), String> {
     let mut sim = Simulation::new(*p, v, State::new(0.05, 0.0, 0.0), 0.0, 1e-10);
     let mut returns: Vec<(f64, State)> = Vec::new();
-    sim.advance_to(duration, &mut |e| {
+    sim.advance_to(duration, |e| {
         if e.surface == Surface::Zero && e.to == Region::AdhesionPos {
             returns.push((e.time, e.state));
         }
+        false
     })
     .map_err(|e| e.to_string())?;
     match returns.as_slice() {
@@ -233,7 +235,7 @@ impl PeriodicOrbit {
         let mut out = vec![self.start];
         for k in 1..points {
             let t = self.period * k as f64 / (points - 1).max(1) as f64;
-            sim.advance_to(t, &mut |_| {}).map_err(|e| e.to_string())?;
+            sim.advance_to(t, |_| false).map_err(|e| e.to_string())?;
             out.push(*sim.state());
         }
         Ok(out)

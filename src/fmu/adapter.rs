@@ -6,12 +6,14 @@
 use std::borrow::Cow;
 
 use fmi_runtime::logger::Category;
-use fmi_runtime::{Causality, Experiment, FmuKind, Log, Model, ModelState, Problem, StepEnd};
+use fmi_runtime::{
+    Causality, CoSimulation, Description, Experiment, FmuKind, Log, Model, ModelExchange,
+    ModelState, Problem, StepEnd,
+};
 
 use super::variables::{
-    derivative_index, input_index, start_carrier, start_state, state_index, IntegerVar, RealVar,
-    ValueSource, DEFAULT_START_TIME, DEFAULT_TOLERANCE, GUID, LAST_VALUE_REFERENCE,
-    MODEL_IDENTIFIER, NUMBER_OF_EVENT_INDICATORS,
+    derivative_index, input_index, parameter, parameter_mut, start_carrier, start_state,
+    state_index, IntegerVar, Parameter, RealVar, ValueSource, DEFAULT_START_TIME, DESCRIPTION,
 };
 use crate::dynamics::{Carrier, Dynamics, State, PSI, QL};
 use crate::model_exchange::ContinuousModel;
@@ -206,9 +208,12 @@ impl CasterWheel {
                  ExitInitializationMode (the instance is in state {})",
                 state
             ))),
-            Causality::Parameter => Parameters::check_one(var.name(), value).map_err(|e| {
-                Problem::error(format!("{name} = {value} refused: {name} {}", e.rule))
-            }),
+            Causality::Parameter => {
+                let which = var.parameter().expect("a parameter");
+                Parameters::check_one(|p| *parameter_mut(p, which) = value).map_err(|e| {
+                    Problem::error(format!("{name} = {value} refused: {name} {}", e.rule))
+                })
+            }
             // Any heading: what must hold is a positive rolling speed, which the step checks.
             Causality::Input if value.is_finite() => Ok(()),
             Causality::Input => Err(Problem::error(format!(
@@ -297,10 +302,10 @@ impl CasterWheel {
             x0,
             carrier,
         } = &self.setup;
-        for name in Parameters::NAMES {
-            let value = params.get(name).unwrap_or(f64::NAN);
-            Parameters::check_one(name, value)
-                .map_err(|e| format!("the start value {name} = {value}: {}", e.rule))?;
+        for which in Parameter::ALL {
+            let value = parameter(params, which);
+            Parameters::check_one(|p| *parameter_mut(p, which) = value)
+                .map_err(|e| format!("the start value {} = {value}: {}", which.name(), e.rule))?;
         }
         let inputs = carrier.as_array().into_iter().chain(self.rate.as_array());
         if !(x0.iter().all(|x| x.is_finite()) && inputs.chain([self.start]).all(f64::is_finite)) {
@@ -366,18 +371,10 @@ impl Persist for CasterWheel {
 }
 
 impl Model for CasterWheel {
-    const GUID: &'static str = GUID;
-    const MODEL_IDENTIFIER: &'static str = MODEL_IDENTIFIER;
+    const DESCRIPTION: Description = DESCRIPTION;
     const STATE_MAGIC: [u8; 8] = *b"CWSTATE\0";
     const STATE_VERSION: u64 = 6;
-    const DEFAULT_START_TIME: f64 = DEFAULT_START_TIME;
-    const DEFAULT_TOLERANCE: f64 = DEFAULT_TOLERANCE;
     const TOLERANCE_RANGE: (f64, f64) = TOLERANCE_RANGE;
-    const STATES: usize = 3;
-    const EVENT_INDICATORS: usize = NUMBER_OF_EVENT_INDICATORS;
-    const LAST_VALUE_REFERENCE: u32 = LAST_VALUE_REFERENCE;
-    const MAX_INPUT_DERIVATIVE_ORDER: i32 = 1;
-    const MAX_OUTPUT_DERIVATIVE_ORDER: i32 = 1;
 
     fn new() -> CasterWheel {
         CasterWheel {
@@ -427,7 +424,9 @@ impl Model for CasterWheel {
         };
         match var.causality() {
             Causality::Parameter => {
-                self.setup.params.set(var.name(), value);
+                if let Some(which) = var.parameter() {
+                    *parameter_mut(&mut self.setup.params, which) = value;
+                }
             }
             Causality::Input => {
                 let Some(i) = input_index(var) else { return };
@@ -448,6 +447,183 @@ impl Model for CasterWheel {
         }
     }
 
+    fn check_integer(&self, vr: u32, value: i32, _state: ModelState) -> Result<(), Problem> {
+        let var = IntegerVar::from_vr(vr).ok_or_else(|| unknown_reference(vr, "Integer"))?;
+        Err(Problem::error(format!(
+            "{} = {value} refused: {} is computed by the FMU and cannot be set",
+            var.name(),
+            var.name()
+        )))
+    }
+
+    fn set_integer(&mut self, _vr: u32, _value: i32) {}
+
+    fn initialize(&mut self, kind: FmuKind, experiment: &Experiment) -> Result<(), Problem> {
+        let Setup {
+            params,
+            x0,
+            carrier,
+        } = self.setup.clone();
+        params
+            .validate()
+            .map_err(|e| Problem::error(format!("parameters refused: {e}")))?;
+        let dynamics = Dynamics::new(params);
+        if !dynamics.ql_in_domain(x0[QL]) {
+            let limit = dynamics.ql_limit();
+            return Err(Problem::error(format!(
+                "qL = {} refused: |qL| must not exceed {limit} m (100 relaxation lengths sigma), the model's domain",
+                x0[QL]
+            )));
+        }
+        self.start = experiment.start;
+        match kind {
+            FmuKind::CoSimulation => {
+                let mut sim = Simulation::new(
+                    params,
+                    carrier.v,
+                    x0,
+                    experiment.start,
+                    experiment.tolerance,
+                );
+                sim.set_carrier(carrier, self.rate);
+                self.sim = Some(sim);
+            }
+            FmuKind::ModelExchange => {
+                self.me = Some(ContinuousModel::new(params, carrier, x0, experiment.start));
+            }
+        }
+        Ok(())
+    }
+
+    #[inline]
+    fn time(&self) -> f64 {
+        match (&self.sim, &self.me) {
+            (Some(sim), _) => sim.time(),
+            (None, Some(me)) => me.time,
+            (None, None) => self.start,
+        }
+    }
+
+    fn event_indicators(&self, state: ModelState, z: &mut [f64]) -> Result<(), Problem> {
+        const _: () = assert!(DESCRIPTION.event_indicators == crate::model_exchange::INDICATORS);
+        // Co-Simulation evaluates them too: FMI 3.0 declares them as local variables, which importers read
+        // at every communication point (fmusim, OMSimulator).
+        let values = match &self.sim {
+            Some(sim) => crate::model_exchange::event_indicators(
+                sim.dynamics(),
+                sim.region(),
+                &sim.carrier(),
+                sim.state(),
+            ),
+            None => self.continuous(state)?.event_indicators(),
+        };
+        z.copy_from_slice(&values);
+        Ok(())
+    }
+
+    /// dv_unknown = (∂unknowns/∂knowns) dv_known. With respect to the states ψ, Ω, q_L and the input V from the
+    /// analytic Jacobian; in Initialization Mode also with respect to the parameters (FMI 2.0 §2.1.9: there the
+    /// knowns are the inputs and the initial="exact" variables), by central differences of the model's own
+    /// formulas at a step of 1e-6 of the parameter (about 1e-10 relative).
+    fn directional_derivative(
+        &self,
+        state: ModelState,
+        unknowns: &[u32],
+        knowns: &[u32],
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> Result<(), Problem> {
+        // Resolved lazily, without collecting: masters call this at every communication point.
+        let knowns = resolve(knowns, RealVar::from_vr, "Real")?;
+        let unknowns = resolve(unknowns, RealVar::from_vr, "Real")?;
+        let initializing = state == ModelState::InitializationMode;
+        for k in knowns.clone() {
+            if known_index(k).is_none() && !(k.parameter().is_some() && initializing) {
+                return Err(Problem::error(format!(
+                    "{} refused as a known: directional derivatives are with respect to psi, Omega, qL and the \
+                     inputs, and in Initialization Mode also the parameters",
+                    k.name()
+                )));
+            }
+        }
+        let src = self.values();
+        // ∂(unknown)/∂(parameter) by central differences, in the region of the unperturbed parameters.
+        let by_parameter = |u: RealVar, k: Parameter| -> f64 {
+            let p0 = parameter(src.params, k);
+            let h = 1e-6 * p0.abs().max(1e-3);
+            let at = |value: f64| {
+                let mut p = *src.params;
+                *parameter_mut(&mut p, k) = value;
+                ValueSource { params: &p, ..src }.real(u)
+            };
+            (at(p0 + h) - at(p0 - h)) / (2.0 * h)
+        };
+        for (u, out) in unknowns.zip(dv_unknown.iter_mut()) {
+            let row = sensitivity(&src, u).ok_or_else(|| {
+                Problem::error(format!(
+                    "{} refused as an unknown: directional derivatives are provided for the outputs, the \
+                     state derivatives and the calculated parameters",
+                    u.name()
+                ))
+            })?;
+            *out = knowns
+                .clone()
+                .zip(dv_known)
+                .map(|(k, &dv)| {
+                    let partial = match (known_index(k), k.parameter()) {
+                        (Some(j), _) => row[j],
+                        (None, Some(q)) => by_parameter(u, q),
+                        // Refused above: every known is a state, an input or (initializing) a parameter.
+                        (None, None) => f64::NAN,
+                    };
+                    partial * dv
+                })
+                .sum();
+        }
+        Ok(())
+    }
+
+    fn save(&self, out: &mut Vec<u8>) {
+        let mut w = Writer::new();
+        Persist::save(self, &mut w);
+        out.extend_from_slice(&w.into_bytes());
+    }
+
+    fn load(bytes: &[u8], kind: FmuKind, state: ModelState) -> Result<CasterWheel, String> {
+        let mut r = Reader::new(bytes);
+        let model = <CasterWheel as Persist>::load(&mut r).map_err(|e| e.to_string())?;
+        r.finish().map_err(|e| e.to_string())?;
+        model
+            .check(kind, state)
+            .map_err(|what| format!("no instance can be in this state: {what}"))?;
+        Ok(model)
+    }
+
+    fn statistics(&self) -> String {
+        if let Some(sim) = &self.sim {
+            let s = sim.stats();
+            format!(
+                "statistics at t = {} s: {} right-hand-side evaluations, {} accepted steps, {} rejected steps, {} events",
+                sim.time(),
+                s.rhs_evals,
+                s.accepted,
+                s.rejected,
+                sim.event_count()
+            )
+        } else if let Some(me) = &self.me {
+            format!(
+                "statistics at t = {} s: {} right-hand-side evaluations (GetDerivatives calls), {} region changes",
+                me.time,
+                self.derivative_calls,
+                me.event_count()
+            )
+        } else {
+            "statistics: not initialized".to_owned()
+        }
+    }
+}
+
+impl CoSimulation for CasterWheel {
     fn check_input_derivative(&self, vr: u32, value: f64) -> Result<(), Problem> {
         let var = real_var(vr)?;
         if input_index(var).is_none() {
@@ -504,67 +680,14 @@ impl Model for CasterWheel {
             + (0..6).map(|k| row[3 + k] * rate[k]).sum::<f64>())
     }
 
-    fn check_integer(&self, vr: u32, value: i32, _state: ModelState) -> Result<(), Problem> {
-        let var = IntegerVar::from_vr(vr).ok_or_else(|| unknown_reference(vr, "Integer"))?;
-        Err(Problem::error(format!(
-            "{} = {value} refused: {} is computed by the FMU and cannot be set",
-            var.name(),
-            var.name()
-        )))
-    }
-
-    fn set_integer(&mut self, _vr: u32, _value: i32) {}
-
-    fn initialize(&mut self, kind: FmuKind, experiment: &Experiment) -> Result<(), Problem> {
-        let Setup {
-            params,
-            x0,
-            carrier,
-        } = self.setup.clone();
-        params
-            .validate()
-            .map_err(|e| Problem::error(format!("parameters refused: {e}")))?;
-        let dynamics = Dynamics::new(params);
-        if !dynamics.ql_in_domain(x0[QL]) {
-            let limit = dynamics.ql_limit();
-            return Err(Problem::error(format!(
-                "qL = {} refused: |qL| must not exceed {limit} m (100 relaxation lengths sigma), the model's domain",
-                x0[QL]
-            )));
-        }
-        self.start = experiment.start;
-        match kind {
-            FmuKind::CoSimulation => {
-                let mut sim = Simulation::new(
-                    params,
-                    carrier.v,
-                    x0,
-                    experiment.start,
-                    experiment.tolerance,
-                );
-                sim.set_carrier(carrier, self.rate);
-                self.sim = Some(sim);
-            }
-            FmuKind::ModelExchange => {
-                self.me = Some(ContinuousModel::new(params, carrier, x0, experiment.start));
-            }
-        }
-        Ok(())
-    }
-
-    #[inline]
-    fn do_step<L: Log>(&mut self, target: f64, log: &L) -> Result<(), Problem> {
-        self.do_step_until(target, log, &mut |_| false).map(|_| ())
-    }
-
     /// Events are logged in the step whose interval holds them (one located past the step's end waits for the
     /// next).
     #[inline]
-    fn do_step_until<L: Log>(
+    fn do_step<L: Log, S: FnMut(f64) -> bool>(
         &mut self,
         target: f64,
         log: &L,
-        stop: &mut dyn FnMut(f64) -> bool,
+        mut stop: S,
     ) -> Result<StepEnd, Problem> {
         #[cfg(test)]
         if PANIC_NEXT.with(|p| p.replace(false)) {
@@ -576,13 +699,13 @@ impl Model for CasterWheel {
             ));
         };
         let log_events = log.enabled(Category::Events);
-        let mut on_event = |e: &Event| {
+        let on_event = |e: &Event| {
             if log_events {
                 log.log(Category::Events, &describe_event(e));
             }
             stop(e.time)
         };
-        let result = sim.advance_until(target, &mut on_event);
+        let result = sim.advance_to(target, on_event);
         // Input derivatives hold for one step: from here on the inputs are held at the values they reached.
         sim.hold_carrier();
         match result {
@@ -595,16 +718,9 @@ impl Model for CasterWheel {
     fn complete_event(&mut self) -> bool {
         self.sim.as_mut().is_some_and(Simulation::complete_event)
     }
+}
 
-    #[inline]
-    fn time(&self) -> f64 {
-        match (&self.sim, &self.me) {
-            (Some(sim), _) => sim.time(),
-            (None, Some(me)) => me.time,
-            (None, None) => self.start,
-        }
-    }
-
+impl ModelExchange for CasterWheel {
     fn set_time(&mut self, time: f64) -> Result<(), Problem> {
         self.continuous_mut()?.time = time;
         Ok(())
@@ -630,23 +746,6 @@ impl Model for CasterWheel {
     fn derivatives(&mut self, state: ModelState, dx: &mut [f64]) -> Result<(), Problem> {
         self.derivative_calls += 1;
         dx.copy_from_slice(self.continuous(state)?.derivatives().as_slice());
-        Ok(())
-    }
-
-    fn event_indicators(&self, state: ModelState, z: &mut [f64]) -> Result<(), Problem> {
-        const _: () = assert!(NUMBER_OF_EVENT_INDICATORS == crate::model_exchange::INDICATORS);
-        // Co-Simulation evaluates them too: FMI 3.0 declares them as local variables, which importers read
-        // at every communication point (fmusim, OMSimulator).
-        let values = match &self.sim {
-            Some(sim) => crate::model_exchange::event_indicators(
-                sim.dynamics(),
-                sim.region(),
-                &sim.carrier(),
-                sim.state(),
-            ),
-            None => self.continuous(state)?.event_indicators(),
-        };
-        z.copy_from_slice(&values);
         Ok(())
     }
 
@@ -681,105 +780,5 @@ impl Model for CasterWheel {
 
     fn completed_integrator_step<L: Log>(&mut self, log: &L) -> Result<bool, Problem> {
         Ok(self.check_domain(log))
-    }
-
-    /// dv_unknown = (∂unknowns/∂knowns) dv_known. With respect to the states ψ, Ω, q_L and the input V from the
-    /// analytic Jacobian; in Initialization Mode also with respect to the parameters (FMI 2.0 §2.1.9: there the
-    /// knowns are the inputs and the initial="exact" variables), by central differences of the model's own
-    /// formulas at a step of 1e-6 of the parameter (about 1e-10 relative).
-    fn directional_derivative(
-        &self,
-        state: ModelState,
-        unknowns: &[u32],
-        knowns: &[u32],
-        dv_known: &[f64],
-        dv_unknown: &mut [f64],
-    ) -> Result<(), Problem> {
-        // Resolved lazily, without collecting: masters call this at every communication point.
-        let knowns = resolve(knowns, RealVar::from_vr, "Real")?;
-        let unknowns = resolve(unknowns, RealVar::from_vr, "Real")?;
-        let initializing = state == ModelState::InitializationMode;
-        for k in knowns.clone() {
-            let parameter = k.causality() == Causality::Parameter;
-            if known_index(k).is_none() && !(parameter && initializing) {
-                return Err(Problem::error(format!(
-                    "{} refused as a known: directional derivatives are with respect to psi, Omega, qL and the \
-                     inputs, and in Initialization Mode also the parameters",
-                    k.name()
-                )));
-            }
-        }
-        let src = self.values();
-        // ∂(unknown)/∂(parameter) by central differences, in the region of the unperturbed parameters.
-        let by_parameter = |u: RealVar, k: RealVar| -> f64 {
-            let p0 = src.params.get(k.name()).unwrap_or(f64::NAN);
-            let h = 1e-6 * p0.abs().max(1e-3);
-            let at = |value: f64| {
-                let mut p = *src.params;
-                p.set(k.name(), value);
-                ValueSource { params: &p, ..src }.real(u)
-            };
-            (at(p0 + h) - at(p0 - h)) / (2.0 * h)
-        };
-        for (u, out) in unknowns.zip(dv_unknown.iter_mut()) {
-            let row = sensitivity(&src, u).ok_or_else(|| {
-                Problem::error(format!(
-                    "{} refused as an unknown: directional derivatives are provided for the outputs, the \
-                     state derivatives and the calculated parameters",
-                    u.name()
-                ))
-            })?;
-            *out = knowns
-                .clone()
-                .zip(dv_known)
-                .map(|(k, &dv)| {
-                    let partial = match known_index(k) {
-                        Some(j) => row[j],
-                        None => by_parameter(u, k),
-                    };
-                    partial * dv
-                })
-                .sum();
-        }
-        Ok(())
-    }
-
-    fn save(&self, out: &mut Vec<u8>) {
-        let mut w = Writer::new();
-        Persist::save(self, &mut w);
-        out.extend_from_slice(&w.into_bytes());
-    }
-
-    fn load(bytes: &[u8], kind: FmuKind, state: ModelState) -> Result<CasterWheel, String> {
-        let mut r = Reader::new(bytes);
-        let model = <CasterWheel as Persist>::load(&mut r).map_err(|e| e.to_string())?;
-        r.finish().map_err(|e| e.to_string())?;
-        model
-            .check(kind, state)
-            .map_err(|what| format!("no instance can be in this state: {what}"))?;
-        Ok(model)
-    }
-
-    fn statistics(&self) -> String {
-        if let Some(sim) = &self.sim {
-            let s = sim.stats();
-            format!(
-                "statistics at t = {} s: {} right-hand-side evaluations, {} accepted steps, {} rejected steps, {} events",
-                sim.time(),
-                s.rhs_evals,
-                s.accepted,
-                s.rejected,
-                sim.event_count()
-            )
-        } else if let Some(me) = &self.me {
-            format!(
-                "statistics at t = {} s: {} right-hand-side evaluations (GetDerivatives calls), {} region changes",
-                me.time,
-                self.derivative_calls,
-                me.event_count()
-            )
-        } else {
-            "statistics: not initialized".to_owned()
-        }
     }
 }

@@ -13,6 +13,7 @@ const OK: fmi2Status = fmi2Status_fmi2OK;
 
 fn instance() -> Instance<CasterWheel> {
     Instance::new(
+        &fmi_runtime::fmi2::DIALECT,
         Logger::new(None, std::ptr::null_mut(), "test", false),
         FmuKind::CoSimulation,
         None,
@@ -102,7 +103,7 @@ fn do_step_ends_exactly_at_tc_plus_h_and_checks_its_arguments() {
     let mut i = initialized();
     let mut t = 0.0;
     for h in [1e-3, 0.37, 1e-9, 2.0] {
-        i.do_step(t, h).unwrap();
+        i.do_step(t, h, |_| false).unwrap();
         t += h;
         assert_eq!(i.model().simulation().unwrap().time(), t);
     }
@@ -115,7 +116,7 @@ fn do_step_ends_exactly_at_tc_plus_h_and_checks_its_arguments() {
         (t, 100.0),
     ] {
         assert_eq!(
-            i.do_step(tc, h).unwrap_err().status,
+            i.do_step(tc, h, |_| false).unwrap_err().status,
             Status::Error,
             "tc = {tc}, h = {h}"
         );
@@ -127,7 +128,7 @@ fn do_step_ends_exactly_at_tc_plus_h_and_checks_its_arguments() {
     );
     // A drifted communication point is accepted and the step still ends at tc + h.
     let drifted = t * (1.0 + 1e-12);
-    i.do_step(drifted, 0.25).unwrap();
+    i.do_step(drifted, 0.25, |_| false).unwrap();
     assert_eq!(i.model().simulation().unwrap().time(), drifted + 0.25);
 }
 
@@ -141,7 +142,7 @@ fn blow_up_is_a_discard_with_terminated_and_the_last_valid_time() {
     .unwrap();
     i.enter_initialization_mode().unwrap();
     i.exit_initialization_mode().unwrap();
-    let err = i.do_step(0.0, 5.0).unwrap_err();
+    let err = i.do_step(0.0, 5.0, |_| false).unwrap_err();
     assert_eq!(err.status, Status::Discard);
     assert_eq!(i.state(), ModelState::StepFailed);
     assert!(i.boolean_status(StatusKind::Terminated).unwrap());

@@ -10,6 +10,34 @@ pub use fmi_runtime::{Causality, Variability};
 
 include!(concat!(env!("OUT_DIR"), "/variables.rs"));
 
+/// The model's field of the parameter `which`: one arm per parameter of the XML, so that a parameter renamed,
+/// added or removed there fails to compile here.
+pub fn parameter_mut(params: &mut Parameters, which: Parameter) -> &mut f64 {
+    match which {
+        Parameter::m => &mut params.m,
+        Parameter::J_C => &mut params.j_c,
+        Parameter::k_t => &mut params.k_t,
+        Parameter::d_t => &mut params.d_t,
+        Parameter::a => &mut params.a,
+        Parameter::sigma => &mut params.sigma,
+        Parameter::f1 => &mut params.f1,
+        Parameter::f2 => &mut params.f2,
+        Parameter::f3 => &mut params.f3,
+        Parameter::m1 => &mut params.m1,
+        Parameter::m2 => &mut params.m2,
+        Parameter::m3 => &mut params.m3,
+        Parameter::m4 => &mut params.m4,
+        Parameter::l => &mut params.l,
+        Parameter::l_C => &mut params.l_c,
+    }
+}
+
+/// The value of the parameter `which`.
+pub fn parameter(params: &Parameters, which: Parameter) -> f64 {
+    let mut copy = *params;
+    *parameter_mut(&mut copy, which)
+}
+
 /// Everything a variable's value is read from: parameters, the input, the state and its tyre region.
 #[derive(Clone, Copy, Debug)]
 pub struct ValueSource<'a> {
@@ -43,7 +71,7 @@ impl ValueSource<'_> {
             | RealVar::m3
             | RealVar::m4
             | RealVar::l
-            | RealVar::l_C => p.get(var.name()).unwrap_or(f64::NAN),
+            | RealVar::l_C => parameter(p, var.parameter().expect("one of the parameters")),
             RealVar::V => self.carrier.v,
             RealVar::V_y => self.carrier.v_y,
             RealVar::a_x => self.carrier.a_x,
@@ -159,7 +187,7 @@ mod tests {
             .filter(|v| v.causality() == Causality::Parameter)
             .enumerate()
         {
-            assert!(p.set(v.name(), 1.0 + i as f64));
+            *parameter_mut(&mut p, v.parameter().unwrap()) = 1.0 + i as f64;
             let src = ValueSource {
                 params: &p,
                 carrier: Carrier::default(),
@@ -187,11 +215,15 @@ mod tests {
             .filter(|v| v.causality() == Causality::Parameter)
             .collect();
         assert_eq!(
-            parameters.iter().map(|v| v.name()).collect::<Vec<_>>(),
-            Parameters::NAMES
+            parameters,
+            Parameter::ALL.map(Parameter::var),
+            "the XML's parameters"
         );
-        for v in parameters {
-            assert_eq!(v.start(), p.get(v.name()), "{}", v.name());
+        for q in Parameter::ALL {
+            assert_eq!(q.var().start(), Some(parameter(&p, q)), "{}", q.name());
+            // The model's refusals name a parameter as the XML does.
+            let refused = Parameters::check_one(|p| *parameter_mut(p, q) = f64::NAN).unwrap_err();
+            assert_eq!(refused.name, q.name());
         }
     }
 }

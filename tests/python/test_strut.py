@@ -6,6 +6,7 @@ import os
 import pathlib
 
 import numpy as np
+import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
@@ -80,3 +81,39 @@ def test_a_ramping_force_is_exact_with_input_derivatives_and_first_order_without
         t, y = ramp_run(h, False)
         errors.append(np.max(np.abs(y - closed_form(t, ramp=100.0))))
     assert 1.8 < errors[0] / errors[1] < 2.2, errors
+
+
+STRUT3 = str(pathlib.Path(CASTER).parent / "fmi3" / "Strut.fmu")
+
+
+def test_the_fmi3_strut_declares_what_it_is_and_steps_as_the_fmi2_strut():
+    """The FMI 3.0 description is generated from the strut's declaration: Co-Simulation without Event Mode, early
+    return or intermediate update, no event indicators, and the FMI 2.0 strut's feedthrough."""
+    assert validate_fmu(STRUT3) == []
+    md = read_model_description(STRUT3)
+    cs = md.coSimulation
+    assert md.modelExchange is None
+    assert not (cs.hasEventMode or cs.mightReturnEarlyFromDoStep or cs.providesIntermediateUpdate)
+    assert md.eventIndicators == []
+    deps = {u.variable.name: {d.name for d in (u.dependencies or [])} for u in md.outputs}
+    assert deps == {"y": set(), "V_y": set(), "a_y": {"F_y"}, "V": set()}
+    signal = np.array([(0.0, 100.0), (2.0, 100.0)], dtype=[("time", np.float64), ("F_y", np.float64)])
+    runs = [simulate_fmu(fmu, stop_time=2.0, output_interval=0.01, input=signal, output=["y", "a_y"])
+            for fmu in (STRUT, STRUT3)]
+    for name in ["time", "y", "a_y"]:
+        np.testing.assert_array_equal(runs[0][name], runs[1][name], err_msg=name)
+
+
+def test_the_fmi3_strut_refuses_event_mode_it_does_not_have():
+    from fmpy import extract
+    from fmpy.fmi3 import FMU3Slave
+
+    md = read_model_description(STRUT3)
+    messages = []
+    fmu = FMU3Slave(guid=md.guid, unzipDirectory=extract(STRUT3), modelIdentifier="Strut", instanceName="events")
+    with pytest.raises(Exception):
+        fmu.instantiate(eventModeUsed=True, logMessage=lambda env, status, category, message:
+                        messages.append(message.decode()))
+    assert any("eventModeUsed = true refused" in m for m in messages), messages
+    fmu.instantiate(eventModeUsed=False)
+    fmu.freeInstance()

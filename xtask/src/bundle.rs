@@ -1,7 +1,8 @@
 //! `cargo xtask bundle [--platforms all|NAME,...]`: the FMU archives (FMI 2.0 §2.3) of the workspace's FMUs, the
 //! caster wheel and the strut: modelDescription.xml at the top, the shared library under
-//! `binaries/linux64/<modelIdentifier>.so`, and `documentation/index.html`. The caster wheel also as an FMI 3.0
-//! archive (§2.5) in `target/fmu/fmi3/`: the description `fmi3_xml.rs` derives, the same library under
+//! `binaries/linux64/<modelIdentifier>.so`, and `documentation/index.html`. Each also as an FMI 3.0 archive
+//! (§2.5) in `target/fmu/fmi3/`: the description its build generated (the runtime's codegen writes it from the
+//! FMI 2.0 one and the FMU's declaration into the build's `OUT_DIR`), the same library under
 //! `binaries/x86_64-linux/`. With `--platforms` the archives also carry the libraries of the other platforms of
 //! `cross.rs` (`win64`, `aarch64-linux`). Then the coupled systems of `systems.rs` beside them.
 
@@ -12,7 +13,7 @@ use zip::write::SimpleFileOptions;
 use zip::CompressionMethod;
 
 use crate::cross::{self, Platform, LINUX64};
-use crate::{cargo, docs, fmi3_xml, output_dir, root, run, setup, systems};
+use crate::{cargo, docs, output_dir, root, setup, systems};
 
 /// One FMU of the workspace: its package, the folder of its modelDescription.xml, its library's crate name, and
 /// whether its documentation page is the caster wheel's (with the analysis figures) or the generic one.
@@ -21,8 +22,6 @@ struct FmuCrate {
     dir: &'static str,
     library: &'static str,
     caster_page: bool,
-    /// Whether the library also exports FMI 3.0 (and the FMU is packaged a second time for it).
-    fmi3: bool,
 }
 
 const FMUS: [FmuCrate; 2] = [
@@ -31,14 +30,12 @@ const FMUS: [FmuCrate; 2] = [
         dir: "",
         library: "caster_wheel",
         caster_page: true,
-        fmi3: true,
     },
     FmuCrate {
         package: "strut",
         dir: "strut",
         library: "strut",
         caster_page: false,
-        fmi3: false,
     },
 ];
 
@@ -61,7 +58,7 @@ pub fn bundle_for(platforms: &[Platform]) -> Result<Vec<PathBuf>, String> {
     for fmu in &FMUS {
         build.args(["--package", fmu.package]);
     }
-    run(&mut build)?;
+    let out_dirs = build_script_out_dirs(&mut build)?;
     let packages: Vec<&str> = FMUS.iter().map(|f| f.package).collect();
     for platform in platforms.iter().filter(|p| p.target.is_some()) {
         setup::system(setup::Stage::Cross)?;
@@ -75,13 +72,57 @@ pub fn bundle_for(platforms: &[Platform]) -> Result<Vec<PathBuf>, String> {
     }
     let fmus: Vec<PathBuf> = FMUS
         .iter()
-        .map(|f| package(f, platforms))
+        .map(|f| package(f, platforms, &out_dirs))
         .collect::<Result<_, _>>()?;
     systems::write_systems(&output_dir("fmu")?)?;
     Ok(fmus)
 }
 
-fn package(fmu: &FmuCrate, platforms: &[Platform]) -> Result<PathBuf, String> {
+/// Runs `build` (a `cargo build`) with JSON messages and returns the `OUT_DIR` of every build script it ran or
+/// found fresh: where each FMU's build wrote its generated FMI 3.0 description.
+fn build_script_out_dirs(build: &mut std::process::Command) -> Result<Vec<PathBuf>, String> {
+    build.arg("--message-format=json-render-diagnostics");
+    eprintln!("xtask: {build:?}");
+    let output = build
+        .current_dir(root())
+        .stderr(std::process::Stdio::inherit())
+        .output()
+        .map_err(|e| format!("cannot start cargo build: {e}"))?;
+    if !output.status.success() {
+        return Err(format!("cargo build failed with {}", output.status));
+    }
+    const KEY: &str = "\"out_dir\":\"";
+    Ok(String::from_utf8_lossy(&output.stdout)
+        .lines()
+        .filter(|l| l.contains("\"reason\":\"build-script-executed\""))
+        .filter_map(|l| {
+            let from = l.find(KEY)? + KEY.len();
+            let len = l[from..].find('"')?;
+            Some(PathBuf::from(l[from..from + len].replace("\\\\", "\\")))
+        })
+        .collect())
+}
+
+/// The FMI 3.0 description the build of `package` generated, from the build scripts' `out_dirs`.
+fn fmi3_description(package: &str, out_dirs: &[PathBuf]) -> Result<String, String> {
+    let prefix = format!("{package}-");
+    let dir = out_dirs
+        .iter()
+        .find(|d| {
+            d.parent()
+                .and_then(|p| p.file_name())
+                .is_some_and(|n| n.to_string_lossy().starts_with(&prefix))
+        })
+        .ok_or_else(|| format!("the build ran no build script of {package}"))?;
+    let path = dir.join("fmi3").join("modelDescription.xml");
+    std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn package(
+    fmu: &FmuCrate,
+    platforms: &[Platform],
+    out_dirs: &[PathBuf],
+) -> Result<PathBuf, String> {
     let xml_path = root().join(fmu.dir).join("modelDescription.xml");
     let xml =
         std::fs::read_to_string(&xml_path).map_err(|e| format!("{}: {e}", xml_path.display()))?;
@@ -139,10 +180,8 @@ fn package(fmu: &FmuCrate, platforms: &[Platform]) -> Result<PathBuf, String> {
         entries.extend(documentation.iter().cloned());
         write_fmu(&dir, id, &entries)
     };
-    if fmu.fmi3 {
-        let fmi3 = fmi3_xml::from_fmi2(&xml)?;
-        archive(&fmi3, |p| p.fmi3, output_dir("fmu/fmi3")?)?;
-    }
+    let fmi3 = fmi3_description(fmu.package, out_dirs)?;
+    archive(&fmi3, |p| p.fmi3, output_dir("fmu/fmi3")?)?;
     archive(&xml, |p| p.fmi2, output_dir("fmu")?)
 }
 

@@ -26,7 +26,6 @@
 mod bundle;
 mod cross;
 mod docs;
-mod fmi3_xml;
 mod fuzz;
 mod platforms;
 mod setup;
@@ -122,6 +121,20 @@ fn lint() -> Result<(), String> {
             "-D",
             "warnings",
         ]))?;
+        // The runtime's build-time part, which only build scripts compile.
+        run(cargo().args([
+            "clippy",
+            "--quiet",
+            "--package",
+            "fmi-runtime",
+            "--no-default-features",
+            "--features",
+            "build",
+            "--all-targets",
+            "--",
+            "-D",
+            "warnings",
+        ]))?;
     } else {
         eprintln!("xtask: clippy is not installed; lints not checked");
     }
@@ -173,6 +186,18 @@ fn test() -> Result<(), String> {
     let python = setup::python_venv()?;
     lint()?;
     run(cargo().args(["test", "--quiet", "--workspace", "--release"]))?;
+    // The runtime's build-time codegen is a feature of its own, which no workspace member's library turns on.
+    run(cargo().args([
+        "test",
+        "--quiet",
+        "--release",
+        "--package",
+        "fmi-runtime",
+        "--no-default-features",
+        "--features",
+        "build",
+        "--lib",
+    ]))?;
     memcheck()?;
     platforms::test(&cross::ALL, &fmu)?;
     fuzz::in_tests(FUZZ_SECONDS)?;
@@ -402,11 +427,6 @@ fn main() -> ExitCode {
         "memcheck" => bundle::bundle().and_then(|_| memcheck()),
         "bench" => bench(),
         "cosim" => cosim(),
-        // The FMI 3.0 modelDescription that the FMI 3.0 FMU carries, generated from the FMI 2.0 one.
-        "fmi3-xml" => std::fs::read_to_string(root().join("modelDescription.xml"))
-            .map_err(|e| e.to_string())
-            .and_then(|xml| fmi3_xml::from_fmi2(&xml))
-            .map(|x| print!("{x}")),
         "sweep" => sweep(&std::env::args().skip(2).collect::<Vec<_>>()),
         "fuzz" => fuzz::fuzz(&std::env::args().skip(2).collect::<Vec<_>>()),
         "platforms" => test_platforms(),

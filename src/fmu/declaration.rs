@@ -1,7 +1,10 @@
-//! Which quantity of the model depends directly on which, by variable name: the one statement of the model's
-//! structure. `build.rs` includes this file, derives the `<ModelStructure>` of modelDescription.xml from it
-//! (Outputs, Derivatives and InitialUnknowns with their `dependencies`) and fails the build when the XML says
-//! anything else. The tests check it against finite differences and the directional derivatives.
+//! The FMU's declaration beside modelDescription.xml ([`DECLARATION`]): which quantity of the model depends
+//! directly on which, by variable name (the one statement of the model's structure), the event indicators, and
+//! what the FMI 3.0 interface offers. `build.rs` includes this file and hands it to the runtime's codegen, which
+//! checks the `<ModelStructure>` of modelDescription.xml against it (Outputs, Derivatives and InitialUnknowns
+//! with their `dependencies`), fails the build when the XML says anything else, and generates the FMI 3.0
+//! description from the two. The tests check the structure against finite differences and the directional
+//! derivatives.
 //!
 //! Read off the equations (docs/model.md): F(q_L) and M(q_L) of eqs. 5-6, α = atan(q_L/σ), eq. 1 for dΩ/dt and
 //! eq. 4 for dq_L/dt. The region boundaries ±q_crit = ±f2/(3 f3) make F, M and `regime` depend on f2 and f3
@@ -80,3 +83,39 @@ const YAW_ACCELERATION: &[&str] = &[
     "Omega",
     "qL",
 ];
+
+/// The switching functions of `model_exchange::event_indicators`, in its order (docs/model.md, "Events").
+pub const EVENT_INDICATORS: &[(&str, &str)] = &[
+    ("z_qL", "Event indicator: qL (the surface qL = 0)"),
+    (
+        "z_qL_minus_q_crit",
+        "Event indicator: qL - q_crit (full sliding, positive side)",
+    ),
+    (
+        "z_qL_plus_q_crit",
+        "Event indicator: qL + q_crit (full sliding, negative side)",
+    ),
+    (
+        "z_domain",
+        "Event indicator: 100 sigma - |qL| (the model's domain)",
+    ),
+    (
+        "z_rolling_speed",
+        "Event indicator: the rolling speed u (the wheel would roll backwards at 0)",
+    ),
+];
+
+/// The caster wheel's declaration: its structure, its event indicators, and an FMI 3.0 interface whose
+/// Co-Simulation steps can stop at the switching events (Event Mode, early return, the intermediate update).
+pub const DECLARATION: fmi_runtime::Declaration = fmi_runtime::Declaration {
+    model_identifier: "CasterWheel",
+    structure: fmi_runtime::Structure {
+        continuous_time: CONTINUOUS_TIME,
+        initialization: INITIALIZATION,
+    },
+    event_indicators: EVENT_INDICATORS,
+    fmi3: Some(fmi_runtime::Fmi3 {
+        event_mode: true,
+        intermediate_update: true,
+    }),
+};
