@@ -4,7 +4,7 @@
 
 use crate::dynamics::{Carrier, Dynamics, State, PSI, QL};
 use crate::params::Parameters;
-use crate::snapshot::{Persist, Reader, SnapshotError, Writer};
+use crate::snapshot::persist_fields;
 use crate::tyre::{switching_functions, Region, Surface};
 
 /// The magnitude an event indicator takes where its value is exactly 0, m: 1e-16 of q_L's nominal 0.01 m, far
@@ -166,26 +166,14 @@ impl ContinuousModel {
     }
 }
 
-impl Persist for ContinuousModel {
-    fn save(&self, w: &mut Writer) {
-        self.dynamics.params.save(w);
-        self.carrier.save(w);
-        self.time.save(w);
-        self.state.save(w);
-        self.region.save(w);
-        self.events.save(w);
-    }
-    fn load(r: &mut Reader) -> Result<ContinuousModel, SnapshotError> {
-        Ok(ContinuousModel {
-            dynamics: Dynamics::new(Parameters::load(r)?),
-            carrier: Carrier::load(r)?,
-            time: f64::load(r)?,
-            state: State::load(r)?,
-            region: Region::load(r)?,
-            events: u64::load(r)?,
-        })
-    }
-}
+persist_fields!(ContinuousModel {
+    dynamics,
+    carrier,
+    time,
+    state,
+    region,
+    events
+});
 
 #[cfg(test)]
 mod tests {

@@ -6,7 +6,7 @@ use std::fmt;
 
 use nalgebra::SVector;
 
-use crate::dynamics::Carrier;
+use crate::dynamics::{Carrier, Dynamics};
 use crate::params::Parameters;
 use crate::tyre::{Region, Surface};
 
@@ -163,6 +163,27 @@ pub trait Persist: Sized {
     fn load(r: &mut Reader) -> Result<Self, SnapshotError>;
 }
 
+/// Implements [`Persist`] for a struct field by field, in the order listed: `save` and `load` come from the one
+/// list, so their orders cannot drift apart, and a field left out fails to compile (the struct literal needs
+/// every field).
+macro_rules! persist_fields {
+    ($ty:ident $(<const $n:ident: usize>)? { $($field:ident),* $(,)? }) => {
+        impl$(<const $n: usize>)? $crate::snapshot::Persist for $ty$(<$n>)? {
+            fn save(&self, w: &mut $crate::snapshot::Writer) {
+                $( $crate::snapshot::Persist::save(&self.$field, w); )*
+            }
+            fn load(
+                r: &mut $crate::snapshot::Reader,
+            ) -> Result<Self, $crate::snapshot::SnapshotError> {
+                Ok($ty {
+                    $( $field: $crate::snapshot::Persist::load(r)?, )*
+                })
+            }
+        }
+    };
+}
+pub(crate) use persist_fields;
+
 impl Persist for f64 {
     fn save(&self, w: &mut Writer) {
         w.put_f64(*self);
@@ -200,6 +221,53 @@ impl<const N: usize> Persist for SVector<f64, N> {
             *x = r.f64("a vector")?;
         }
         Ok(v)
+    }
+}
+
+/// As a u64 (a counter).
+impl Persist for u32 {
+    fn save(&self, w: &mut Writer) {
+        w.put_u64(u64::from(*self));
+    }
+    fn load(r: &mut Reader) -> Result<u32, SnapshotError> {
+        let value = r.u64("a count")?;
+        u32::try_from(value).map_err(|_| SnapshotError::BadValue {
+            what: "a count",
+            value,
+        })
+    }
+}
+
+impl<A: Persist, B: Persist> Persist for (A, B) {
+    fn save(&self, w: &mut Writer) {
+        self.0.save(w);
+        self.1.save(w);
+    }
+    fn load(r: &mut Reader) -> Result<Self, SnapshotError> {
+        Ok((A::load(r)?, B::load(r)?))
+    }
+}
+
+impl<T: Persist, const K: usize> Persist for [T; K] {
+    fn save(&self, w: &mut Writer) {
+        self.iter().for_each(|x| x.save(w));
+    }
+    fn load(r: &mut Reader) -> Result<Self, SnapshotError> {
+        let items = (0..K).map(|_| T::load(r)).collect::<Result<Vec<T>, _>>()?;
+        items.try_into().map_err(|_| SnapshotError::BadValue {
+            what: "an array's length",
+            value: K as u64,
+        })
+    }
+}
+
+/// The equations are rebuilt from the parameters, which gives the same bits.
+impl Persist for Dynamics {
+    fn save(&self, w: &mut Writer) {
+        self.params.save(w);
+    }
+    fn load(r: &mut Reader) -> Result<Dynamics, SnapshotError> {
+        Ok(Dynamics::new(Parameters::load(r)?))
     }
 }
 

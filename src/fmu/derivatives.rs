@@ -1,0 +1,127 @@
+//! The caster wheel's derivatives for the importer: the directional derivatives of the outputs and state
+//! derivatives (from the analytic Jacobian, and in Initialization Mode by central differences in the
+//! parameters) and the sensitivities behind the output derivatives of Co-Simulation.
+
+use fmi_runtime::{ModelState, Problem};
+
+use super::adapter::{resolve, CasterWheel};
+use super::variables::*;
+use crate::dynamics::{Dynamics, PSI, QL};
+
+/// The position of a known of the continuous-time directional derivatives among (ψ, Ω, q_L, V, V_y, a_x, a_y, θ,
+/// θ̇).
+pub(super) fn known_index(var: RealVar) -> Option<usize> {
+    state_index(var).or_else(|| input_index(var).map(|i| 3 + i))
+}
+
+/// ∂(unknown)/∂(ψ, Ω, q_L, V, V_y, a_x, a_y, θ, θ̇) at `src`: from the analytic Jacobian for the state derivatives,
+/// the tyre's slopes for F, M and alpha, [`Dynamics::loads_partials`] for the loads. `None` for a variable that is
+/// not an output, a state derivative or a calculated parameter.
+pub(super) fn sensitivity(src: &ValueSource, u: RealVar) -> Option<[f64; 9]> {
+    let dynamics = Dynamics::new(*src.params);
+    let (region, carrier, x) = (src.region, &src.carrier, src.state);
+    let mut row = [0.0; 9];
+    let on_ql = |slope: f64| {
+        let mut r = [0.0; 9];
+        r[QL] = slope;
+        r
+    };
+    match u {
+        _ if derivative_index(u).is_some() => {
+            let i = derivative_index(u)?;
+            let jacobian = dynamics.jacobian_carried(region, carrier, x);
+            for c in 0..3 {
+                row[c] = jacobian[(i, c)];
+            }
+            for (k, column) in dynamics.d_rhs_d_carrier(x).iter().enumerate() {
+                row[3 + k] = column[i];
+            }
+        }
+        RealVar::psi | RealVar::Omega | RealVar::qL => row[state_index(u)?] = 1.0,
+        RealVar::F => row = on_ql(dynamics.tyre.forces(region, x[QL]).dforce),
+        RealVar::M => row = on_ql(dynamics.tyre.forces(region, x[QL]).dtorque),
+        RealVar::alpha => {
+            let q_over_sigma = x[QL] / src.params.sigma;
+            row = on_ql(1.0 / (src.params.sigma * (1.0 + q_over_sigma * q_over_sigma)));
+        }
+        RealVar::F_x | RealVar::F_y | RealVar::T_z => {
+            let (states, inputs) = dynamics.loads_partials(region, carrier, x);
+            let i = [RealVar::F_x, RealVar::F_y, RealVar::T_z]
+                .iter()
+                .position(|v| *v == u)?;
+            row[..3].copy_from_slice(&states[i]);
+            row[3..].copy_from_slice(&inputs[i]);
+        }
+        RealVar::psi_rel => {
+            row[PSI] = 1.0;
+            row[3 + 4] = -1.0;
+        }
+        RealVar::q_crit | RealVar::muFz => {}
+        _ => return None,
+    }
+    Some(row)
+}
+
+impl CasterWheel {
+    /// dv_unknown = (∂unknowns/∂knowns) dv_known. With respect to the states ψ, Ω, q_L and the input V from the
+    /// analytic Jacobian; in Initialization Mode also with respect to the parameters (FMI 2.0 §2.1.9: there the
+    /// knowns are the inputs and the initial="exact" variables), by central differences of the model's own
+    /// formulas at a step of 1e-6 of the parameter (about 1e-10 relative).
+    pub(super) fn directional(
+        &self,
+        state: ModelState,
+        unknowns: &[u32],
+        knowns: &[u32],
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> Result<(), Problem> {
+        // Resolved lazily, without collecting: masters call this at every communication point.
+        let knowns = resolve(knowns, RealVar::from_vr, "Real")?;
+        let unknowns = resolve(unknowns, RealVar::from_vr, "Real")?;
+        let initializing = state == ModelState::InitializationMode;
+        for k in knowns.clone() {
+            if known_index(k).is_none() && !(k.parameter().is_some() && initializing) {
+                return Err(Problem::error(format!(
+                    "{} refused as a known: directional derivatives are with respect to psi, Omega, qL and the \
+                     inputs, and in Initialization Mode also the parameters",
+                    k.name()
+                )));
+            }
+        }
+        let src = self.values();
+        // ∂(unknown)/∂(parameter) by central differences, in the region of the unperturbed parameters.
+        let by_parameter = |u: RealVar, k: Parameter| -> f64 {
+            let p0 = parameter(src.params, k);
+            let h = 1e-6 * p0.abs().max(1e-3);
+            let at = |value: f64| {
+                let mut p = *src.params;
+                *parameter_mut(&mut p, k) = value;
+                ValueSource { params: &p, ..src }.real(u)
+            };
+            (at(p0 + h) - at(p0 - h)) / (2.0 * h)
+        };
+        for (u, out) in unknowns.zip(dv_unknown.iter_mut()) {
+            let row = sensitivity(&src, u).ok_or_else(|| {
+                Problem::error(format!(
+                    "{} refused as an unknown: directional derivatives are provided for the outputs, the \
+                     state derivatives and the calculated parameters",
+                    u.name()
+                ))
+            })?;
+            *out = knowns
+                .clone()
+                .zip(dv_known)
+                .map(|(k, &dv)| {
+                    let partial = match (known_index(k), k.parameter()) {
+                        (Some(j), _) => row[j],
+                        (None, Some(q)) => by_parameter(u, q),
+                        // Refused above: every known is a state, an input or (initializing) a parameter.
+                        (None, None) => f64::NAN,
+                    };
+                    partial * dv
+                })
+                .sum();
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,121 @@
+//! DOP853 against closed forms and its own persistence.
+
+use super::tableau::*;
+use super::*;
+use nalgebra::Vector2;
+
+fn tol(t: f64) -> Tolerances<2> {
+    Tolerances {
+        rtol: t,
+        atol: Vector2::repeat(t),
+    }
+}
+
+/// The harmonic oscillator y'' = −y with y = (sin t, cos t).
+fn oscillator(_t: f64, y: &Vector2<f64>) -> Vector2<f64> {
+    Vector2::new(y[1], -y[0])
+}
+
+#[test]
+fn row_sums_equal_nodes() {
+    // Consistency of the published tableau: Σ_j a_sj = c_s for every stage, and Σ b = 1.
+    for s in 1..STAGES_DENSE {
+        let sum: f64 = A[s].iter().sum();
+        assert!((sum - C[s]).abs() < 1e-13, "stage {s}: {sum} vs {}", C[s]);
+    }
+    assert!((E5.iter().sum::<f64>()).abs() < 1e-13);
+    assert!((E3.iter().sum::<f64>()).abs() < 1e-13);
+}
+
+/// Fixed steps of size h over [0, 10]: the error must fall like h^8 (steps large enough to stay clear of
+/// round-off).
+#[test]
+fn eighth_order_convergence_on_a_smooth_problem() {
+    let mut errors = Vec::new();
+    for n in [10, 20, 40] {
+        let h = 10.0 / n as f64;
+        let y0 = Vector2::new(0.0, 1.0);
+        let mut rk = Dop853::new(0.0, y0, oscillator(0.0, &y0), tol(1e30));
+        for _ in 0..n {
+            rk.h = h;
+            rk.step(&mut oscillator).unwrap();
+        }
+        let exact = Vector2::new(10f64.sin(), 10f64.cos());
+        errors.push((rk.y() - exact).norm());
+    }
+    for w in errors.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        assert!(
+            (7.5..9.0).contains(&order),
+            "observed order {order} from {errors:?}"
+        );
+    }
+}
+
+#[test]
+fn adaptive_error_follows_the_tolerance_and_dense_output_is_accurate() {
+    for t in [1e-6, 1e-9, 1e-12] {
+        let y0 = Vector2::new(0.0, 1.0);
+        let mut rk = Dop853::new(0.0, y0, oscillator(0.0, &y0), tol(t));
+        let mut worst_dense: f64 = 0.0;
+        while rk.t() < 10.0 {
+            rk.step(&mut oscillator).unwrap();
+            let d = rk.dense().unwrap();
+            for i in 1..8 {
+                let ti = d.t_start() + (d.t_end() - d.t_start()) * i as f64 / 8.0;
+                let e = (d.eval(ti) - Vector2::new(ti.sin(), ti.cos())).norm();
+                worst_dense = worst_dense.max(e);
+                assert_eq!(d.eval_component(ti, 0), d.eval(ti)[0]);
+            }
+        }
+        let d = rk.dense().unwrap();
+        let err = (d.eval(10.0) - Vector2::new(10f64.sin(), 10f64.cos())).norm();
+        assert!(
+            err < 200.0 * t && worst_dense < 200.0 * t,
+            "tol {t}: end {err}, dense {worst_dense}"
+        );
+    }
+}
+
+#[test]
+fn event_located_to_1e_12_seconds() {
+    // sin t crosses 1/2 upwards at t = π/6 and 13π/6.
+    let y0 = Vector2::new(0.0, 1.0);
+    // A tolerance well below the 1e-12 s asked of the location, so the test measures the location.
+    let mut rk = Dop853::new(0.0, y0, oscillator(0.0, &y0), tol(1e-14));
+    let mut found = Vec::new();
+    while rk.t() < 8.0 {
+        let (t0, above0) = (rk.t(), rk.y()[0] >= 0.5);
+        rk.step(&mut oscillator).unwrap();
+        let d = *rk.dense().unwrap();
+        if !above0 && d.eval_component(d.t_end(), 0) >= 0.5 {
+            let (lo, hi) = bisect(t0, d.t_end(), 1e-13, |t| d.eval_component(t, 0) >= 0.5);
+            found.push(hi);
+            assert!(hi - lo <= 1e-13);
+        }
+    }
+    let exact = [
+        std::f64::consts::PI / 6.0,
+        13.0 * std::f64::consts::PI / 6.0,
+    ];
+    assert_eq!(found.len(), 2);
+    for (f, e) in found.iter().zip(exact) {
+        assert!((f - e).abs() < 1e-12, "{f} vs {e}: {}", f - e);
+    }
+}
+
+#[test]
+fn non_finite_trial_is_rejected_and_underflow_reported() {
+    // y' = y² blows up at t = 1 from y(0) = 1: steps shrink, then the step size underflows.
+    let mut f = |_t: f64, y: &Vector2<f64>| Vector2::new(y[0] * y[0], 0.0);
+    let y0 = Vector2::new(1.0, 0.0);
+    let mut rk = Dop853::new(0.0, y0, f(0.0, &y0), tol(1e-8));
+    let err = loop {
+        if let Err(e) = rk.step(&mut f) {
+            break e;
+        }
+        assert!(rk.y()[0].is_finite());
+    };
+    let StepError::StepSizeUnderflow { t, .. } = err;
+    assert!((t - 1.0).abs() < 1e-6, "stopped at {t}");
+}
