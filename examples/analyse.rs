@@ -24,7 +24,7 @@ use caster_wheel::tyre::Tyre;
 use caster_wheel::variables::RealVar;
 use fmi::fmi2::import::Fmi2Import;
 use nalgebra::Vector3;
-use support::{Options, Steps};
+use support::fmi2::{Options, Steps};
 
 fn list(xs: impl IntoIterator<Item = f64>) -> String {
     let items: Vec<String> = xs
@@ -92,7 +92,7 @@ fn fmu_amplitude(
     import: &Fmi2Import,
     v: f64,
     stop: f64,
-) -> Result<(f64, support::Trajectory), String> {
+) -> Result<(f64, support::fmi2::Trajectory), String> {
     let opts = Options {
         start_values: vec![(RealVar::V, v)],
         stop,
@@ -100,7 +100,7 @@ fn fmu_amplitude(
         categories: vec![],
         ..Options::default()
     };
-    let run = support::simulate(import, &opts)?;
+    let run = support::fmi2::simulate(import, &opts)?;
     let tail = run.time.len() * 3 / 4;
     let psi: Vec<f64> = run.values[tail..].iter().map(|r| r[0]).collect();
     let amplitude = oscillation(&run.time[tail..], &psi, 20).map_or(0.0, |o| o.amplitude);
@@ -112,7 +112,7 @@ fn main() -> Result<(), String> {
     let [fmu, out] = args.as_slice() else {
         return Err("usage: analyse <CasterWheel.fmu> <out.json>".to_owned());
     };
-    let import = support::import(fmu.as_ref())?;
+    let import = support::fmi2::import(fmu.as_ref())?;
     let p = Parameters::default();
     let hopf = hopf_points(&p)?;
     if hopf.len() != 2 {

@@ -117,7 +117,7 @@ fn fmu_run(import: &Fmi2Import, speed: f64, comm: f64, tol: f64) -> (State, u64,
         inst.get_real(&vrs, &mut x).unwrap();
     }
     inst.terminate().unwrap();
-    let log = support::take_messages(&name);
+    let log = support::fmi2::take_messages(&name);
     let stats = log
         .iter()
         .map(|(_, m)| m)
@@ -208,7 +208,7 @@ fn main() -> Result<(), String> {
         [fmu, out, ..] => (fmu, out),
         _ => return Err("usage: bench <CasterWheel.fmu> <out.json> [repeats]".to_owned()),
     };
-    let import = support::import(fmu.as_ref())?;
+    let import = support::fmi2::import(fmu.as_ref())?;
     if args.get(1).map(String::as_str) == Some("--profile") {
         // For `valgrind --tool=callgrind`: only the C-ABI run at 1 ms steps, V = 1.6 m/s, tol 1e-10.
         for _ in 0..20 {

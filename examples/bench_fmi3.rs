@@ -7,8 +7,6 @@
 //! Usage: `bench_fmi3 <CasterWheel.fmu> <out.json> [rounds]` (the FMI 3.0 FMU is `fmi3/CasterWheel.fmu` in
 //! `target/fmu`).
 
-#[path = "../tests/fmi3_support/mod.rs"]
-mod fmi3_support;
 #[path = "../tests/support/mod.rs"]
 mod support;
 
@@ -16,9 +14,9 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use caster_wheel::variables::RealVar;
-use fmi3_support::{CsOptions, Fmu, OK};
 use fmi_sys::fmi2::fmi2Status_fmi2OK;
-use support::raw::Inst;
+use support::fmi2::raw::Inst;
+use support::fmi3::{CsOptions, Fmu, OK};
 
 const STOP: f64 = 10.0;
 const H: f64 = 1e-3;
@@ -56,7 +54,7 @@ fn fmi3(event_mode: bool) -> (f64, Vec<f64>, usize) {
     // The harness's instances log every call (logAll); the FMI 2.0 instance here logs nothing but errors.
     // SAFETY: a live instance; no categories.
     let status = unsafe {
-        fmi3_support::lib().fmi3SetDebugLogging(fmu.instance, false, 0, std::ptr::null())
+        support::fmi3::lib().fmi3SetDebugLogging(fmu.instance, false, 0, std::ptr::null())
     };
     assert_eq!(status, OK);
     fmu.init(&[(RealVar::psi, 0.1)], STOP);

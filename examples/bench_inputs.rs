@@ -24,7 +24,7 @@ use caster_wheel::params::Parameters;
 use caster_wheel::simulation::Simulation;
 use caster_wheel::variables::{start_state, RealVar};
 use fmi_sys::fmi2::fmi2Status_fmi2OK;
-use support::raw::{lib, Inst};
+use support::fmi2::raw::{lib, Inst};
 
 const STOP: f64 = 10.0;
 

@@ -14,7 +14,7 @@
 mod support;
 
 use caster_wheel::variables::RealVar;
-use support::raw::Inst;
+use support::fmi2::raw::Inst;
 
 fn main() {
     let inst = Inst::new(false);

@@ -7,7 +7,7 @@ use caster_wheel::analysis::{critical_real_part, hopf_points, HopfPoint};
 use caster_wheel::dynamics::{OMEGA, PSI};
 use caster_wheel::params::Parameters;
 use caster_wheel::variables::RealVar;
-use support::{Options, Steps};
+use support::fmi2::{Options, Steps};
 
 /// max|ψ| over the last `periods` periods of an FMU run at `v` started on the constant-radius cycle of `hopf`,
 /// long enough (8/μ) for the amplitude to settle; and the prediction.
@@ -29,7 +29,7 @@ fn settled_amplitude(p: &Parameters, hopf: &HopfPoint, v: f64) -> (f64, f64) {
         categories: vec![],
         ..Options::default()
     };
-    let run = support::simulate(support::packaged(), &opts).unwrap();
+    let run = support::fmi2::simulate(support::fmi2::packaged(), &opts).unwrap();
     assert!(run.stopped.is_none(), "{:?}", run.stopped);
     let window = stop - 20.0 * 2.0 * std::f64::consts::PI / nf.omega;
     let amplitude = run
@@ -93,7 +93,7 @@ fn the_shooting_orbit_is_what_a_long_fmu_simulation_settles_to() {
         steps: Steps::Fixed(0.1),
         ..Options::default()
     };
-    let run = support::simulate(support::packaged(), &opts).unwrap();
+    let run = support::fmi2::simulate(support::fmi2::packaged(), &opts).unwrap();
     // Upward crossings of qL = 0, from the FMU's logEvents lines "t = … s: crossed qL = 0, regime -1 -> 1 …".
     let upward: Vec<f64> = run
         .events()

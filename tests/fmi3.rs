@@ -3,16 +3,15 @@
 //! handling events inside the step, the intermediate-update callback, FMU-state serialization, adjoint
 //! derivatives against finite differences, and bad input.
 
-mod fmi3_support;
 mod support;
 
 use std::ffi::{c_char, CStr, CString};
 use std::ptr::{null, null_mut};
 
 use caster_wheel::variables::{RealVar, DESCRIPTION, GUID, TIME_VR};
-use fmi3_support::{lib, log_message, restore, serialize, CsOptions, Environment, Fmu, OK};
 use fmi_sys::fmi3::*;
-use support::{Options, Steps};
+use support::fmi2::{Options, Steps};
+use support::fmi3::{lib, log_message, restore, serialize, CsOptions, Environment, Fmu, OK};
 const ERROR: fmi3Status = fmi3Status_fmi3Error;
 const DISCARD: fmi3Status = fmi3Status_fmi3Discard;
 
@@ -21,14 +20,14 @@ const STOP: f64 = 4.0;
 const H: f64 = 0.01;
 
 /// The FMI 2.0 FMU's run of the same experiment (with its logged events).
-fn fmi2_run() -> support::Trajectory {
+fn fmi2_run() -> support::fmi2::Trajectory {
     let options = Options {
         start_values: START.to_vec(),
         stop: STOP,
         steps: Steps::Fixed(H),
         ..Options::default()
     };
-    support::simulate(support::packaged(), &options).unwrap()
+    support::fmi2::simulate(support::fmi2::packaged(), &options).unwrap()
 }
 
 /// [`fmi2_run`]'s logged event times and final states.
@@ -235,11 +234,11 @@ fn a_serialized_state_taken_in_event_mode_restores_there_in_another_instance() {
     assert_eq!(restore(&me, &bytes), ERROR);
     assert!(me.last_log().contains("CoSimulation"), "{}", me.last_log());
     // The state records its standard: the FMI 2.0 front end refuses it, saying why.
-    let fmi2 = support::raw::Inst::new(true);
+    let fmi2 = support::fmi2::raw::Inst::new(true);
     let mut state = null_mut();
     // SAFETY: a live FMI 2.0 instance; the bytes and the slot are valid.
     let status = unsafe {
-        support::raw::lib().fmi2DeSerializeFMUstate(
+        support::fmi2::raw::lib().fmi2DeSerializeFMUstate(
             fmi2.c,
             bytes.as_ptr() as *const c_char,
             bytes.len(),

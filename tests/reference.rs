@@ -170,7 +170,7 @@ fn inputs_changed_every_5_to_20_ms_at_a_tight_tolerance_stay_close_to_the_refere
     };
     let t_end: f64 = 5.0;
     for comm in [5e-3, 1e-2, 2e-2] {
-        let inst = support::raw::Inst::new(false);
+        let inst = support::fmi2::raw::Inst::new(false);
         let (psi, l_c) = (RealVar::psi.vr(), RealVar::l_C.vr());
         assert_eq!(inst.set_real(&[psi, l_c], &[X0[0], caster.l_c]), OK);
         assert_eq!(inst.setup_with(Some(1e-10), None), OK);
@@ -186,7 +186,7 @@ fn inputs_changed_every_5_to_20_ms_at_a_tight_tolerance_stay_close_to_the_refere
             let (vr, order) = (RealVar::V.vr(), 1);
             // SAFETY: one element each.
             let status = unsafe {
-                support::raw::lib().fmi2SetRealInputDerivatives(inst.c, &vr, 1, &order, &rate)
+                support::fmi2::raw::lib().fmi2SetRealInputDerivatives(inst.c, &vr, 1, &order, &rate)
             };
             assert_eq!(status, OK);
             assert_eq!(inst.do_step(t, t_next - t), OK);

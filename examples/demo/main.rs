@@ -17,7 +17,7 @@ use caster_wheel::dynamics::{OMEGA, PSI};
 use caster_wheel::params::Parameters;
 use caster_wheel::signal::oscillation;
 use caster_wheel::variables::{RealVar, DEFAULT_STEP_SIZE};
-use support::{Options, RECORDED};
+use support::fmi2::{Options, RECORDED};
 
 /// The font of the figure (Debian's fonts-dejavu-core, which `cargo xtask demo` installs).
 const DEFAULT_FONT: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
@@ -32,10 +32,10 @@ fn main() -> Result<(), String> {
         [fmu, csv, font] => (fmu, csv, font.as_str()),
         _ => return Err("usage: demo <CasterWheel.fmu> <out.csv> [font.ttf]".to_owned()),
     };
-    let import = support::import(fmu.as_ref())?;
+    let import = support::fmi2::import(fmu.as_ref())?;
     let opts = Options::default_experiment();
     let started = Instant::now();
-    let traj = support::simulate(&import, &opts)?;
+    let traj = support::fmi2::simulate(&import, &opts)?;
     let wall = started.elapsed().as_secs_f64();
     if let Some((status, t, _)) = &traj.stopped {
         return Err(format!("the run stopped at t = {t}: {status}"));
@@ -104,7 +104,7 @@ fn main() -> Result<(), String> {
     Ok(())
 }
 
-fn write_csv(csv: &str, traj: &support::Trajectory) -> Result<(), String> {
+fn write_csv(csv: &str, traj: &support::fmi2::Trajectory) -> Result<(), String> {
     let mut out = String::from("time");
     for v in RECORDED {
         let _ = write!(out, ",{}", v.name());

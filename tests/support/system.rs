@@ -13,18 +13,14 @@ pub const SCALES: (f64, f64) = (1e-4, 0.1);
 
 /// `target/systems/strut_caster/OspSystemStructure.xml`, or `$STRUT_CASTER_SYSTEM`.
 pub fn system_path() -> PathBuf {
-    let path = std::env::var_os("STRUT_CASTER_SYSTEM")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-                .join("target/systems/strut_caster/OspSystemStructure.xml")
-        });
-    assert!(
-        path.exists(),
-        "{} is missing: run `cargo xtask bundle` (or `cargo xtask test`)",
-        path.display()
-    );
-    path
+    super::bundled(
+        std::env::var_os("STRUT_CASTER_SYSTEM")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| {
+                PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+                    .join("target/systems/strut_caster/OspSystemStructure.xml")
+            }),
+    )
 }
 
 /// The bundled system.

@@ -154,17 +154,17 @@ fn memcheck() -> Result<(), String> {
         std::env::consts::ARCH.to_uppercase()
     );
     let tests = [
-        "c_abi",
-        "state_machines",
-        "fmu_state",
-        "fmu_me",
-        "fmu_cs",
-        "properties",
-        "alloc",
-        "carrier",
+        "fmi2_c_abi",
+        "fmi2_state_machines",
+        "fmi2_fmu_state",
+        "fmi2_model_exchange",
+        "fmi2_co_simulation",
+        "fmi2_properties",
+        "fmi2_alloc",
+        "fmi2_carrier",
         "strut_caster",
         "fmi3",
-        "model_structure",
+        "fmi2_model_structure",
     ]
     .map(|t| format!("--test={t}"));
     run(cargo()

@@ -29,7 +29,13 @@ const SYSTEM_DLLS: [&str; 9] = [
 
 /// The tests that run on the other platforms: what a master on them relies on (the C ABI, both interfaces, FMU
 /// states in bytes, FMI 3.0), not the studies, which only repeat the same arithmetic more slowly under qemu.
-pub const CROSS_TESTS: [&str; 5] = ["c_abi", "fmu_cs", "fmu_me", "fmu_state", "fmi3"];
+pub const CROSS_TESTS: [&str; 5] = [
+    "fmi2_c_abi",
+    "fmi2_co_simulation",
+    "fmi2_model_exchange",
+    "fmi2_fmu_state",
+    "fmi3",
+];
 
 /// The nominals of psi, Omega and qL, the scales of the state comparison.
 const NOMINALS: [f64; 3] = [0.1, 1.0, 0.01];

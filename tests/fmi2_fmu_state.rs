@@ -13,7 +13,7 @@ const STATES: [u32; 3] = [RealVar::psi.vr(), RealVar::Omega.vr(), RealVar::qL.vr
 /// A fresh instance, initialized when `initialize`; returns it with its name (for its log).
 fn instance(initialize: bool) -> (InstanceCS, String) {
     let name = support::unique_name("state");
-    let mut inst = support::packaged()
+    let mut inst = support::fmi2::packaged()
         .instantiate_cs(&name, false, false)
         .unwrap();
     if initialize {
@@ -147,7 +147,7 @@ fn bad_bytes_are_refused_with_a_reason_and_leave_the_instance_unchanged() {
     let saved = inst.get_fmu_state().unwrap();
     let good = inst.serialize_fmu_state(&saved).unwrap();
     let before = read(&mut inst);
-    support::take_messages(&name);
+    support::fmi2::take_messages(&name);
 
     let mut other_version = good.clone();
     other_version[8] ^= 0x02;
@@ -187,7 +187,7 @@ fn bad_bytes_are_refused_with_a_reason_and_leave_the_instance_unchanged() {
             "accepted bytes of length {}",
             bytes.len()
         );
-        let log = support::take_messages(&name);
+        let log = support::fmi2::take_messages(&name);
         let line = log
             .iter()
             .find(|(l, _)| *l == log::Level::Error)
@@ -205,7 +205,7 @@ fn bad_bytes_are_refused_with_a_reason_and_leave_the_instance_unchanged() {
 #[test]
 fn after_a_blow_up_set_fmu_state_lets_the_master_continue() {
     let name = support::unique_name("blowup");
-    let mut inst = support::packaged()
+    let mut inst = support::fmi2::packaged()
         .instantiate_cs(&name, false, false)
         .unwrap();
     inst.setup_experiment(None, 0.0, Some(10.0)).unwrap();
@@ -259,7 +259,7 @@ fn after_a_blow_up_set_fmu_state_lets_the_master_continue() {
 /// A Model Exchange instance in Continuous-Time Mode at t = 0 from the start values.
 fn me_instance() -> fmi::fmi2::instance::InstanceME {
     use fmi::fmi2::instance::ModelExchange as _;
-    let mut inst = support::packaged()
+    let mut inst = support::fmi2::packaged()
         .instantiate_me(&support::unique_name("me-state"), false, false)
         .unwrap();
     inst.setup_experiment(None, 0.0, None).unwrap();
@@ -337,7 +337,7 @@ fn a_model_exchange_state_restores_bit_for_bit_in_the_same_and_a_new_instance() 
 #[test]
 fn a_state_of_one_interface_is_refused_by_the_other_and_changes_nothing() {
     use fmi_sys::fmi2::*;
-    use support::raw::{callbacks, instantiate, lib, Inst};
+    use support::fmi2::raw::{callbacks, instantiate, lib, Inst};
     let me = {
         let name = support::unique_name("me-raw");
         let c = instantiate(
@@ -398,7 +398,7 @@ fn a_state_of_one_interface_is_refused_by_the_other_and_changes_nothing() {
 #[test]
 fn deserializing_into_an_existing_handle_overwrites_it_in_place() {
     use fmi_sys::fmi2::*;
-    use support::raw::{lib, Inst};
+    use support::fmi2::raw::{lib, Inst};
     let inst = Inst::new(false);
     assert_eq!(inst.setup(None), 0);
     assert_eq!(inst.enter_init(), 0);

@@ -36,7 +36,7 @@ fn attribute(element: &str, key: &str) -> Option<String> {
 }
 
 fn description() -> Description {
-    let archive = std::fs::File::open(support::packaged_path()).unwrap();
+    let archive = std::fs::File::open(support::fmi2::packaged_path()).unwrap();
     let mut archive = zip::ZipArchive::new(archive).unwrap();
     let mut xml = String::new();
     std::io::Read::read_to_string(
@@ -137,7 +137,7 @@ fn points() -> Vec<[(&'static str, f64); 11]> {
 
 /// An ME instance with the point's values, in Continuous-Time Mode.
 fn instance(d: &Description, point: &[(&str, f64)]) -> InstanceME {
-    let mut inst = support::packaged()
+    let mut inst = support::fmi2::packaged()
         .instantiate_me(&support::unique_name("structure"), false, false)
         .unwrap();
     inst.setup_experiment(None, 0.0, None).unwrap();

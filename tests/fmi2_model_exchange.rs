@@ -11,7 +11,7 @@ use fmi::fmi2::instance::{Common as _, InstanceME, ModelExchange as _};
 use fmi::EventFlags;
 
 fn instance(name: &str) -> InstanceME {
-    let mut inst = support::packaged()
+    let mut inst = support::fmi2::packaged()
         .instantiate_me(&support::unique_name(name), false, false)
         .unwrap();
     inst.setup_experiment(None, 0.0, Some(10.0)).unwrap();

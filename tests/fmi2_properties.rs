@@ -12,7 +12,7 @@ use caster_wheel::params::Parameters;
 use caster_wheel::variables::RealVar;
 use fmi_sys::fmi2::*;
 use proptest::prelude::*;
-use support::raw::{lib, Inst};
+use support::fmi2::raw::{lib, Inst};
 
 const OK: fmi2Status = fmi2Status_fmi2OK;
 const ERROR: fmi2Status = fmi2Status_fmi2Error;

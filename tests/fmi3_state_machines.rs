@@ -4,14 +4,13 @@
 //! call must return fmi3Error, say in the log where it would be allowed, and leave the instance in its state (read
 //! back from a serialized FMU state); a legal call must not return fmi3Error.
 
-mod fmi3_support;
 mod support;
 
 use std::ptr::null_mut;
 
 use caster_wheel::variables::{IntegerVar, RealVar};
-use fmi3_support::{lib, CsOptions, Fmu, OK};
 use fmi_sys::fmi3::*;
+use support::fmi3::{lib, CsOptions, Fmu, OK};
 
 const ERROR: fmi3Status = fmi3Status_fmi3Error;
 
@@ -340,7 +339,7 @@ fn every_state_dependent_export_in_every_state_follows_the_standards_table() {
                     let why =
                         log.contains("not allowed in") || log.contains("no Configuration Mode");
                     assert!(why, "{interface} {name} in {state:?}: {log}");
-                    let bytes = fmi3_support::serialize(&fmu);
+                    let bytes = support::fmi3::serialize(&fmu);
                     assert_eq!(
                         bytes[support::state_body_offset() + 1],
                         code(state),
@@ -359,7 +358,7 @@ fn every_state_dependent_export_in_every_state_follows_the_standards_table() {
 /// FMI 3.0 allows reads, in both interfaces, with the same value either way, and leave the state as it was.
 #[test]
 fn every_declared_variable_reads_wherever_the_standard_allows_reads() {
-    let declared = fmi3_support::declared_variables();
+    let declared = support::fmi3::declared_variables();
     for name in [
         "time",
         "psi",
@@ -389,7 +388,7 @@ fn every_declared_variable_reads_wherever_the_standard_allows_reads() {
     for (interface, me, event_mode, states) in cases {
         for &state in states {
             let fmu = drive_with(me, event_mode, state);
-            let before = fmi3_support::serialize(&fmu);
+            let before = support::fmi3::serialize(&fmu);
             let (status, together) = fmu.try_get(&floats);
             assert_eq!(status, OK, "{interface} in {state:?}: {:?}", fmu.take_log());
             for (v, value) in declared.iter().filter(|v| v.float).zip(&together) {
@@ -433,7 +432,7 @@ fn every_declared_variable_reads_wherever_the_standard_allows_reads() {
             );
             assert!(regime.iter().all(|&r| (-1..=1).contains(&r)), "{regime:?}");
             assert_eq!(
-                fmi3_support::serialize(&fmu),
+                support::fmi3::serialize(&fmu),
                 before,
                 "{interface} reads in {state:?} changed the state"
             );
@@ -453,7 +452,7 @@ fn co_simulation_event_indicators_are_the_switching_functions_of_the_current_sta
         request_return: false,
     });
     fmu.init(&[(RealVar::psi, 0.1)], 10.0);
-    let declared = fmi3_support::declared_variables();
+    let declared = support::fmi3::declared_variables();
     let value = |name: &str| {
         let v = declared.iter().find(|v| v.name == name).unwrap();
         fmu.get(&[v.vr])[0]

@@ -50,7 +50,7 @@ impl Drop for Inst {
 
 impl Inst {
     pub fn new(logging: bool) -> Inst {
-        let name = super::unique_name("abi");
+        let name = super::super::unique_name("abi");
         let c = instantiate(
             Some(&name),
             fmi2Type_fmi2CoSimulation,

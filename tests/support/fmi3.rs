@@ -15,13 +15,7 @@ pub const OK: fmi3Status = fmi3Status_fmi3OK;
 pub fn lib() -> &'static Fmi3Binding {
     static LIB: OnceLock<Fmi3Binding> = OnceLock::new();
     LIB.get_or_init(|| {
-        let fmu = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("target/fmu/fmi3/CasterWheel.fmu");
-        assert!(
-            fmu.exists(),
-            "{} is missing: run `cargo xtask bundle`",
-            fmu.display()
-        );
+        let fmu = super::archive("fmi3/CasterWheel.fmu");
         let dir = std::env::temp_dir().join(format!("caster-wheel-fmi3-{}", std::process::id()));
         let mut archive = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
         archive.extract(&dir).unwrap();
@@ -41,8 +35,7 @@ pub fn lib() -> &'static Fmi3Binding {
 
 /// The packaged FMI 3.0 FMU's modelDescription.xml, as an importer reads it from the archive.
 pub fn description() -> String {
-    let fmu =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fmu/fmi3/CasterWheel.fmu");
+    let fmu = super::archive("fmi3/CasterWheel.fmu");
     let mut archive = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
     let mut xml = String::new();
     std::io::Read::read_to_string(

@@ -1,6 +1,6 @@
 //! The raw C ABI of the packaged library, called the way a careless master might: a table of bad inputs, bad
 //! arguments, instantiation, and memory over many instances. Each refusal must be logged with the call, the
-//! variable and the value. (Every export in every state: `tests/state_machines.rs`.)
+//! variable and the value. (Every export in every state: `tests/fmi2_state_machines.rs`.)
 
 mod support;
 
@@ -8,7 +8,7 @@ use std::ptr::{null, null_mut};
 
 use caster_wheel::variables::{IntegerVar, RealVar, GUID};
 use fmi_sys::fmi2::*;
-use support::raw::{callbacks, instantiate, lib, Inst};
+use support::fmi2::raw::{callbacks, instantiate, lib, Inst};
 
 const OK: fmi2Status = fmi2Status_fmi2OK;
 const ERROR: fmi2Status = fmi2Status_fmi2Error;
@@ -158,7 +158,7 @@ fn instantiate_refuses_what_it_cannot_use_and_accepts_every_resource_uri_spellin
     let refused = |name: Option<&str>, kind: fmi2Type, guid: &str, key: &str, needle: &str| {
         let c = instantiate(name, kind, guid, None, &callbacks(), false);
         assert!(c.is_null(), "{needle}");
-        let log = support::take_messages(key);
+        let log = support::fmi2::take_messages(key);
         assert!(
             log.iter()
                 .any(|(_, m)| m.starts_with("fmi2Instantiate: ") && m.contains(needle)),
@@ -236,7 +236,7 @@ fn instantiate_refuses_what_it_cannot_use_and_accepts_every_resource_uri_spellin
             true,
         );
         assert!(!c.is_null(), "{uri}");
-        let log = support::take_messages(&name);
+        let log = support::fmi2::take_messages(&name);
         assert!(
             log.iter()
                 .any(|(_, m)| m.contains("\"/tmp/my fmu/resources\"")),

@@ -20,7 +20,7 @@ use caster_wheel::tyre::Region;
 use caster_wheel::variables::RealVar;
 use fmi_sys::fmi2::*;
 use nalgebra::SVector;
-use support::raw::{lib, Inst};
+use support::fmi2::raw::{lib, Inst};
 
 const OK: fmi2Status = fmi2Status_fmi2OK;
 

@@ -10,11 +10,11 @@ use caster_wheel::params::Parameters;
 use caster_wheel::signal::oscillation;
 use caster_wheel::simulation::Simulation;
 use caster_wheel::variables::{start_speed, start_state, RealVar, DEFAULT_TOLERANCE};
-use support::{Options, Steps, Trajectory};
+use support::fmi2::{Options, Steps, Trajectory};
 
 fn default_run(steps: Steps) -> Trajectory {
-    let traj = support::simulate(
-        support::packaged(),
+    let traj = support::fmi2::simulate(
+        support::fmi2::packaged(),
         &Options {
             steps,
             tolerance: Some(DEFAULT_TOLERANCE),
@@ -182,7 +182,7 @@ fn start_values_set_before_initialization_take_effect() {
         steps: Steps::Fixed(1e-2),
         ..Options::default()
     };
-    let damped = support::simulate(support::packaged(), &opts).unwrap();
+    let damped = support::fmi2::simulate(support::fmi2::packaged(), &opts).unwrap();
     assert_eq!(damped.values[0][0], 0.05);
     let tail = |t: &Trajectory| {
         t.values[900..]
@@ -208,12 +208,14 @@ fn eight_threads_with_their_own_instances_give_the_sequential_results_bit_for_bi
     let bits =
         |t: &Trajectory| -> Vec<u64> { t.values.iter().flatten().map(|x| x.to_bits()).collect() };
     let sequential: Vec<Vec<u64>> = (0..8)
-        .map(|i| bits(&support::simulate(support::packaged(), &opts(i)).unwrap()))
+        .map(|i| bits(&support::fmi2::simulate(support::fmi2::packaged(), &opts(i)).unwrap()))
         .collect();
     let parallel: Vec<Vec<u64>> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..8)
             .map(|i| {
-                s.spawn(move || bits(&support::simulate(support::packaged(), &opts(i)).unwrap()))
+                s.spawn(move || {
+                    bits(&support::fmi2::simulate(support::fmi2::packaged(), &opts(i)).unwrap())
+                })
             })
             .collect();
         handles.into_iter().map(|h| h.join().unwrap()).collect()
@@ -226,7 +228,7 @@ fn eight_threads_with_their_own_instances_give_the_sequential_results_bit_for_bi
 #[test]
 fn the_default_experiment_ends_on_the_limit_cycle_the_analysis_finds() {
     let opts = Options::default_experiment();
-    let traj = support::simulate(support::packaged(), &opts).unwrap();
+    let traj = support::fmi2::simulate(support::fmi2::packaged(), &opts).unwrap();
     assert!(traj.stopped.is_none(), "{:?}", traj.stopped);
     let psi: Vec<f64> = traj.values.iter().map(|r| r[0]).collect();
     let reached = oscillation(&traj.time, &psi, 5).unwrap();
@@ -256,7 +258,7 @@ fn the_default_experiment_ends_on_the_limit_cycle_the_analysis_finds() {
 #[test]
 fn the_paper_s_model_is_bit_identical_to_the_recording_made_before_the_carrier_inputs() {
     let opts = Options::default_experiment();
-    let traj = support::simulate(support::packaged(), &opts).unwrap();
+    let traj = support::fmi2::simulate(support::fmi2::packaged(), &opts).unwrap();
     let rows: Vec<String> = traj
         .values
         .iter()

@@ -14,7 +14,7 @@ use std::ptr::{null, null_mut};
 
 use caster_wheel::variables::{IntegerVar, RealVar, GUID};
 use fmi_sys::fmi2::*;
-use support::raw::{callbacks, instantiate, lib, Inst};
+use support::fmi2::raw::{callbacks, instantiate, lib, Inst};
 
 const OK: fmi2Status = fmi2Status_fmi2OK;
 const DISCARD: fmi2Status = fmi2Status_fmi2Discard;
