@@ -8,8 +8,6 @@ beside it.
 """
 
 import json
-import os
-import pathlib
 import re
 import subprocess
 import sys
@@ -19,9 +17,7 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-FMU2 = pathlib.Path(os.environ.get("CASTER_WHEEL_FMU", str(ROOT / "target" / "fmu" / "CasterWheel.fmu")))
-FMU3 = FMU2.parent / "fmi3" / "CasterWheel.fmu"
+from packaged import CASTER_FMU as FMU2, CASTER_FMU3 as FMU3
 STATES = ["psi", "Omega", "qL"]
 OUTPUTS = STATES + ["F", "M", "alpha", "regime"]
 RUN = dict(stop_time=4.0, output_interval=0.01, start_values={"psi": 0.1}, output=OUTPUTS)
@@ -30,10 +26,7 @@ EVENT = re.compile(r"t = ([0-9.eE+-]+) s: crossed")
 
 @pytest.fixture(scope="module")
 def fmus():
-    for fmu in (FMU2, FMU3):
-        if not fmu.exists():
-            pytest.fail(f"{fmu} is missing: run `cargo xtask bundle` (or `cargo xtask test`)")
-    return str(FMU2), str(FMU3)
+    return FMU2, FMU3
 
 
 def test_fmpy_validates_the_fmi3_fmu_and_it_states_the_fmi2_fmus_variables(fmus):

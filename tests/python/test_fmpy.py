@@ -6,7 +6,6 @@ output: the same experiment driven through the C ABI by rust-fmi).
 """
 
 import os
-import pathlib
 import subprocess
 
 import numpy as np
@@ -14,8 +13,7 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-FMU = os.environ.get("CASTER_WHEEL_FMU", str(ROOT / "target" / "fmu" / "CasterWheel.fmu"))
+from packaged import CASTER_FMU as FMU, ROOT
 
 # Paper Table 1, typed in independently of modelDescription.xml.
 TABLE_1 = dict(m=5.236, J_C=0.164, k_t=0.0, d_t=0.61, a=0.04, sigma=0.12, f1=1502.64, f2=4181.35, f3=3878.44,
@@ -25,8 +23,6 @@ STATES = ["psi", "Omega", "qL"]
 
 @pytest.fixture(scope="session")
 def fmu():
-    if not os.path.exists(FMU):
-        pytest.fail(f"{FMU} is missing: run `cargo xtask bundle` (or `cargo xtask test`)")
     return FMU
 
 

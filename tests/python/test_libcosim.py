@@ -1,8 +1,6 @@
 """A second real importer: the Open Simulation Platform's libcosim (through libcosimpy) runs the default
 experiment and gets what fmpy gets."""
 
-import os
-import pathlib
 
 import numpy as np
 from fmpy import read_model_description, simulate_fmu
@@ -10,8 +8,7 @@ from libcosimpy.CosimExecution import CosimExecution
 from libcosimpy.CosimObserver import CosimObserver
 from libcosimpy.CosimSlave import CosimLocalSlave
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-FMU = os.environ.get("CASTER_WHEEL_FMU", str(ROOT / "target" / "fmu" / "CasterWheel.fmu"))
+from packaged import CASTER_FMU as FMU
 STATES = ["psi", "Omega", "qL"]
 NANOS = 1_000_000_000
 

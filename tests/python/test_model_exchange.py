@@ -2,16 +2,13 @@
 converging at first order, and directional derivatives against central differences of fmi2GetDerivatives."""
 
 import ctypes
-import os
-import pathlib
 
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Model
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-FMU = os.environ.get("CASTER_WHEEL_FMU", str(ROOT / "target" / "fmu" / "CasterWheel.fmu"))
+from packaged import CASTER_FMU as FMU
 STATES = ["psi", "Omega", "qL"]
 
 

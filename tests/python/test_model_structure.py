@@ -6,8 +6,6 @@ A quantity that does not depend on a known is computed without it, so perturbing
 the same: the patterns are compared exactly, with no threshold."""
 
 import ctypes
-import os
-import pathlib
 
 import numpy as np
 import pytest
@@ -15,8 +13,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Model
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-FMU = os.environ.get("CASTER_WHEEL_FMU", str(ROOT / "target" / "fmu" / "CasterWheel.fmu"))
+from packaged import CASTER_FMU as FMU
 MD = read_model_description(FMU)
 VARS = {v.name: v for v in MD.modelVariables}
 STATES = ["psi", "Omega", "qL"]

@@ -2,17 +2,13 @@
 exact within each step. Under a held force it follows the closed-form step response at any communication step.
 Under a ramping force it is exact only with input derivatives."""
 
-import os
-import pathlib
 
 import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-CASTER = os.environ.get("CASTER_WHEEL_FMU", str(ROOT / "target" / "fmu" / "CasterWheel.fmu"))
-STRUT = str(pathlib.Path(CASTER).with_name("Strut.fmu"))
+from packaged import STRUT_FMU as STRUT, STRUT_FMU3 as STRUT3
 M_S, K_S, C_S = 50.0, 20_000.0, 30.0
 
 
@@ -82,8 +78,6 @@ def test_a_ramping_force_is_exact_with_input_derivatives_and_first_order_without
         errors.append(np.max(np.abs(y - closed_form(t, ramp=100.0))))
     assert 1.8 < errors[0] / errors[1] < 2.2, errors
 
-
-STRUT3 = str(pathlib.Path(CASTER).parent / "fmi3" / "Strut.fmu")
 
 
 def test_the_fmi3_strut_declares_what_it_is_and_steps_as_the_fmi2_strut():

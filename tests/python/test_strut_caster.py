@@ -10,8 +10,6 @@ The own master's and the monolithic model's numbers come from `target/cosim/accu
 """
 
 import csv
-import os
-import pathlib
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -21,10 +19,7 @@ from lxml import etree
 
 import strut_caster
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-SYSTEM_DIR = pathlib.Path(os.environ.get("STRUT_CASTER_DIR", ROOT / "target" / "systems" / "strut_caster"))
-SSP = pathlib.Path(os.environ.get("STRUT_CASTER_SSP", ROOT / "target" / "systems" / "StrutCaster.ssp"))
-REFERENCE = pathlib.Path(os.environ.get("COSIM_REFERENCE", ROOT / "target" / "cosim" / "accuracy.csv"))
+from packaged import COSIM_REFERENCE as REFERENCE, SSP, SYSTEM_DIR
 OSP_NS = {"osp": "http://opensimulationplatform.com/MSMI/OSPSystemStructure"}
 SSD_NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription"}
 

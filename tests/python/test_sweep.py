@@ -14,13 +14,8 @@ import sys
 
 import pyarrow.parquet as pq
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "sweep"))
-
-import shimmy_sweep  # noqa: E402
-
-FMU = os.environ.get("CASTER_WHEEL_FMU", str(ROOT / "target" / "fmu" / "CasterWheel.fmu"))
-REFERENCE = os.environ.get("SWEEP_REFERENCE", str(ROOT / "target" / "sweep" / "test-reference.json"))
+import shimmy_sweep  # on the path through conftest.py
+from packaged import CASTER_FMU as FMU, SWEEP_REFERENCE as REFERENCE
 
 # Three speeds on the shimmy branch at Table 1's l, one point inside the band at another l, and one with a
 # negative caster length, where the straight line diverges and the run ends in the blow-up.

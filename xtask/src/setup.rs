@@ -148,21 +148,43 @@ const REQUIREMENTS: [Requirement; 14] = [
 /// The TrueType font of the demo's figure (package fonts-dejavu-core).
 pub const FONT: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
 
-/// Python packages of the test suite: fmpy pinned to the version the FMU was checked against, libcosimpy
-/// (the Open Simulation Platform's libcosim) as a second importer, and Dask with pyarrow for the parameter
-/// sweeps (`cargo xtask sweep`) and their Parquet tables.
-const PYTHON_PACKAGES: [&str; 6] = [
-    "fmpy==0.3.32",
-    "libcosimpy==0.0.6",
-    "numpy",
-    "pytest",
-    "dask[distributed]",
-    "pyarrow",
-];
+/// The test suite's Python packages, one per line with an optional `==` pin: fmpy pinned to the version the FMU
+/// was checked against, libcosimpy as a second importer, Dask and pyarrow for the sweeps.
+const PYTHON_REQUIREMENTS: &str = "requirements.txt";
 
-/// What `cargo xtask bench`, `cargo xtask analyse` and `cargo xtask sweep` need on top of the test suite's
-/// packages.
-const BENCH_PACKAGES: [&str; 2] = ["scipy", "matplotlib"];
+/// What `cargo xtask bench`, `cargo xtask analyse` and `cargo xtask sweep` need on top of [`PYTHON_REQUIREMENTS`].
+const ANALYSIS_REQUIREMENTS: &str = "requirements-analysis.txt";
+
+/// The distributions of a requirements file and their pins: `name[extras]==version`, comments and blank lines
+/// skipped.
+fn requirements(text: &str) -> Vec<(String, Option<String>)> {
+    text.lines()
+        .map(|l| l.split('#').next().unwrap_or("").trim())
+        .filter(|l| !l.is_empty())
+        .map(|l| {
+            let (spec, pin) = match l.split_once("==") {
+                Some((spec, pin)) => (spec, Some(pin.trim().to_owned())),
+                None => (l, None),
+            };
+            let name = spec.split('[').next().unwrap_or(spec).trim().to_owned();
+            (name, pin)
+        })
+        .collect()
+}
+
+/// A Python program that fails unless every distribution of the requirements file `file` is installed, at its
+/// pinned version where it has one.
+fn requirements_check(file: &str) -> String {
+    let text = std::fs::read_to_string(root().join(file)).unwrap_or_default();
+    let mut program = String::from("import importlib.metadata as m");
+    for (name, pin) in requirements(&text) {
+        match pin {
+            Some(pin) => program.push_str(&format!("; assert m.version({name:?}) == {pin:?}")),
+            None => program.push_str(&format!("; m.version({name:?})")),
+        }
+    }
+    program
+}
 
 /// Whether `name` is a file clang-sys would load as libclang: `libclang`, an optional `-VERSION`, `.so`, and
 /// an optional `.VERSION`, where a version is digits and dots (so `libclang-cpp.so.14` is not one).
@@ -328,36 +350,31 @@ pub fn check() -> bool {
             r.proof()
         );
     }
-    let venv = venv_ready(&venv_python(), TEST_IMPORTS);
+    let venv = venv_ready(&venv_python(), &requirements_check(PYTHON_REQUIREMENTS));
     all &= venv;
     println!(
-        "{:8} {:18} Test: {} (proof: `{}` in .venv)",
+        "{:8} {:18} Test: {PYTHON_REQUIREMENTS} (proof: each installed at its pin in .venv)",
         if venv { "present" } else { "absent" },
         ".venv",
-        PYTHON_PACKAGES.join(", "),
-        TEST_IMPORTS
     );
     all
 }
-
-const TEST_IMPORTS: &str = "import fmpy, libcosimpy, numpy, pytest, dask.distributed, pyarrow; \
-                            assert fmpy.__version__ == '0.3.32'";
 
 fn venv_python() -> PathBuf {
     root().join(".venv").join("bin").join("python")
 }
 
-fn venv_ready(python: &Path, imports: &str) -> bool {
-    succeeds(Command::new(python).args(["-c", imports]))
+fn venv_ready(python: &Path, check: &str) -> bool {
+    succeeds(Command::new(python).args(["-c", check]))
 }
 
-fn pip_install(python: &Path, packages: &[&str]) -> Result<(), String> {
+fn pip_install(python: &Path, requirements: &str) -> Result<(), String> {
     run(Command::new(python)
-        .args(["-m", "pip", "install", "-q", "--disable-pip-version-check"])
-        .args(packages))
+        .args(["-m", "pip", "install", "-q", "--disable-pip-version-check", "-r"])
+        .arg(root().join(requirements)))
 }
 
-/// The project's `.venv` with [`PYTHON_PACKAGES`], created on first use; returns its interpreter.
+/// The project's `.venv` with [`PYTHON_REQUIREMENTS`], created on first use; returns its interpreter.
 pub fn python_venv() -> Result<PathBuf, String> {
     system(Stage::Test)?;
     let python = venv_python();
@@ -367,8 +384,8 @@ pub fn python_venv() -> Result<PathBuf, String> {
             .arg("venv")
             .arg(root().join(".venv")))?;
     }
-    if !venv_ready(&python, TEST_IMPORTS) {
-        pip_install(&python, &PYTHON_PACKAGES)?;
+    if !venv_ready(&python, &requirements_check(PYTHON_REQUIREMENTS)) {
+        pip_install(&python, PYTHON_REQUIREMENTS)?;
     }
     Ok(python)
 }
@@ -376,15 +393,29 @@ pub fn python_venv() -> Result<PathBuf, String> {
 /// The venv of [`python_venv`] with the benchmark's and the analysis's packages too.
 pub fn bench_venv() -> Result<PathBuf, String> {
     let python = python_venv()?;
-    if !venv_ready(&python, "import scipy, matplotlib") {
-        pip_install(&python, &BENCH_PACKAGES)?;
+    if !venv_ready(&python, &requirements_check(ANALYSIS_REQUIREMENTS)) {
+        pip_install(&python, ANALYSIS_REQUIREMENTS)?;
     }
     Ok(python)
 }
 
 #[cfg(test)]
 mod tests {
-    use super::is_loadable_libclang;
+    use super::{is_loadable_libclang, requirements};
+
+    #[test]
+    fn the_requirements_files_name_their_distributions_and_pins() {
+        let parsed = requirements("# a comment\nfmpy==0.3.32  # pinned\n\ndask[distributed]\nnumpy\n");
+        let want = [
+            ("fmpy", Some("0.3.32")),
+            ("dask", None),
+            ("numpy", None),
+        ]
+        .map(|(n, p)| (n.to_owned(), p.map(str::to_owned)));
+        assert_eq!(parsed, want);
+        let ours = requirements(&std::fs::read_to_string(crate::root().join("requirements.txt")).unwrap());
+        assert!(ours.contains(&("fmpy".to_owned(), Some("0.3.32".to_owned()))));
+    }
 
     #[test]
     fn only_the_c_api_counts_as_libclang() {
