@@ -752,7 +752,7 @@ macro_rules! export_fmi2 {
         }
         const _: $crate::sys::fmi2GetTypesPlatformTYPE = Some(fmi2GetTypesPlatform);
         const _: $crate::sys::fmi2GetVersionTYPE = Some(fmi2GetVersion);
-        $crate::__fmi2_exports! { $model;
+        $crate::__exports! { fmi2_exports, Fmi2Model, sys, fmi2; $model;
             fmi2Instantiate, fmi2InstantiateTYPE (instanceName: fmi2String, fmuType: fmi2Type, fmuGUID: fmi2String, fmuResourceLocation: fmi2String, functions: *const fmi2CallbackFunctions, _visible: fmi2Boolean, loggingOn: fmi2Boolean) -> fmi2Component;
             fmi2FreeInstance, fmi2FreeInstanceTYPE (c: fmi2Component) -> ();
             fmi2SetDebugLogging, fmi2SetDebugLoggingTYPE (c: fmi2Component, loggingOn: fmi2Boolean, nCategories: usize, categories: *const fmi2String) -> fmi2Status;
@@ -796,31 +796,33 @@ macro_rules! export_fmi2 {
             fmi2GetBooleanStatus, fmi2GetBooleanStatusTYPE (c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status;
             fmi2GetStringStatus, fmi2GetStringStatusTYPE (c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status;
         }
+        pub use self::fmi2_exports::*;
     };
 }
 
-/// The body of [`export_fmi2!`]: one unmangled wrapper per signature, and a constant that holds it as the
-/// header's function type, so a signature that drifts from the standard's fails to compile.
+/// The body of [`export_fmi2!`] and [`export_fmi3!`](crate::export_fmi3): in a module `$module`, one unmangled
+/// wrapper per signature that calls the front end `$front::$name` for the model, and a constant that holds it as
+/// the header's function type (`$crate::$sys`), so a signature that drifts from the standard's fails to compile.
 #[doc(hidden)]
 #[macro_export]
-macro_rules! __fmi2_exports {
-    ($model:ty; $($name:ident, $ty:ident ($($arg:ident: $argty:ty),*) -> $ret:ty;)*) => {
-        /// The model type the FMI 2.0 exports are for (named here, where the invocation's paths resolve).
-        type Fmi2Model = $model;
+macro_rules! __exports {
+    ($module:ident, $alias:ident, $sys:ident, $front:ident; $model:ty;
+     $($name:ident, $ty:ident ($($arg:ident: $argty:ty),*) -> $ret:ty;)*) => {
+        /// The model type the exports are for (named here, where the invocation's paths resolve).
+        type $alias = $model;
 
-        /// The unmangled FMI 2.0 exports.
+        /// The unmangled exports.
         #[allow(non_snake_case, clippy::too_many_arguments, clippy::missing_safety_doc, clippy::unused_unit)]
-        pub mod fmi2_exports {
-            use $crate::sys::*;
+        pub mod $module {
+            use $crate::$sys::*;
             $(
                 #[no_mangle]
                 pub unsafe extern "C" fn $name($($arg: $argty),*) -> $ret {
                     // SAFETY: the importer's contract, passed on unchanged.
-                    unsafe { $crate::fmi2::$name::<super::Fmi2Model>($($arg),*) }
+                    unsafe { $crate::$front::$name::<super::$alias>($($arg),*) }
                 }
                 const _: $ty = Some($name);
             )*
         }
-        pub use self::fmi2_exports::*;
     };
 }

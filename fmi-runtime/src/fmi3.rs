@@ -1122,7 +1122,7 @@ macro_rules! export_fmi3 {
         pub extern "C" fn fmi3GetVersion() -> *const ::std::ffi::c_char {
             $crate::fmi3::fmi3GetVersion()
         }
-        $crate::__fmi3_exports! { $model;
+        $crate::__exports! { fmi3_exports, Fmi3Model, sys3, fmi3; $model;
             fmi3SetDebugLogging, fmi3SetDebugLoggingTYPE (instance: fmi3Instance, loggingOn: fmi3Boolean, nCategories: usize, categories: *const fmi3String) -> fmi3Status;
             fmi3InstantiateModelExchange, fmi3InstantiateModelExchangeTYPE (instanceName: fmi3String, instantiationToken: fmi3String, resourcePath: fmi3String, visible: fmi3Boolean, loggingOn: fmi3Boolean, instanceEnvironment: fmi3InstanceEnvironment, logMessage: fmi3LogMessageCallback) -> fmi3Instance;
             fmi3InstantiateCoSimulation, fmi3InstantiateCoSimulationTYPE (instanceName: fmi3String, instantiationToken: fmi3String, resourcePath: fmi3String, visible: fmi3Boolean, loggingOn: fmi3Boolean, eventModeUsed: fmi3Boolean, earlyReturnAllowed: fmi3Boolean, requiredIntermediateVariables: *const fmi3ValueReference, nRequiredIntermediateVariables: usize, instanceEnvironment: fmi3InstanceEnvironment, logMessage: fmi3LogMessageCallback, intermediateUpdate: fmi3IntermediateUpdateCallback) -> fmi3Instance;
@@ -1197,31 +1197,6 @@ macro_rules! export_fmi3 {
             fmi3GetOutputDerivatives, fmi3GetOutputDerivativesTYPE (instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, orders: *const fmi3Int32, values: *mut fmi3Float64, nValues: usize) -> fmi3Status;
             fmi3DoStep, fmi3DoStepTYPE (instance: fmi3Instance, currentCommunicationPoint: fmi3Float64, communicationStepSize: fmi3Float64, noSetFMUStatePriorToCurrentPoint: fmi3Boolean, eventHandlingNeeded: *mut fmi3Boolean, terminateSimulation: *mut fmi3Boolean, earlyReturn: *mut fmi3Boolean, lastSuccessfulTime: *mut fmi3Float64) -> fmi3Status;
             fmi3ActivateModelPartition, fmi3ActivateModelPartitionTYPE (instance: fmi3Instance, clockReference: fmi3ValueReference, activationTime: fmi3Float64) -> fmi3Status;
-        }
-    };
-}
-
-/// The body of [`export_fmi3!`]: one unmangled wrapper per signature, and a constant that holds it as the
-/// header's function type, so a signature that drifts from the standard's fails to compile.
-#[doc(hidden)]
-#[macro_export]
-macro_rules! __fmi3_exports {
-    ($model:ty; $($name:ident, $ty:ident ($($arg:ident: $argty:ty),*) -> $ret:ty;)*) => {
-        /// The model type the FMI 3.0 exports are for (named here, where the invocation's paths resolve).
-        type Fmi3Model = $model;
-
-        /// The unmangled FMI 3.0 exports.
-        #[allow(non_snake_case, clippy::too_many_arguments, clippy::missing_safety_doc, clippy::unused_unit)]
-        pub mod fmi3_exports {
-            use $crate::sys3::*;
-            $(
-                #[no_mangle]
-                pub unsafe extern "C" fn $name($($arg: $argty),*) -> $ret {
-                    // SAFETY: the importer's contract, passed on unchanged.
-                    unsafe { $crate::fmi3::$name::<super::Fmi3Model>($($arg),*) }
-                }
-                const _: $ty = Some($name);
-            )*
         }
     };
 }

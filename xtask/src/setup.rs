@@ -370,7 +370,14 @@ fn venv_ready(python: &Path, check: &str) -> bool {
 
 fn pip_install(python: &Path, requirements: &str) -> Result<(), String> {
     run(Command::new(python)
-        .args(["-m", "pip", "install", "-q", "--disable-pip-version-check", "-r"])
+        .args([
+            "-m",
+            "pip",
+            "install",
+            "-q",
+            "--disable-pip-version-check",
+            "-r",
+        ])
         .arg(root().join(requirements)))
 }
 
@@ -405,15 +412,13 @@ mod tests {
 
     #[test]
     fn the_requirements_files_name_their_distributions_and_pins() {
-        let parsed = requirements("# a comment\nfmpy==0.3.32  # pinned\n\ndask[distributed]\nnumpy\n");
-        let want = [
-            ("fmpy", Some("0.3.32")),
-            ("dask", None),
-            ("numpy", None),
-        ]
-        .map(|(n, p)| (n.to_owned(), p.map(str::to_owned)));
+        let parsed =
+            requirements("# a comment\nfmpy==0.3.32  # pinned\n\ndask[distributed]\nnumpy\n");
+        let want = [("fmpy", Some("0.3.32")), ("dask", None), ("numpy", None)]
+            .map(|(n, p)| (n.to_owned(), p.map(str::to_owned)));
         assert_eq!(parsed, want);
-        let ours = requirements(&std::fs::read_to_string(crate::root().join("requirements.txt")).unwrap());
+        let ours =
+            requirements(&std::fs::read_to_string(crate::root().join("requirements.txt")).unwrap());
         assert!(ours.contains(&("fmpy".to_owned(), Some("0.3.32".to_owned()))));
     }
 
