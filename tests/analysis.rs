@@ -48,7 +48,7 @@ fn near_each_hopf_point_the_simulated_amplitude_over_the_constant_radius_predict
     let hopf = hopf_points(&p).unwrap();
     // The unstable side is above the lower boundary and below the upper one. The lower one has a small δ, so
     // its conical branch holds only very close to the boundary.
-    // The README's ratios: 0.57 and 0.69 at the lower boundary, 0.990 and 0.997 ("within 1%") at the upper one.
+    // docs/analysis.md's ratios: 0.57 and 0.69 at the lower boundary, 0.990 and 0.997 ("within 1%") at the upper one.
     for (h, distances, readme, within) in [
         (&hopf[0], [1e-3, 5e-4], [0.57, 0.69], 0.005),
         (&hopf[1], [-0.02, -0.005], [0.990, 0.997], 0.0005),
@@ -71,7 +71,7 @@ fn near_each_hopf_point_the_simulated_amplitude_over_the_constant_radius_predict
         for (got, want) in ratios.iter().zip(readme) {
             assert!(
                 (got - want).abs() < within,
-                "{ratios:?} against the README's {readme:?}"
+                "{ratios:?} against docs/analysis.md's {readme:?}"
             );
         }
     }

@@ -45,7 +45,7 @@ fn full_sequence_runs_the_default_experiment_without_complaint() {
     // V = 1 m/s lies in the unstable band: the 0.01 rad disturbance grows into a shimmy that crosses qL = 0.
     let max_psi = traj.values.iter().map(|r| r[0].abs()).fold(0.0, f64::max);
     assert!(max_psi > 0.05, "{max_psi}");
-    // The README's figures for the first 10 s: 23 located events, max|psi| over the last second 0.169 rad and
+    // docs/measured.md's figures for the first 10 s: 23 located events, max|psi| over the last second 0.169 rad and
     // still growing.
     assert_eq!(traj.events().len(), 23);
     let late = traj.time.partition_point(|&t| t < 9.0);

@@ -142,7 +142,7 @@ fn an_rk4_importer_with_event_location_matches_co_simulation() {
     eprintln!("ME (RK4, 1 ms) vs CS: region-change times differ by at most {worst_time:e} s");
     // RK4's global error at 1 ms shifts the crossings (measured 1.8e-10 s).
     assert!(worst_time < 1e-9, "{worst_time:e}");
-    // The README's figure: 1.6e-9 (Omega), measured with tol 1e-11 for CS.
+    // docs/measured.md's figure: 1.6e-9 (Omega), measured with tol 1e-11 for CS.
     for (i, (got, want)) in x.iter().zip(sim.state().iter()).enumerate() {
         eprintln!(
             "ME (RK4, 1 ms) vs CS, state {i}: difference {:e}",

@@ -111,7 +111,7 @@ fn standard(name: &str) -> &'static [S] {
     }
 }
 
-/// Where the FMU allows more than the table, and why (README, "Behaviour at the C boundary").
+/// Where the FMU allows more than the table, and why (docs/guarantees.md, "Behaviour at the C boundary, in detail").
 const LENIENT: &[(Kind, &str, S, &str)] = &[
     (
         Kind::Me,
@@ -375,7 +375,7 @@ unsafe fn state_bytes(c: fmi2Component) -> Option<Vec<c_char>> {
 }
 
 /// Offset of the state-machine byte in a serialized state: magic, version, GUID length and GUID, body length,
-/// then the body, whose first byte is the interface and second the state (README, "FMU state").
+/// then the body, whose first byte is the interface and second the state (docs/guarantees.md, "FMU state").
 fn state_byte_offset() -> usize {
     support::state_body_offset() + 1
 }

@@ -1090,8 +1090,8 @@ pub unsafe fn fmi3DoStep<M: Fmu>(
             let (tc, h) = (currentCommunicationPoint, communicationStepSize);
             let (callback, environment) = (fmu.intermediate_update, fmu.environment);
             let can_return_early = fmu.instance.early_return_allowed();
-            let mut ask = |t: f64| intermediate_update(callback, environment, t, can_return_early);
-            match fmu.instance.do_step(tc, h, &mut ask) {
+            let ask = |t: f64| intermediate_update(callback, environment, t, can_return_early);
+            match fmu.instance.do_step(tc, h, ask) {
                 Ok(report) => {
                     event[0] = report.event_handling_needed;
                     terminate[0] = false;

@@ -334,19 +334,19 @@ impl<M: Fmu> Instance3<M> {
     /// to handle in Event Mode. Otherwise `intermediate_update` is asked at each event whether to return there
     /// (the importer's intermediate-update callback), and events are handled inside the step as FMI 2.0 does.
     #[inline]
-    pub fn do_step(
+    pub fn do_step<U: FnMut(f64) -> bool>(
         &mut self,
         tc: f64,
         h: f64,
-        intermediate_update: &mut dyn FnMut(f64) -> bool,
+        mut intermediate_update: U,
     ) -> Result<StepReport, Problem> {
         let in_event_mode = self.options.event_mode_used && self.options.early_return_allowed;
         let early = self.options.early_return_allowed;
-        let mut stop = |t: f64| {
+        let stop = |t: f64| {
             let requested = intermediate_update(t);
             in_event_mode || (early && requested)
         };
-        let end = self.inner.do_step(tc, h, &mut stop)?;
+        let end = self.inner.do_step(tc, h, stop)?;
         let last_successful_time = self.inner.model().time();
         Ok(match end {
             StepEnd::Reached => StepReport {

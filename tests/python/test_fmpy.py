@@ -57,7 +57,7 @@ def test_model_description_offers_co_simulation_with_the_documented_variables(fm
     for name, value in TABLE_1.items():
         assert names[name].causality == "parameter" and float(names[name].start) == value, name
     assert names["V"].causality == "input" and float(names["V"].start) == 1.0
-    # Long enough for the default run to settle on its limit cycle (README: "The default experiment").
+    # Long enough for the default run to settle on its limit cycle (docs/measured.md: "The default experiment").
     assert float(md.defaultExperiment.stopTime) == 40.0
     assert float(md.defaultExperiment.stepSize) == 1e-3
 

@@ -42,7 +42,7 @@ pub fn unique_name(prefix: &str) -> String {
 }
 
 /// Where the body of a serialized FMU state starts: the magic, the version, the GUID's length and the GUID, the
-/// body's length (README, "FMU state"). The body's first byte is the interface, its second the state.
+/// body's length (docs/guarantees.md, "FMU state"). The body's first byte is the interface, its second the state.
 pub fn state_body_offset() -> usize {
     8 + 8 + 8 + caster_wheel::variables::GUID.len() + 8
 }

@@ -173,14 +173,16 @@ pub fn index_html(md: &ModelDescription, figures: &[&str]) -> String {
 <body>
 <h1>{name}: a towed caster wheel that shimmies</h1>
 <p>{description}</p>
-<p>FMI 2.0 Co-Simulation and Model Exchange (five event indicators; directional derivatives; in Co-Simulation,
-input derivatives and output derivatives of order 1),
-<code>modelIdentifier</code> <code>{id}</code>, GUID <code>{guid}</code>.</p>
+<p>FMI 2.0 and FMI 3.0, Co-Simulation and Model Exchange (five event indicators; directional derivatives, and in
+FMI 3.0 adjoint derivatives; in Co-Simulation output derivatives of order 1, and in FMI 2.0 input derivatives of
+order 1; FMU states, serializable), <code>modelIdentifier</code> <code>{id}</code>, GUID and instantiation token
+<code>{guid}</code>. One archive serves Linux x86_64, Windows x86_64 and Linux aarch64.</p>
 
 <h2>The model</h2>
 <p>From <em>Nonlinear analysis of a shimmying wheel with contact-force characteristics featuring higher-order
-discontinuities</em> (Nonlinear Dynamics). A caster is attached to a king pin towed along a straight line at speed
-<i>V</i>; its yaw angle &psi; is the one degree of freedom. The tyre is semi-stationary (stretched string): the
+discontinuities</em> (Nonlinear Dynamics). A caster is attached to a king pin; in the paper the pin is towed along a
+straight line at speed <i>V</i>, here it may also ride a moving carrier (below). The caster's yaw angle &psi; is
+the one degree of freedom. The tyre is semi-stationary (stretched string): the
 lateral deformation <i>q<sub>L</sub></i> of the leading edge of the contact patch is a second state with a
 first-order ODE. States <i>x</i> = (&psi;, &Omega;, <i>q<sub>L</sub></i>), &Omega; = d&psi;/dt:</p>
 <pre>(J_C + m l_C²) dΩ/dt = M(q_L) − l F(q_L) − d_t Ω − k_t ψ          (paper eq. 1)
@@ -222,6 +224,16 @@ term m l_C (a_y cos &psi; &minus; a_x sin &psi;). The outputs <code>F_x</code>, 
 are the caster's loads on the carrier at the king pin. A step where u falls to 0 (the wheel would roll backwards)
 returns <code>fmi2Discard</code>. With the carrier inputs at zero this is the paper's model.</p>
 
+<h2>FMI 3.0</h2>
+<p>The FMI 3.0 archive carries the same library and variables, with value references as in FMI 2.0, the
+independent variable <code>time</code> after them and the five event indicators after it, readable as local
+variables in both interfaces. A Co-Simulation master that instantiates with <code>eventModeUsed</code> and
+<code>earlyReturnAllowed</code> gets <code>fmi3DoStep</code> back at each switching event, with
+<code>eventHandlingNeeded</code>; <code>fmi3UpdateDiscreteStates</code> then moves <code>regime</code> across it.
+Without Event Mode the events are handled inside the step, as in FMI 2.0. The intermediate-update callback is
+called at every event inside a step and may ask to return there. Scheduled Execution, clocks and Configuration
+Mode are not offered.</p>
+
 <h2>Default experiment</h2>
 <p>{experiment}</p>
 
@@ -259,7 +271,8 @@ pub fn generic_index_html(md: &ModelDescription) -> String {
 <body>
 <h1>{name}</h1>
 <p>{description}</p>
-<p>FMI 2.0 Co-Simulation, <code>modelIdentifier</code> <code>{id}</code>, GUID <code>{guid}</code>.</p>
+<p>FMI 2.0 and FMI 3.0 Co-Simulation, <code>modelIdentifier</code> <code>{id}</code>, GUID and instantiation token
+<code>{guid}</code>.</p>
 <h2>Default experiment</h2>
 <p>{experiment}</p>
 <h2>Parameters</h2>
@@ -278,4 +291,53 @@ pub fn generic_index_html(md: &ModelDescription) -> String {
         inputs = variable_rows(md, &["input"]),
         outputs = variable_rows(md, &["output"]),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ModelDescription;
+
+    /// The README's table of variables states every variable of modelDescription.xml, in its order, with the
+    /// XML's causality, unit and start value: what a user reads first cannot drift from what the FMU has.
+    #[test]
+    fn the_readme_lists_every_variable_as_the_xml_declares_it() {
+        let read = |p: &str| std::fs::read_to_string(crate::root().join(p)).unwrap();
+        let md = ModelDescription::parse(&read("modelDescription.xml")).unwrap();
+        let readme = read("README.md");
+        let rows: Vec<Vec<String>> = readme
+            .lines()
+            .skip_while(|l| !l.starts_with("## Variables"))
+            .filter(|l| l.starts_with("| `"))
+            .take_while(|l| l.starts_with("| `"))
+            .map(|l| {
+                l.trim_matches('|')
+                    .split('|')
+                    .map(|c| c.trim().trim_matches('`').to_owned())
+                    .collect()
+            })
+            .collect();
+        let mut declared: Vec<_> = md.variables.iter().collect();
+        // The table groups the inputs after the parameters; the order within each causality is the XML's.
+        let order = |c: &str| {
+            [
+                "parameter",
+                "input",
+                "output",
+                "calculatedParameter",
+                "local",
+            ]
+            .iter()
+            .position(|k| *k == c)
+        };
+        declared.sort_by_key(|v| order(&v.causality));
+        assert_eq!(rows.len(), declared.len(), "one row per variable");
+        for (row, v) in rows.iter().zip(declared) {
+            assert_eq!(
+                (&row[0], &row[1], &row[2], &row[3]),
+                (&v.name, &v.causality, &v.unit, &v.start),
+                "{}",
+                v.name
+            );
+        }
+    }
 }
