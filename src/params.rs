@@ -106,7 +106,7 @@ impl Parameters {
         "l_C",
     ];
 
-    /// The parameters' sign rules, in the order of [`Parameters::NAMES`].
+    /// The parameters' sign rules, in the order of `Parameters::NAMES`.
     const RULES: [Rule; 15] = {
         use Rule::*;
         [
@@ -128,7 +128,7 @@ impl Parameters {
         ]
     };
 
-    /// The fields, in the order of [`Parameters::NAMES`].
+    /// The fields, in the order of `Parameters::NAMES`.
     fn fields(&mut self) -> [&mut f64; 15] {
         [
             &mut self.m,

@@ -1,7 +1,7 @@
 //! What importers read from ModelStructure against what the FMU computes, through its Model Exchange C ABI with
 //! rust-fmi as the importer: the Outputs and Derivatives dependencies against the pattern of perturbations, and
 //! the directional derivatives (alpha's among them) against central differences. The XML is read from the
-//! packaged archive by a scan that knows nothing of `src/fmu/structure.rs`, so a dependency dropped from both
+//! packaged archive by a scan that knows nothing of `src/fmu/declaration.rs`, so a dependency dropped from both
 //! the statement and the XML still shows.
 //!
 //! A quantity that does not depend on a known is computed without it: perturbing that known leaves it bit for bit

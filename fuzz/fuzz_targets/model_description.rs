@@ -7,13 +7,14 @@ use std::panic;
 use std::path::Path;
 use std::sync::Once;
 
-use fmi_runtime::codegen::{check_and_generate, Structure};
+use fmi_runtime::codegen::check_and_generate;
 use libfuzzer_sys::fuzz_target;
 
-/// The caster's statement of its structure, which the XML's ModelStructure is checked against.
-#[path = "../../src/fmu/structure.rs"]
+/// The caster's declaration, which the XML's ModelStructure is checked against and the FMI 3.0 description is
+/// generated with.
+#[path = "../../src/fmu/declaration.rs"]
 #[allow(dead_code)]
-mod structure;
+mod declaration;
 
 const DIAGNOSIS: &str = "modelDescription.xml: ";
 
@@ -40,16 +41,12 @@ fuzz_target!(|data: &[u8]| {
     let Ok(xml) = std::str::from_utf8(data) else {
         return;
     };
-    let structure = Structure {
-        continuous_time: structure::CONTINUOUS_TIME,
-        initialization: structure::INITIALIZATION,
-    };
     let run = panic::catch_unwind(|| {
         check_and_generate(
             xml,
             Path::new("modelDescription.xml"),
-            "CasterWheel",
-            structure,
+            Path::new("fmi3/modelDescription.xml"),
+            &declaration::DECLARATION,
         )
     });
     if let Err(payload) = run {
