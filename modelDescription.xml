@@ -50,6 +50,8 @@
     </Unit>
     <Unit name="rad/s"><BaseUnit s="-1" rad="1"/></Unit>
     <Unit name="rad/s2"><BaseUnit s="-2" rad="1"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
+    <Unit name="1"/>
   </UnitDefinitions>
 
   <LogCategories>
@@ -250,6 +252,46 @@
       description="Yaw of the caster relative to the carrier, psi - theta">
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
+    <!-- index 38 -->
+    <ScalarVariable name="psi_max" valueReference="37" causality="output" variability="discrete" initial="calculated"
+      description="Shimmy monitor: the latest maximum of psi (where Omega turns negative), located on the integrator's dense output; NaN before the first">
+      <Real unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <!-- index 39 -->
+    <ScalarVariable name="t_psi_max" valueReference="38" causality="output" variability="discrete" initial="calculated"
+      description="Shimmy monitor: the time of psi_max; NaN before the first maximum">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <!-- index 40 -->
+    <ScalarVariable name="psi_min" valueReference="39" causality="output" variability="discrete" initial="calculated"
+      description="Shimmy monitor: the latest minimum of psi (where Omega turns positive); NaN before the first">
+      <Real unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <!-- index 41 -->
+    <ScalarVariable name="t_psi_min" valueReference="40" causality="output" variability="discrete" initial="calculated"
+      description="Shimmy monitor: the time of psi_min; NaN before the first minimum">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <!-- index 42 -->
+    <ScalarVariable name="shimmy_amplitude" valueReference="41" causality="output" variability="discrete" initial="calculated"
+      description="Shimmy monitor: max |psi| over the last complete period, between the last two upward crossings of qL = 0; NaN before the first period completes">
+      <Real unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <!-- index 43 -->
+    <ScalarVariable name="shimmy_period" valueReference="42" causality="output" variability="discrete" initial="calculated"
+      description="Shimmy monitor: the time between the last two upward crossings of qL = 0; NaN before the first period completes">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <!-- index 44 -->
+    <ScalarVariable name="shimmy_growth" valueReference="43" causality="output" variability="discrete" initial="calculated"
+      description="Shimmy monitor: shimmy_amplitude over the period before's, minus 1; NaN before the second period completes">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- index 45 -->
+    <ScalarVariable name="shimmy_periods" valueReference="44" causality="output" variability="discrete" initial="calculated"
+      description="Shimmy monitor: the number of complete periods (upward crossings of qL = 0 after the first); the other monitors are defined from 1 (growth from 2)">
+      <Integer/>
+    </ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -265,6 +307,14 @@
       <Unknown index="35" dependencies="17 18 19 30 31 32 33"/>
       <Unknown index="36" dependencies="17 18 32 33"/>
       <Unknown index="37" dependencies="17 32"/>
+      <Unknown index="38" dependencies=""/>
+      <Unknown index="39" dependencies=""/>
+      <Unknown index="40" dependencies=""/>
+      <Unknown index="41" dependencies=""/>
+      <Unknown index="42" dependencies=""/>
+      <Unknown index="43" dependencies=""/>
+      <Unknown index="44" dependencies=""/>
+      <Unknown index="45" dependencies=""/>
     </Outputs>
     <Derivatives>
       <Unknown index="26" dependencies="18"/>
@@ -285,6 +335,14 @@
       <Unknown index="35" dependencies="1 2 3 4 7 8 9 10 11 12 13 14 15 17 18 19 30 31 32 33"/>
       <Unknown index="36" dependencies="3 4 17 18 32 33"/>
       <Unknown index="37" dependencies="17 32"/>
+      <Unknown index="38" dependencies=""/>
+      <Unknown index="39" dependencies=""/>
+      <Unknown index="40" dependencies=""/>
+      <Unknown index="41" dependencies=""/>
+      <Unknown index="42" dependencies=""/>
+      <Unknown index="43" dependencies=""/>
+      <Unknown index="44" dependencies=""/>
+      <Unknown index="45" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -27,6 +27,7 @@ pub mod fmu;
 pub mod integrator;
 pub mod model_exchange;
 pub mod params;
+pub mod shimmy;
 pub mod signal;
 pub mod simulation;
 pub mod snapshot;

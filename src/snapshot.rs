@@ -238,6 +238,26 @@ impl Persist for u32 {
     }
 }
 
+/// The longest list a state holds: more is a forged length, refused before anything is allocated for it.
+const MAX_LIST: u64 = 1 << 16;
+
+impl<T: Persist> Persist for Vec<T> {
+    fn save(&self, w: &mut Writer) {
+        w.put_u64(self.len() as u64);
+        self.iter().for_each(|x| x.save(w));
+    }
+    fn load(r: &mut Reader) -> Result<Self, SnapshotError> {
+        let n = r.u64("a list's length")?;
+        if n > MAX_LIST {
+            return Err(SnapshotError::BadValue {
+                what: "a list's length",
+                value: n,
+            });
+        }
+        (0..n).map(|_| T::load(r)).collect()
+    }
+}
+
 impl<A: Persist, B: Persist> Persist for (A, B) {
     fn save(&self, w: &mut Writer) {
         self.0.save(w);

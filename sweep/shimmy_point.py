@@ -12,50 +12,49 @@ import os
 import tempfile
 import time
 
-# The settling rule (docs/sweeps.md, "One run, and when it has settled").
-STEP = 0.01  # communication step, s: the extrema are refined by a parabola through three samples
-CHECK_EVERY = 100  # steps between checks of the rule
+# The settling rule (docs/sweeps.md, "One run, and when it has settled"), judged on the FMU's shimmy monitors: the
+# extrema of psi and the amplitude of each complete period, located inside the FMU on its integrator's dense
+# output, so that a run is a few dozen steps of 1 s with one read of the monitors after each.
+RULE = 2  # the rule's version: records of another are run again
+STEP = 1.0  # communication step, s
 T_MIN = 10.0  # s simulated before any verdict
 T_MAX = 400.0  # s: a run that has not settled by then is recorded as not settled
-DECAYED = 1e-7  # rad: max|psi| over the last 2 s below this is the straight line (max_psi = 0)
-SETTLED = 1e-5  # relative change of the extrema over the last two periods that counts as a steady cycle
+DECAYED = 1e-7  # rad: |psi| now and at the extrema of the last 2 s below this is the straight line (max_psi = 0)
+SETTLED = 1e-6  # |relative change| of the amplitude from one period to the next, twice in a row: a steady cycle
+MONITORS = ["psi", "psi_max", "t_psi_max", "psi_min", "t_psi_min", "shimmy_amplitude", "shimmy_period", "shimmy_growth"]
 
 
-def _extremum(t, p, i, h):
-    """The extremum of the parabola through samples i-1, i, i+1: (time, |value|)."""
-    a = 0.5 * (p[i - 1] - 2.0 * p[i] + p[i + 1])
-    b = 0.5 * (p[i + 1] - p[i - 1])
-    if a == 0.0:
-        return t[i], abs(p[i])
-    s = -b / (2.0 * a)
-    return t[i] + s * h, abs(p[i] - b * b / (4.0 * a))
+class Verdict:
+    """The rule, fed the monitors after each step: `verdict` is None to go on, or (max_psi, period, settled).
 
-
-def settle(times, psi, h):
-    """The verdict on a run so far: None to go on, or (max_psi, period, settled).
-
-    - Decayed: max|psi| over the last 2 s is below DECAYED: (0, nan, True).
-    - A steady cycle: the last five extrema of psi (both signs, refined by a parabola) change by less than
-      SETTLED relative to the amplitude from one period to the next: (the larger of the last two, twice the mean
-      spacing of the last four, True).
+    - Decayed: |psi| now and at every extremum of the last 2 s is below DECAYED: (0, nan, True).
+    - A steady cycle: the amplitude changed by less than SETTLED from one complete period to the next, at two
+      reads in a row that each saw a new period: (the last period's amplitude, its period, True).
     """
-    if times[-1] < T_MIN:
-        return None
-    if last_two_seconds(psi, h) < DECAYED:
-        return 0.0, math.nan, True
-    ext = []
-    for i in range(max(1, len(psi) - 4 * int(round(4.0 / h))), len(psi) - 1):
-        if (psi[i] - psi[i - 1]) * (psi[i + 1] - psi[i]) < 0.0:
-            ext.append(_extremum(times, psi, i, h))
-    if len(ext) < 6:
-        return None
-    amp = [a for _, a in ext[-6:]]
-    change = max(abs(amp[k] - amp[k - 2]) for k in range(2, 6)) / amp[-1]
-    if change > SETTLED:
-        return None
-    t_ext = [t for t, _ in ext[-5:]]
-    period = 2.0 * (t_ext[-1] - t_ext[0]) / (len(t_ext) - 1)
-    return max(amp[-2:]), period, True
+
+    def __init__(self):
+        self.periods = 0
+        self.calm = 0
+        self.verdict = None
+
+    def read(self, t, values, periods):
+        psi, psi_max, t_max, psi_min, t_min, amplitude, period, growth = values
+        if periods > self.periods:
+            self.calm = self.calm + 1 if abs(growth) < SETTLED else 0
+            self.periods = periods
+        if t < T_MIN:
+            return None
+        recent = [abs(psi)] + [abs(p) for p, tp in ((psi_max, t_max), (psi_min, t_min)) if t - tp <= 2.0]
+        if max(recent) < DECAYED:
+            self.verdict = (0.0, math.nan, True)
+        elif self.calm >= 2:
+            self.verdict = (amplitude, period, True)
+        return self.verdict
+
+    def unsettled(self, values):
+        """What a run that did not settle shows: the last complete period's amplitude and period, if any."""
+        amplitude, period = values[5], values[6]
+        return (amplitude if amplitude == amplitude else abs(values[0]), period, False)
 
 
 _INSTANCES = {}
@@ -71,6 +70,9 @@ def _instance(fmu_bytes):
         fmi2CallbackFreeMemoryTYPE,
         fmi2CallbackFunctions,
         fmi2CallbackLoggerTYPE,
+        fmi2Integer,
+        fmi2Real,
+        fmi2ValueReference,
     )
 
     # Hashed once per bytes object: a worker gets the same scattered object for every run.
@@ -102,9 +104,12 @@ def _instance(fmu_bytes):
         callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         slave.instantiate(callbacks=callbacks)
+        vr = {v.name: v.valueReference for v in md.modelVariables}
         entry = {
             "slave": slave,
-            "vr": {v.name: v.valueReference for v in md.modelVariables},
+            "vr": vr,
+            "reads": (_array(fmi2ValueReference, fmi2Real, [vr[n] for n in MONITORS]),
+                      _array(fmi2ValueReference, fmi2Integer, [vr["shimmy_periods"]])),
             "fresh": True,
             "callbacks": callbacks,
             "messages": messages,
@@ -113,6 +118,17 @@ def _instance(fmu_bytes):
         }
         _INSTANCES[digest] = entry
     return entry
+
+
+def _array(vr_type, value_type, vrs):
+    """Value references as a ctypes array, and an array for their values."""
+    return (vr_type * len(vrs))(*vrs), (value_type * len(vrs))()
+
+
+def run_points(fmu_bytes, points):
+    """The runs of several points, one after another on this process's instance: one Dask task, so that the
+    scheduler's cost per task is shared by the batch."""
+    return [run_point(fmu_bytes, point) for point in points]
 
 
 def run_point(fmu_bytes, point):
@@ -126,6 +142,7 @@ def run_point(fmu_bytes, point):
     entry["messages"].clear()
     entry["runs"] += 1
     record = dict(point)
+    record["rule"] = RULE
     # Which instance ran it, and its how-manieth run: the evidence that workers reuse their instance.
     record["instance"], record["instance_run"] = entry["id"], entry["runs"]
     try:
@@ -135,22 +152,9 @@ def run_point(fmu_bytes, point):
         slave.enterInitializationMode()
         slave.exitInitializationMode()
         ready = time.perf_counter()
-        psi_vr = [vr["psi"]]
-        times, psi = [0.0], [slave.getReal(psi_vr)[0]]
-        verdict = None
-        k = 0
-        while verdict is None and times[-1] < T_MAX:
-            for _ in range(CHECK_EVERY):
-                t = k * STEP
-                slave.doStep(currentCommunicationPoint=t, communicationStepSize=(k + 1) * STEP - t)
-                k += 1
-                times.append(k * STEP)
-                psi.append(slave.getReal(psi_vr)[0])
-            verdict = settle(times, psi, STEP)
-        if verdict is None:
-            verdict = (last_two_seconds(psi, STEP), math.nan, False)
+        t, verdict, values = _steps(slave, entry["reads"])
         record.update(max_psi=verdict[0], period=verdict[1], settled=verdict[2], status="ok", reason="")
-        record["t_end"] = times[-1]
+        record["t_end"] = t
         record["run_s"] = time.perf_counter() - ready
         # fmi2Reset, the parameters and initialization: what a run costs beyond its steps (the unpacking and
         # instantiation happen once per worker, before `start`).
@@ -168,6 +172,33 @@ def run_point(fmu_bytes, point):
     return record
 
 
+def _steps(slave, reads):
+    """Steps of STEP from 0 until the rule has a verdict or T_MAX: (the time reached, the verdict, the monitors).
+
+    fmpy's own `getReal` builds its ctypes arrays at each call (about 6 us, against the step's 1.5 us), so the
+    reads go to its checked fmi2GetReal and fmi2GetInteger with arrays made once per instance. Those raise on a
+    status above fmi2Warning, as `doStep` does.
+    """
+    from fmpy.fmi2 import fmi2True
+
+    (real_vr, reals), (integer_vr, integers) = reads
+    do_step, get_real, get_integer, c = slave.fmi2DoStep, slave.fmi2GetReal, slave.fmi2GetInteger, slave.component
+    rule = Verdict()
+    # The first read is one step before T_MIN: no verdict comes earlier, and the rule needs only the reads from
+    # there on (the monitors at a time do not depend on how the run got there), which saves a quarter of a
+    # typical run's calls.
+    t, k, verdict = 0.0, round(T_MIN / STEP) - 2, None
+    while verdict is None and t < T_MAX:
+        k += 1
+        do_step(c, t, k * STEP - t, fmi2True)
+        t = k * STEP
+        get_real(c, real_vr, len(reals), reals)
+        get_integer(c, integer_vr, 1, integers)
+        verdict = rule.read(t, reals, integers[0])
+    values = list(reals)
+    return t, verdict if verdict is not None else rule.unsettled(values), values
+
+
 def last_successful_time(slave):
     """Where a failed run got to: fmi2LastSuccessfulTime after a discarded step (FMI 2.0 §4.2.3), NaN where the run
     failed before it stepped or the FMU cannot say."""
@@ -177,8 +208,3 @@ def last_successful_time(slave):
         return slave.getRealStatus(fmi2LastSuccessfulTime)
     except Exception:
         return math.nan
-
-
-def last_two_seconds(psi, h):
-    """max|psi| over the last 2 s of samples h apart."""
-    return max(abs(x) for x in psi[-int(round(2.0 / h)):])

@@ -25,7 +25,7 @@ import sys
 import time
 
 import shimmy_point
-from shimmy_point import run_point
+from shimmy_point import run_point, run_points
 
 DEFAULT_GRID = {
     "V": {"from": 0.05, "to": 2.0, "step": 0.025},
@@ -70,7 +70,9 @@ def load_done(jsonl):
                 line = line.strip()
                 if line:
                     record = json.loads(line)
-                    done[key(record["point"])] = record
+                    # A point judged by another version of the rule (or before it had one) is run again.
+                    if record.get("rule") == shimmy_point.RULE:
+                        done[key(record["point"])] = record
     return done
 
 
@@ -128,6 +130,17 @@ def sweep(fmu, points, out, scheduler=None, workers=None, stop_after=None, seria
     return records, len(todo), elapsed
 
 
+BATCHES_PER_WORKER = 8
+
+
+def batches(todo, workers):
+    """The points in batches, one Dask task each, BATCHES_PER_WORKER a worker: the scheduler's and the client's
+    cost per task is paid a few dozen times instead of once a point, and the batches still even out between the
+    workers. A batch takes every len(batches)-th point, so that each holds its share of the grid's slow corners."""
+    count = min(len(todo), workers * BATCHES_PER_WORKER)
+    return [todo[i::count] for i in range(count)]
+
+
 def run_distributed(fmu_bytes, todo, keep, scheduler, workers):
     from dask.distributed import Client, LocalCluster, as_completed
     from distributed.diagnostics.plugin import UploadFile
@@ -149,17 +162,22 @@ def run_distributed(fmu_bytes, todo, keep, scheduler, workers):
         else:
             client.register_plugin(UploadFile(shimmy_point.__file__))
         shared = client.scatter(fmu_bytes, broadcast=True)
-        futures = {client.submit(run_point, shared, p, pure=False): (i, p) for i, p in enumerate(todo)}
-        for n, future in enumerate(as_completed(futures)):
-            _, point = futures[future]
-            keep(n, point, future.result())
+        workers = max(len(client.scheduler_info()["workers"]), 1)
+        futures = {
+            client.submit(run_points, shared, batch, pure=False): batch for batch in batches(todo, workers)
+        }
+        n = 0
+        for future in as_completed(futures):
+            for point, record in zip(futures[future], future.result()):
+                keep(n, point, record)
+                n += 1
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
 
 
-COLUMNS = ["max_psi", "period", "settled", "status", "reason", "t_end", "run_s", "overhead_s", "instance", "instance_run"]
+COLUMNS = ["max_psi", "period", "settled", "status", "reason", "t_end", "run_s", "overhead_s", "instance", "instance_run", "rule"]
 
 
 def write_table(records, out):
@@ -193,39 +211,72 @@ def boundary_branches(reference):
     return [b for b in branches if len(b) > 1]
 
 
+LABELS = {
+    "V": "towing speed V, m/s",
+    "l": "caster length l, m",
+    "l_C": "distance l_C of the centre of gravity, m",
+    "d_t": "torsional damping d_t at the king pin, N m s/rad",
+    "k_t": "torsional stiffness k_t at the king pin, N m/rad",
+    "sigma": "relaxation length sigma, m",
+    "a": "half contact length a, m",
+    "m": "mass m, kg",
+    "J_C": "moment of inertia J_C, kg m2",
+}
+
+
+def plane(points):
+    """The two parameters the grid varies, V across where it is one of them; None unless exactly two vary (a tied
+    parameter follows its source and does not count)."""
+    varying = [n for n in points[0] if len({p[n] for p in points}) > 1]
+    # Of names that always agree (l and l_C), the first in the grid's order.
+    free, seen = [], []
+    for n in varying:
+        if not any(all(q[n] == q[m] for q in points) for m in seen):
+            free.append(n)
+        seen.append(n)
+    if len(free) != 2:
+        return None
+    return tuple(sorted(free, key=lambda n: n != "V"))
+
+
 def draw_map(records, out, reference):
+    """The amplitude over the grid's plane; over the (V, l) plane with the closed-form Hopf boundary."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import numpy as np
 
-    vs = sorted({r["point"]["V"] for r in records})
-    ls = sorted({r["point"]["l"] for r in records})
-    amp = np.full((len(ls), len(vs)), np.nan)
+    xname, yname = plane([r["point"] for r in records])
+    xs = sorted({r["point"][xname] for r in records})
+    ys = sorted({r["point"][yname] for r in records})
+    amp = np.full((len(ys), len(xs)), np.nan)
     for r in records:
-        amp[ls.index(r["point"]["l"]), vs.index(r["point"]["V"])] = r["max_psi"]
+        amp[ys.index(r["point"][yname]), xs.index(r["point"][xname])] = r["max_psi"]
     fig, ax = plt.subplots(figsize=(8, 5.5))
     edges = lambda x: np.concatenate(([x[0] - (x[1] - x[0]) / 2], (np.array(x[1:]) + x[:-1]) / 2, [x[-1] + (x[-1] - x[-2]) / 2]))
-    mesh = ax.pcolormesh(edges(vs), edges(ls), np.degrees(amp), cmap="magma_r", shading="flat")
+    mesh = ax.pcolormesh(edges(xs), edges(ys), np.degrees(amp), cmap="magma_r", shading="flat")
     fig.colorbar(mesh, ax=ax, label="max |psi| on the settled motion, deg")
     failed = [r for r in records if r["status"] != "ok"]
     unsettled = [r for r in records if r["status"] == "ok" and not r["settled"]]
+    at = lambda rs, n: [r["point"][n] for r in rs]
     if failed:
-        ax.plot([r["point"]["V"] for r in failed], [r["point"]["l"] for r in failed], "bx", ms=2, mew=0.6, label="failed (Discard: the blow-up, or rolling backwards)")
+        ax.plot(at(failed, xname), at(failed, yname), "bx", ms=2, mew=0.6, label="failed (Discard: the blow-up, or rolling backwards)")
     if unsettled:
-        ax.plot([r["point"]["V"] for r in unsettled], [r["point"]["l"] for r in unsettled], "c+", ms=4, label=f"not settled in {shimmy_point.T_MAX:.0f} s")
-    if reference:
+        ax.plot(at(unsettled, xname), at(unsettled, yname), "c+", ms=4, label=f"not settled in {shimmy_point.T_MAX:.0f} s")
+    if reference and (xname, yname) == ("V", "l"):
         for i, b in enumerate(boundary_branches(reference)):
             v, l = zip(*b)
             ax.plot(v, l, "-", color="#1f77b4", lw=1.6, label="Hopf boundary (closed form)" if i == 0 else None)
-    ax.axhline(0.069, color="grey", lw=0.6, ls=":")
-    ax.set_xlim(edges(vs)[0], edges(vs)[-1])
-    ax.set_ylim(edges(ls)[0], edges(ls)[-1])
-    ax.set_xlabel("towing speed V, m/s")
-    ax.set_ylabel("caster length l = l_C, m")
+        ax.axhline(0.069, color="grey", lw=0.6, ls=":")
+    ax.set_xlim(edges(xs)[0], edges(xs)[-1])
+    ax.set_ylim(edges(ys)[0], edges(ys)[-1])
+    ax.set_xlabel(LABELS.get(xname, xname))
+    tied = [n for n in records[0]["point"] if n != yname and all(r["point"][n] == r["point"][yname] for r in records)]
+    ax.set_ylabel(LABELS.get(yname, yname) + "".join(f" (= {n})" for n in tied))
     ax.set_title(f"Shimmy amplitude: {len(records)} FMU runs from psi = 0.01 rad")
-    ax.legend(fontsize=8, loc="upper right")
+    if failed or unsettled or reference:
+        ax.legend(fontsize=8, loc="upper right")
     fig.savefig(pathlib.Path(out) / "shimmy_map.png", dpi=130, bbox_inches="tight")
     plt.close(fig)
 
@@ -265,8 +316,7 @@ def main(argv=None):
         if args.reference:
             with open(args.reference) as f:
                 reference = json.load(f)
-        plane = all(len({r["point"][n] for r in records}) > 1 for n in ("V", "l") if n in points[0])
-        drawn = {"V", "l"} <= set(points[0]) and plane
+        drawn = plane(points) is not None
         if drawn:
             draw_map(records, args.out, reference)
         print(f"wrote {args.out}/shimmy_map.csv, .parquet" + (", .png" if drawn else ""))

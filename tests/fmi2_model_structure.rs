@@ -280,8 +280,14 @@ fn directional_derivatives_equal_central_differences_and_vanish_off_the_declared
             let (plus, minus) = (at(x + h), at(x - h));
             set_known(&d, &mut inst, point, k, x);
             for (i, &u) in reals.iter().enumerate() {
-                let fd = (plus[i] - minus[i]) / (2.0 * h);
                 let (name, known) = (&d.variable(u).name, &d.variable(k).name);
+                // A quantity not defined at the point (a shimmy monitor before its first extremum: NaN) has no
+                // difference to compare with; its derivative is declared 0.
+                if plus[i].is_nan() && minus[i].is_nan() {
+                    assert_eq!(analytic[i], 0.0, "d{name}/d{known}");
+                    continue;
+                }
+                let fd = (plus[i] - minus[i]) / (2.0 * h);
                 assert!(
                     (analytic[i] - fd).abs() <= 1e-6 * fd.abs().max(1.0),
                     "d{name}/d{known} at qL = {}: {} against {fd}",

@@ -406,8 +406,11 @@ fn every_declared_variable_reads_wherever_the_standard_allows_reads() {
                     "{interface} {} in {state:?}",
                     v.name
                 );
+                // Finite, but for a shimmy monitor not yet defined (NaN until the run has an extremum or a
+                // complete period; none of these short runs has).
+                let monitor = v.name.starts_with("shimmy_") || v.name.contains("psi_m");
                 assert!(
-                    value.is_finite(),
+                    value.is_finite() || (monitor && value.is_nan()),
                     "{interface} {} in {state:?} = {value}",
                     v.name
                 );

@@ -12,6 +12,7 @@ use super::variables::{
 use crate::dynamics::{Carrier, Dynamics, State, QL};
 use crate::model_exchange::ContinuousModel;
 use crate::params::Parameters;
+use crate::shimmy::Shimmy;
 use crate::simulation::Simulation;
 use crate::snapshot::{Persist, Reader, Writer};
 use crate::tyre::Region;
@@ -141,6 +142,7 @@ impl CasterWheel {
                 carrier: me.carrier,
                 state: &me.state,
                 region: me.region(),
+                shimmy: Shimmy::default(),
             };
         }
         match self.phase.simulation() {
@@ -149,6 +151,7 @@ impl CasterWheel {
                 carrier: sim.carrier(),
                 state: sim.state(),
                 region: sim.region(),
+                shimmy: *sim.shimmy(),
             },
             None => {
                 let s = &self.setup;
@@ -157,6 +160,7 @@ impl CasterWheel {
                     carrier: s.carrier,
                     state: &s.x0,
                     region: Region::of(s.x0[QL], s.params.q_crit()),
+                    shimmy: Shimmy::default(),
                 }
             }
         }
@@ -217,7 +221,7 @@ impl CasterWheel {
 impl Model for CasterWheel {
     const DESCRIPTION: Description = DESCRIPTION;
     const STATE_MAGIC: [u8; 8] = *b"CWSTATE\0";
-    const STATE_VERSION: u64 = 6;
+    const STATE_VERSION: u64 = 7;
     const TOLERANCE_RANGE: (f64, f64) = TOLERANCE_RANGE;
 
     fn new() -> CasterWheel {

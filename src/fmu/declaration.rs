@@ -37,6 +37,15 @@ pub const CONTINUOUS_TIME: &[(&str, &[&str])] = &[
     ),
     ("T_z", &["psi", "Omega", "theta", "theta_dot"]),
     ("psi_rel", &["psi", "theta"]),
+    // The monitors depend on the run's past, on nothing at the instant.
+    ("psi_max", &[]),
+    ("t_psi_max", &[]),
+    ("psi_min", &[]),
+    ("t_psi_min", &[]),
+    ("shimmy_amplitude", &[]),
+    ("shimmy_period", &[]),
+    ("shimmy_growth", &[]),
+    ("shimmy_periods", &[]),
 ];
 
 /// What each initial unknown depends on in Initialization Mode, where the knowns are the input, the parameters
@@ -58,6 +67,15 @@ pub const INITIALIZATION: &[(&str, &[&str])] = &[
     ("F_y", YAW_ACCELERATION),
     ("T_z", &["k_t", "d_t", "psi", "Omega", "theta", "theta_dot"]),
     ("psi_rel", &["psi", "theta"]),
+    // The monitors depend on the run's past, on nothing at the instant.
+    ("psi_max", &[]),
+    ("t_psi_max", &[]),
+    ("psi_min", &[]),
+    ("t_psi_min", &[]),
+    ("shimmy_amplitude", &[]),
+    ("shimmy_period", &[]),
+    ("shimmy_growth", &[]),
+    ("shimmy_periods", &[]),
 ];
 
 /// What dΩ/dt of eq. (1) depends on in Initialization Mode (the loads too: they contain m l_C dΩ/dt).

@@ -57,6 +57,14 @@ pub(super) fn sensitivity(src: &ValueSource, u: RealVar) -> Option<[f64; 9]> {
             row[3 + 4] = -1.0;
         }
         RealVar::q_crit | RealVar::muFz => {}
+        // The shimmy monitors hold between the instants they change at: no instantaneous dependence.
+        RealVar::psi_max
+        | RealVar::t_psi_max
+        | RealVar::psi_min
+        | RealVar::t_psi_min
+        | RealVar::shimmy_amplitude
+        | RealVar::shimmy_period
+        | RealVar::shimmy_growth => {}
         _ => return None,
     }
     Some(row)
@@ -91,6 +99,11 @@ impl CasterWheel {
         let src = self.values();
         // ∂(unknown)/∂(parameter) by central differences, in the region of the unperturbed parameters.
         let by_parameter = |u: RealVar, k: Parameter| -> f64 {
+            // The monitors (the discrete Real outputs) depend on no parameter at the instant, and are NaN before
+            // they are defined.
+            if u.variability() == Variability::Discrete {
+                return 0.0;
+            }
             let p0 = parameter(src.params, k);
             let h = 1e-6 * p0.abs().max(1e-3);
             let at = |value: f64| {

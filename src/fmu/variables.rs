@@ -4,6 +4,7 @@
 
 use crate::dynamics::{Carrier, Dynamics, State, OMEGA, PSI, QL};
 use crate::params::Parameters;
+use crate::shimmy::Shimmy;
 use crate::tyre::{Region, Tyre};
 
 pub use fmi_runtime::{Causality, Variability};
@@ -49,6 +50,8 @@ pub struct ValueSource<'a> {
     pub state: &'a State,
     /// Tyre region the outputs are computed with.
     pub region: Region,
+    /// The shimmy monitors (Co-Simulation; in Model Exchange and before initialization, nothing yet).
+    pub shimmy: Shimmy,
 }
 
 impl ValueSource<'_> {
@@ -90,6 +93,14 @@ impl ValueSource<'_> {
             RealVar::alpha => (self.state[QL] / p.sigma).atan(),
             RealVar::q_crit => p.q_crit(),
             RealVar::muFz => p.mu_fz(),
+            // Not defined yet: NaN, which an importer shows as such, never a plausible 0.
+            RealVar::psi_max => self.shimmy.max.map_or(f64::NAN, |(_, psi)| psi),
+            RealVar::t_psi_max => self.shimmy.max.map_or(f64::NAN, |(t, _)| t),
+            RealVar::psi_min => self.shimmy.min.map_or(f64::NAN, |(_, psi)| psi),
+            RealVar::t_psi_min => self.shimmy.min.map_or(f64::NAN, |(t, _)| t),
+            RealVar::shimmy_amplitude => self.shimmy.amplitude.unwrap_or(f64::NAN),
+            RealVar::shimmy_period => self.shimmy.period.unwrap_or(f64::NAN),
+            RealVar::shimmy_growth => self.shimmy.growth.unwrap_or(f64::NAN),
             RealVar::der_psi | RealVar::der_Omega | RealVar::der_qL => {
                 let index = derivative_index(var).expect("a derivative variable");
                 Dynamics::new(*p).rhs_carried(self.region, &self.carrier, self.state)[index]
@@ -106,6 +117,7 @@ impl ValueSource<'_> {
     pub fn integer(&self, var: IntegerVar) -> i32 {
         match var {
             IntegerVar::regime => self.region.code(),
+            IntegerVar::shimmy_periods => i32::try_from(self.shimmy.periods).unwrap_or(i32::MAX),
         }
     }
 }
@@ -193,6 +205,7 @@ mod tests {
                 carrier: Carrier::default(),
                 state: &State::zeros(),
                 region: Region::AdhesionPos,
+                shimmy: Shimmy::default(),
             };
             assert_eq!(src.real(v), 1.0 + i as f64, "{v:?}");
         }

@@ -3,6 +3,8 @@
 //! backwards.
 
 use super::*;
+use crate::dynamics::PSI;
+use crate::shimmy::Mark;
 
 /// A located switching-surface crossing.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,7 +48,16 @@ impl Simulation {
             return None;
         }
         let event = self.find_event(dense, samples);
+        // The step's solution holds up to the event, where the integrator restarts.
+        let end = event.map_or(dense.t_end(), |e| e.time);
+        self.monitor.scan(dense, dense.t_start(), end, samples);
         if let Some(event) = event {
+            if event.surface == Surface::Zero && event.to == Region::AdhesionPos {
+                self.monitor.note(Mark::Section {
+                    time: event.time,
+                    psi: event.state[PSI],
+                });
+            }
             self.active_region = event.to;
             let f = self
                 .dynamics

@@ -16,6 +16,7 @@ use nalgebra::Vector3;
 use crate::dynamics::{Carrier, Dynamics, NearAngle, State, PSI, QL};
 use crate::integrator::{bisect, Dop853, Interpolant, Stats, StepError, Tolerances};
 use crate::params::Parameters;
+use crate::shimmy::{Monitor, Shimmy};
 use crate::tyre::{Region, Surface};
 
 /// Events are located to this many seconds (the bracket width of the bisection).
@@ -87,6 +88,8 @@ pub struct Simulation {
     /// The last crossing's time and how many crossings in a row came within [`CHATTER_SPACING`] of the one
     /// before. Kept across calls: a master that returns at every event (FMI 3.0) must still see chattering end.
     chatter: (f64, u32),
+    /// The shimmy's extrema and periods, as of [`Simulation::time`].
+    monitor: Monitor,
 }
 
 /// dx/dt in `region` with the inputs `carrier` given at `inputs_at`, ramping at `rate` if any; with `near`, sin ψ
@@ -139,6 +142,7 @@ impl Simulation {
             replaced: None,
             deferred: None,
             chatter: (f64::NEG_INFINITY, 0),
+            monitor: Monitor::default(),
         }
     }
 
@@ -192,6 +196,12 @@ impl Simulation {
     /// Integrator work so far.
     pub fn stats(&self) -> Stats {
         self.integrator.stats()
+    }
+
+    /// The shimmy monitors at the communication time: the latest extrema of ψ, and the last complete period with
+    /// its amplitude (`crate::shimmy`).
+    pub fn shimmy(&self) -> &Shimmy {
+        self.monitor.shimmy()
     }
 
     /// F, M and the slip angle at the communication time.
@@ -351,6 +361,8 @@ impl Simulation {
                     self.dense_region = self.active_region;
                     if !self.leaves_domain(&dense, samples) {
                         self.disarmed = disarmed;
+                        self.monitor
+                            .scan(&dense, dense.t_start(), dense.t_end(), samples);
                     }
                     continue;
                 }
@@ -373,6 +385,7 @@ impl Simulation {
             }
         }
         self.time = target;
+        self.monitor.advance(target);
         if target == self.integrator.t() {
             self.state = *self.integrator.y();
             self.state_region = self.active_region;
@@ -407,6 +420,7 @@ impl Simulation {
     /// before until [`Simulation::complete_event`].
     fn stop_at(&mut self, event: Event) -> Event {
         self.time = event.time;
+        self.monitor.advance(event.time);
         self.state = event.state;
         self.state_region = event.from;
         event

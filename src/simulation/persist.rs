@@ -144,7 +144,7 @@ impl Simulation {
                 self.time
             ));
         }
-        Ok(())
+        self.monitor.check_restored()
     }
 }
 
@@ -166,4 +166,5 @@ persist_fields!(Simulation {
     replaced,
     deferred,
     chatter,
+    monitor,
 });

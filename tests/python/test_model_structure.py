@@ -7,6 +7,8 @@ the same: the patterns are compared exactly, with no threshold."""
 
 import ctypes
 
+import math
+
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description
@@ -72,6 +74,11 @@ def set_known(fmu, name, value, mode, point):
         set_values(fmu, {name: value})
 
 
+def changed(a, b):
+    """Whether a perturbation changed a value: NaN (a shimmy monitor not defined yet) stays NaN."""
+    return a != b and not (math.isnan(a) and math.isnan(b))
+
+
 def perturbation_pattern(unzipped, unknowns, knowns, mode):
     """{unknown: set of knowns whose perturbation (±1e-6 relative) changes it at some point}."""
     pattern = {u: set() for u in unknowns}
@@ -87,7 +94,7 @@ def perturbation_pattern(unzipped, unknowns, knowns, mode):
             for dx in (h, -h) if lower is None or x - h >= float(lower) else (h,):
                 set_known(fmu, k, x + dx, mode, start)
                 moved = read(fmu, unknowns)
-                pattern.update({u: pattern[u] | {k} for u in unknowns if moved[u] != base[u]})
+                pattern.update({u: pattern[u] | {k} for u in unknowns if changed(moved[u], base[u])})
             set_known(fmu, k, x, mode, start)
         fmu.freeInstance()
     return pattern
@@ -184,7 +191,11 @@ def test_in_initialization_mode_directional_derivatives_cover_the_initial_unknow
         set_values(fmu, {k: x - h})
         minus = np.array([read(fmu, [u])[u] for u in reals])
         set_values(fmu, {k: x})
-        np.testing.assert_allclose(analytic, (plus - minus) / (2 * h), rtol=1e-5, atol=1e-7, err_msg=k)
+        # A monitor not defined yet (NaN either side) has nothing to difference: its derivative is declared 0.
+        undefined = np.isnan(plus) & np.isnan(minus)
+        assert (analytic[undefined] == 0.0).all(), k
+        fd = np.where(undefined, 0.0, (plus - minus) / (2 * h))
+        np.testing.assert_allclose(analytic, fd, rtol=1e-5, atol=1e-7, err_msg=k)
         # A known an unknown does not depend on has a zero derivative.
         for u, d in zip(reals, analytic):
             assert d == 0.0 or k in want[u], (u, k, d)

@@ -48,14 +48,34 @@ def test_a_local_cluster_gives_the_serial_numbers(tmp_path):
     assert sorted(r["instance_run"] for r in dask if r["instance"] == min(instances))[-1] > 1
 
 
-def test_the_amplitudes_at_table_1_s_caster_length_are_the_limit_cycle_branch(tmp_path):
+def limit_cycles():
+    """The shooting branch at the speeds `cargo xtask test` asked for, by speed (to 1e-9 m/s)."""
     with open(REFERENCE) as f:
-        cycles = {c["V"]: c for c in json.load(f)["limit_cycles"]}
+        return {round(c["V"], 9): c for c in json.load(f)["limit_cycles"]}
+
+
+def test_at_every_default_grid_speed_on_the_branch_the_map_is_the_shooting_orbit(tmp_path):
+    # Every point of the default map at Table 1's l with V from 0.3 to 1.5 m/s (49 speeds): the settled
+    # amplitude and period, judged on the FMU's monitors, are those of the periodic orbit computed by shooting at
+    # exactly that speed (measured: 1.25e-5 relative and 2.5e-7 s at worst).
+    points = [p for p in shimmy_sweep.grid_points(shimmy_sweep.DEFAULT_GRID) if p["l"] == 0.069 and 0.3 <= p["V"] <= 1.5 + 1e-9]
+    cycles = limit_cycles()
+    assert len(points) == 49
+    records, _, _ = shimmy_sweep.sweep(FMU, points, tmp_path, serial=True)
+    for r in records:
+        c = cycles[round(r["point"]["V"], 9)]
+        assert r["settled"] and c["stable"], (r, c)
+        assert abs(r["max_psi"] / c["max_psi"] - 1.0) <= 5e-5, (r, c)
+        assert abs(r["period"] - c["period"]) <= 1e-6, (r, c)
+
+
+def test_the_amplitudes_at_table_1_s_caster_length_are_the_limit_cycle_branch(tmp_path):
+    cycles = limit_cycles()
     points = [p for p in POINTS if p["l"] == 0.069]
     records, _, _ = shimmy_sweep.sweep(FMU, points, tmp_path, serial=True)
-    assert len(records) == len(cycles) == 3
+    assert len(records) == 3
     for r in records:
-        c = cycles[r["point"]["V"]]
+        c = cycles[round(r["point"]["V"], 9)]
         assert r["settled"], r
         assert abs(r["max_psi"] - c["max_psi"]) < 1e-3, (r, c)
         assert abs(r["period"] - c["period"]) < 1e-3, (r, c)

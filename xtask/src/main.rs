@@ -76,11 +76,14 @@ fn demo() -> Result<(), String> {
 
 /// Runs one of the model crate's examples (release build) on the FMU, writing `out`; `extra` follows.
 fn run_example(name: &str, fmu: &Path, out: &Path, extra: &[&str]) -> Result<(), String> {
-    run(cargo()
-        .args(["run", "--quiet", "--release", "--example", name, "--"])
-        .arg(fmu)
-        .arg(out)
-        .args(extra))
+    run(example(name).arg(fmu).arg(out).args(extra))
+}
+
+/// `cargo run` of a release example, its arguments to follow.
+fn example(name: &str) -> Command {
+    let mut cmd = cargo();
+    cmd.args(["run", "--quiet", "--release", "--example", name, "--"]);
+    cmd
 }
 
 /// A `target/` subdirectory, created.
@@ -165,6 +168,7 @@ fn memcheck() -> Result<(), String> {
         "strut_caster",
         "fmi3",
         "fmi2_model_structure",
+        "shimmy_monitors",
     ]
     .map(|t| format!("--test={t}"));
     run(cargo()
@@ -210,7 +214,13 @@ fn test() -> Result<(), String> {
     run_example("cosim", &osp, &cosim, &[setup::FONT, "--reference"])?;
     let sweep_dir = output_dir("sweep")?;
     let limit_cycles = sweep_dir.join("test-reference.json");
-    sweep_reference(&limit_cycles, &["0.5", "1.0", "1.5"])?;
+    // The default map's speeds from 0.3 to 1.5 m/s (V = 0.05 + 0.025 k), which test_sweep.py holds to the
+    // shooting branch one by one.
+    let speeds: Vec<String> = (10..=58)
+        .map(|k| format!("{:.3}", 0.05 + 0.025 * f64::from(k)))
+        .collect();
+    let speeds: Vec<&str> = speeds.iter().map(String::as_str).collect();
+    sweep_reference(&limit_cycles, &speeds)?;
     run(Command::new(python)
         .args(["-m", "pytest", "-q", "tests/python"])
         .env("CASTER_WHEEL_FMU", &fmu)
@@ -321,15 +331,7 @@ fn bench() -> Result<(), String> {
 /// The Hopf boundary in (V, l) from the closed form and the limit cycles at `speeds` with Table 1's l, by
 /// `examples/sweep_reference.rs`, into `out`.
 fn sweep_reference(out: &Path, speeds: &[&str]) -> Result<(), String> {
-    run(cargo()
-        .args([
-            "run",
-            "--quiet",
-            "--release",
-            "--example",
-            "sweep_reference",
-            "--",
-        ])
+    run(example("sweep_reference")
         .arg(out)
         .args(["-0.05", "0.3"])
         .args(speeds))
@@ -371,6 +373,7 @@ fn sweep(args: &[String]) -> Result<(), String> {
     std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
     let reference = out.join("reference.json");
     sweep_reference(&reference, &[])?;
+    let started = std::time::Instant::now();
     run(Command::new(python)
         .arg("sweep/shimmy_sweep.py")
         .arg(&fmu)
@@ -378,7 +381,18 @@ fn sweep(args: &[String]) -> Result<(), String> {
         .arg(&out)
         .arg("--reference")
         .arg(&reference)
-        .args(&passed))
+        .args(&passed))?;
+    let wall = started.elapsed().as_secs_f64();
+    eprintln!(
+        "xtask: the map took {wall:.1} s of wall time, from the script's start to its figure (the cluster's \
+         start, the runs, the tables and the figure)"
+    );
+    // What the same runs cost through the C ABI alone, beside what the workers spent on them.
+    let map = out.join("shimmy_map.csv");
+    if map.exists() {
+        run(example("sweep_floor").arg(&map))?;
+    }
+    Ok(())
 }
 
 /// `cargo xtask analyse`: the paper's analysis from the model into `target/analysis/` (analysis.json and the

@@ -115,6 +115,16 @@ impl Inst {
         // SAFETY: `c` is live.
         unsafe { lib().fmi2DoStep(self.c, tc, h, 1) }
     }
+
+    pub fn terminate(&self) -> fmi2Status {
+        // SAFETY: `c` is live.
+        unsafe { lib().fmi2Terminate(self.c) }
+    }
+
+    pub fn reset(&self) -> fmi2Status {
+        // SAFETY: `c` is live.
+        unsafe { lib().fmi2Reset(self.c) }
+    }
 }
 
 pub fn instantiate(

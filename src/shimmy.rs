@@ -1,0 +1,236 @@
+//! The shimmy as it happens: each extremum of ψ (where Ω changes sign), located on the integrator's dense output,
+//! and the periods between upward crossings of the section q_L = 0 (a switching surface, which the run locates
+//! anyway), with max|ψ| over each period and its change from the period before. These are monitors, not switching
+//! surfaces: locating them restarts nothing, so the run's steps and results are the same with them as without
+//! (docs/model.md, "Shimmy monitors").
+
+use crate::dynamics::{OMEGA, PSI};
+use crate::integrator::{bisect, Interpolant};
+use crate::snapshot::{persist_fields, Persist, Reader, SnapshotError, Writer};
+
+/// Extrema are located to this many seconds (the bracket of the bisection on the dense output).
+pub const EXTREMUM_TIME_TOLERANCE: f64 = 1e-12;
+
+/// What the monitor hears of, at its time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Mark {
+    /// ψ has an extremum: a maximum where Ω goes from positive to negative.
+    Extremum {
+        /// Time, s.
+        time: f64,
+        /// ψ there, rad.
+        psi: f64,
+        /// Whether it is a maximum.
+        maximum: bool,
+    },
+    /// q_L crosses 0 upwards (into the positive adhesion region), where ψ is `psi`.
+    Section {
+        /// Time, s.
+        time: f64,
+        /// ψ there, rad.
+        psi: f64,
+    },
+}
+
+impl Mark {
+    fn time(&self) -> f64 {
+        match *self {
+            Mark::Extremum { time, .. } | Mark::Section { time, .. } => time,
+        }
+    }
+}
+
+/// What the monitors show at the communication time. `None` where a value is not defined yet: no extremum of that
+/// kind so far, or fewer than one (for `growth` two) complete periods.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Shimmy {
+    /// The latest maximum of ψ: (time, ψ).
+    pub max: Option<(f64, f64)>,
+    /// The latest minimum of ψ: (time, ψ).
+    pub min: Option<(f64, f64)>,
+    /// The last complete period, from one upward crossing of q_L = 0 to the next, s.
+    pub period: Option<f64>,
+    /// max|ψ| over that period, rad.
+    pub amplitude: Option<f64>,
+    /// The amplitude over the period before's, minus 1.
+    pub growth: Option<f64>,
+    /// Complete periods so far.
+    pub periods: u64,
+}
+
+/// The monitor. Marks are noted as the integrator finds them, possibly ahead of the communication time, and take
+/// effect in time order once the communication time reaches them: the outputs at a time do not depend on how the
+/// run was cut into communication steps.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Monitor {
+    shown: Shimmy,
+    /// The last upward crossing of q_L = 0.
+    section: Option<f64>,
+    /// max|ψ| since then.
+    running: f64,
+    /// Marks past the communication time, in the order found.
+    pending: Vec<Mark>,
+}
+
+impl Default for Monitor {
+    /// Nothing seen yet. Room for the marks is made here, so that stepping allocates nothing.
+    fn default() -> Monitor {
+        Monitor {
+            shown: Shimmy::default(),
+            section: None,
+            running: 0.0,
+            pending: Vec::with_capacity(MAX_PENDING),
+        }
+    }
+}
+
+impl Monitor {
+    /// What the monitors show.
+    pub fn shimmy(&self) -> &Shimmy {
+        &self.shown
+    }
+
+    /// Notes a mark found by the integrator.
+    pub fn note(&mut self, mark: Mark) {
+        self.pending.push(mark);
+    }
+
+    /// Notes the extrema of ψ on `dense` over [`from`, `to`]: the sign of Ω at `samples` + 1 evenly spaced points,
+    /// each change bisected to [`EXTREMUM_TIME_TOLERANCE`].
+    pub fn scan<D: Interpolant<3>>(&mut self, dense: &D, from: f64, to: f64, samples: usize) {
+        let samples = samples.max(1);
+        let at = |k: usize| from + (to - from) * k as f64 / samples as f64;
+        let mut before = dense.eval_component(from, OMEGA);
+        for k in 1..=samples {
+            let t = if k == samples { to } else { at(k) };
+            let omega = dense.eval_component(t, OMEGA);
+            let maximum = before > 0.0 && omega <= 0.0;
+            if maximum || (before < 0.0 && omega >= 0.0) {
+                let (t_in, t_out) = bisect(at(k - 1), t, EXTREMUM_TIME_TOLERANCE, |s| {
+                    let w = dense.eval_component(s, OMEGA);
+                    if maximum {
+                        w <= 0.0
+                    } else {
+                        w >= 0.0
+                    }
+                });
+                let time = 0.5 * (t_in + t_out);
+                let psi = dense.eval_component(time, PSI);
+                self.note(Mark::Extremum { time, psi, maximum });
+            }
+            before = omega;
+        }
+    }
+
+    /// Applies the marks up to `time`, in time order.
+    pub fn advance(&mut self, time: f64) {
+        if self.pending.iter().all(|m| m.time() > time) {
+            return;
+        }
+        // In place and unstable: neither allocates on the step path (two marks never share a time).
+        self.pending
+            .sort_unstable_by(|a, b| a.time().total_cmp(&b.time()));
+        let due = self.pending.iter().take_while(|m| m.time() <= time).count();
+        for i in 0..due {
+            let mark = self.pending[i];
+            self.apply(mark);
+        }
+        self.pending.drain(..due);
+    }
+
+    fn apply(&mut self, mark: Mark) {
+        match mark {
+            Mark::Extremum { time, psi, maximum } => {
+                if maximum {
+                    self.shown.max = Some((time, psi));
+                } else {
+                    self.shown.min = Some((time, psi));
+                }
+                self.running = self.running.max(psi.abs());
+            }
+            Mark::Section { time, psi } => {
+                self.running = self.running.max(psi.abs());
+                if let Some(start) = self.section {
+                    let amplitude = self.running;
+                    self.shown.growth = self.shown.amplitude.map(|before| amplitude / before - 1.0);
+                    self.shown.amplitude = Some(amplitude);
+                    self.shown.period = Some(time - start);
+                    self.shown.periods += 1;
+                }
+                self.section = Some(time);
+                self.running = psi.abs();
+            }
+        }
+    }
+
+    /// Whether a restored monitor is one a run produces: finite values, and no more pending marks than a few
+    /// steps find.
+    pub fn check_restored(&self) -> Result<(), String> {
+        let s = &self.shown;
+        let values = [s.max, s.min]
+            .into_iter()
+            .flatten()
+            .flat_map(|(t, p)| [t, p])
+            .chain([s.period, s.amplitude, s.growth].into_iter().flatten())
+            .chain(self.section)
+            .chain([self.running])
+            .chain(self.pending.iter().map(Mark::time));
+        if values.into_iter().all(f64::is_finite) && self.pending.len() <= MAX_PENDING {
+            Ok(())
+        } else {
+            Err("the shimmy monitor holds a value that no run produces".to_owned())
+        }
+    }
+}
+
+/// More marks than can lie ahead of the communication time: those of the one internal step the integrator may be
+/// ahead by, and one event.
+const MAX_PENDING: usize = 64;
+
+impl Persist for Mark {
+    fn save(&self, w: &mut Writer) {
+        match *self {
+            Mark::Extremum { time, psi, maximum } => {
+                w.put_u8(if maximum { 1 } else { 0 });
+                time.save(w);
+                psi.save(w);
+            }
+            Mark::Section { time, psi } => {
+                w.put_u8(2);
+                time.save(w);
+                psi.save(w);
+            }
+        }
+    }
+    fn load(r: &mut Reader) -> Result<Mark, SnapshotError> {
+        let tag = r.u8("a monitor mark's kind")?;
+        let (time, psi) = (f64::load(r)?, f64::load(r)?);
+        match tag {
+            0 | 1 => Ok(Mark::Extremum {
+                time,
+                psi,
+                maximum: tag == 1,
+            }),
+            2 => Ok(Mark::Section { time, psi }),
+            other => Err(SnapshotError::BadValue {
+                what: "a monitor mark's kind",
+                value: u64::from(other),
+            }),
+        }
+    }
+}
+
+persist_fields!(Shimmy {
+    max,
+    min,
+    period,
+    amplitude,
+    growth,
+    periods
+});
+persist_fields!(Monitor {
+    shown,
+    section,
+    running,
+    pending
+});
