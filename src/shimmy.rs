@@ -58,6 +58,18 @@ pub struct Shimmy {
     pub periods: u64,
 }
 
+impl Shimmy {
+    /// Nothing seen yet.
+    pub const NONE: Shimmy = Shimmy {
+        max: None,
+        min: None,
+        period: None,
+        amplitude: None,
+        growth: None,
+        periods: 0,
+    };
+}
+
 /// The monitor. Marks are noted as the integrator finds them, possibly ahead of the communication time, and take
 /// effect in time order once the communication time reaches them: the outputs at a time do not depend on how the
 /// run was cut into communication steps.
@@ -70,6 +82,9 @@ pub struct Monitor {
     running: f64,
     /// Marks past the communication time, in the order found.
     pending: Vec<Mark>,
+    /// The earliest of their times (infinity when there are none): most communication steps end before it, and
+    /// then cost one comparison.
+    next_due: f64,
 }
 
 impl Default for Monitor {
@@ -80,6 +95,7 @@ impl Default for Monitor {
             section: None,
             running: 0.0,
             pending: Vec::with_capacity(MAX_PENDING),
+            next_due: f64::INFINITY,
         }
     }
 }
@@ -92,6 +108,7 @@ impl Monitor {
 
     /// Notes a mark found by the integrator.
     pub fn note(&mut self, mark: Mark) {
+        self.next_due = self.next_due.min(mark.time());
         self.pending.push(mark);
     }
 
@@ -123,10 +140,15 @@ impl Monitor {
     }
 
     /// Applies the marks up to `time`, in time order.
+    #[inline]
     pub fn advance(&mut self, time: f64) {
-        if self.pending.iter().all(|m| m.time() > time) {
-            return;
+        if time >= self.next_due {
+            self.apply_due(time);
         }
+    }
+
+    #[cold]
+    fn apply_due(&mut self, time: f64) {
         // In place and unstable: neither allocates on the step path (two marks never share a time).
         self.pending
             .sort_unstable_by(|a, b| a.time().total_cmp(&b.time()));
@@ -136,6 +158,7 @@ impl Monitor {
             self.apply(mark);
         }
         self.pending.drain(..due);
+        self.next_due = self.pending.first().map_or(f64::INFINITY, Mark::time);
     }
 
     fn apply(&mut self, mark: Mark) {
@@ -175,7 +198,15 @@ impl Monitor {
             .chain(self.section)
             .chain([self.running])
             .chain(self.pending.iter().map(Mark::time));
-        if values.into_iter().all(f64::is_finite) && self.pending.len() <= MAX_PENDING {
+        let earliest = self
+            .pending
+            .iter()
+            .map(Mark::time)
+            .fold(f64::INFINITY, f64::min);
+        if values.into_iter().all(f64::is_finite)
+            && self.pending.len() <= MAX_PENDING
+            && self.next_due.to_bits() == earliest.to_bits()
+        {
             Ok(())
         } else {
             Err("the shimmy monitor holds a value that no run produces".to_owned())
@@ -232,5 +263,6 @@ persist_fields!(Monitor {
     shown,
     section,
     running,
-    pending
+    pending,
+    next_due
 });

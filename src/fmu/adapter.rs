@@ -142,7 +142,7 @@ impl CasterWheel {
                 carrier: me.carrier,
                 state: &me.state,
                 region: me.region(),
-                shimmy: Shimmy::default(),
+                shimmy: &Shimmy::NONE,
             };
         }
         match self.phase.simulation() {
@@ -151,7 +151,7 @@ impl CasterWheel {
                 carrier: sim.carrier(),
                 state: sim.state(),
                 region: sim.region(),
-                shimmy: *sim.shimmy(),
+                shimmy: sim.shimmy(),
             },
             None => {
                 let s = &self.setup;
@@ -160,7 +160,7 @@ impl CasterWheel {
                     carrier: s.carrier,
                     state: &s.x0,
                     region: Region::of(s.x0[QL], s.params.q_crit()),
-                    shimmy: Shimmy::default(),
+                    shimmy: &Shimmy::NONE,
                 }
             }
         }

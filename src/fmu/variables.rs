@@ -51,7 +51,7 @@ pub struct ValueSource<'a> {
     /// Tyre region the outputs are computed with.
     pub region: Region,
     /// The shimmy monitors (Co-Simulation; in Model Exchange and before initialization, nothing yet).
-    pub shimmy: Shimmy,
+    pub shimmy: &'a Shimmy,
 }
 
 impl ValueSource<'_> {
@@ -205,7 +205,7 @@ mod tests {
                 carrier: Carrier::default(),
                 state: &State::zeros(),
                 region: Region::AdhesionPos,
-                shimmy: Shimmy::default(),
+                shimmy: &Shimmy::NONE,
             };
             assert_eq!(src.real(v), 1.0 + i as f64, "{v:?}");
         }

@@ -57,6 +57,13 @@ struct Requirement {
     proof: Proof,
 }
 
+/// Whether Debian's rustc (and its cargo) is at least 1.89, the newest `rust-version` among Cargo.lock's crates
+/// (nalgebra 0.35, wide, safe_arch): an older one stops the cross builds with "rustc 1.85.0 is not supported".
+const DEBIAN_RUSTC_RECENT: &str =
+    "/usr/bin/rustc --version | awk '{ split($2, v, \".\"); exit !(v[1] > 1 || v[2] >= 89) }'";
+const DEBIAN_CARGO_RECENT: &str =
+    "/usr/bin/cargo --version | awk '{ split($2, v, \".\"); exit !(v[1] > 1 || v[2] >= 89) }'";
+
 /// Everything the project installs with apt, in one place.
 const REQUIREMENTS: [Requirement; 14] = [
     Requirement {
@@ -73,15 +80,17 @@ const REQUIREMENTS: [Requirement; 14] = [
     },
     Requirement {
         package: "rustc-web",
-        purpose: "a rustc that builds std for another target (rustup can fetch no other target's std here)",
+        purpose: "a rustc that builds std for another target (rustup can fetch no other target's std here), as \
+                  new as Cargo.lock's crates need (nalgebra 0.35: 1.89; bookworm's main has 1.85, its security \
+                  updates 1.96)",
         stage: Stage::Cross,
-        proof: Proof::File(crate::cross::RUSTC),
+        proof: Proof::Command(&["sh", "-c", DEBIAN_RUSTC_RECENT]),
     },
     Requirement {
         package: "cargo-web",
         purpose: "the cargo of that rustc, for -Zbuild-std",
         stage: Stage::Cross,
-        proof: Proof::File(crate::cross::CARGO),
+        proof: Proof::Command(&["sh", "-c", DEBIAN_CARGO_RECENT]),
     },
     Requirement {
         package: "rust-web-src",
@@ -325,6 +334,12 @@ pub fn system(stage: Stage) -> Result<(), String> {
     }
     let packages: Vec<&str> = missing.iter().map(|r| r.package).collect();
     apt_install(&packages)?;
+    // Installed yet not proved (a version too old): the machine's package lists may predate the update that has
+    // it (a fresh image's lists do), so refresh them and install again, which upgrades.
+    if missing.iter().any(|r| !r.present()) {
+        apt_get(&["update", "-q"])?;
+        apt_install(&packages)?;
+    }
     match missing.iter().find(|r| !r.present()) {
         Some(r) => Err(format!(
             "{} was installed but {} is still absent",
