@@ -8,7 +8,7 @@
   version="0.1.0"
   generationTool="caster-wheel build.rs"
   variableNamingConvention="flat"
-  numberOfEventIndicators="5">
+  numberOfEventIndicators="6">
 
   <ModelExchange
     modelIdentifier="CasterWheel"

@@ -2,8 +2,9 @@
 //! (ψ, Ω, q_L); the tyre region is a discrete state that changes only at events, so that between events the
 //! derivatives are the smooth right-hand side of one region's polynomial (paper eqs. 1, 4, 5, 6).
 
-use crate::dynamics::{Carrier, Dynamics, State, PSI, QL};
+use crate::dynamics::{Carrier, Dynamics, State, OMEGA, PSI, QL};
 use crate::params::Parameters;
+use crate::shimmy::{Mark, Monitor, Shimmy};
 use crate::snapshot::persist_fields;
 use crate::tyre::{switching_functions, Region, Surface};
 
@@ -15,12 +16,16 @@ pub const BOUNDARY_OFFSET: f64 = 1e-18;
 /// that locates the limit's indicator reports a state within its own root tolerance of it, on either side.
 const DOMAIN_LIMIT_REACHED: f64 = 1e-6;
 
-/// The number of event indicators: the three switching surfaces, the domain limit and the rolling speed.
-pub const INDICATORS: usize = 5;
+/// The number of event indicators: the three switching surfaces, the domain limit, the rolling speed and Ω.
+pub const INDICATORS: usize = 6;
+
+/// The indicator whose zeros are the extrema of ψ: Ω, a monitor's (it changes no state, `crate::shimmy`).
+pub const OMEGA_INDICATOR: usize = 5;
 
 /// The event indicators in `region` at `state`: q_L, q_L − q_crit and q_L + q_crit (a sign change of one is a region change), and
 /// limit − |q_L|, which reaches 0 where the state leaves the model's domain (the blow-up of eq. 4), and the
-/// rolling speed u = v_J·e_t, which reaches 0 where the wheel would roll backwards (docs/coupling.md).
+/// rolling speed u = v_J·e_t, which reaches 0 where the wheel would roll backwards (docs/coupling.md), and Ω,
+/// whose zeros are the extrema of ψ that the shimmy monitors report (an event there changes no state).
 ///
 /// None is ever exactly 0. On a switching surface the indicator takes [`BOUNDARY_OFFSET`] with the sign of the
 /// side the active region lies on, so that importers that test `z * z_prev < 0` see the first crossing from
@@ -55,11 +60,34 @@ pub fn event_indicators(
     };
     let u = carrier.rolling_speed(state[PSI]);
     z[4] = if u != 0.0 { u } else { BOUNDARY_OFFSET };
+    z[OMEGA_INDICATOR] = omega_indicator(dynamics, region, carrier, state);
     z
 }
 
+/// Ω, and where it is exactly 0 the side it is heading to: the sign of dΩ/dt, or where that is 0 too (the
+/// default start: ψ = 0.01, Ω = 0, q_L = 0, where the tyre has no force yet) of d²Ω/dt² = (∂f/∂x · f)_Ω. An
+/// importer then sees no extremum where the motion starts, as Co-Simulation sees none. At an equilibrium, where
+/// all are 0, the positive side.
+fn omega_indicator(dynamics: &Dynamics, region: Region, carrier: &Carrier, state: &State) -> f64 {
+    let omega = state[OMEGA];
+    if omega != 0.0 {
+        return omega;
+    }
+    let f = dynamics.rhs_carried(region, carrier, state);
+    let heading = if f[OMEGA] != 0.0 {
+        f[OMEGA]
+    } else {
+        (dynamics.jacobian_carried(region, carrier, state) * f)[OMEGA]
+    };
+    if heading < 0.0 {
+        -BOUNDARY_OFFSET
+    } else {
+        BOUNDARY_OFFSET
+    }
+}
+
 /// What the importer sees of the model between `fmi2ExitInitializationMode` and `fmi2Terminate`.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct ContinuousModel {
     dynamics: Dynamics,
     /// The carrier's motion at the king pin (the paper's model: [`Carrier::towed`]).
@@ -70,6 +98,10 @@ pub struct ContinuousModel {
     pub state: State,
     region: Region,
     events: u64,
+    /// The shimmy monitors, fed at the points the importer completes: its steps and its events.
+    monitor: Monitor,
+    /// Whether Ω was positive (by [`omega_indicator`]) at the last such point.
+    omega_positive: bool,
 }
 
 impl ContinuousModel {
@@ -77,6 +109,7 @@ impl ContinuousModel {
     pub fn new(params: Parameters, carrier: Carrier, state: State, time: f64) -> ContinuousModel {
         let dynamics = Dynamics::new(params);
         let region = Region::of(state[QL], dynamics.tyre.q_crit);
+        let omega_positive = omega_indicator(&dynamics, region, &carrier, &state) > 0.0;
         ContinuousModel {
             dynamics,
             carrier,
@@ -84,7 +117,31 @@ impl ContinuousModel {
             state,
             region,
             events: 0,
+            monitor: Monitor::default(),
+            omega_positive,
         }
+    }
+
+    /// What the shimmy monitors show as of the last point the importer completed.
+    pub fn shimmy(&self) -> &Shimmy {
+        self.monitor.shimmy()
+    }
+
+    /// At a point the importer completes (an integrator step, or an event): an extremum of ψ where Ω has changed
+    /// sign since the last. Where the importer locates the zeros of [`OMEGA_INDICATOR`], that is the zero it
+    /// located, to its own tolerance; where it does not, the first point past it.
+    pub fn observe(&mut self) {
+        let positive =
+            omega_indicator(&self.dynamics, self.region, &self.carrier, &self.state) > 0.0;
+        if positive != self.omega_positive {
+            self.monitor.note(Mark::Extremum {
+                time: self.time,
+                psi: self.state[PSI],
+                maximum: self.omega_positive,
+            });
+            self.omega_positive = positive;
+        }
+        self.monitor.advance(self.time);
     }
 
     /// The equations.
@@ -117,6 +174,13 @@ impl ContinuousModel {
     pub fn update_region(&mut self) -> Option<(Region, Region)> {
         let new = Region::of(self.state[QL], self.dynamics.tyre.q_crit);
         let old = std::mem::replace(&mut self.region, new);
+        if (old, new) == (Region::AdhesionNeg, Region::AdhesionPos) {
+            // The section of the monitors' periods: q_L = 0 crossed upwards.
+            self.monitor.note(Mark::Section {
+                time: self.time,
+                psi: self.state[PSI],
+            });
+        }
         (new != old).then(|| {
             self.events += 1;
             (old, new)
@@ -162,7 +226,7 @@ impl ContinuousModel {
         {
             return Err("the model's speed, time or state is not finite".to_owned());
         }
-        Ok(())
+        self.monitor.check_restored()
     }
 }
 
@@ -172,7 +236,9 @@ persist_fields!(ContinuousModel {
     time,
     state,
     region,
-    events
+    events,
+    monitor,
+    omega_positive
 });
 
 #[cfg(test)]
@@ -209,7 +275,7 @@ mod tests {
         // The default start, q_L = 0, is in AdhesionPos: positive side of q_L = 0.
         assert_eq!(
             at(0.0).event_indicators(),
-            [BOUNDARY_OFFSET, -qc, qc, limit, 1.0]
+            [BOUNDARY_OFFSET, -qc, qc, limit, 1.0, BOUNDARY_OFFSET]
         );
         assert_eq!(at(qc).event_indicators()[1], BOUNDARY_OFFSET);
         assert_eq!(at(-qc).event_indicators()[2], BOUNDARY_OFFSET);

@@ -2,7 +2,8 @@
 //! and the periods between upward crossings of the section q_L = 0 (a switching surface, which the run locates
 //! anyway), with max|ψ| over each period and its change from the period before. These are monitors, not switching
 //! surfaces: locating them restarts nothing, so the run's steps and results are the same with them as without
-//! (docs/model.md, "Shimmy monitors").
+//! (docs/model.md, "Shimmy monitors"). In Model Exchange the importer's events on Ω feed the same monitor
+//! (`crate::model_exchange::ContinuousModel::observe`).
 
 use crate::dynamics::{OMEGA, PSI};
 use crate::integrator::{bisect, Interpolant};

@@ -272,18 +272,25 @@ fn me_instance() -> fmi::fmi2::instance::InstanceME {
 }
 
 /// `n` forward-Euler steps of `H` from step `from`, with an event iteration wherever an indicator changes sign;
-/// returns the state bits and the regime after each step.
+/// returns the state bits, the regime and the shimmy monitors' bits after each step.
 fn euler_me(
     inst: &mut fmi::fmi2::instance::InstanceME,
     from: usize,
     n: usize,
-) -> Vec<([u64; 3], i32)> {
-    use caster_wheel::variables::IntegerVar;
+) -> Vec<([u64; 3], i32, [u64; 3])> {
+    use caster_wheel::model_exchange::INDICATORS;
+    use caster_wheel::variables::{IntegerVar, RealVar};
     use fmi::fmi2::instance::ModelExchange as _;
     let mut x = [0.0; 3];
     inst.get_continuous_states(&mut x).unwrap();
-    let mut z = [0.0; 5];
+    let mut z = [0.0; INDICATORS];
     inst.get_event_indicators(&mut z).unwrap();
+    let monitors = [
+        RealVar::psi_max,
+        RealVar::t_psi_max,
+        RealVar::shimmy_amplitude,
+    ]
+    .map(RealVar::vr);
     (from..from + n)
         .map(|k| {
             let mut dx = [0.0; 3];
@@ -291,7 +298,7 @@ fn euler_me(
             x = std::array::from_fn(|i| x[i] + H * dx[i]);
             inst.set_time((k + 1) as f64 * H).unwrap();
             inst.set_continuous_states(&x).unwrap();
-            let mut z_new = [0.0; 5];
+            let mut z_new = [0.0; INDICATORS];
             inst.get_event_indicators(&mut z_new).unwrap();
             if z.iter().zip(&z_new).any(|(a, b)| (*a > 0.0) != (*b > 0.0)) {
                 inst.enter_event_mode().unwrap();
@@ -303,7 +310,9 @@ fn euler_me(
             let mut regime = [0];
             inst.get_integer(&[IntegerVar::regime.vr()], &mut regime)
                 .unwrap();
-            (x.map(f64::to_bits), regime[0])
+            let mut shimmy = [0.0; 3];
+            inst.get_real(&monitors, &mut shimmy).unwrap();
+            (x.map(f64::to_bits), regime[0], shimmy.map(f64::to_bits))
         })
         .collect()
 }
@@ -313,7 +322,9 @@ fn a_model_exchange_state_restores_bit_for_bit_in_the_same_and_a_new_instance() 
     let mut inst = me_instance();
     let first = euler_me(&mut inst, 0, 2000);
     // By 2 s the shimmy has crossed qL = 0: the saved region is not the initial one any more.
-    assert!(first.iter().any(|(_, r)| *r != first[0].1));
+    assert!(first.iter().any(|(_, r, _)| *r != first[0].1));
+    // ... and the monitors have seen extrema and a complete period: they are part of what is saved.
+    assert!(f64::from_bits(first[1999].2[2]).is_finite());
     let saved = inst.get_fmu_state().unwrap();
     let bytes = inst.serialize_fmu_state(&saved).unwrap();
     let uninterrupted = euler_me(&mut inst, 2000, 3000);

@@ -4,9 +4,10 @@
 
 mod support;
 
+use caster_wheel::model_exchange::{INDICATORS, OMEGA_INDICATOR};
 use caster_wheel::params::Parameters;
 use caster_wheel::simulation::Simulation;
-use caster_wheel::variables::{start_speed, start_state, IntegerVar};
+use caster_wheel::variables::{start_speed, start_state, IntegerVar, RealVar};
 use fmi::fmi2::instance::{Common as _, InstanceME, ModelExchange as _};
 use fmi::EventFlags;
 
@@ -41,10 +42,10 @@ fn regime(inst: &mut InstanceME) -> i32 {
     r[0]
 }
 
-fn indicators(inst: &mut InstanceME, t: f64, x: &[f64; 3]) -> [f64; 5] {
+fn indicators(inst: &mut InstanceME, t: f64, x: &[f64; 3]) -> [f64; INDICATORS] {
     inst.set_time(t).unwrap();
     inst.set_continuous_states(x).unwrap();
-    let mut z = [0.0; 5];
+    let mut z = [0.0; INDICATORS];
     inst.get_event_indicators(&mut z).unwrap();
     z
 }
@@ -80,6 +81,7 @@ fn an_rk4_importer_with_event_location_matches_co_simulation() {
     let (mut t, mut x) = (0.0, [s[0], s[1], s[2]]);
     let mut z = indicators(&mut inst, t, &x);
     let mut changes = Vec::new();
+    let mut extrema = 0;
     while t < t_end - 1e-12 {
         let step = h.min(t_end - t);
         let next = rk4(&mut inst, t, x, step);
@@ -107,16 +109,30 @@ fn an_rk4_importer_with_event_location_matches_co_simulation() {
         let before = regime(&mut inst);
         x = rk4(&mut inst, t, x, hi);
         t += hi;
-        z = indicators(&mut inst, t, &x);
+        let z_event = indicators(&mut inst, t, &x);
+        // Which indicators crossed: a switching surface changes the region, Omega alone (an extremum of psi,
+        // for the shimmy monitors) changes nothing.
+        let crossed: Vec<usize> = (0..INDICATORS)
+            .filter(|&i| (z[i] >= 0.0) != (z_event[i] >= 0.0))
+            .collect();
+        z = z_event;
         inst.enter_event_mode().unwrap();
         event_iteration(&mut inst);
         inst.enter_continuous_time_mode().unwrap();
         let after = regime(&mut inst);
-        assert_ne!(
-            after, before,
-            "the region changes at the located crossing, t = {t}"
-        );
-        changes.push((t, after));
+        if crossed == [OMEGA_INDICATOR] {
+            assert_eq!(
+                after, before,
+                "an extremum of psi changes no region, t = {t}"
+            );
+            extrema += 1;
+        } else {
+            assert_ne!(
+                after, before,
+                "the region changes at the located crossing, t = {t}"
+            );
+            changes.push((t, after));
+        }
     }
 
     let mut sim = Simulation::new(
@@ -150,6 +166,42 @@ fn an_rk4_importer_with_event_location_matches_co_simulation() {
         );
         assert!((got - want).abs() < 3e-9, "state {i}: {got} vs {want}");
     }
+    // The shimmy monitors in ME, fed at the importer's events (Omega's zeros located to 1e-12 s), are the CS
+    // run's, which locates the extrema on its dense output: to RK4's accuracy at 1 ms.
+    let cs = sim.shimmy();
+    assert!(extrema >= 2 * cs.periods as usize, "{extrema} extrema");
+    let monitors = [
+        RealVar::psi_max,
+        RealVar::t_psi_max,
+        RealVar::psi_min,
+        RealVar::t_psi_min,
+        RealVar::shimmy_amplitude,
+        RealVar::shimmy_period,
+    ];
+    let mut me = [0.0; 6];
+    inst.get_real(&monitors.map(RealVar::vr), &mut me).unwrap();
+    let (max, min) = (cs.max.unwrap(), cs.min.unwrap());
+    let want = [
+        max.1,
+        max.0,
+        min.1,
+        min.0,
+        cs.amplitude.unwrap(),
+        cs.period.unwrap(),
+    ];
+    for ((var, got), want) in monitors.iter().zip(me).zip(want) {
+        eprintln!(
+            "ME (RK4, 1 ms) vs CS, {}: difference {:e}",
+            var.name(),
+            got - want
+        );
+        // Measured: 1.8e-10 s in the times, 3e-11 rad in the angles.
+        assert!((got - want).abs() < 1e-9, "{}: {got} vs {want}", var.name());
+    }
+    let mut periods = [0];
+    inst.get_integer(&[IntegerVar::shimmy_periods.vr()], &mut periods)
+        .unwrap();
+    assert_eq!(periods[0] as u64, cs.periods);
 }
 
 #[test]
@@ -198,6 +250,7 @@ fn a_product_test_importer_from_the_default_start_sees_the_region_changes_of_co_
     let s = start_state();
     let (mut t, mut x) = (0.0, [s[0], s[1], s[2]]);
     let mut z_prev = indicators(&mut inst, t, &x);
+    let regime_start = regime(&mut inst);
     let mut seen = Vec::new();
     for k in 1..=(t_end / h).round() as usize {
         let dx = derivatives(&mut inst, t, &x);
@@ -208,7 +261,11 @@ fn a_product_test_importer_from_the_default_start_sees_the_region_changes_of_co_
             inst.enter_event_mode().unwrap();
             event_iteration(&mut inst);
             inst.enter_continuous_time_mode().unwrap();
-            seen.push((t, regime(&mut inst)));
+            // Omega's zeros are events too, which change no region.
+            let now = regime(&mut inst);
+            if seen.last().map_or(regime_start, |e: &(f64, i32)| e.1) != now {
+                seen.push((t, now));
+            }
             z_prev = indicators(&mut inst, t, &x);
         }
     }

@@ -12,6 +12,7 @@ mod support;
 use std::ffi::c_char;
 use std::ptr::{null, null_mut};
 
+use caster_wheel::model_exchange::INDICATORS;
 use caster_wheel::variables::{IntegerVar, RealVar, GUID};
 use fmi_sys::fmi2::*;
 use support::fmi2::raw::{callbacks, instantiate, lib, Inst};
@@ -309,8 +310,8 @@ fn exports() -> Vec<(&'static str, Export)> {
                 lib().fmi2GetDerivatives(c, dx.as_mut_ptr(), 3)
             }),
             ("fmi2GetEventIndicators", |c| {
-                let mut z = [0.0; 5];
-                lib().fmi2GetEventIndicators(c, z.as_mut_ptr(), 5)
+                let mut z = [0.0; INDICATORS];
+                lib().fmi2GetEventIndicators(c, z.as_mut_ptr(), INDICATORS)
             }),
             ("fmi2GetContinuousStates", |c| {
                 let mut x = [0.0; 3];
@@ -622,7 +623,7 @@ fn null_output_pointers_are_refused_with_a_log_line() {
         expect(&me, lib().fmi2GetDerivatives(me.c, null_mut(), 3), "NULL");
         expect(
             &me,
-            lib().fmi2GetEventIndicators(me.c, null_mut(), 5),
+            lib().fmi2GetEventIndicators(me.c, null_mut(), INDICATORS),
             "NULL",
         );
         expect(

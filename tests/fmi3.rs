@@ -358,7 +358,7 @@ fn model_exchange_matches_the_fmi2_interfaces_indicators_and_adjoint_derivatives
             OK
         );
     }
-    assert_eq!((nx, nz), (3, 5));
+    assert_eq!((nx, nz), (3, caster_wheel::model_exchange::INDICATORS));
     // The event indicators as variables (ModelStructure's EventIndicator elements) equal the function's.
     let mut z = vec![0.0; nz];
     // SAFETY: as above.

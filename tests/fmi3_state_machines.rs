@@ -8,7 +8,7 @@ mod support;
 
 use std::ptr::null_mut;
 
-use caster_wheel::variables::{IntegerVar, RealVar};
+use caster_wheel::variables::{IntegerVar, RealVar, DESCRIPTION};
 use fmi_sys::fmi3::*;
 use support::fmi3::{lib, CsOptions, Fmu, OK};
 
@@ -176,7 +176,11 @@ fn probes() -> Vec<(&'static str, Probe)> {
             fill(f, 3, &lib().fmi3GetContinuousStateDerivatives)
         }),
         ("fmi3GetEventIndicators", |f| {
-            fill(f, 5, &lib().fmi3GetEventIndicators)
+            fill(
+                f,
+                DESCRIPTION.event_indicators,
+                &lib().fmi3GetEventIndicators,
+            )
         }),
         ("fmi3GetContinuousStates", |f| {
             fill(f, 3, &lib().fmi3GetContinuousStates)

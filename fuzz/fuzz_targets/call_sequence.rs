@@ -7,6 +7,7 @@ use std::ptr::null_mut;
 
 use caster_wheel::fmu as abi;
 use caster_wheel::fmu::fmi3_exports as abi3;
+use caster_wheel::model_exchange::INDICATORS;
 use caster_wheel_fuzz::{checked, legal, Fmi2, Fmi3, Fmu};
 use fmi_sys::fmi2::*;
 use fmi_sys::fmi3::*;
@@ -191,7 +192,9 @@ unsafe fn run2(fmu: &Fmi2, op: Op, time: &mut f64) -> fmi2Status {
             Op::SetTime(t) => abi::fmi2SetTime(c, t.get()),
             Op::SetStates(x) => abi::fmi2SetContinuousStates(c, x.map(Num::get).as_ptr(), 3),
             Op::Derivatives => abi::fmi2GetDerivatives(c, [0.0; 3].as_mut_ptr(), 3),
-            Op::Indicators => abi::fmi2GetEventIndicators(c, [0.0; 5].as_mut_ptr(), 5),
+            Op::Indicators => {
+                abi::fmi2GetEventIndicators(c, [0.0; INDICATORS].as_mut_ptr(), INDICATORS)
+            }
             Op::CompletedStep => {
                 let (mut enter, mut terminate) = (0, 0);
                 abi::fmi2CompletedIntegratorStep(c, 1, &mut enter, &mut terminate)
@@ -276,7 +279,9 @@ unsafe fn run3(fmu: &Fmi3, op: Op, time: &mut f64) -> fmi3Status {
             Op::SetTime(t) => abi3::fmi3SetTime(i, t.get()),
             Op::SetStates(x) => abi3::fmi3SetContinuousStates(i, x.map(Num::get).as_ptr(), 3),
             Op::Derivatives => abi3::fmi3GetContinuousStateDerivatives(i, [0.0; 3].as_mut_ptr(), 3),
-            Op::Indicators => abi3::fmi3GetEventIndicators(i, [0.0; 5].as_mut_ptr(), 5),
+            Op::Indicators => {
+                abi3::fmi3GetEventIndicators(i, [0.0; INDICATORS].as_mut_ptr(), INDICATORS)
+            }
             Op::CompletedStep => {
                 let (mut enter, mut terminate) = (false, false);
                 abi3::fmi3CompletedIntegratorStep(i, true, &mut enter, &mut terminate)

@@ -142,7 +142,7 @@ impl CasterWheel {
                 carrier: me.carrier,
                 state: &me.state,
                 region: me.region(),
-                shimmy: &Shimmy::NONE,
+                shimmy: me.shimmy(),
             };
         }
         match self.phase.simulation() {

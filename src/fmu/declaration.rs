@@ -121,6 +121,10 @@ pub const EVENT_INDICATORS: &[(&str, &str)] = &[
         "z_rolling_speed",
         "Event indicator: the rolling speed u (the wheel would roll backwards at 0)",
     ),
+    (
+        "z_Omega",
+        "Event indicator: Omega (an extremum of psi, for the shimmy monitors; changes no state)",
+    ),
 ];
 
 /// The caster wheel's declaration: its structure, its event indicators, and an FMI 3.0 interface whose

@@ -112,7 +112,9 @@ impl ModelExchange for CasterWheel {
             .phase
             .exchange_mut()
             .ok_or_else(|| Problem::error("the model is not initialized"))?;
-        if let Some((from, to)) = me.update_region() {
+        let change = me.update_region();
+        me.observe();
+        if let Some((from, to)) = change {
             if log.enabled(Category::Events) {
                 log.log(
                     Category::Events,
@@ -130,6 +132,7 @@ impl ModelExchange for CasterWheel {
     }
 
     fn completed_integrator_step<L: Log>(&mut self, log: &L) -> Result<bool, Problem> {
+        self.continuous_mut()?.observe();
         Ok(self.check_domain(log))
     }
 }

@@ -33,6 +33,28 @@ def test_cvode_on_model_exchange_agrees_with_co_simulation(cs_run):
     assert regime_changes(me) == regime_changes(cs_run) > 10
 
 
+MONITORS = ["psi_max", "t_psi_max", "psi_min", "t_psi_min", "shimmy_amplitude", "shimmy_period", "shimmy_growth"]
+
+
+def test_cvode_locates_the_extrema_through_the_omega_indicator_as_co_simulation_does():
+    # The sixth event indicator is Omega: CVode's root finding stops at each extremum of psi, where the FMU notes
+    # it for the shimmy monitors. At 1e-10 relative the monitors after 20 s are the CS run's (measured: 5e-9
+    # relative in the angles, 7e-8 s in the times).
+    runs = [
+        simulate_fmu(FMU, fmi_type=kind, solver="CVode", relative_tolerance=1e-10, stop_time=20.0, output_interval=0.01,
+                     output=MONITORS + ["shimmy_periods"])[-1]
+        for kind in ("ModelExchange", "CoSimulation")
+    ]
+    me, cs = runs
+    assert me["shimmy_periods"] == cs["shimmy_periods"] > 15
+    for name in MONITORS[:-1]:
+        if name.startswith("t_") or name == "shimmy_period":
+            assert abs(me[name] - cs[name]) < 1e-6, (name, me[name], cs[name])
+        else:
+            assert abs(me[name] / cs[name] - 1.0) < 1e-7, (name, me[name], cs[name])
+    assert abs(me["shimmy_growth"] - cs["shimmy_growth"]) < 1e-6
+
+
 def test_forward_euler_on_model_exchange_converges_at_first_order():
     stop = 2.0
     reference = simulate_fmu(FMU, fmi_type="CoSimulation", stop_time=stop, output_interval=1e-2,

@@ -205,14 +205,14 @@ def test_in_initialization_mode_directional_derivatives_cover_the_initial_unknow
 def test_in_initialization_mode_states_indicators_and_derivatives_are_the_initial_ones(unzipped):
     start = dict(psi=0.05, Omega=0.3, qL=0.02, V=1.2)
     fmu = instance(unzipped, start, "initialization")
-    x, z, dx = (ctypes.c_double * 3)(), (ctypes.c_double * 5)(), (ctypes.c_double * 3)()
+    x, z, dx = (ctypes.c_double * 3)(), (ctypes.c_double * 6)(), (ctypes.c_double * 3)()
     fmu.getContinuousStates(x, 3)
-    fmu.getEventIndicators(z, 5)
+    fmu.getEventIndicators(z, 6)
     fmu.getDerivatives(dx, 3)
     assert list(x) == [start[s] for s in STATES]
     limit = 100 * float(VARS["sigma"].start)
-    # The fifth is the rolling speed u = V cos(psi) + V_y sin(psi).
-    assert list(z) == [0.02, 0.02 - Q_CRIT, 0.02 + Q_CRIT, limit - 0.02, 1.2 * np.cos(0.05)]
+    # The fifth is the rolling speed u = V cos(psi) + V_y sin(psi), the sixth Omega (the extrema of psi).
+    assert list(z) == [0.02, 0.02 - Q_CRIT, 0.02 + Q_CRIT, limit - 0.02, 1.2 * np.cos(0.05), 0.3]
     initial = list(dx)
     fmu.exitInitializationMode()
     fmu.getDerivatives(dx, 3)

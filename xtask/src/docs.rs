@@ -173,7 +173,7 @@ pub fn index_html(md: &ModelDescription, figures: &[&str]) -> String {
 <body>
 <h1>{name}: a towed caster wheel that shimmies</h1>
 <p>{description}</p>
-<p>FMI 2.0 and FMI 3.0, Co-Simulation and Model Exchange (five event indicators; directional derivatives, and in
+<p>FMI 2.0 and FMI 3.0, Co-Simulation and Model Exchange (six event indicators; directional derivatives, and in
 FMI 3.0 adjoint derivatives; in Co-Simulation output derivatives of order 1, and in FMI 2.0 input derivatives of
 order 1; FMU states, serializable), <code>modelIdentifier</code> <code>{id}</code>, GUID and instantiation token
 <code>{guid}</code>. One archive serves Linux x86_64, Windows x86_64 and Linux aarch64.</p>
@@ -226,7 +226,7 @@ returns <code>fmi2Discard</code>. With the carrier inputs at zero this is the pa
 
 <h2>FMI 3.0</h2>
 <p>The FMI 3.0 archive carries the same library and variables, with value references as in FMI 2.0, the
-independent variable <code>time</code> after them and the five event indicators after it, readable as local
+independent variable <code>time</code> after them and the six event indicators after it, readable as local
 variables in both interfaces. A Co-Simulation master that instantiates with <code>eventModeUsed</code> and
 <code>earlyReturnAllowed</code> gets <code>fmi3DoStep</code> back at each switching event, with
 <code>eventHandlingNeeded</code>; <code>fmi3UpdateDiscreteStates</code> then moves <code>regime</code> across it.
