@@ -15,7 +15,7 @@
 use nalgebra::{Complex, SMatrix, SVector};
 
 use crate::dynamics::Dynamics;
-use crate::integrator::{bisect, Dop853, StepError, Tolerances};
+use crate::integrator::{bisect, solve_piecewise, StepError, Tolerances};
 use crate::params::Parameters;
 use crate::tyre::Region;
 
@@ -127,33 +127,13 @@ impl StrutCaster {
             rtol,
             atol: scales * rtol,
         };
-        let mut region = Region::of(z0[4], qc);
-        let rhs = |region: Region| move |_t: f64, z: &CoupledState| self.rhs(region, z);
-        let mut rk = Dop853::new(0.0, z0, rhs(region)(0.0, &z0), tol);
-        let mut out = Vec::with_capacity(at.len());
-        let mut next = 0;
-        while next < at.len() {
-            rk.step(&mut rhs(region))?;
-            let dense = *rk.dense().expect("a step was accepted");
-            let outside = |t: f64| Region::of(dense.eval_component(t, 4), qc) != region;
-            let crossing = (1..=8)
-                .map(|i| dense.t_start() + (dense.t_end() - dense.t_start()) * i as f64 / 8.0)
-                .find(|&t| outside(t));
-            let t_valid = match crossing {
-                Some(t_hit) => bisect(dense.t_start(), t_hit, 1e-14, outside).1,
-                None => dense.t_end(),
-            };
-            while next < at.len() && at[next] <= t_valid {
-                out.push(dense.eval(at[next]));
-                next += 1;
-            }
-            if crossing.is_some() {
-                let z = dense.eval(t_valid);
-                region = Region::of(z[4], qc);
-                rk.restart(t_valid, z, rhs(region)(t_valid, &z));
-            }
-        }
-        Ok(out)
+        solve_piecewise(
+            z0,
+            at,
+            tol,
+            |z| Region::of(z[4], qc),
+            |region, _t, z| self.rhs(region, z),
+        )
     }
 
     /// The Jacobian of [`StrutCaster::rhs`] at the straight line z = 0, where the tyre is linear: F ≈ f1 q_L,

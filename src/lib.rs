@@ -14,9 +14,11 @@
 //! - [`integrator`]: DOP853 with dense output and event bisection.
 //! - [`model_exchange`]: the continuous state and the region as a discrete state, for importers' solvers.
 //! - [`simulation`]: time stepping across the switching surfaces (what `fmi2DoStep` calls).
+//! - [`shimmy`]: the shimmy monitors: extrema, periods and amplitudes located on the dense output.
 //! - [`signal`]: amplitude and frequency of a simulated shimmy.
 //! - [`snapshot`]: the byte encoding of FMU states.
 //! - [`stability`]: linear stability of the straight-line motion.
+//! - [`trolley`]: a towed trolley with two casters, monolithic: the two-caster co-simulations' reference.
 //! - [`fmu`]: the FMU: the variables of modelDescription.xml mapped to the model, and the adapter that makes the
 //!   model the generic runtime's (`fmi-runtime`, which holds the C ABI: the only code that touches raw pointers).
 
@@ -32,6 +34,7 @@ pub mod signal;
 pub mod simulation;
 pub mod snapshot;
 pub mod stability;
+pub mod trolley;
 pub mod tyre;
 
 pub use fmu::variables;

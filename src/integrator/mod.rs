@@ -10,11 +10,13 @@
 //!   `tableau`;
 //! - [`short_step`]: the cheaper methods for steps that a communication point cuts short after an input change;
 //! - [`bisect`]: event location on a dense output;
+//! - [`solve_piecewise`]: reference solutions of piecewise-smooth systems (the monolithic models);
 //! - `persist`: the byte form of the integrator, for FMU states.
 
 mod bisect;
 pub mod dop853;
 mod persist;
+mod piecewise;
 pub mod short_step;
 mod tableau;
 
@@ -22,6 +24,7 @@ use nalgebra::SVector;
 
 pub use bisect::bisect;
 pub use dop853::{DenseOutput, Dop853, RK4_PAUSE};
+pub use piecewise::solve_piecewise;
 
 /// Relative tolerance and per-component absolute tolerance of the step-size control.
 #[derive(Clone, Copy, Debug, PartialEq)]

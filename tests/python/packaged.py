@@ -18,7 +18,13 @@ STRUT_FMU = str(pathlib.Path(CASTER_FMU).with_name("Strut.fmu"))
 STRUT_FMU3 = str(pathlib.Path(CASTER_FMU).parent / "fmi3" / "Strut.fmu")
 SYSTEM_DIR = _from("STRUT_CASTER_DIR", "target", "systems", "strut_caster")
 SSP = _from("STRUT_CASTER_SSP", "target", "systems", "StrutCaster.ssp")
+TROLLEY_DIR = _from("TROLLEY_CASTERS_DIR", "target", "systems", "trolley_casters")
+TROLLEY_SSP = _from("TROLLEY_CASTERS_SSP", "target", "systems", "TrolleyCasters.ssp")
+TROLLEY_REFERENCE = _from("TROLLEY_REFERENCE", "target", "cosim", "trolley-reference.json")
 COSIM_REFERENCE = _from("COSIM_REFERENCE", "target", "cosim", "accuracy.csv")
 SWEEP_REFERENCE = str(_from("SWEEP_REFERENCE", "target", "sweep", "test-reference.json"))
 
-ARCHIVES = [CASTER_FMU, CASTER_FMU3, STRUT_FMU, STRUT_FMU3]
+TROLLEY_FMU = str(pathlib.Path(CASTER_FMU).with_name("Trolley.fmu"))
+TROLLEY_FMU3 = str(pathlib.Path(CASTER_FMU).parent / "fmi3" / "Trolley.fmu")
+
+ARCHIVES = [CASTER_FMU, CASTER_FMU3, STRUT_FMU, STRUT_FMU3, TROLLEY_FMU, TROLLEY_FMU3]

@@ -6,6 +6,7 @@
 pub mod fmi2;
 pub mod fmi3;
 pub mod system;
+pub mod trolley;
 
 use std::io::Write as _;
 use std::path::PathBuf;

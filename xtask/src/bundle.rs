@@ -24,7 +24,7 @@ struct FmuCrate {
     caster_page: bool,
 }
 
-const FMUS: [FmuCrate; 2] = [
+const FMUS: [FmuCrate; 3] = [
     FmuCrate {
         package: "caster-wheel",
         dir: "",
@@ -35,6 +35,12 @@ const FMUS: [FmuCrate; 2] = [
         package: "strut",
         dir: "strut",
         library: "strut",
+        caster_page: false,
+    },
+    FmuCrate {
+        package: "trolley",
+        dir: "trolley",
+        library: "trolley",
         caster_page: false,
     },
 ];

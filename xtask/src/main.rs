@@ -212,6 +212,9 @@ fn test() -> Result<(), String> {
     let cosim = output_dir("cosim")?;
     let osp = system.join("OspSystemStructure.xml");
     run_example("cosim", &osp, &cosim, &[setup::FONT, "--reference"])?;
+    // The own master's and the monolithic model's run of the trolley, which test_trolley_casters.py compares
+    // libcosim with.
+    run(example("trolley").arg(&cosim))?;
     let sweep_dir = output_dir("sweep")?;
     let limit_cycles = sweep_dir.join("test-reference.json");
     // The default map's speeds from 0.3 to 1.5 m/s (V = 0.05 + 0.025 k), which test_sweep.py holds to the
@@ -228,6 +231,7 @@ fn test() -> Result<(), String> {
         .env("STRUT_CASTER_DIR", &system)
         .env("STRUT_CASTER_SSP", &ssp)
         .env("COSIM_REFERENCE", cosim.join("accuracy.csv"))
+        .env("TROLLEY_REFERENCE", cosim.join("trolley-reference.json"))
         .env("SWEEP_REFERENCE", &limit_cycles))
 }
 

@@ -1,6 +1,7 @@
-//! The coupled systems `cargo xtask bundle` writes beside the FMUs: the caster wheel on its laterally flexible
-//! strut (docs/coupling.md) as an OSP system structure (libcosim) and as an SSP 1.0 system structure description,
-//! in a directory and as an `.ssp` archive.
+//! The coupled systems `cargo xtask bundle` writes beside the FMUs (docs/coupling.md): the caster wheel on its
+//! laterally flexible strut, and the trolley with two casters (two instances of one CasterWheel.fmu), each as an
+//! OSP system structure (libcosim) and as an SSP 1.0 system structure description, in a directory and as an
+//! `.ssp` archive.
 //!
 //! One description below gives both files, so they cannot disagree.
 
@@ -20,6 +21,7 @@ struct Component {
 }
 
 /// One connection, from an output to an input.
+#[derive(Clone, Copy)]
 struct Connection {
     from: (&'static str, &'static str),
     to: (&'static str, &'static str),
@@ -29,6 +31,8 @@ struct Connection {
 struct SystemSpec {
     /// An identifier (letters, digits, underscores; not starting with a digit): OMSimulator refuses other names.
     name: &'static str,
+    /// The `.ssp` archive's file name.
+    archive: &'static str,
     description: &'static str,
     step: f64,
     stop: f64,
@@ -39,6 +43,7 @@ struct SystemSpec {
 /// The caster on the strut: the strut carries the king pin (V_y, a_y, V) and takes the caster's lateral load.
 const STRUT_CASTER: SystemSpec = SystemSpec {
     name: "strut_caster",
+    archive: "StrutCaster.ssp",
     description:
         "The shimmying caster wheel on a laterally flexible strut (m_s y'' + c_s y' + k_s y = F_y)",
     step: 1e-3,
@@ -76,6 +81,98 @@ const STRUT_CASTER: SystemSpec = SystemSpec {
         },
     ],
 };
+
+/// A caster's six carrier inputs, fed from its pin's outputs on the trolley, and its three loads, fed back.
+macro_rules! caster_on_pin {
+    ($caster:literal, $pin:literal) => {
+        [
+            Connection {
+                from: ("trolley", concat!("V_", $pin)),
+                to: ($caster, "V"),
+            },
+            Connection {
+                from: ("trolley", concat!("V_y_", $pin)),
+                to: ($caster, "V_y"),
+            },
+            Connection {
+                from: ("trolley", concat!("a_x_", $pin)),
+                to: ($caster, "a_x"),
+            },
+            Connection {
+                from: ("trolley", concat!("a_y_", $pin)),
+                to: ($caster, "a_y"),
+            },
+            Connection {
+                from: ("trolley", concat!("theta_", $pin)),
+                to: ($caster, "theta"),
+            },
+            Connection {
+                from: ("trolley", concat!("theta_dot_", $pin)),
+                to: ($caster, "theta_dot"),
+            },
+            Connection {
+                from: ($caster, "F_x"),
+                to: ("trolley", concat!("F_x_", $pin)),
+            },
+            Connection {
+                from: ($caster, "F_y"),
+                to: ("trolley", concat!("F_y_", $pin)),
+            },
+            Connection {
+                from: ($caster, "T_z"),
+                to: ("trolley", concat!("T_z_", $pin)),
+            },
+        ]
+    };
+}
+
+/// The connections of the trolley system: both casters on their pins.
+const TROLLEY_CONNECTIONS: [Connection; 18] = {
+    let (a, b) = (
+        caster_on_pin!("caster_1", "1"),
+        caster_on_pin!("caster_2", "2"),
+    );
+    [
+        a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], b[0], b[1], b[2], b[3], b[4], b[5],
+        b[6], b[7], b[8],
+    ]
+};
+
+/// The trolley with two casters: one CasterWheel.fmu instantiated twice, each caster on a king pin of the
+/// trolley, which takes their loads. Both casters start at the FMU's psi = 0.01 rad (in phase): the file sets no
+/// initial values, since libcosim's SSP import applies none to an output (psi is one; it warns "Non-input
+/// causality" and keeps the start value), and the OSP file and the SSP must start the same system.
+const TROLLEY_CASTERS: SystemSpec = SystemSpec {
+    name: "trolley_casters",
+    archive: "TrolleyCasters.ssp",
+    description: "A towed trolley on a fixed axle carrying two swivel casters, the same CasterWheel FMU twice",
+    step: 1e-3,
+    stop: 10.0,
+    components: &[
+        Component {
+            name: "trolley",
+            dir: "trolley",
+            fmu: "Trolley.fmu",
+            initial_values: &[],
+        },
+        Component {
+            name: "caster_1",
+            dir: "",
+            fmu: "CasterWheel.fmu",
+            initial_values: &[],
+        },
+        Component {
+            name: "caster_2",
+            dir: "",
+            fmu: "CasterWheel.fmu",
+            initial_values: &[],
+        },
+    ],
+    connections: &TROLLEY_CONNECTIONS,
+};
+
+/// Every system the bundle writes.
+const SYSTEMS: [&SystemSpec; 2] = [&STRUT_CASTER, &TROLLEY_CASTERS];
 
 fn model_description(c: &Component) -> Result<ModelDescription, String> {
     let path = root().join(c.dir).join("modelDescription.xml");
@@ -243,42 +340,49 @@ fn write(path: &Path, bytes: &[u8]) -> Result<(), String> {
     std::fs::write(path, bytes).map_err(|e| format!("{}: {e}", path.display()))
 }
 
-/// `target/systems/strut_caster/` and `target/systems/StrutCaster.ssp`.
-pub fn paths() -> (PathBuf, PathBuf) {
+/// `target/systems/<name>/` and `target/systems/<Archive>.ssp` of one system.
+fn system_paths(spec: &SystemSpec) -> (PathBuf, PathBuf) {
     let systems = target_dir().join("systems");
-    (
-        systems.join(STRUT_CASTER.name),
-        systems.join("StrutCaster.ssp"),
-    )
+    (systems.join(spec.name), systems.join(spec.archive))
 }
 
-/// Writes `target/systems/<name>/` (the FMUs, OspSystemStructure.xml, SystemStructure.ssd) and
-/// `target/systems/<Name>.ssp` (SystemStructure.ssd with the FMUs under `resources/`) from the FMUs in
-/// `fmu_dir`; returns the directory and the archive.
-pub fn write_systems(fmu_dir: &Path) -> Result<(PathBuf, PathBuf), String> {
-    let spec = &STRUT_CASTER;
+/// `target/systems/strut_caster/` and `target/systems/StrutCaster.ssp`.
+pub fn paths() -> (PathBuf, PathBuf) {
+    system_paths(&STRUT_CASTER)
+}
+
+/// Writes, for every system, `target/systems/<name>/` (the FMUs, OspSystemStructure.xml, SystemStructure.ssd)
+/// and `target/systems/<Archive>.ssp` (SystemStructure.ssd with the FMUs under `resources/`, each archive once
+/// however many components instantiate it) from the FMUs in `fmu_dir`.
+pub fn write_systems(fmu_dir: &Path) -> Result<(), String> {
     output_dir("systems")?;
-    let (dir, ssp) = paths();
-    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let mut archive: Vec<(String, Vec<u8>)> = vec![(
-        "SystemStructure.ssd".to_owned(),
-        ssd(spec, "resources/")?.into_bytes(),
-    )];
-    for c in spec.components {
-        let source = fmu_dir.join(c.fmu);
-        let bytes = std::fs::read(&source).map_err(|e| format!("{}: {e}", source.display()))?;
-        write(&dir.join(c.fmu), &bytes)?;
-        archive.push((format!("resources/{}", c.fmu), bytes));
+    for spec in SYSTEMS {
+        let (dir, ssp) = system_paths(spec);
+        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let mut archive: Vec<(String, Vec<u8>)> = vec![(
+            "SystemStructure.ssd".to_owned(),
+            ssd(spec, "resources/")?.into_bytes(),
+        )];
+        for c in spec.components {
+            let entry = format!("resources/{}", c.fmu);
+            if archive.iter().any(|(name, _)| *name == entry) {
+                continue;
+            }
+            let source = fmu_dir.join(c.fmu);
+            let bytes = std::fs::read(&source).map_err(|e| format!("{}: {e}", source.display()))?;
+            write(&dir.join(c.fmu), &bytes)?;
+            archive.push((entry, bytes));
+        }
+        write(&dir.join("OspSystemStructure.xml"), osp(spec).as_bytes())?;
+        write(&dir.join("SystemStructure.ssd"), ssd(spec, "")?.as_bytes())?;
+        let entries: Vec<(String, &[u8])> = archive
+            .iter()
+            .map(|(n, b)| (n.clone(), b.as_slice()))
+            .collect();
+        write_zip(&ssp, &entries).map_err(|e| format!("{}: {e}", ssp.display()))?;
+        eprintln!("xtask: wrote {} and {}", dir.display(), ssp.display());
     }
-    write(&dir.join("OspSystemStructure.xml"), osp(spec).as_bytes())?;
-    write(&dir.join("SystemStructure.ssd"), ssd(spec, "")?.as_bytes())?;
-    let entries: Vec<(String, &[u8])> = archive
-        .iter()
-        .map(|(n, b)| (n.clone(), b.as_slice()))
-        .collect();
-    write_zip(&ssp, &entries).map_err(|e| format!("{}: {e}", ssp.display()))?;
-    eprintln!("xtask: wrote {} and {}", dir.display(), ssp.display());
-    Ok((dir, ssp))
+    Ok(())
 }
 
 #[cfg(test)]

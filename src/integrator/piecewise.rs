@@ -1,0 +1,44 @@
+//! Reference solutions of a piecewise-smooth system: DOP853 on the right-hand side of the current piece, each
+//! change of piece located on the dense output and the integration restarted there in the new piece (so that the
+//! method keeps its order). What the monolithic models of the coupled systems solve with.
+
+use nalgebra::SVector;
+
+use super::{bisect, Dop853, StepError, Tolerances};
+
+/// The solution of dy/dt = f(piece, t, y) from `y0` at t = 0, at the times `at` (increasing). `piece_of` says
+/// which piece a state lies in; a change is looked for at 8 points of each step and bisected to 1e-14 s.
+pub fn solve_piecewise<const N: usize, P: Copy + PartialEq>(
+    y0: SVector<f64, N>,
+    at: &[f64],
+    tol: Tolerances<N>,
+    piece_of: impl Fn(&SVector<f64, N>) -> P,
+    rhs: impl Fn(P, f64, &SVector<f64, N>) -> SVector<f64, N>,
+) -> Result<Vec<SVector<f64, N>>, StepError> {
+    let mut piece = piece_of(&y0);
+    let mut rk = Dop853::new(0.0, y0, rhs(piece, 0.0, &y0), tol);
+    let mut out = Vec::with_capacity(at.len());
+    let mut next = 0;
+    while next < at.len() {
+        rk.step(&mut |t, y| rhs(piece, t, y))?;
+        let dense = *rk.dense().expect("a step was accepted");
+        let outside = |t: f64| piece_of(&dense.eval(t)) != piece;
+        let crossing = (1..=8)
+            .map(|i| dense.t_start() + (dense.t_end() - dense.t_start()) * i as f64 / 8.0)
+            .find(|&t| outside(t));
+        let t_valid = match crossing {
+            Some(t_hit) => bisect(dense.t_start(), t_hit, 1e-14, outside).1,
+            None => dense.t_end(),
+        };
+        while next < at.len() && at[next] <= t_valid {
+            out.push(dense.eval(at[next]));
+            next += 1;
+        }
+        if crossing.is_some() {
+            let y = dense.eval(t_valid);
+            piece = piece_of(&y);
+            rk.restart(t_valid, y, rhs(piece, t_valid, &y));
+        }
+    }
+    Ok(out)
+}
