@@ -1,21 +1,69 @@
 //! The trolley with two casters (docs/coupling.md, "The trolley"): what the libcosim tests compare with, and the
 //! figures of the docs.
 //!
-//! Usage: `trolley OUT_DIR` (after `cargo xtask bundle`). Writes OUT_DIR/trolley-reference.json: psi_1, psi_2 and
-//! theta at 3 s from the monolithic model and from the own master (Jacobi, held, the loop delayed, 1 ms) for the
-//! bundled system (both casters from psi = 0.01 rad); prints the straight line's mode boundaries in V.
+//! Usage: `trolley OUT_DIR [--reference]` (after `cargo xtask bundle`). Writes into OUT_DIR:
+//! - trolley-reference.json: psi_1, psi_2 and theta at 3 s from the monolithic model and from the own master
+//!   (Jacobi, held, the loop delayed, 1 ms) for the bundled system (both casters from psi = 0.01 rad);
+//!
+//! and unless `--reference`:
+//! - trolley_limit_cycles.csv: the monolithic model at V = 1 m/s from psi_1 = 0.01 rad and from psi_1 = psi_2 =
+//!   0.01 rad, every 10 ms to 240 s, with which cycle each ends on, in which phase, and when (printed);
+//! - trolley_turn.csv: the same vehicle entering a turn of R = 10 m, with H's path;
+//!
+//! and prints the straight line's mode boundaries in V. `analysis/trolley_plots.py` draws the figures.
 
 #[path = "../tests/support/mod.rs"]
 mod support;
 
-use caster_wheel::trolley::{ModeKind, TrolleyCasters};
+use std::fmt::Write as _;
+
+use caster_wheel::params::Parameters;
+use caster_wheel::trolley::{
+    caster, Body, ModeKind, TrolleyCasters, TrolleyState, Tug, Turn, THETA,
+};
 use fmi_master::Options;
 use support::trolley::{cosimulate, monolithic, system};
 
 const T_END: f64 = 3.0;
 
+/// The monolithic run from (psi_1, psi_2) at the times `at`, straight or in `turn`.
+fn run(psi: (f64, f64), turn: Option<Turn>, at: &[f64]) -> Result<Vec<TrolleyState>, String> {
+    let tug = Tug { speed: 1.0, turn };
+    let model = TrolleyCasters::new(Parameters::default(), Body::default(), tug);
+    let mut z0 = TrolleyState::zeros();
+    z0[caster(0)] = psi.0;
+    z0[caster(1)] = psi.1;
+    model.solve(z0, at, 1e-10).map_err(|e| format!("{e:?}"))
+}
+
+/// Over each second: max |psi_1|, max |psi_1 + psi_2| / 2 and max |psi_1 − psi_2| / 2 (the in-phase and the
+/// anti-phase parts), max |theta|.
+fn envelopes(at: &[f64], run: &[TrolleyState]) -> Vec<(f64, [f64; 4])> {
+    let seconds = at.last().copied().unwrap_or(0.0).floor() as usize;
+    let mut out = vec![[0.0f64; 4]; seconds];
+    for (t, z) in at.iter().zip(run) {
+        let Some(m) = out.get_mut(*t as usize) else {
+            continue;
+        };
+        let (a, b) = (z[caster(0)], z[caster(1)]);
+        for (k, v) in [a, 0.5 * (a + b), 0.5 * (a - b), z[THETA]]
+            .into_iter()
+            .enumerate()
+        {
+            m[k] = m[k].max(v.abs());
+        }
+    }
+    out.into_iter()
+        .enumerate()
+        .map(|(s, m)| (s as f64, m))
+        .collect()
+}
+
 fn main() -> Result<(), String> {
-    let out = std::env::args().nth(1).ok_or("usage: trolley OUT_DIR")?;
+    let out = std::env::args()
+        .nth(1)
+        .ok_or("usage: trolley OUT_DIR [--reference]")?;
+    let reference_only = std::env::args().any(|a| a == "--reference");
     let out = std::path::PathBuf::from(out);
     std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
     // The bundled system as it is: both casters from the FMU's psi = 0.01 rad.
@@ -32,6 +80,10 @@ fn main() -> Result<(), String> {
     let path = out.join("trolley-reference.json");
     std::fs::write(&path, json).map_err(|e| format!("{}: {e}", path.display()))?;
     println!("wrote {}", path.display());
+    if !reference_only {
+        limit_cycles(&out)?;
+        turn(&out)?;
+    }
     println!("the straight line's modes change stability at (V from 0.05 to 4 m/s):");
     for b in TrolleyCasters::straight(1.0).mode_boundaries(0.05, 4.0, 400) {
         let kind = match b.kind {
@@ -50,5 +102,104 @@ fn main() -> Result<(), String> {
             }
         );
     }
+    Ok(())
+}
+
+/// Where the two starts end at V = 1 m/s, and when: the in-phase or the anti-phase part of the casters' motion
+/// stays below 1e-3 of the other from then on.
+fn limit_cycles(out: &std::path::Path) -> Result<(), String> {
+    let at: Vec<f64> = (0..=24_000).map(|k| k as f64 * 1e-2).collect();
+    let mut csv = String::from("start,t,psi_1,psi_2,theta\n");
+    for (name, psi) in [("psi_1", (0.01, 0.0)), ("both", (0.01, 0.01))] {
+        let run = run(psi, None, &at)?;
+        for (t, z) in at.iter().zip(&run) {
+            let _ = writeln!(
+                csv,
+                "{name},{t},{:e},{:e},{:e}",
+                z[caster(0)],
+                z[caster(1)],
+                z[THETA]
+            );
+        }
+        let env = envelopes(&at, &run);
+        let (_, last) = env.last().copied().ok_or("no run")?;
+        let anti = last[2] > last[1];
+        let settled = env
+            .iter()
+            .rev()
+            .take_while(|(_, m)| {
+                if anti {
+                    m[1] < 1e-3 * m[2]
+                } else {
+                    m[2] < 1e-3 * m[1]
+                }
+            })
+            .last()
+            .map_or(f64::NAN, |(t, _)| *t);
+        println!(
+            "from {name} = 0.01 rad: ends on the {} limit cycle, |psi| = {:.5} rad, |theta| = {:.1e} rad; the {} \
+             part below 1e-3 of it from t = {settled} s",
+            if anti { "anti-phase" } else { "in-phase" },
+            last[0],
+            last[3],
+            if anti { "in-phase" } else { "anti-phase" },
+        );
+        // How long the other motion dominated: seconds with the in-phase part above 0.1 rad and ten times the
+        // anti-phase one.
+        let in_phase_for = env
+            .iter()
+            .filter(|(_, m)| m[1] > 10.0 * m[2] && m[1] > 0.1)
+            .count();
+        let in_phase_amplitude = env
+            .iter()
+            .filter(|(_, m)| m[1] > 10.0 * m[2] && m[1] > 0.1)
+            .map(|(_, m)| m[1])
+            .fold(0.0, f64::max);
+        println!(
+            "  {in_phase_for} s of an in-phase motion above 0.1 rad and ten times the anti-phase part (at most \
+             {in_phase_amplitude:.4} rad)"
+        );
+    }
+    write(out, "trolley_limit_cycles.csv", &csv)
+}
+
+/// The vehicle entering a turn of R = 10 m from 2 s over 2 s, from psi_1 = psi_2 = 0.01: H's path, the trolley's
+/// yaw and the casters'.
+fn turn(out: &std::path::Path) -> Result<(), String> {
+    let turn = Turn {
+        radius: 10.0,
+        start: 2.0,
+        ramp: 2.0,
+    };
+    let at: Vec<f64> = (0..=3000).map(|k| k as f64 * 1e-2).collect();
+    let run = run((0.01, 0.01), Some(turn), &at)?;
+    let tug = Tug {
+        speed: 1.0,
+        turn: Some(turn),
+    };
+    // H's position: the trapezoidal integral of its velocity on the 10 ms grid (its heading is closed-form).
+    let (mut x, mut y) = (0.0, 0.0);
+    let mut csv = String::from("t,x_H,y_H,theta,psi_1,psi_2\n");
+    for (k, (t, z)) in at.iter().zip(&run).enumerate() {
+        if k > 0 {
+            let (a, b) = (tug.velocity(at[k - 1]), tug.velocity(*t));
+            x += 0.5 * (t - at[k - 1]) * (a.x + b.x);
+            y += 0.5 * (t - at[k - 1]) * (a.y + b.y);
+        }
+        let _ = writeln!(
+            csv,
+            "{t},{x:e},{y:e},{:e},{:e},{:e}",
+            z[THETA],
+            z[caster(0)],
+            z[caster(1)]
+        );
+    }
+    write(out, "trolley_turn.csv", &csv)
+}
+
+fn write(out: &std::path::Path, name: &str, text: &str) -> Result<(), String> {
+    let path = out.join(name);
+    std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+    println!("wrote {}", path.display());
     Ok(())
 }

@@ -214,7 +214,7 @@ fn test() -> Result<(), String> {
     run_example("cosim", &osp, &cosim, &[setup::FONT, "--reference"])?;
     // The own master's and the monolithic model's run of the trolley, which test_trolley_casters.py compares
     // libcosim with.
-    run(example("trolley").arg(&cosim))?;
+    run(example("trolley").arg(&cosim).arg("--reference"))?;
     let sweep_dir = output_dir("sweep")?;
     let limit_cycles = sweep_dir.join("test-reference.json");
     // The default map's speeds from 0.3 to 1.5 m/s (V = 0.05 + 0.025 k), which test_sweep.py holds to the
@@ -235,8 +235,9 @@ fn test() -> Result<(), String> {
         .env("SWEEP_REFERENCE", &limit_cycles))
 }
 
-/// `cargo xtask cosim`: libcosim's runs of the coupled system (tests/python/strut_caster.py), then the study
-/// (examples/cosim), which reads them, into `target/cosim/`.
+/// `cargo xtask cosim`: libcosim's runs of the caster on its strut (tests/python/strut_caster.py), then the study
+/// (examples/cosim), which reads them, and the trolley with two casters (examples/trolley, with
+/// analysis/trolley_plots.py's figures), into `target/cosim/`.
 fn cosim() -> Result<(), String> {
     setup::system(setup::Stage::Demo)?;
     bundle::bundle_all()?;
@@ -253,7 +254,12 @@ fn cosim() -> Result<(), String> {
         &system.join("OspSystemStructure.xml"),
         &out,
         &[setup::FONT],
-    )
+    )?;
+    // The trolley with two casters: its reference runs, limit cycles and turn, then their figures.
+    run(example("trolley").arg(&out))?;
+    run(Command::new(setup::bench_venv()?)
+        .arg("analysis/trolley_plots.py")
+        .arg(&out))
 }
 
 /// Instructions per communication step of each case of `examples/bench_inputs.rs`, counted by callgrind inside
