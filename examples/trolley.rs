@@ -80,6 +80,21 @@ fn main() -> Result<(), String> {
     let path = out.join("trolley-reference.json");
     std::fs::write(&path, json).map_err(|e| format!("{}: {e}", path.display()))?;
     println!("wrote {}", path.display());
+    // What a 10 s run of the three FMUs costs in the own master (Jacobi, held, 1 ms), best of 3.
+    let cost = (0..3)
+        .map(|_| {
+            let started = std::time::Instant::now();
+            cosimulate(&system(None, 0.01), Options::default(), 1e-3, 10.0)
+                .map(|_| started.elapsed().as_secs_f64())
+        })
+        .collect::<Result<Vec<f64>, _>>()
+        .map_err(|e| e.to_string())?
+        .into_iter()
+        .fold(f64::INFINITY, f64::min);
+    println!(
+        "a 10 s run in the own master (Jacobi, held, 1 ms): {:.0} ms",
+        cost * 1e3
+    );
     if !reference_only {
         limit_cycles(&out)?;
         turn(&out)?;

@@ -333,6 +333,24 @@ impl TrolleyCasters {
         dz
     }
 
+    /// The casters' inertia as the trolley feels it through the pins' accelerations, kg m²: how much the moment
+    /// of their loads about H falls per unit of θ'' (the loads contain m a_C, and a_C the pin's acceleration
+    /// θ'' k × r): the casters' side of the loop a_pin → loads → θ'' that a co-simulation closes.
+    pub fn loop_inertia(&self, t: f64, z: &TrolleyState) -> f64 {
+        let regions = self.regions(z);
+        let moment = |theta_ddot: f64| -> f64 {
+            (0..2)
+                .map(|i| {
+                    let (r, _, _) = self.pin_motion(t, z, i, theta_ddot);
+                    let c = self.carrier(t, z, i, theta_ddot);
+                    let loads = self.caster.loads(regions[i], &c, &Self::caster_state(z, i));
+                    cross(&r, &Vector2::new(loads.f_x, loads.f_y)) + loads.t_z
+                })
+                .sum()
+        };
+        moment(0.0) - moment(1.0)
+    }
+
     /// The regions both casters' q_L lie in.
     pub fn regions(&self, z: &TrolleyState) -> [Region; 2] {
         let qc = self.caster.tyre.q_crit;
@@ -715,6 +733,20 @@ mod tests {
         };
         let measured = (peak(5.0) / peak(2.0)).ln() / 3.0;
         assert!((measured / rate - 1.0).abs() < 0.02, "{measured} vs {rate}");
+    }
+
+    #[test]
+    fn the_loop_inertia_at_the_straight_line_is_the_casters_effective_inertia_about_h() {
+        // At the straight line each caster resists a lateral pin acceleration a with m a − (m l_C)² a / J (its
+        // yaw gives way: eq. 1's m l_C a_y term) and a longitudinal one with m; θ'' k × r has the components
+        // (−w_i θ'', −d θ'') in trolley axes, and the moment arms are the same.
+        let p = Parameters::default();
+        let lateral = p.m - (p.m * p.l_c).powi(2) / p.inertia();
+        let body = Body::default();
+        let want = 2.0 * (lateral * body.d * body.d + p.m * body.w * body.w);
+        let got = TrolleyCasters::straight(1.0).loop_inertia(0.0, &TrolleyState::zeros());
+        assert!((got / want - 1.0).abs() < 1e-12, "{got} vs {want}");
+        assert!(body.inertia_about_hitch() > 5.0 * got);
     }
 
     #[test]

@@ -4,9 +4,9 @@
 
 mod support;
 
-use caster_wheel::trolley::Turn;
+use caster_wheel::trolley::{ModeKind, TrolleyCasters, Turn};
 use fmi_master::{Algorithm, Options};
-use support::trolley::{cosimulate, monolithic, system};
+use support::trolley::{cosimulate, monolithic, system, trajectory};
 
 const T_END: f64 = 3.0;
 
@@ -57,6 +57,26 @@ fn the_trolley_system_converges_to_the_monolithic_model_at_each_scheme_s_order()
             2.0,
             1e-6,
         ),
+        (
+            "Gauss-Seidel (the trolley first), held, loop delayed",
+            Options {
+                algorithm: Algorithm::GaussSeidel,
+                extrapolate: false,
+                solve_loops: false,
+            },
+            1.0,
+            1e-4,
+        ),
+        (
+            "Gauss-Seidel (the trolley first), extrapolated, loop solved",
+            Options {
+                algorithm: Algorithm::GaussSeidel,
+                extrapolate: true,
+                solve_loops: true,
+            },
+            2.0,
+            1e-6,
+        ),
     ] {
         for path in [None, turn] {
             let (errors, orders) = orders(options, path);
@@ -72,6 +92,45 @@ fn the_trolley_system_converges_to_the_monolithic_model_at_each_scheme_s_order()
             assert!(
                 (orders[1] - order).abs() < 0.25,
                 "{name}: {orders:?} vs {order}"
+            );
+        }
+    }
+}
+
+#[test]
+fn either_side_of_each_caster_mode_s_boundary_the_co_simulation_grows_and_decays_at_its_rate() {
+    // Small starts that excite one motion each: in anti-phase (the trolley's symmetry keeps it so) and in
+    // phase. The envelope of that part of the casters' motion, (psi_1 -/+ psi_2)/2, from [1, 4] s to [7, 10] s
+    // grows at the real part of its mode's eigenvalue in the monolithic linearisation (measured: within 3.3%).
+    let options = Options {
+        algorithm: Algorithm::Jacobi,
+        extrapolate: true,
+        solve_loops: true,
+    };
+    for (kind, sign, speeds) in [
+        (ModeKind::AntiPhase, -1.0, [1.60, 1.72]),
+        (ModeKind::InPhase, 1.0, [1.45, 1.56]),
+    ] {
+        for v in speeds {
+            let mut s = system(None, sign * 1e-3);
+            s.set_initial("trolley", "speed", v).unwrap();
+            s.set_initial("caster_1", "psi", 1e-3).unwrap();
+            let run = trajectory(&s, options, 1e-3, 10.0).unwrap();
+            let window = |a: f64, b: f64| {
+                run.iter()
+                    .filter(|(t, _)| (a..=b).contains(t))
+                    .map(|(_, x)| (0.5 * (x[0] + sign * x[1])).abs())
+                    .fold(0.0, f64::max)
+            };
+            let measured = (window(7.0, 10.0) / window(1.0, 4.0)).ln() / 6.0;
+            let predicted = TrolleyCasters::straight(v).leading(kind).unwrap().re;
+            eprintln!(
+                "{kind:?} at V = {v}: measured {measured:.5}/s, linearisation {predicted:.5}/s"
+            );
+            assert_eq!(measured > 0.0, predicted > 0.0, "{kind:?} at V = {v}");
+            assert!(
+                (measured - predicted).abs() < 0.1 * predicted.abs(),
+                "{kind:?} at V = {v}: {measured} vs {predicted}"
             );
         }
     }

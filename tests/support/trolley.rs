@@ -66,3 +66,29 @@ pub fn monolithic(turn: Option<Turn>, psi_2: f64, t_end: f64) -> [f64; 3] {
     let z = model.solve(z0, &[t_end], 1e-12).unwrap()[0];
     [z[caster(0)], z[caster(1)], z[THETA]]
 }
+
+/// [`COMPARED`] at every communication point to `t_end` in the own master at step `h`, the start included.
+pub fn trajectory(
+    system: &System,
+    options: Options,
+    h: f64,
+    t_end: f64,
+) -> Result<Vec<(f64, [f64; 3])>, Error> {
+    let mut master = Master::new(system, options)?;
+    let probes = COMPARED
+        .iter()
+        .map(|(s, v)| master.probe(s, v))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut out = Vec::new();
+    let mut record = |m: &Master| -> Result<(), Error> {
+        let mut v = [0.0; 3];
+        for (v, p) in v.iter_mut().zip(&probes) {
+            *v = m.value(*p)?;
+        }
+        out.push((m.time(), v));
+        Ok(())
+    };
+    record(&master)?;
+    master.run(t_end, h, &mut record)?;
+    Ok(out)
+}
