@@ -9,8 +9,9 @@
 //! contain their pins' accelerations) they close an algebraic loop.
 //!
 //! Within a communication step the loads are held, or follow their input derivatives, and (θ, θ', x_H, y_H)
-//! move by classical RK4 in substeps of at most [`SUBSTEP`]: its error, of order SUBSTEP⁴, is far below the
-//! coupling's own, which is of order h or h² in the communication step h (docs/coupling.md).
+//! move by classical RK4 in substeps of at most [`SUBSTEP`]: its error stays below the coupling's own, of order
+//! h or h² in the communication step h (the extrapolated schemes keep their second order down to 1.6e-8 rad at
+//! 1 ms against the monolithic model, docs/coupling.md).
 
 use fmi_runtime::{
     Causality, CoSimulation, Description, Experiment, FmuKind, Log, Model, ModelExchange,
