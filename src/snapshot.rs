@@ -291,15 +291,21 @@ impl Persist for Dynamics {
     }
 }
 
+/// Writes an optional value as [`Option`]'s [`Persist::save`] does, from a reference: what holds a value in one
+/// of several variants can save it without building an `Option` of a copy.
+pub fn save_optional<T: Persist>(value: Option<&T>, w: &mut Writer) {
+    match value {
+        None => w.put_u8(0),
+        Some(v) => {
+            w.put_u8(1);
+            v.save(w);
+        }
+    }
+}
+
 impl<T: Persist> Persist for Option<T> {
     fn save(&self, w: &mut Writer) {
-        match self {
-            None => w.put_u8(0),
-            Some(v) => {
-                w.put_u8(1);
-                v.save(w);
-            }
-        }
+        save_optional(self.as_ref(), w);
     }
     fn load(r: &mut Reader) -> Result<Self, SnapshotError> {
         Ok(if r.bool("an optional value's flag")? {

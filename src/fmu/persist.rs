@@ -6,7 +6,7 @@ use fmi_runtime::{FmuKind, ModelState};
 use super::adapter::{CasterWheel, Phase, Setup};
 use super::variables::*;
 use crate::params::Parameters;
-use crate::snapshot::{persist_fields, Persist, Reader, SnapshotError, Writer};
+use crate::snapshot::{persist_fields, save_optional, Persist, Reader, SnapshotError, Writer};
 
 impl CasterWheel {
     /// Whether the fields fit together as in an instance that was saved: start values that `fmi2SetReal`
@@ -71,8 +71,9 @@ persist_fields!(CasterWheel {
 /// As the two models' options, one of which at most is there.
 impl Persist for Phase {
     fn save(&self, w: &mut Writer) {
-        self.simulation().cloned().save(w);
-        self.exchange().cloned().save(w);
+        // The model of each interface as an optional value (none before initialization), without copying it.
+        save_optional(self.simulation(), w);
+        save_optional(self.exchange(), w);
     }
 
     fn load(r: &mut Reader) -> Result<Phase, SnapshotError> {
