@@ -59,10 +59,12 @@ struct Requirement {
 
 /// Whether Debian's rustc (and its cargo) is at least 1.89, the newest `rust-version` among Cargo.lock's crates
 /// (nalgebra 0.35, wide, safe_arch): an older one stops the cross builds with "rustc 1.85.0 is not supported".
+/// The verdict is awk's END, so that no program (no line to read) fails too: the exit status of a pipeline is
+/// its last command's.
 const DEBIAN_RUSTC_RECENT: &str =
-    "/usr/bin/rustc --version | awk '{ split($2, v, \".\"); exit !(v[1] > 1 || v[2] >= 89) }'";
+    "/usr/bin/rustc --version | awk '{ split($2, v, \".\"); ok = v[1] > 1 || v[2] >= 89 } END { exit !ok }'";
 const DEBIAN_CARGO_RECENT: &str =
-    "/usr/bin/cargo --version | awk '{ split($2, v, \".\"); exit !(v[1] > 1 || v[2] >= 89) }'";
+    "/usr/bin/cargo --version | awk '{ split($2, v, \".\"); ok = v[1] > 1 || v[2] >= 89 } END { exit !ok }'";
 
 /// Everything the project installs with apt, in one place.
 const REQUIREMENTS: [Requirement; 14] = [
