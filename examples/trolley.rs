@@ -9,8 +9,13 @@
 //! - trolley_limit_cycles.csv: the monolithic model at V = 1 m/s from psi_1 = 0.01 rad and from psi_1 = psi_2 =
 //!   0.01 rad, every 10 ms to 240 s, with which cycle each ends on, in which phase, and when (printed);
 //! - trolley_turn.csv: the same vehicle entering a turn of R = 10 m, with H's path;
+//! - trolley_orders.csv: each scheme's error against the monolithic model at 4, 2 and 1 ms, straight and turning,
+//!   as `tests/trolley_casters.rs` measures it;
+//! - trolley_modes.csv: where each mode of the straight line changes stability, V from 0.05 to 4 m/s;
+//! - trolley_loop.csv: the trolley's inertia about H below which the delayed loop diverges, by step and scheme
+//!   (the closed form, `caster_wheel::trolley::delayed_loop`);
 //!
-//! and prints the straight line's mode boundaries in V. `analysis/trolley_plots.py` draws the figures.
+//! printing each table too. `analysis/trolley_plots.py` draws the figures.
 
 #[path = "../tests/support/mod.rs"]
 mod support;
@@ -18,11 +23,12 @@ mod support;
 use std::fmt::Write as _;
 
 use caster_wheel::params::Parameters;
+use caster_wheel::trolley::delayed_loop::{DelayedLoop, Exchange};
 use caster_wheel::trolley::{
     caster, Body, ModeKind, TrolleyCasters, TrolleyState, Tug, Turn, THETA,
 };
 use fmi_master::Options;
-use support::trolley::{cosimulate, monolithic, system};
+use support::trolley::{cosimulate, monolithic, system, ORDER_STEPS, SCHEMES, TURN};
 
 const T_END: f64 = 3.0;
 
@@ -95,29 +101,99 @@ fn main() -> Result<(), String> {
         "a 10 s run in the own master (Jacobi, held, 1 ms): {:.0} ms",
         cost * 1e3
     );
+    modes(&out)?;
     if !reference_only {
         limit_cycles(&out)?;
         turn(&out)?;
+        delayed_loop(&out)?;
+        orders(&out)?;
     }
+    Ok(())
+}
+
+/// Where each mode of the straight line changes stability, V from 0.05 to 4 m/s.
+fn modes(out: &std::path::Path) -> Result<(), String> {
     println!("the straight line's modes change stability at (V from 0.05 to 4 m/s):");
+    let mut csv = String::from("mode,speed,frequency,unstable_above\n");
     for b in TrolleyCasters::straight(1.0).mode_boundaries(0.05, 4.0, 400) {
         let kind = match b.kind {
             ModeKind::Trolley => "the trolley",
             ModeKind::InPhase => "the casters in phase",
             ModeKind::AntiPhase => "the casters in anti-phase",
         };
+        let above = if b.unstable_above {
+            "unstable"
+        } else {
+            "stable"
+        };
         println!(
-            "  V = {:.5} m/s, {kind}, {:.4} rad/s: {} above",
-            b.speed,
-            b.frequency,
-            if b.unstable_above {
-                "unstable"
-            } else {
-                "stable"
-            }
+            "  V = {:.5} m/s, {kind}, {:.4} rad/s: {above} above",
+            b.speed, b.frequency
+        );
+        let _ = writeln!(
+            csv,
+            "{kind},{},{},{}",
+            b.speed, b.frequency, b.unstable_above
         );
     }
-    Ok(())
+    write(out, "trolley_modes.csv", &csv)
+}
+
+/// The delayed loop's limit in the trolley's inertia about H, by step and scheme, at V = 1 m/s.
+fn delayed_loop(out: &std::path::Path) -> Result<(), String> {
+    let model = TrolleyCasters::straight(1.0);
+    let lp = DelayedLoop::straight(&model);
+    println!(
+        "the delayed loop (I_H = {:.1} kg m2, the casters' {:.2} kg m2 through it, the axle's {:.0} N m s/rad): \
+         the trolley must be heavier about H than",
+        lp.inertia, lp.loop_inertia, lp.damping
+    );
+    let mut csv = String::from("scheme,h,limit_inertia,default_modulus\n");
+    for h in [1e-3, 5e-4, 2e-4, 1e-4, 1e-5] {
+        for (name, exchange) in [
+            ("Jacobi", Exchange::Jacobi),
+            (
+                "Gauss-Seidel, the trolley first",
+                Exchange::GaussSeidelTrolleyFirst,
+            ),
+        ] {
+            let limit = lp.limit(h, exchange);
+            let modulus = lp.modulus(h, exchange);
+            println!(
+                "  h = {h:e} s, {name}: {} (the default trolley's loop modulus {modulus:.4} per step)",
+                limit.map_or("any inertia".to_owned(), |l| format!("{l:.3} kg m2"))
+            );
+            let _ = writeln!(
+                csv,
+                "{name},{h:e},{},{modulus}",
+                limit.map_or("".to_owned(), |l| l.to_string())
+            );
+        }
+    }
+    write(out, "trolley_loop.csv", &csv)
+}
+
+/// Each scheme's errors and orders against the monolithic model, straight and turning.
+fn orders(out: &std::path::Path) -> Result<(), String> {
+    println!("the co-simulation's errors at 3 s (rad) and orders:");
+    let mut csv = String::from("scheme,path,h,error,order\n");
+    for (name, options) in SCHEMES {
+        for (path, turn) in [("straight", None), ("turn", Some(TURN))] {
+            let (errors, orders) = support::trolley::orders(options, turn);
+            let shown: Vec<String> = errors.iter().map(|e| format!("{e:.2e}")).collect();
+            println!(
+                "  {name}, {path}: {}, orders {orders:.2?}",
+                shown.join(", ")
+            );
+            for (k, (h, e)) in ORDER_STEPS.iter().zip(&errors).enumerate() {
+                let order = k
+                    .checked_sub(1)
+                    .map_or(String::new(), |j| orders[j].to_string());
+                let _ = writeln!(csv, "{name},{path},{h:e},{e:e},{order}");
+            }
+        }
+    }
+    write(out, "trolley_orders.csv", &csv)
 }
 
 /// Where the two starts end at V = 1 m/s, and when: the in-phase or the anti-phase part of the casters' motion

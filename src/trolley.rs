@@ -23,6 +23,8 @@ use crate::integrator::{bisect, solve_piecewise, StepError, Tolerances};
 use crate::params::Parameters;
 use crate::tyre::Region;
 
+pub mod delayed_loop;
+
 /// The state (θ, θ', ψ_1, Ω_1, q_L1, ψ_2, Ω_2, q_L2).
 pub type TrolleyState = SVector<f64, 8>;
 

@@ -4,81 +4,21 @@
 
 mod support;
 
-use caster_wheel::trolley::{ModeKind, TrolleyCasters, Turn};
-use fmi_master::{Algorithm, Options};
-use support::trolley::{cosimulate, monolithic, system, trajectory};
-
-const T_END: f64 = 3.0;
-
-/// The errors against the monolithic model at h = 4, 2 and 1 ms (the largest of the three angles, rad), and
-/// the orders between them.
-fn orders(options: Options, turn: Option<Turn>) -> (Vec<f64>, Vec<f64>) {
-    // From psi_1 = 0.01 rad and psi_2 = 0: both the in-phase and the anti-phase motions are excited.
-    let system = system(turn, 0.0);
-    let reference = monolithic(turn, 0.0, T_END);
-    let errors: Vec<f64> = [4e-3, 2e-3, 1e-3]
-        .iter()
-        .map(|&h| {
-            let got = cosimulate(&system, options, h, T_END).unwrap();
-            (0..3)
-                .map(|k| (got[k] - reference[k]).abs())
-                .fold(0.0, f64::max)
-        })
-        .collect();
-    let orders = errors.windows(2).map(|e| (e[0] / e[1]).log2()).collect();
-    (errors, orders)
-}
+use caster_wheel::params::Parameters;
+use caster_wheel::trolley::delayed_loop::{DelayedLoop, Exchange};
+use caster_wheel::trolley::{Body, ModeKind, TrolleyCasters, Tug};
+use fmi_master::{Algorithm, Master, Options};
+use support::trolley::{orders, system, trajectory, SCHEMES, TURN};
 
 #[test]
 fn the_trolley_system_converges_to_the_monolithic_model_at_each_scheme_s_order() {
-    let turn = Some(Turn {
-        radius: 10.0,
-        start: 0.5,
-        ramp: 1.0,
-    });
-    for (name, options, order, bound) in [
-        (
-            "Jacobi, held, loop delayed",
-            Options {
-                algorithm: Algorithm::Jacobi,
-                extrapolate: false,
-                solve_loops: false,
-            },
-            1.0,
-            1e-4,
-        ),
-        (
-            "Jacobi, extrapolated, loop solved",
-            Options {
-                algorithm: Algorithm::Jacobi,
-                extrapolate: true,
-                solve_loops: true,
-            },
-            2.0,
-            1e-6,
-        ),
-        (
-            "Gauss-Seidel (the trolley first), held, loop delayed",
-            Options {
-                algorithm: Algorithm::GaussSeidel,
-                extrapolate: false,
-                solve_loops: false,
-            },
-            1.0,
-            1e-4,
-        ),
-        (
-            "Gauss-Seidel (the trolley first), extrapolated, loop solved",
-            Options {
-                algorithm: Algorithm::GaussSeidel,
-                extrapolate: true,
-                solve_loops: true,
-            },
-            2.0,
-            1e-6,
-        ),
-    ] {
-        for path in [None, turn] {
+    // Measured at 1 ms: held 1.1e-5 (straight) and 6.0e-5 rad (turning), extrapolated 4.5e-8 and 1.6e-8.
+    for ((name, options), (order, bound)) in
+        SCHEMES
+            .into_iter()
+            .zip([(1.0, 1e-4), (2.0, 1e-6), (1.0, 1e-4), (2.0, 1e-6)])
+    {
+        for path in [None, Some(TURN)] {
             let (errors, orders) = orders(options, path);
             let which = if path.is_some() {
                 "turning"
@@ -86,7 +26,6 @@ fn the_trolley_system_converges_to_the_monolithic_model_at_each_scheme_s_order()
                 "straight"
             };
             eprintln!("{name}, {which}: errors {errors:?}, orders {orders:.3?}");
-            // Measured at 1 ms: held 1.1e-5 (straight) and 6.0e-5 rad (turning), extrapolated 4.5e-8 and 1.6e-8.
             assert!(errors[2] < bound, "{name}: {errors:?}");
             // The order between 2 and 1 ms (between 4 and 2 ms the turn is not yet asymptotic: 1.38).
             assert!(
@@ -101,15 +40,15 @@ fn the_trolley_system_converges_to_the_monolithic_model_at_each_scheme_s_order()
 fn either_side_of_each_caster_mode_s_boundary_the_co_simulation_grows_and_decays_at_its_rate() {
     // Small starts that excite one motion each: in anti-phase (the trolley's symmetry keeps it so) and in
     // phase. The envelope of that part of the casters' motion, (psi_1 -/+ psi_2)/2, from [1, 4] s to [7, 10] s
-    // grows at the real part of its mode's eigenvalue in the monolithic linearisation (measured: within 3.3%).
+    // grows at the real part of its mode's eigenvalue in the monolithic linearisation (measured: within 4.8%).
     let options = Options {
         algorithm: Algorithm::Jacobi,
         extrapolate: true,
         solve_loops: true,
     };
     for (kind, sign, speeds) in [
-        (ModeKind::AntiPhase, -1.0, [1.60, 1.72]),
-        (ModeKind::InPhase, 1.0, [1.45, 1.56]),
+        (ModeKind::AntiPhase, -1.0, [0.155, 0.175, 1.60, 1.72]),
+        (ModeKind::InPhase, 1.0, [0.165, 0.185, 1.45, 1.56]),
     ] {
         for v in speeds {
             let mut s = system(None, sign * 1e-3);
@@ -131,6 +70,90 @@ fn either_side_of_each_caster_mode_s_boundary_the_co_simulation_grows_and_decays
             assert!(
                 (measured - predicted).abs() < 0.1 * predicted.abs(),
                 "{kind:?} at V = {v}: {measured} vs {predicted}"
+            );
+        }
+    }
+}
+
+/// A light trolley (10 kg at b = 1 m, so I_H = 10 + I_b kg m²) on the bundled system, both casters straight and
+/// the trolley yawing at 1e-5 rad/s: run delayed (held) with `exchange` at step `h` for `steps`, the trolley's
+/// a_y_1 at every communication point, the start included.
+fn kicked_light_trolley(inertia: f64, exchange: Exchange, h: f64, steps: usize) -> Vec<f64> {
+    let mut s = system(None, 0.0);
+    for (simulator, variable, value) in [
+        ("caster_1", "psi", 0.0),
+        ("trolley", "m_b", 10.0),
+        ("trolley", "b", 1.0),
+        ("trolley", "I_b", inertia - 10.0),
+        ("trolley", "theta_dot", 1e-5),
+    ] {
+        s.set_initial(simulator, variable, value).unwrap();
+    }
+    let algorithm = match exchange {
+        Exchange::Jacobi => Algorithm::Jacobi,
+        Exchange::GaussSeidelTrolleyFirst => Algorithm::GaussSeidel,
+    };
+    let options = Options {
+        algorithm,
+        extrapolate: false,
+        solve_loops: false,
+    };
+    let mut master = Master::new(&s, options).unwrap();
+    master
+        .set_order(&["trolley", "caster_1", "caster_2"])
+        .unwrap();
+    let a_y = master.probe("trolley", "a_y_1").unwrap();
+    let mut out = vec![master.value(a_y).unwrap()];
+    master
+        .run(steps as f64 * h, h, |m| {
+            out.push(m.value(a_y)?);
+            Ok(())
+        })
+        .unwrap();
+    out
+}
+
+#[test]
+fn the_delayed_loop_diverges_below_the_closed_form_s_inertia_at_its_eigenvalue_s_rate() {
+    // The loop's motion is what changes from one communication point to the next (the physical motion hardly
+    // moves in a step): the envelope of the pins' acceleration's first difference, from steps [50, 150] to
+    // [250, 350], against the modulus of the loop's eigenvalues in the closed form (DelayedLoop). Jacobi at
+    // 0.2 ms, Gauss-Seidel at the default 1 ms (Jacobi needs no solve there at any inertia).
+    for (exchange, h) in [
+        (Exchange::Jacobi, 2e-4),
+        (Exchange::GaussSeidelTrolleyFirst, 1e-3),
+    ] {
+        let light = |inertia: f64| {
+            let body = Body {
+                m_b: 10.0,
+                i_b: inertia - 10.0,
+                ..Body::default()
+            };
+            DelayedLoop::straight(&TrolleyCasters::new(
+                Parameters::default(),
+                body,
+                Tug::straight(1.0),
+            ))
+        };
+        let limit = light(100.0).limit(h, exchange).unwrap();
+        for factor in [0.95, 1.05] {
+            let inertia = factor * limit;
+            let predicted = light(inertia).modulus(h, exchange);
+            let a = kicked_light_trolley(inertia, exchange, h, 351);
+            let envelope = |from: usize, to: usize| {
+                (from..to)
+                    .map(|k| (a[k + 1] - a[k]).abs())
+                    .fold(0.0, f64::max)
+            };
+            let measured = (envelope(250, 350) / envelope(50, 150)).powf(1.0 / 200.0);
+            eprintln!(
+                "{exchange:?} at h = {h}, I_H = {inertia:.3} kg m2 ({factor} x the limit {limit:.3}): \
+                 {measured:.5} per step, closed form {predicted:.5}"
+            );
+            assert_eq!(measured > 1.0, factor < 1.0, "{exchange:?} at {inertia}");
+            assert!(
+                (measured - predicted).abs() < 1e-3,
+                "{exchange:?} at {inertia}: {measured} vs {predicted}"
             );
         }
     }

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use caster_wheel::params::Parameters;
 use caster_wheel::trolley::{caster, Body, TrolleyCasters, TrolleyState, Tug, Turn, THETA};
-use fmi_master::{Error, Master, Options, System};
+use fmi_master::{Algorithm, Error, Master, Options, System};
 
 /// What is compared: psi of caster 1 and of caster 2, and theta of the trolley, rad.
 pub const COMPARED: [(&str, &str); 3] = [
@@ -15,6 +15,74 @@ pub const COMPARED: [(&str, &str); 3] = [
     ("caster_2", "psi"),
     ("trolley", "theta"),
 ];
+
+/// The schemes whose orders are measured, by name.
+pub const SCHEMES: [(&str, Options); 4] = [
+    (
+        "Jacobi, held, loop delayed",
+        Options {
+            algorithm: Algorithm::Jacobi,
+            extrapolate: false,
+            solve_loops: false,
+        },
+    ),
+    (
+        "Jacobi, extrapolated, loop solved",
+        Options {
+            algorithm: Algorithm::Jacobi,
+            extrapolate: true,
+            solve_loops: true,
+        },
+    ),
+    (
+        "Gauss-Seidel (the trolley first), held, loop delayed",
+        Options {
+            algorithm: Algorithm::GaussSeidel,
+            extrapolate: false,
+            solve_loops: false,
+        },
+    ),
+    (
+        "Gauss-Seidel (the trolley first), extrapolated, loop solved",
+        Options {
+            algorithm: Algorithm::GaussSeidel,
+            extrapolate: true,
+            solve_loops: true,
+        },
+    ),
+];
+
+/// The turn the orders are measured in: R = 10 m, from 0.5 s over 1 s.
+pub const TURN: Turn = Turn {
+    radius: 10.0,
+    start: 0.5,
+    ramp: 1.0,
+};
+
+/// When the orders are measured, s.
+pub const ORDERS_AT: f64 = 3.0;
+
+/// The steps the orders are measured at, s.
+pub const ORDER_STEPS: [f64; 3] = [4e-3, 2e-3, 1e-3];
+
+/// The errors against the monolithic model at [`ORDER_STEPS`] (the largest of [`COMPARED`] at [`ORDERS_AT`],
+/// rad), and the orders between them, from psi_1 = 0.01 rad and psi_2 = 0 (both the in-phase and the anti-phase
+/// motions excited).
+pub fn orders(options: Options, turn: Option<Turn>) -> (Vec<f64>, Vec<f64>) {
+    let system = system(turn, 0.0);
+    let reference = monolithic(turn, 0.0, ORDERS_AT);
+    let errors: Vec<f64> = ORDER_STEPS
+        .iter()
+        .map(|&h| {
+            let got = cosimulate(&system, options, h, ORDERS_AT).unwrap();
+            (0..3)
+                .map(|k| (got[k] - reference[k]).abs())
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    let orders = errors.windows(2).map(|e| (e[0] / e[1]).log2()).collect();
+    (errors, orders)
+}
 
 /// `target/systems/trolley_casters/OspSystemStructure.xml`.
 pub fn system_path() -> PathBuf {
