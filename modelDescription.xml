@@ -5,6 +5,8 @@
   guid="{8c3f7a52-1d4e-4b6a-9f20-6e5b3c2a1d07}"
   description="Towed caster wheel with a semi-stationary (stretched-string) tyre whose force and aligning torque have higher-order discontinuities, after the Nonlinear Dynamics paper Nonlinear analysis of a shimmying wheel with contact-force characteristics featuring higher-order discontinuities"
   author="CasterWheel FMU developers"
+  copyright="Copyright (c) 2026 The CasterWheel FMU developers"
+  license="MIT OR Apache-2.0, at your option: documentation/licenses/LICENSE-MIT and LICENSE-APACHE"
   version="0.1.0"
   generationTool="caster-wheel build.rs"
   variableNamingConvention="flat"
@@ -60,8 +62,8 @@
     <Category name="logStatusDiscard" description="Steps that return fmi2Discard (the model left its domain)"/>
     <Category name="logStatusError" description="Calls that return fmi2Error: illegal call sequence, bad value, unknown variable"/>
     <Category name="logStatusFatal" description="Calls that return fmi2Fatal"/>
-    <Category name="logStatistics" description="Integrator work at fmi2Terminate: right-hand-side evaluations, steps, events"/>
-    <Category name="logAll" description="Every call and its arguments"/>
+    <Category name="logStatistics" description="What fmi2Instantiate made of its arguments; the integrator's work at fmi2Terminate: right-hand-side evaluations, steps, events"/>
+    <Category name="logAll" description="Every call and its arguments (on only when named: debug logging without names leaves it off)"/>
   </LogCategories>
 
   <DefaultExperiment startTime="0.0" stopTime="40.0" stepSize="1e-3" tolerance="1e-9"/>
@@ -254,37 +256,37 @@
     </ScalarVariable>
     <!-- index 38 -->
     <ScalarVariable name="psi_max" valueReference="37" causality="output" variability="discrete" initial="calculated"
-      description="Shimmy monitor: the latest maximum of psi (where Omega turns negative), located on the integrator's dense output; NaN before the first">
+      description="Shimmy monitor: the latest maximum of psi (where Omega turns negative), located on the integrator's dense output; 0 before the first (t_psi_max then shows the start time)">
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <!-- index 39 -->
     <ScalarVariable name="t_psi_max" valueReference="38" causality="output" variability="discrete" initial="calculated"
-      description="Shimmy monitor: the time of psi_max; NaN before the first maximum">
+      description="Shimmy monitor: the time of psi_max; the start time before the first maximum (an extremum lies after it)">
       <Real unit="s"/>
     </ScalarVariable>
     <!-- index 40 -->
     <ScalarVariable name="psi_min" valueReference="39" causality="output" variability="discrete" initial="calculated"
-      description="Shimmy monitor: the latest minimum of psi (where Omega turns positive); NaN before the first">
+      description="Shimmy monitor: the latest minimum of psi (where Omega turns positive); 0 before the first (t_psi_min then shows the start time)">
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <!-- index 41 -->
     <ScalarVariable name="t_psi_min" valueReference="40" causality="output" variability="discrete" initial="calculated"
-      description="Shimmy monitor: the time of psi_min; NaN before the first minimum">
+      description="Shimmy monitor: the time of psi_min; the start time before the first minimum (an extremum lies after it)">
       <Real unit="s"/>
     </ScalarVariable>
     <!-- index 42 -->
     <ScalarVariable name="shimmy_amplitude" valueReference="41" causality="output" variability="discrete" initial="calculated"
-      description="Shimmy monitor: max |psi| over the last complete period, between the last two upward crossings of qL = 0; NaN before the first period completes">
+      description="Shimmy monitor: max |psi| over the last complete period, between the last two upward crossings of qL = 0; 0 before the first period completes (shimmy_periods = 0)">
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <!-- index 43 -->
     <ScalarVariable name="shimmy_period" valueReference="42" causality="output" variability="discrete" initial="calculated"
-      description="Shimmy monitor: the time between the last two upward crossings of qL = 0; NaN before the first period completes">
+      description="Shimmy monitor: the time between the last two upward crossings of qL = 0; 0 before the first period completes (shimmy_periods = 0)">
       <Real unit="s"/>
     </ScalarVariable>
     <!-- index 44 -->
     <ScalarVariable name="shimmy_growth" valueReference="43" causality="output" variability="discrete" initial="calculated"
-      description="Shimmy monitor: shimmy_amplitude over the period before's, minus 1; NaN before the second period completes">
+      description="Shimmy monitor: shimmy_amplitude over the period before's, minus 1; 0 before the second period completes (shimmy_periods &lt; 2)">
       <Real unit="1"/>
     </ScalarVariable>
     <!-- index 45 -->

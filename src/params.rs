@@ -40,24 +40,65 @@ pub struct Parameters {
     pub l_c: f64,
 }
 
-/// Why a parameter set was refused: names the parameter and the value.
+/// Why a parameter set was refused: names every parameter the broken rule involves, with its value.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParameterError {
-    /// The name of the offending parameter.
-    pub name: &'static str,
-    /// Its value.
-    pub value: f64,
-    /// The rule it breaks.
+    /// The parameters involved and their values: one for a rule on a single value, all of them for a rule on
+    /// several (the first is the one a message names first).
+    pub involved: Vec<(&'static str, f64)>,
+    /// The rule broken.
     pub rule: &'static str,
+}
+
+impl ParameterError {
+    fn single(name: &'static str, value: f64, rule: &'static str) -> ParameterError {
+        ParameterError {
+            involved: vec![(name, value)],
+            rule,
+        }
+    }
+
+    /// The name of the (first) offending parameter.
+    pub fn name(&self) -> &'static str {
+        self.involved[0].0
+    }
+
+    /// Its value.
+    pub fn value(&self) -> f64 {
+        self.involved[0].1
+    }
+
+    /// The parameters involved, as `name = value` joined by commas.
+    pub fn values(&self) -> String {
+        self.involved
+            .iter()
+            .map(|&(name, value)| format!("{name} = {}", readable(value)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+/// A value as a message shows it: plain where that is short, else in exponent form (1e200, not 201 digits).
+pub fn readable(value: f64) -> String {
+    let magnitude = value.abs();
+    if value == 0.0 || !value.is_finite() || (1e-4..1e7).contains(&magnitude) {
+        format!("{value}")
+    } else {
+        format!("{value:e}")
+    }
 }
 
 impl fmt::Display for ParameterError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "parameter {} = {} is invalid: {}",
-            self.name, self.value, self.rule
-        )
+        match self.involved.len() {
+            1 => write!(f, "parameter {} is invalid: {}", self.values(), self.rule),
+            _ => write!(
+                f,
+                "parameters {} are invalid together: {}",
+                self.values(),
+                self.rule
+            ),
+        }
     }
 }
 
@@ -160,9 +201,16 @@ impl Parameters {
             .map(|((name, value), rule)| (name, value, rule))
     }
 
-    /// Checks every parameter: finite; m, J_C, a, σ, f1, f2, f3, m1 > 0; d_t, k_t, m2, m3, m4 ≥ 0; the
-    /// inertia about the king pin J_C + m l_C² of eq. (1) positive; q_crit at least [`MIN_Q_CRIT`].
+    /// Checks every parameter: each value on its own ([`Parameters::check_each`]), then the rules that
+    /// involve several: the inertia about the king pin J_C + m l_C² of eq. (1) finite and positive, and q_crit =
+    /// f2/(3 f3) at least [`MIN_Q_CRIT`].
     pub fn validate(&self) -> Result<(), ParameterError> {
+        self.check_each()?;
+        self.check_combined()
+    }
+
+    /// The rules on single values: finite; m, J_C, a, σ, f1, f2, f3, m1 > 0; d_t, k_t, m2, m3, m4 ≥ 0.
+    pub fn check_each(&self) -> Result<(), ParameterError> {
         for (name, value, rule) in self.table() {
             let broken = if !value.is_finite() {
                 Some("it must be finite")
@@ -174,21 +222,26 @@ impl Parameters {
                 }
             };
             if let Some(rule) = broken {
-                return Err(ParameterError { name, value, rule });
+                return Err(ParameterError::single(name, value, rule));
             }
         }
+        Ok(())
+    }
+
+    /// The rules on several values together, for a set whose values each pass [`Parameters::check_each`]: they
+    /// are checked on the whole set (FMI: at the end of Initialization Mode), since the order in which an
+    /// importer sets the values must not matter.
+    pub fn check_combined(&self) -> Result<(), ParameterError> {
         let inertia = self.inertia();
         if !(inertia.is_finite() && inertia > 0.0) {
             return Err(ParameterError {
-                name: "l_C",
-                value: self.l_c,
-                rule: "J_C + m l_C^2 must be finite and > 0",
+                involved: vec![("l_C", self.l_c), ("m", self.m), ("J_C", self.j_c)],
+                rule: "the inertia about the king pin J_C + m l_C^2 must be finite and > 0",
             });
         }
         if self.q_crit().is_nan() || self.q_crit() < MIN_Q_CRIT {
             return Err(ParameterError {
-                name: "f2",
-                value: self.f2,
+                involved: vec![("f2", self.f2), ("f3", self.f3)],
                 rule: "q_crit = f2/(3 f3) must be at least 1e-9 m (the switching surfaces must lie apart)",
             });
         }
@@ -228,12 +281,13 @@ impl Parameters {
         p
     }
 
-    /// Checks one value against the rules with every other parameter at its default (used when it is set, to
-    /// name the culprit early): `set` changes the one parameter.
+    /// Checks one value against the rules on single values (used when it is set, to name the culprit at once;
+    /// the rules on several values wait for the whole set, [`Parameters::check_combined`]): `set` changes the one
+    /// parameter of the defaults.
     pub fn check_one(set: impl FnOnce(&mut Parameters)) -> Result<(), ParameterError> {
         let mut p = Parameters::default();
         set(&mut p);
-        p.validate()
+        p.check_each()
     }
 }
 
@@ -297,18 +351,30 @@ mod tests {
             ("l", l, f64::NEG_INFINITY),
         ] {
             let err = Parameters::check_one(|p| set(p, bad)).unwrap_err();
-            assert_eq!(err.name, var);
-            assert!(err.value.to_bits() == bad.to_bits());
+            assert_eq!(err.name(), var);
+            assert!(err.value().to_bits() == bad.to_bits());
             assert!(err.to_string().contains(var));
         }
         // Zero is legal where the rule is >= 0, and any finite caster length is.
         Parameters::check_one(|p| p.k_t = 0.0).unwrap();
         Parameters::check_one(|p| p.m2 = 0.0).unwrap();
         Parameters::check_one(|p| p.l = -0.2).unwrap();
-        // J_C + m l_C^2 overflows for a huge l_C.
+        // J_C + m l_C^2 overflows for a huge l_C: a rule on three values, which the whole set is checked for.
+        Parameters::check_one(|p| p.l_c = 1e200).unwrap();
+        let e = Parameters {
+            l_c: 1e200,
+            ..Parameters::default()
+        }
+        .validate()
+        .unwrap_err();
         assert_eq!(
-            Parameters::check_one(|p| p.l_c = 1e200).unwrap_err().name,
-            "l_C"
+            e.involved.iter().map(|(n, _)| *n).collect::<Vec<_>>(),
+            ["l_C", "m", "J_C"]
+        );
+        assert!(
+            e.to_string()
+                .contains("l_C = 1e200, m = 5.236, J_C = 0.164"),
+            "{e}"
         );
     }
 
@@ -317,10 +383,58 @@ mod tests {
         let mut p = Parameters::default();
         p.f2 = 3.0 * p.f3 * 1e-10;
         let e = p.validate().unwrap_err();
-        assert_eq!(e.name, "f2");
+        assert_eq!(e.name(), "f2");
         assert!(e.rule.contains("q_crit"), "{e}");
+        assert!(
+            e.to_string().contains("f2 = ") && e.to_string().contains("f3 = "),
+            "{e}"
+        );
         p.f2 = 3.0 * p.f3 * 2e-9;
         assert_eq!(p.validate(), Ok(()));
-        assert!(Parameters::check_one(|p| p.f3 = 1e30).is_err());
+    }
+
+    /// Rules on several values hold for the set, not for one value against the defaults of the others: a pair
+    /// valid only together passes the single-value checks in either order of setting, and so does a pair invalid
+    /// only together, which the whole set then refuses.
+    #[test]
+    fn rules_on_several_values_judge_the_set_in_either_order() {
+        type Set = fn(&mut Parameters);
+        let check = |first: Set, second: Set| {
+            // What an importer's two calls see (each against the defaults), then the set they make.
+            let single = Parameters::check_one(first).and(Parameters::check_one(second));
+            let mut p = Parameters::default();
+            first(&mut p);
+            second(&mut p);
+            (single, p.validate())
+        };
+        // f2 = f3 = 1e-6: q_crit = 0.33 m, legal, though either alone against the defaults is not.
+        let (f2_small, f3_small): (Set, Set) = (|p| p.f2 = 1e-6, |p| p.f3 = 1e-6);
+        for (a, b) in [(f2_small, f3_small), (f3_small, f2_small)] {
+            assert_eq!(check(a, b), (Ok(()), Ok(())));
+        }
+        // f2 = 1e-6 with f3 = 1e6: each value legal alone, q_crit = 3.3e-13 m together.
+        let f3_large: Set = |p| p.f3 = 1e6;
+        for (a, b) in [(f2_small, f3_large), (f3_large, f2_small)] {
+            let (single, whole) = check(a, b);
+            assert_eq!(single, Ok(()));
+            let e = whole.unwrap_err();
+            assert_eq!(e.involved, [("f2", 1e-6), ("f3", 1e6)]);
+        }
+        // A huge f3 alone is legal: with the default f2 it makes q_crit too small, which only the set shows.
+        assert!(Parameters::check_one(|p| p.f3 = 1e30).is_ok());
+        assert!(Parameters {
+            f3: 1e30,
+            ..Parameters::default()
+        }
+        .validate()
+        .is_err());
+        // l_C = 1e154 overflows J_C + m l_C^2 with m = 5.236 but not with m = 1e-300.
+        let (l_huge, m_tiny): (Set, Set) = (|p| p.l_c = 1e154, |p| p.m = 1e-300);
+        for (a, b) in [(l_huge, m_tiny), (m_tiny, l_huge)] {
+            assert_eq!(check(a, b), (Ok(()), Ok(())));
+        }
+        let mut p = Parameters::default();
+        l_huge(&mut p);
+        assert_eq!(p.validate().unwrap_err().name(), "l_C");
     }
 }

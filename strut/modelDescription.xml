@@ -5,6 +5,8 @@
   guid="{3b1f6e0a-9c2d-4e7b-8a55-1d2c3e4f5a60}"
   description="Laterally flexible mount of a king pin: m_s y'' + c_s y' + k_s y = F_y, exact within each communication step (the force held, or ramping with its input derivative)"
   author="CasterWheel FMU developers"
+  copyright="Copyright (c) 2026 The CasterWheel FMU developers"
+  license="MIT OR Apache-2.0, at your option: documentation/licenses/LICENSE-MIT and LICENSE-APACHE"
   version="0.1.0"
   generationTool="strut build.rs"
   variableNamingConvention="flat">
@@ -37,8 +39,8 @@
     <Category name="logStatusDiscard" description="Steps that return fmi2Discard"/>
     <Category name="logStatusError" description="Calls that return fmi2Error: illegal call sequence, bad value, unknown variable"/>
     <Category name="logStatusFatal" description="Calls that return fmi2Fatal"/>
-    <Category name="logStatistics" description="Work at fmi2Terminate"/>
-    <Category name="logAll" description="Every call and its arguments"/>
+    <Category name="logStatistics" description="What fmi2Instantiate made of its arguments; the work at fmi2Terminate"/>
+    <Category name="logAll" description="Every call and its arguments (on only when named: debug logging without names leaves it off)"/>
   </LogCategories>
 
   <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="1e-3" tolerance="1e-9"/>

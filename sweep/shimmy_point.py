@@ -40,10 +40,12 @@ class Verdict:
     def read(self, t, values, periods):
         psi, psi_max, t_max, psi_min, t_min, amplitude, period, growth = values
         if periods > self.periods:
-            self.calm = self.calm + 1 if abs(growth) < SETTLED else 0
+            # The growth is defined from the second complete period on (0 before).
+            self.calm = self.calm + 1 if periods >= 2 and abs(growth) < SETTLED else 0
             self.periods = periods
         if t < T_MIN:
             return None
+        # An extremum not located yet shows 0 at the start time, which adds nothing to the largest.
         recent = [abs(psi)] + [abs(p) for p, tp in ((psi_max, t_max), (psi_min, t_min)) if t - tp <= 2.0]
         if max(recent) < DECAYED:
             self.verdict = (0.0, math.nan, True)
@@ -54,7 +56,10 @@ class Verdict:
     def unsettled(self, values):
         """What a run that did not settle shows: the last complete period's amplitude and period, if any."""
         amplitude, period = values[5], values[6]
-        return (amplitude if amplitude == amplitude else abs(values[0]), period, False)
+        if self.periods == 0:
+            # No complete period (the monitors show 0): the angle now, and no period.
+            return (abs(values[0]), math.nan, False)
+        return (amplitude, period, False)
 
 
 _INSTANCES = {}

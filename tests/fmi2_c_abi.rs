@@ -50,7 +50,6 @@ fn each_bad_parameter_value_is_refused_with_the_call_the_variable_and_the_value(
     cases.extend(positive.iter().flat_map(|v| [(*v, 0.0), (*v, -1.0)]));
     cases.extend(non_negative.iter().map(|v| (*v, -1e-3)));
     cases.extend([
-        (RealVar::l_C, 1e200),
         // Inputs may have any sign (a carrier heads any way) but must be finite.
         (RealVar::V, f64::NAN),
         (RealVar::V_y, f64::INFINITY),
@@ -89,6 +88,59 @@ fn each_bad_parameter_value_is_refused_with_the_call_the_variable_and_the_value(
     }
 }
 
+/// Rules on several parameters judge the set the importer made, at fmi2ExitInitializationMode, whatever order
+/// the values came in: f2 = f3 = 1e-6 (q_crit = 0.33 m) is accepted, each value of it alone against the defaults
+/// would not be; f2 = 1e-6 with f3 = 1e6 (q_crit = 3.3e-13 m) and l_C = 1e200 (J_C + m l_C² overflows) are refused
+/// there, naming every parameter involved, with the instance left in Initialization Mode to be corrected.
+#[test]
+fn rules_on_several_parameters_are_checked_on_the_whole_set_in_either_order() {
+    let (f2, f3, l_c) = (RealVar::f2.vr(), RealVar::f3.vr(), RealVar::l_C.vr());
+    /// The values set, in order, and the refusal ExitInitializationMode logs (none: accepted).
+    type Case<'a> = (&'a [(u32, f64)], Option<&'a str>);
+    let cases: [Case; 5] = [
+        (&[(f2, 1e-6), (f3, 1e-6)], None),
+        (&[(f3, 1e-6), (f2, 1e-6)], None),
+        (
+            &[(f2, 1e-6), (f3, 1e6)],
+            Some("parameters f2 = 1e-6, f3 = 1000000 are invalid together"),
+        ),
+        (
+            &[(f3, 1e6), (f2, 1e-6)],
+            Some("parameters f2 = 1e-6, f3 = 1000000 are invalid together"),
+        ),
+        (
+            &[(l_c, 1e200)],
+            Some("parameters l_C = 1e200, m = 5.236, J_C = 0.164 are invalid together"),
+        ),
+    ];
+    for (values, refusal) in cases {
+        let inst = Inst::new(false);
+        assert_eq!(inst.setup(None), OK);
+        assert_eq!(inst.enter_init(), OK);
+        for &(vr, value) in values {
+            assert_eq!(inst.set_real(&[vr], &[value]), OK, "{values:?}");
+        }
+        match refusal {
+            None => {
+                assert_eq!(inst.exit_init(), OK, "{values:?}: {:?}", inst.log());
+                assert_eq!(inst.do_step(0.0, 1.0), OK);
+            }
+            Some(want) => {
+                assert_eq!(inst.exit_init(), ERROR, "{values:?}");
+                let log = inst.log();
+                assert!(
+                    log.iter().any(|m| m.contains(want)),
+                    "{want:?} not in {log:?}"
+                );
+                // Still in Initialization Mode: the value corrected, the set is accepted.
+                assert_eq!(inst.set_real(&[f3], &[1e-6]), OK);
+                assert_eq!(inst.set_real(&[l_c], &[0.069]), OK);
+                assert_eq!(inst.exit_init(), OK, "{:?}", inst.log());
+            }
+        }
+    }
+}
+
 #[test]
 fn bad_arguments_to_set_get_and_do_step_are_refused_and_logged() {
     let inst = Inst::new(false);
@@ -104,7 +156,7 @@ fn bad_arguments_to_set_get_and_do_step_are_refused_and_logged() {
     };
     expect(
         inst.set_real(&[999], &[1.0]),
-        "fmi2SetReal: value reference 999 is not a Real variable",
+        "fmi2SetReal: value reference 999 names no Real variable",
     );
     expect(
         inst.get_real(&[IntegerVar::regime.vr()]).0,

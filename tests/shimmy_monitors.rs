@@ -6,7 +6,7 @@
 mod support;
 
 use caster_wheel::analysis::periodic::limit_cycle;
-use caster_wheel::dynamics::State;
+use caster_wheel::dynamics::{Carrier, State};
 use caster_wheel::params::Parameters;
 use caster_wheel::shimmy::Shimmy;
 use caster_wheel::simulation::Simulation;
@@ -83,72 +83,118 @@ fn cubic_root(t: &[f64], y: &[f64]) -> f64 {
     0.5 * (a + b)
 }
 
-#[test]
-fn each_extremum_is_where_a_quartic_through_1_ms_samples_puts_it() {
-    for v in [0.5, 1.0, 1.5] {
-        let mut sim = run(v);
-        let h = 1e-3;
-        let (mut times, mut psi, mut ql) = (vec![0.0], vec![0.01], vec![0.0]);
-        let mut shown: Vec<Shimmy> = vec![*sim.shimmy()];
-        for k in 1..=20_000 {
-            sim.advance_to(k as f64 * h, |_| false).unwrap();
-            times.push(k as f64 * h);
-            psi.push(sim.state()[0]);
-            ql.push(sim.state()[2]);
-            shown.push(*sim.shimmy());
+/// Runs 20 s at 1 ms communication steps on the carrier `carrier` and holds every monitor the run shows to the
+/// same quantities computed from the samples alone: each extremum from a quartic through five samples, each
+/// period from the upward crossings of qL = 0 by a cubic through four, and for every complete period its max|psi|
+/// from the fitted extrema and its change from the period before. Returns the fitted extrema.
+fn holds_to_the_samples(label: &str, carrier: Carrier) -> Vec<(f64, f64)> {
+    let mut sim = run(carrier.v);
+    sim.set_carrier(carrier, Carrier::default());
+    let h = 1e-3;
+    let (mut times, mut psi, mut ql) = (vec![0.0], vec![0.01], vec![0.0]);
+    let mut shown: Vec<Shimmy> = vec![*sim.shimmy()];
+    for k in 1..=20_000 {
+        sim.advance_to(k as f64 * h, |_| false).unwrap();
+        times.push(k as f64 * h);
+        psi.push(sim.state()[0]);
+        ql.push(sim.state()[2]);
+        shown.push(*sim.shimmy());
+    }
+    let mut extrema = Vec::new();
+    for i in 2..psi.len() - 3 {
+        let (a, b, c) = (psi[i - 1], psi[i], psi[i + 1]);
+        if !((b > a && b >= c) || (b < a && b <= c)) {
+            continue;
         }
-        let mut compared = 0;
-        let mut extrema = Vec::new();
-        for i in 2..psi.len() - 3 {
-            let (a, b, c) = (psi[i - 1], psi[i], psi[i + 1]);
-            if !((b > a && b >= c) || (b < a && b <= c)) {
-                continue;
-            }
-            let (t_fit, p_fit) = quartic_extremum(&times, &psi, i, h);
-            extrema.push((t_fit, p_fit));
-            // What the monitors show two samples later, when the extremum lies behind the communication time.
-            let s = shown[i + 2];
-            let (t_m, p_m) = if b > a {
-                s.max.unwrap()
-            } else {
-                s.min.unwrap()
-            };
-            assert!(
-                (t_m - t_fit).abs() < 1e-7 && (p_m - p_fit).abs() < 1e-9 * p_fit.abs().max(1e-3),
-                "V = {v}: extremum at {t_fit} s, psi {p_fit}; the monitor shows {t_m} s, psi {p_m}"
-            );
-            compared += 1;
-        }
-        assert!(compared > 20, "V = {v}: {compared} extrema");
-        // The last two complete periods from the samples: upward crossings of qL = 0 by the cubic through four
-        // samples, max|psi| between them from the fitted extrema.
-        let crossings: Vec<f64> = (2..ql.len() - 1)
-            .filter(|&i| ql[i - 1] < 0.0 && ql[i] >= 0.0)
-            .map(|i| cubic_root(&times[i - 2..i + 2], &ql[i - 2..i + 2]))
-            .collect();
-        let n = crossings.len();
-        let amplitude = |from: f64, to: f64| {
-            extrema
-                .iter()
-                .filter(|(t, _)| *t > from && *t < to)
-                .map(|(_, p)| p.abs())
-                .fold(0.0, f64::max)
+        let (t_fit, p_fit) = quartic_extremum(&times, &psi, i, h);
+        extrema.push((t_fit, p_fit));
+        // What the monitors show two samples later, when the extremum lies behind the communication time.
+        let s = shown[i + 2];
+        let (t_m, p_m) = if b > a {
+            s.max.unwrap()
+        } else {
+            s.min.unwrap()
         };
-        let (last, before) = (
-            amplitude(crossings[n - 2], crossings[n - 1]),
-            amplitude(crossings[n - 3], crossings[n - 2]),
-        );
-        let s = shown[shown.len() - 1];
         assert!(
-            (s.period.unwrap() - (crossings[n - 1] - crossings[n - 2])).abs() < 1e-7,
-            "V = {v}"
+            (t_m - t_fit).abs() < 1e-7 && (p_m - p_fit).abs() < 1e-9 * p_fit.abs().max(1e-3),
+            "{label}: extremum at {t_fit} s, psi {p_fit}; the monitor shows {t_m} s, psi {p_m}"
         );
-        assert!((s.amplitude.unwrap() - last).abs() < 1e-9, "V = {v}");
+    }
+    assert!(extrema.len() > 20, "{label}: {} extrema", extrema.len());
+    let crossings: Vec<(usize, f64)> = (2..ql.len() - 1)
+        .filter(|&i| ql[i - 1] < 0.0 && ql[i] >= 0.0)
+        .map(|i| (i, cubic_root(&times[i - 2..i + 2], &ql[i - 2..i + 2])))
+        .collect();
+    let amplitude = |from: f64, to: f64| {
+        extrema
+            .iter()
+            .filter(|(t, _)| *t > from && *t < to)
+            .map(|(_, p)| p.abs())
+            .fold(0.0, f64::max)
+    };
+    // Every complete period, as shown two samples after the crossing that completes it.
+    let mut before: Option<f64> = None;
+    for (k, pair) in crossings.windows(2).enumerate() {
+        let [(_, from), (i, to)] = [pair[0], pair[1]];
+        let Some(s) = shown.get(i + 2) else { break };
+        let last = amplitude(from, to);
+        assert_eq!(s.periods, k as u64 + 1, "{label}");
         assert!(
-            (s.growth.unwrap() - (last / before - 1.0)).abs() < 1e-8,
-            "V = {v}: growth {} against {}",
-            s.growth.unwrap(),
-            last / before - 1.0
+            (s.period.unwrap() - (to - from)).abs() < 1e-7,
+            "{label}: period ending at {to}"
+        );
+        assert!(
+            (s.amplitude.unwrap() - last).abs() < 1e-9,
+            "{label}: period ending at {to} s: amplitude {} against {last} from the samples",
+            s.amplitude.unwrap()
+        );
+        if let Some(before) = before {
+            let growth = last / before - 1.0;
+            assert!(
+                (s.growth.unwrap() - growth).abs() < 1e-8,
+                "{label}: growth {} against {growth}",
+                s.growth.unwrap()
+            );
+        }
+        before = Some(last);
+    }
+    assert!(
+        crossings.len() > 10,
+        "{label}: {} crossings",
+        crossings.len()
+    );
+    extrema
+}
+
+#[test]
+fn each_extremum_and_period_is_what_the_1_ms_samples_give_on_a_growing_shimmy() {
+    for v in [0.5, 1.0, 1.5] {
+        let extrema = holds_to_the_samples(&format!("V = {v}"), Carrier::towed(v));
+        // The oscillation grows from psi = 0.01: its extrema differ in size.
+        let first = extrema[1].1.abs();
+        let last = extrema[extrema.len() - 1].1.abs();
+        assert!(last > 3.0 * first, "V = {v}: {first} -> {last}");
+    }
+}
+
+/// Towed at an angle (V_y = ±0.1 m/s) the wheel shimmies about psi = ±atan(0.1): its maxima and minima differ in
+/// size, so the largest |psi| over a period is not the last extremum's.
+#[test]
+fn about_an_offset_the_amplitude_is_the_largest_angle_of_the_period() {
+    for v_y in [0.1, -0.1] {
+        let carrier = Carrier {
+            v_y,
+            ..Carrier::towed(1.0)
+        };
+        let extrema = holds_to_the_samples(&format!("V_y = {v_y}"), carrier);
+        let tail = &extrema[extrema.len() - 4..];
+        let (max, min) = tail.iter().fold((f64::MIN, f64::MAX), |(hi, lo), &(_, p)| {
+            (hi.max(p), lo.min(p))
+        });
+        // The offset: the cycle's centre is on the side of V_y, by more than a tenth of it.
+        assert!(
+            (0.5 * (max + min)) * v_y.signum() > 0.01,
+            "V_y = {v_y}: extrema {max} and {min}"
         );
     }
 }
@@ -218,18 +264,18 @@ const MONITORS: [RealVar; 7] = [
     RealVar::shimmy_growth,
 ];
 
-/// What the rlib's monitors give for the monitors' variables, NaN where nothing is shown.
+/// What the rlib's monitors give for the monitors' variables: 0 where nothing is shown, and the start time (0)
+/// for a time.
 fn shown(s: &Shimmy) -> [f64; 7] {
-    let nan = f64::NAN;
-    let (max, min) = (s.max.unwrap_or((nan, nan)), s.min.unwrap_or((nan, nan)));
+    let (max, min) = (s.max.unwrap_or((0.0, 0.0)), s.min.unwrap_or((0.0, 0.0)));
     [
         max.1,
         max.0,
         min.1,
         min.0,
-        s.amplitude.unwrap_or(nan),
-        s.period.unwrap_or(nan),
-        s.growth.unwrap_or(nan),
+        s.amplitude.unwrap_or(0.0),
+        s.period.unwrap_or(0.0),
+        s.growth.unwrap_or(0.0),
     ]
 }
 
@@ -264,7 +310,7 @@ fn through_the_c_abi_the_monitors_are_the_model_s_at_any_step_and_across_an_fmu_
         assert_eq!(inst.exit_init(), fmi2Status_fmi2OK);
         let (before, periods) = read(&inst);
         assert!(
-            before.iter().all(|x| x.is_nan()) && periods == 0,
+            before.iter().all(|&x| x == 0.0) && periods == 0,
             "{before:?}"
         );
         let n = (20.0 / h).round() as usize;

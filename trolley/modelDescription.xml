@@ -5,6 +5,8 @@
   guid="{7d4e2a91-5b3c-4f80-9e16-2a8c4b6d0f31}"
   description="A trolley pinned at the drawbar eye H, which a tug moves straight or into a turn; one degree of freedom, its yaw, with a fixed axle; it carries two swivel casters, whose loads at their king pins are its inputs and to which it gives their pins' motion"
   author="CasterWheel FMU developers"
+  copyright="Copyright (c) 2026 The CasterWheel FMU developers"
+  license="MIT OR Apache-2.0, at your option: documentation/licenses/LICENSE-MIT and LICENSE-APACHE"
   version="0.1.0"
   generationTool="trolley build.rs"
   variableNamingConvention="flat">
@@ -41,8 +43,8 @@
     <Category name="logStatusDiscard" description="Steps that return fmi2Discard"/>
     <Category name="logStatusError" description="Calls that return fmi2Error: illegal call sequence, bad value, unknown variable"/>
     <Category name="logStatusFatal" description="Calls that return fmi2Fatal"/>
-    <Category name="logStatistics" description="Work at fmi2Terminate"/>
-    <Category name="logAll" description="Every call and its arguments"/>
+    <Category name="logStatistics" description="What fmi2Instantiate made of its arguments; the work at fmi2Terminate"/>
+    <Category name="logAll" description="Every call and its arguments (on only when named: debug logging without names leaves it off)"/>
   </LogCategories>
 
   <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="1e-3" tolerance="1e-9"/>

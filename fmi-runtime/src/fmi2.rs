@@ -162,16 +162,22 @@ fn instantiate<M: Model>(
         None => None,
     };
     let instance = Instance::create(&DIALECT, logger, name, kind, guid, resource_dir)?;
-    instance.trace(|| {
-        format!(
-            "fmi2Instantiate: {} instance created (resources: {:?})",
-            match instance.kind() {
-                FmuKind::CoSimulation => "Co-Simulation",
-                FmuKind::ModelExchange => "Model Exchange",
-            },
-            instance.resource_dir()
-        )
-    });
+    // One line an instance, with the statistics: what the FMU made of the importer's arguments is worth knowing
+    // without the call trace.
+    let logger = instance.logger();
+    if logger.enabled(Category::Statistics) {
+        logger.log(
+            Category::Statistics,
+            &format!(
+                "fmi2Instantiate: {} instance created (resources: {:?})",
+                match instance.kind() {
+                    FmuKind::CoSimulation => "Co-Simulation",
+                    FmuKind::ModelExchange => "Model Exchange",
+                },
+                instance.resource_dir()
+            ),
+        );
+    }
     Ok(instance)
 }
 

@@ -118,9 +118,22 @@ const STATUS_CATEGORIES: [Category; 4] = [
     Category::Fatal,
 ];
 
+/// What debug logging switches on when the importer names no category (`loggingOn` at instantiation,
+/// `fmi2SetDebugLogging(c, true, 0, NULL)`): the status categories, the events and the statistics, every one of
+/// them a line per event or per run. The call trace (`logAll`) is a line per call, 90,000 in a 30 s run of a
+/// system at 1 ms, and only an importer that names it gets it.
+const DEBUG_CATEGORIES: [Category; 6] = [
+    Category::Events,
+    Category::Warning,
+    Category::Discard,
+    Category::Error,
+    Category::Fatal,
+    Category::Statistics,
+];
+
 impl Logger {
-    /// A logger for `instance_name`; with `logging_on` every category is enabled, else only the status
-    /// categories.
+    /// A logger for `instance_name`; with `logging_on` the categories of debug logging are enabled (every one
+    /// but the call trace), else only the status categories.
     pub fn new(
         callback: fmi2CallbackLogger,
         environment: fmi2ComponentEnvironment,
@@ -128,7 +141,7 @@ impl Logger {
         logging_on: bool,
     ) -> Logger {
         let enabled = if logging_on {
-            bits(&Category::ALL)
+            bits(&DEBUG_CATEGORIES)
         } else {
             bits(&STATUS_CATEGORIES)
         };
@@ -159,8 +172,8 @@ impl Logger {
     }
 
     /// `fmi2SetDebugLogging`: the named categories are switched on or off, the others keep their setting (as in
-    /// the Reference FMUs). With no names, on means every category and off leaves only errors, which must
-    /// be named to be silenced.
+    /// the Reference FMUs). With no names, on means every category but the call trace (which is switched on only
+    /// by its name, `logAll`) and off leaves only errors, which must be named to be silenced.
     pub fn set_debug_logging(
         &mut self,
         logging_on: bool,
@@ -178,7 +191,7 @@ impl Logger {
             })
             .collect::<Result<Vec<Category>, String>>()?;
         self.enabled = match (categories.is_empty(), logging_on) {
-            (true, true) => bits(&Category::ALL),
+            (true, true) => bits(&DEBUG_CATEGORIES),
             (true, false) => bits(&[Category::Error, Category::Fatal]),
             (false, true) => self.enabled | bits(&named),
             (false, false) => self.enabled & !bits(&named),
@@ -261,7 +274,21 @@ mod tests {
                 && l.enabled(Category::Discard)
         );
         assert!(!l.enabled(Category::Events) && !l.enabled(Category::All));
-        assert!(Category::ALL.iter().all(|&c| logger(true).enabled(c)));
+    }
+
+    #[test]
+    fn debug_logging_without_names_is_everything_but_the_call_trace() {
+        let on = logger(true);
+        assert!(Category::ALL
+            .iter()
+            .all(|&c| on.enabled(c) == (c != Category::All)));
+        let mut l = logger(false);
+        l.set_debug_logging(true, &[]).unwrap();
+        assert!(Category::ALL
+            .iter()
+            .all(|&c| l.enabled(c) == (c != Category::All)));
+        l.set_debug_logging(true, &["logAll"]).unwrap();
+        assert!(l.enabled(Category::All));
     }
 
     #[test]

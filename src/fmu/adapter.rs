@@ -108,7 +108,7 @@ pub(super) fn unknown_reference(vr: u32, type_name: &str) -> Problem {
         "no variable has it".to_owned()
     };
     Problem::error(format!(
-        "value reference {vr} is not a {type_name} variable of this model: {actually}"
+        "value reference {vr} names no {type_name} variable of this model: {actually}"
     ))
 }
 
@@ -143,6 +143,7 @@ impl CasterWheel {
                 state: &me.state,
                 region: me.region(),
                 shimmy: me.shimmy(),
+                start: self.start,
             };
         }
         match self.phase.simulation() {
@@ -152,6 +153,7 @@ impl CasterWheel {
                 state: sim.state(),
                 region: sim.region(),
                 shimmy: sim.shimmy(),
+                start: self.start,
             },
             None => {
                 let s = &self.setup;
@@ -161,6 +163,7 @@ impl CasterWheel {
                     state: &s.x0,
                     region: Region::of(s.x0[QL], s.params.q_crit()),
                     shimmy: &Shimmy::NONE,
+                    start: self.start,
                 }
             }
         }
@@ -185,9 +188,8 @@ impl CasterWheel {
             ))),
             Causality::Parameter => {
                 let which = var.parameter().expect("a parameter");
-                Parameters::check_one(|p| *parameter_mut(p, which) = value).map_err(|e| {
-                    Problem::error(format!("{name} = {value} refused: {name} {}", e.rule))
-                })
+                Parameters::check_one(|p| *parameter_mut(p, which) = value)
+                    .map_err(|e| Problem::error(format!("{name} = {value} refused: {}", e.rule)))
             }
             // Any heading: what must hold is a positive rolling speed, which the step checks.
             Causality::Input if value.is_finite() => Ok(()),
@@ -221,7 +223,7 @@ impl CasterWheel {
 impl Model for CasterWheel {
     const DESCRIPTION: Description = DESCRIPTION;
     const STATE_MAGIC: [u8; 8] = *b"CWSTATE\0";
-    const STATE_VERSION: u64 = 7;
+    const STATE_VERSION: u64 = 8;
     const TOLERANCE_RANGE: (f64, f64) = TOLERANCE_RANGE;
 
     fn new() -> CasterWheel {
@@ -311,9 +313,11 @@ impl Model for CasterWheel {
             x0,
             carrier,
         } = self.setup.clone();
-        params
-            .validate()
-            .map_err(|e| Problem::error(format!("parameters refused: {e}")))?;
+        params.validate().map_err(|e| {
+            Problem::error(format!(
+                "{e}; the parameters are checked as a set at ExitInitializationMode"
+            ))
+        })?;
         let dynamics = Dynamics::new(params);
         if !dynamics.ql_in_domain(x0[QL]) {
             let limit = dynamics.ql_limit();

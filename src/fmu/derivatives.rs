@@ -99,8 +99,7 @@ impl CasterWheel {
         let src = self.values();
         // ∂(unknown)/∂(parameter) by central differences, in the region of the unperturbed parameters.
         let by_parameter = |u: RealVar, k: Parameter| -> f64 {
-            // The monitors (the discrete Real outputs) depend on no parameter at the instant, and are NaN before
-            // they are defined.
+            // The monitors (the discrete Real outputs) depend on no parameter at the instant.
             if u.variability() == Variability::Discrete {
                 return 0.0;
             }

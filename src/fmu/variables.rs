@@ -50,8 +50,10 @@ pub struct ValueSource<'a> {
     pub state: &'a State,
     /// Tyre region the outputs are computed with.
     pub region: Region,
-    /// The shimmy monitors (Co-Simulation; in Model Exchange and before initialization, nothing yet).
+    /// The shimmy monitors (nothing yet before initialization).
     pub shimmy: &'a Shimmy,
+    /// The experiment's start time, which the monitors' times show before they are defined.
+    pub start: f64,
 }
 
 impl ValueSource<'_> {
@@ -93,14 +95,16 @@ impl ValueSource<'_> {
             RealVar::alpha => (self.state[QL] / p.sigma).atan(),
             RealVar::q_crit => p.q_crit(),
             RealVar::muFz => p.mu_fz(),
-            // Not defined yet: NaN, which an importer shows as such, never a plausible 0.
-            RealVar::psi_max => self.shimmy.max.map_or(f64::NAN, |(_, psi)| psi),
-            RealVar::t_psi_max => self.shimmy.max.map_or(f64::NAN, |(t, _)| t),
-            RealVar::psi_min => self.shimmy.min.map_or(f64::NAN, |(_, psi)| psi),
-            RealVar::t_psi_min => self.shimmy.min.map_or(f64::NAN, |(t, _)| t),
-            RealVar::shimmy_amplitude => self.shimmy.amplitude.unwrap_or(f64::NAN),
-            RealVar::shimmy_period => self.shimmy.period.unwrap_or(f64::NAN),
-            RealVar::shimmy_growth => self.shimmy.growth.unwrap_or(f64::NAN),
+            // Not defined yet: 0, with the start time for the times. Importers drop or refuse NaN (OMSimulator
+            // drops every result row with one), so a value not defined yet is finite and told apart otherwise: an
+            // extremum lies after the start time, and shimmy_periods counts the periods (docs/model.md).
+            RealVar::psi_max => self.shimmy.max.map_or(0.0, |(_, psi)| psi),
+            RealVar::t_psi_max => self.shimmy.max.map_or(self.start, |(t, _)| t),
+            RealVar::psi_min => self.shimmy.min.map_or(0.0, |(_, psi)| psi),
+            RealVar::t_psi_min => self.shimmy.min.map_or(self.start, |(t, _)| t),
+            RealVar::shimmy_amplitude => self.shimmy.amplitude.unwrap_or(0.0),
+            RealVar::shimmy_period => self.shimmy.period.unwrap_or(0.0),
+            RealVar::shimmy_growth => self.shimmy.growth.unwrap_or(0.0),
             RealVar::der_psi | RealVar::der_Omega | RealVar::der_qL => {
                 let index = derivative_index(var).expect("a derivative variable");
                 Dynamics::new(*p).rhs_carried(self.region, &self.carrier, self.state)[index]
@@ -206,6 +210,7 @@ mod tests {
                 state: &State::zeros(),
                 region: Region::AdhesionPos,
                 shimmy: &Shimmy::NONE,
+                start: 0.0,
             };
             assert_eq!(src.real(v), 1.0 + i as f64, "{v:?}");
         }
@@ -236,7 +241,7 @@ mod tests {
             assert_eq!(q.var().start(), Some(parameter(&p, q)), "{}", q.name());
             // The model's refusals name a parameter as the XML does.
             let refused = Parameters::check_one(|p| *parameter_mut(p, q) = f64::NAN).unwrap_err();
-            assert_eq!(refused.name, q.name());
+            assert_eq!(refused.name(), q.name());
         }
     }
 }

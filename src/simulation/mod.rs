@@ -34,9 +34,44 @@ pub const CHATTER_SPACING: f64 = 1e-9;
 pub const CHATTER_EVENTS: u32 = 16;
 /// The shortest internal step, relative to max(|t|, 1 s): below it the run stalls ([`SimError::Stalled`]).
 pub const MIN_STEP_IN_SECONDS: f64 = 16.0 * f64::EPSILON;
-/// The most internal steps one call may take, per simulated second (at least one second's worth): beyond it the
+/// The most internal steps a run may take in any simulated second, across calls ([`StepBudget`]): beyond it the
 /// run stalls ([`SimError::Stalled`]).
 pub const MAX_STEPS_PER_SECOND: f64 = 100_000.0;
+
+/// The internal steps a run may still take: a bucket of [`MAX_STEPS_PER_SECOND`] steps, refilled at that rate
+/// by the simulated time the integrator advances, emptied by one at each step. Like CVODE's mxstep, but counted
+/// across calls: an importer's 1 ms communication steps leave a stiff run no more room than one long call.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepBudget {
+    /// Steps left.
+    credit: f64,
+    /// The integrator's time when it was last counted.
+    at: f64,
+}
+
+impl StepBudget {
+    /// A full bucket at `t0`.
+    pub fn new(t0: f64) -> StepBudget {
+        StepBudget {
+            credit: MAX_STEPS_PER_SECOND,
+            at: t0,
+        }
+    }
+
+    /// Takes one step at integrator time `t`; false once the bucket is empty.
+    #[inline]
+    pub fn take(&mut self, t: f64) -> bool {
+        let refilled = self.credit + MAX_STEPS_PER_SECOND * (t - self.at);
+        self.credit = refilled.min(MAX_STEPS_PER_SECOND) - 1.0;
+        self.at = t;
+        self.credit >= 0.0
+    }
+
+    /// Whether a restored budget is one that [`StepBudget::new`] and [`StepBudget::take`] produce.
+    pub fn is_sound(&self) -> bool {
+        self.at.is_finite() && self.credit >= -1.0 && self.credit <= MAX_STEPS_PER_SECOND
+    }
+}
 
 /// Sub-intervals of each DOP853 step in which the switching functions are sampled, so that two crossings of one
 /// surface inside a single step (same sign at both ends) are not missed. A step cut short by a communication point
@@ -90,6 +125,8 @@ pub struct Simulation {
     chatter: (f64, u32),
     /// The shimmy's extrema and periods, as of [`Simulation::time`].
     monitor: Monitor,
+    /// The internal steps left in this simulated second.
+    budget: StepBudget,
 }
 
 /// dx/dt in `region` with the inputs `carrier` given at `inputs_at`, ramping at `rate` if any; with `near`, sin ψ
@@ -143,6 +180,7 @@ impl Simulation {
             deferred: None,
             chatter: (f64::NEG_INFINITY, 0),
             monitor: Monitor::default(),
+            budget: StepBudget::new(t0),
         }
     }
 
@@ -300,17 +338,11 @@ impl Simulation {
                 return Ok(Some(self.stop_at(event)));
             }
         }
-        let start = self.time;
-        let mut steps = 0u64;
         while self.integrator.t() < target {
-            // Like CVODE's mxstep: more internal steps than any physical run needs (measured: about 22 a second
-            // at the default tolerance) mean parameters that make the model too stiff to integrate, and the call
-            // ends instead of running for hours.
-            steps += 1;
-            // The budget is at least a second's worth; only past that is it worked out (not on every call).
-            if steps > MAX_STEPS_PER_SECOND as u64
-                && steps as f64 > MAX_STEPS_PER_SECOND * (target - start).max(1.0)
-            {
+            // More internal steps in a simulated second than any physical run needs (measured: about 22 a second
+            // at the default tolerance) mean parameters that make the model too stiff to integrate, and the run
+            // ends instead of running for hours, however the importer cuts it into calls.
+            if !self.budget.take(self.integrator.t()) {
                 let (time, h) = (self.integrator.t(), self.integrator.next_step_size());
                 return Err(self.fail_at(SimError::Stalled { time, h }));
             }

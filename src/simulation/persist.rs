@@ -144,9 +144,14 @@ impl Simulation {
                 self.time
             ));
         }
+        if !self.budget.is_sound() {
+            return Err("the step budget holds a value that no run produces".to_owned());
+        }
         self.monitor.check_restored()
     }
 }
+
+persist_fields!(StepBudget { credit, at });
 
 // The whole simulation, integrator included: a restored one continues exactly as the saved one would have.
 persist_fields!(Simulation {
@@ -167,4 +172,5 @@ persist_fields!(Simulation {
     deferred,
     chatter,
     monitor,
+    budget,
 });

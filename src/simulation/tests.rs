@@ -126,6 +126,43 @@ fn parameters_too_stiff_for_any_step_stall_instead_of_hanging() {
     assert!(sim.time() == 40.0);
 }
 
+/// The budget is per simulated second across calls: at an importer's 1 ms steps a run far too stiff to finish
+/// (f1 = 1e16 N/m takes about 21,000 internal steps a millisecond) stalls within one bucket of steps, as one long
+/// call does. Counted per call, as it once was, every 1 ms call fitted and 0.1 s took 2.1 million steps.
+#[test]
+fn the_step_budget_holds_across_calls_at_an_importers_step() {
+    let stiff = Parameters {
+        f1: 1e16,
+        ..Parameters::default()
+    };
+    let mut sim = Simulation::new(stiff, 1.0, State::new(0.1, 0.0, 0.0), 0.0, 1e-9);
+    let mut calls = 0;
+    let err = loop {
+        calls += 1;
+        assert!(calls <= 50, "no stall by t = 0.05 s");
+        if let Err(e) = sim.advance_to(f64::from(calls) * 1e-3, |_| false) {
+            break e;
+        }
+    };
+    let SimError::Stalled { time, .. } = err else {
+        panic!("{err}")
+    };
+    let steps = sim.stats().accepted;
+    // One bucket, and what the simulated time refilled.
+    let allowed = MAX_STEPS_PER_SECOND * (1.0 + time);
+    assert!(
+        (steps as f64) <= allowed && (steps as f64) > 0.5 * MAX_STEPS_PER_SECOND,
+        "{steps} steps by t = {time}"
+    );
+    // A run that takes a step per millisecond for ever never runs out: the bucket refills faster.
+    let mut budget = StepBudget::new(0.0);
+    assert!((0..1_000_000).all(|k| budget.take(f64::from(k) * 1e-3)));
+    // Steps at one instant empty it after exactly one bucket.
+    let mut budget = StepBudget::new(0.0);
+    let taken = (0..200_000).take_while(|_| budget.take(0.0)).count();
+    assert_eq!(taken as f64, MAX_STEPS_PER_SECOND);
+}
+
 #[test]
 fn a_wheel_turned_past_ninety_degrees_would_roll_backwards_and_the_run_stops_there() {
     let mut sim = Simulation::new(

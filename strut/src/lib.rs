@@ -78,7 +78,7 @@ fn real_var(vr: u32) -> Result<RealVar, Problem> {
 
 fn unknown(vr: u32, type_name: &str) -> Problem {
     Problem::error(format!(
-        "value reference {vr} is not a {type_name} variable of this model"
+        "value reference {vr} names no {type_name} variable of this model"
     ))
 }
 

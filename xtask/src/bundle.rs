@@ -171,9 +171,20 @@ fn package(
     };
 
     let id = &description.model_identifier;
+    // The licence texts where FMI 3.0 puts them (documentation/licenses/), in both archives.
+    let licences: Vec<(String, Vec<u8>)> = ["LICENSE-MIT", "LICENSE-APACHE"]
+        .iter()
+        .map(|name| {
+            let path = root().join(name);
+            std::fs::read(&path)
+                .map(|bytes| (format!("licenses/{name}"), bytes))
+                .map_err(|e| format!("{}: {e}", path.display()))
+        })
+        .collect::<Result<_, String>>()?;
     let documentation: Vec<(String, &[u8])> =
         std::iter::once(("index.html".to_owned(), html.as_bytes()))
             .chain(figures.iter().map(|(n, b)| (n.clone(), b.as_slice())))
+            .chain(licences.iter().map(|(n, b)| (n.clone(), b.as_slice())))
             .map(|(n, b)| (format!("documentation/{n}"), b))
             .collect();
     let archive = |xml: &str, folder: fn(&Platform) -> &'static str, dir: PathBuf| {

@@ -121,6 +121,8 @@ pub(super) fn description(root: &Element, vars: &[Variable], declaration: &Decla
             ("description", get("description")),
             ("author", get("author")),
             ("version", get("version")),
+            ("copyright", get("copyright")),
+            ("license", get("license")),
             (
                 "generationTool",
                 "fmi-runtime codegen (from the FMI 2.0 modelDescription and the FMU's declaration)"
