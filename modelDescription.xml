@@ -36,6 +36,7 @@
   <UnitDefinitions>
     <Unit name="kg"><BaseUnit kg="1"/></Unit>
     <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
+    <Unit name="N/rad"><BaseUnit kg="1" m="1" s="-2" rad="-1"/></Unit>
     <Unit name="N.m/rad"><BaseUnit kg="1" m="2" s="-2" rad="-1"/></Unit>
     <Unit name="N.m.s/rad"><BaseUnit kg="1" m="2" s="-1" rad="-1"/></Unit>
     <Unit name="m"><BaseUnit m="1"/></Unit>
@@ -294,6 +295,31 @@
       description="Shimmy monitor: the number of complete periods (upward crossings of qL = 0 after the first); the other monitors are defined from 1 (growth from 2)">
       <Integer/>
     </ScalarVariable>
+    <!-- index 46 -->
+    <ScalarVariable name="C_alpha" valueReference="45" causality="parameter" variability="fixed" initial="exact"
+      description="Cornering stiffness C of the brush model, dF/dalpha at alpha = 0; used where tyre_input = 1 (f1 = C/sigma ...: docs/model.md, The brush parameterisation)">
+      <Real unit="N/rad" min="0" start="180.3"/>
+    </ScalarVariable>
+    <!-- index 47 -->
+    <ScalarVariable name="F_slide" valueReference="46" causality="parameter" variability="fixed" initial="exact"
+      description="Sliding force mu*Fz of the brush model, the lateral force when the whole patch slides; used where tyre_input = 1">
+      <Real unit="N" min="0" start="180.0"/>
+    </ScalarVariable>
+    <!-- index 48 -->
+    <ScalarVariable name="tyre_input" valueReference="47" causality="parameter" variability="fixed" initial="exact"
+      description="How the tyre is given: 0 by the coefficients f1-f3, m1-m4 of eqs. (5)-(6); 1 by the brush model's C_alpha, F_slide, a and sigma (which then replace f1-m4)">
+      <Integer min="0" max="1" start="0"/>
+    </ScalarVariable>
+    <!-- index 49 -->
+    <ScalarVariable name="V_hopf_lower" valueReference="48" causality="calculatedParameter" variability="fixed" initial="calculated"
+      description="Towing speed at which straight running loses stability as V grows (a Hopf bifurcation: shimmy sets in), from the linearisation; 0 where there is none">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 50 -->
+    <ScalarVariable name="V_hopf_upper" valueReference="49" causality="calculatedParameter" variability="fixed" initial="calculated"
+      description="Towing speed at which straight running regains stability as V grows (the shimmy band's end), from the linearisation; 0 where there is none">
+      <Real unit="m/s"/>
+    </ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -324,17 +350,17 @@
       <Unknown index="28" dependencies="16 17 18 19 29"/>
     </Derivatives>
     <InitialUnknowns>
-      <Unknown index="20" dependencies="7 8 9 19"/>
-      <Unknown index="21" dependencies="8 9 10 11 12 13 19"/>
+      <Unknown index="20" dependencies="6 7 8 9 19 46 47 48"/>
+      <Unknown index="21" dependencies="5 6 8 9 10 11 12 13 19 46 47 48"/>
       <Unknown index="22" dependencies="6 19"/>
-      <Unknown index="23" dependencies="8 9 19"/>
-      <Unknown index="24" dependencies="8 9"/>
-      <Unknown index="25" dependencies="7 8 9"/>
+      <Unknown index="23" dependencies="6 8 9 19 46 47 48"/>
+      <Unknown index="24" dependencies="6 8 9 46 47 48"/>
+      <Unknown index="25" dependencies="7 8 9 47 48"/>
       <Unknown index="26" dependencies="18"/>
-      <Unknown index="27" dependencies="1 2 3 4 7 8 9 10 11 12 13 14 15 17 18 19 30 31 32 33"/>
+      <Unknown index="27" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 17 18 19 30 31 32 33 46 47 48"/>
       <Unknown index="28" dependencies="5 6 14 16 17 18 19 29"/>
-      <Unknown index="34" dependencies="1 2 3 4 7 8 9 10 11 12 13 14 15 17 18 19 30 31 32 33"/>
-      <Unknown index="35" dependencies="1 2 3 4 7 8 9 10 11 12 13 14 15 17 18 19 30 31 32 33"/>
+      <Unknown index="34" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 17 18 19 30 31 32 33 46 47 48"/>
+      <Unknown index="35" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 17 18 19 30 31 32 33 46 47 48"/>
       <Unknown index="36" dependencies="3 4 17 18 32 33"/>
       <Unknown index="37" dependencies="17 32"/>
       <Unknown index="38" dependencies=""/>
@@ -345,6 +371,8 @@
       <Unknown index="43" dependencies=""/>
       <Unknown index="44" dependencies=""/>
       <Unknown index="45" dependencies=""/>
+      <Unknown index="49" dependencies="1 2 3 4 5 6 7 10 14 15 46 48"/>
+      <Unknown index="50" dependencies="1 2 3 4 5 6 7 10 14 15 46 48"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

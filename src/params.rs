@@ -2,6 +2,8 @@
 
 use std::fmt;
 
+use crate::tyre::Brush;
+
 /// The parameters of eqs. (1), (4), (5) and (6). Construct with [`Parameters::default`] (Table 1; the FMU's
 /// modelDescription.xml declares the same start values, which a test checks) and check with
 /// [`Parameters::validate`] before use; the model assumes a validated set. Parameters are named as in the paper
@@ -288,6 +290,131 @@ impl Parameters {
         let mut p = Parameters::default();
         set(&mut p);
         p.check_each()
+    }
+}
+
+/// The names of the coefficients of eqs. (5)-(6), which the brush model replaces.
+const COEFFICIENTS: [&str; 7] = ["f1", "f2", "f3", "m1", "m2", "m3", "m4"];
+
+/// How the tyre's coefficients are given: the FMU's Integer parameter `tyre_input`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TyreInput {
+    /// f1–f3 and m1–m4 as set (Table 1 by default).
+    Coefficients = 0,
+    /// From the brush model's cornering stiffness, sliding force, a and σ ([`Brush`]); f1–m4 are then unused.
+    Brush = 1,
+}
+
+impl TyreInput {
+    /// The input with the FMU's code.
+    pub fn from_code(code: i32) -> Option<TyreInput> {
+        match code {
+            0 => Some(TyreInput::Coefficients),
+            1 => Some(TyreInput::Brush),
+            _ => None,
+        }
+    }
+}
+
+/// The parameters as an importer sets them: the model's own, and the brush model's, which replace f1–m4 when
+/// [`TyreInput::Brush`] is chosen. [`Settings::resolved`] makes the model's parameters of them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    /// The model's parameters, f1–m4 as set.
+    pub params: Parameters,
+    /// Which gives the tyre's coefficients.
+    pub tyre_input: TyreInput,
+    /// The brush model's cornering stiffness C, N/rad.
+    pub c_alpha: f64,
+    /// The brush model's sliding force μF_z, N.
+    pub f_slide: f64,
+}
+
+impl Default for Settings {
+    /// Table 1, and the brush model's C = f1 σ and μF_z = F(q_crit) of Table 1 (180.3 N/rad, 180.0 N).
+    fn default() -> Settings {
+        Settings {
+            params: Parameters::default(),
+            tyre_input: TyreInput::Coefficients,
+            c_alpha: 180.3,
+            f_slide: 180.0,
+        }
+    }
+}
+
+impl Settings {
+    /// The brush model these settings give.
+    pub fn brush(&self) -> Brush {
+        Brush {
+            cornering_stiffness: self.c_alpha,
+            sliding_force: self.f_slide,
+            a: self.params.a,
+            sigma: self.params.sigma,
+        }
+    }
+
+    /// The model's parameters: those set, with f1–m4 from the brush model where it is chosen.
+    pub fn resolved(&self) -> Parameters {
+        match self.tyre_input {
+            TyreInput::Coefficients => self.params,
+            TyreInput::Brush => {
+                let ([f1, f2, f3], [m1, m2, m3, m4]) = self.brush().coefficients();
+                Parameters {
+                    f1,
+                    f2,
+                    f3,
+                    m1,
+                    m2,
+                    m3,
+                    m4,
+                    ..self.params
+                }
+            }
+        }
+    }
+
+    /// The rules on single values ([`Parameters::check_each`]; C and μF_z positive and finite).
+    pub fn check_each(&self) -> Result<(), ParameterError> {
+        self.params.check_each()?;
+        for (name, value) in [("C_alpha", self.c_alpha), ("F_slide", self.f_slide)] {
+            if !value.is_finite() {
+                return Err(ParameterError::single(name, value, "it must be finite"));
+            }
+            if value <= 0.0 {
+                return Err(ParameterError::single(name, value, "it must be > 0"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The single-value rules on the defaults with one value changed by `set` (what `fmi2SetReal` checks).
+    pub fn check_one(set: impl FnOnce(&mut Settings)) -> Result<(), ParameterError> {
+        let mut s = Settings::default();
+        set(&mut s);
+        s.check_each()
+    }
+
+    /// Checks the whole set and gives the model's parameters. A rule broken by the coefficients the brush model
+    /// made names the brush model's parameters, which the importer set, not f1–m4.
+    pub fn validate(&self) -> Result<Parameters, ParameterError> {
+        self.check_each()?;
+        let p = self.resolved();
+        p.validate().map_err(|e| match self.tyre_input {
+            TyreInput::Brush if e.involved.iter().any(|(n, _)| COEFFICIENTS.contains(n)) => {
+                ParameterError {
+                    involved: vec![
+                        ("C_alpha", self.c_alpha),
+                        ("F_slide", self.f_slide),
+                        ("a", p.a),
+                        ("sigma", p.sigma),
+                    ],
+                    rule: "the brush model's coefficients (tyre_input = 1) break a rule: q_crit = \
+                           3 F_slide sigma / C_alpha must be at least 1e-9 m, and every coefficient finite",
+                }
+            }
+            _ => e,
+        })?;
+        Ok(p)
     }
 }
 

@@ -7,7 +7,7 @@ use std::fmt;
 use nalgebra::SVector;
 
 use crate::dynamics::{Carrier, Dynamics};
-use crate::params::Parameters;
+use crate::params::{Parameters, Settings, TyreInput};
 use crate::tyre::{Region, Surface};
 
 /// Why bytes could not be read back.
@@ -378,6 +378,26 @@ impl Persist for Parameters {
         Ok(Parameters::from_array(values))
     }
 }
+
+impl Persist for TyreInput {
+    fn save(&self, w: &mut Writer) {
+        w.put_u8(*self as u8);
+    }
+    fn load(r: &mut Reader) -> Result<TyreInput, SnapshotError> {
+        let byte = r.u8("a tyre input")?;
+        TyreInput::from_code(byte.into()).ok_or(SnapshotError::BadValue {
+            what: "a tyre input",
+            value: byte.into(),
+        })
+    }
+}
+
+persist_fields!(Settings {
+    params,
+    tyre_input,
+    c_alpha,
+    f_slide
+});
 
 #[cfg(test)]
 mod tests {

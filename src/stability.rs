@@ -51,6 +51,31 @@ pub fn hopf_speeds(p: &Parameters) -> Vec<f64> {
         .collect()
 }
 
+/// The straight line's critical speeds of the FMU's calculated parameters `V_hopf_lower` and `V_hopf_upper`: the
+/// Hopf speed at which straight towing loses its stability as V grows (a2 a1 − a0 turns negative: a pair of
+/// eigenvalues crosses into the right half-plane, shimmy sets in) and the one at which it regains it (the pair
+/// crosses back). Each is 0 where there is no such speed; the lowest onset and the highest end are taken where the
+/// quadratic of [`hopf_speeds`] has two of one kind (it cannot: its roots alternate, but a double root counts as
+/// neither). With Table 1: 0.1646 and 1.6581 m/s.
+pub fn critical_speeds(p: &Parameters) -> (f64, f64) {
+    let hurwitz = |v: f64| {
+        let [a2, a1, a0] = characteristic_polynomial(p, v);
+        a2 * a1 - a0
+    };
+    let (mut onset, mut end) = (None::<f64>, None::<f64>);
+    for v in hopf_speeds(p).into_iter().filter(|&v| v > 0.0) {
+        // The side the determinant leaves to: its slope by a central difference a millionth of V wide.
+        let h = 1e-6 * v;
+        let slope = hurwitz(v + h) - hurwitz(v - h);
+        if slope < 0.0 {
+            onset = Some(onset.map_or(v, |o| o.min(v)));
+        } else if slope > 0.0 {
+            end = Some(end.map_or(v, |e| e.max(v)));
+        }
+    }
+    (onset.unwrap_or(0.0), end.unwrap_or(0.0))
+}
+
 /// The caster length of the static (non-oscillatory) stability boundary: a0 = V (k_t/σ + f1 l + m1)/J vanishes
 /// at V = 0 and at l = −(m1 + k_t/σ)/f1, where a real eigenvalue crosses zero. (The paper quotes l = −σ; the
 /// model's own a0 puts it here.)
@@ -225,5 +250,81 @@ mod tests {
                 l + dl
             );
         }
+    }
+    /// Where max Re λ of the eigenvalues changes sign on V in (0, 60] m/s, bisected to 1e-11 m/s: the onsets
+    /// (stable below) and the ends (unstable below). A second method: eigenvalues of the Jacobian, not
+    /// Routh–Hurwitz.
+    fn crossings_of_the_eigenvalues(p: &Parameters) -> (Vec<f64>, Vec<f64>) {
+        let (mut onsets, mut ends) = (vec![], vec![]);
+        let grid: Vec<f64> = (1..=6000).map(|i| i as f64 * 0.01).collect();
+        for w in grid.windows(2) {
+            let (mut a, mut b) = (w[0], w[1]);
+            let stable_a = max_real(p, a) < 0.0;
+            if stable_a == (max_real(p, b) < 0.0) {
+                continue;
+            }
+            while b - a > 1e-11 {
+                let mid = 0.5 * (a + b);
+                if (max_real(p, mid) < 0.0) == stable_a {
+                    a = mid;
+                } else {
+                    b = mid;
+                }
+            }
+            if stable_a { &mut onsets } else { &mut ends }.push(0.5 * (a + b));
+        }
+        (onsets, ends)
+    }
+
+    #[test]
+    fn the_critical_speeds_are_where_the_eigenvalues_cross_and_0_where_none_do() {
+        let table_1 = Parameters::default();
+        let (onset, end) = critical_speeds(&table_1);
+        // The README's and the paper's band.
+        assert!(
+            (onset - 0.1646).abs() < 5e-5 && (end - 1.6581).abs() < 5e-5,
+            "{onset} {end}"
+        );
+        let cases = [
+            table_1,
+            Parameters {
+                k_t: 2.0,
+                ..table_1
+            },
+            Parameters {
+                d_t: 0.05,
+                ..table_1
+            },
+            Parameters {
+                l: 0.15,
+                l_c: 0.15,
+                ..table_1
+            },
+            // Damped enough to be stable at every speed, and undamped (a0 and a2 a1 both vanish at V = 0 only).
+            Parameters {
+                d_t: 2.0,
+                ..table_1
+            },
+            Parameters {
+                d_t: 0.0,
+                ..table_1
+            },
+        ];
+        let mut seen_none = false;
+        for p in cases {
+            let (onsets, ends) = crossings_of_the_eigenvalues(&p);
+            assert!(onsets.len() <= 1 && ends.len() <= 1, "{onsets:?} {ends:?}");
+            let want = (
+                onsets.first().copied().unwrap_or(0.0),
+                ends.first().copied().unwrap_or(0.0),
+            );
+            let got = critical_speeds(&p);
+            seen_none |= got == (0.0, 0.0);
+            assert!(
+                (got.0 - want.0).abs() < 1e-8 && (got.1 - want.1).abs() < 1e-8,
+                "{p:?}: {got:?} against the eigenvalues' {want:?}"
+            );
+        }
+        assert!(seen_none, "a case without a Hopf speed");
     }
 }

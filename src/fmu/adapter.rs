@@ -11,7 +11,7 @@ use super::variables::{
 };
 use crate::dynamics::{Carrier, Dynamics, State, QL};
 use crate::model_exchange::ContinuousModel;
-use crate::params::Parameters;
+use crate::params::{Settings, TyreInput};
 use crate::shimmy::Shimmy;
 use crate::simulation::Simulation;
 use crate::snapshot::{Persist, Reader, Writer};
@@ -24,7 +24,7 @@ pub const TOLERANCE_RANGE: (f64, f64) = (1e-13, 1e-2);
 /// The values the importer sets before initialization; everything that starts over at a reset.
 #[derive(Clone, Debug)]
 pub(super) struct Setup {
-    pub(super) params: Parameters,
+    pub(super) settings: Settings,
     pub(super) x0: State,
     pub(super) carrier: Carrier,
 }
@@ -32,7 +32,7 @@ pub(super) struct Setup {
 impl Default for Setup {
     fn default() -> Setup {
         Setup {
-            params: Parameters::default(),
+            settings: Settings::default(),
             x0: start_state(),
             carrier: start_carrier(),
         }
@@ -138,7 +138,8 @@ impl CasterWheel {
     pub(super) fn values(&self) -> ValueSource<'_> {
         if let Some(me) = self.phase.exchange() {
             return ValueSource {
-                params: &me.dynamics().params,
+                settings: &self.setup.settings,
+                params: me.dynamics().params,
                 carrier: me.carrier,
                 state: &me.state,
                 region: me.region(),
@@ -148,7 +149,8 @@ impl CasterWheel {
         }
         match self.phase.simulation() {
             Some(sim) => ValueSource {
-                params: &sim.dynamics().params,
+                settings: &self.setup.settings,
+                params: sim.dynamics().params,
                 carrier: sim.carrier(),
                 state: sim.state(),
                 region: sim.region(),
@@ -157,11 +159,13 @@ impl CasterWheel {
             },
             None => {
                 let s = &self.setup;
+                let params = s.settings.resolved();
                 ValueSource {
-                    params: &s.params,
+                    settings: &s.settings,
+                    params,
                     carrier: s.carrier,
                     state: &s.x0,
-                    region: Region::of(s.x0[QL], s.params.q_crit()),
+                    region: Region::of(s.x0[QL], params.q_crit()),
                     shimmy: &Shimmy::NONE,
                     start: self.start,
                 }
@@ -188,7 +192,7 @@ impl CasterWheel {
             ))),
             Causality::Parameter => {
                 let which = var.parameter().expect("a parameter");
-                Parameters::check_one(|p| *parameter_mut(p, which) = value)
+                Settings::check_one(|s| *parameter_mut(s, which) = value)
                     .map_err(|e| Problem::error(format!("{name} = {value} refused: {}", e.rule)))
             }
             // Any heading: what must hold is a positive rolling speed, which the step checks.
@@ -274,7 +278,7 @@ impl Model for CasterWheel {
         match var.causality() {
             Causality::Parameter => {
                 if let Some(which) = var.parameter() {
-                    *parameter_mut(&mut self.setup.params, which) = value;
+                    *parameter_mut(&mut self.setup.settings, which) = value;
                 }
             }
             Causality::Input => {
@@ -296,24 +300,49 @@ impl Model for CasterWheel {
         }
     }
 
-    fn check_integer(&self, vr: u32, value: i32, _state: ModelState) -> Result<(), Problem> {
+    fn check_integer(&self, vr: u32, value: i32, state: ModelState) -> Result<(), Problem> {
         let var = IntegerVar::from_vr(vr).ok_or_else(|| unknown_reference(vr, "Integer"))?;
-        Err(Problem::error(format!(
-            "{} = {value} refused: {} is computed by the FMU and cannot be set",
-            var.name(),
-            var.name()
-        )))
+        let name = var.name();
+        match var {
+            IntegerVar::tyre_input
+                if !matches!(
+                    state,
+                    ModelState::Instantiated | ModelState::InitializationMode
+                ) =>
+            {
+                Err(Problem::error(format!(
+                    "{name} = {value} refused: {name} is a fixed parameter, settable only before \
+                     ExitInitializationMode (the instance is in state {state})"
+                )))
+            }
+            IntegerVar::tyre_input if TyreInput::from_code(value).is_none() => {
+                Err(Problem::error(format!(
+                    "{name} = {value} refused: it must be 0 (the coefficients f1-m4) or 1 (the brush model's \
+                     C_alpha, F_slide, a and sigma)"
+                )))
+            }
+            IntegerVar::tyre_input => Ok(()),
+            IntegerVar::regime | IntegerVar::shimmy_periods => Err(Problem::error(format!(
+                "{name} = {value} refused: {name} is computed by the FMU and cannot be set"
+            ))),
+        }
     }
 
-    fn set_integer(&mut self, _vr: u32, _value: i32) {}
+    fn set_integer(&mut self, vr: u32, value: i32) {
+        if let (Some(IntegerVar::tyre_input), Some(input)) =
+            (IntegerVar::from_vr(vr), TyreInput::from_code(value))
+        {
+            self.setup.settings.tyre_input = input;
+        }
+    }
 
     fn initialize(&mut self, kind: FmuKind, experiment: &Experiment) -> Result<(), Problem> {
         let Setup {
-            params,
+            settings,
             x0,
             carrier,
         } = self.setup.clone();
-        params.validate().map_err(|e| {
+        let params = settings.validate().map_err(|e| {
             Problem::error(format!(
                 "{e}; the parameters are checked as a set at ExitInitializationMode"
             ))

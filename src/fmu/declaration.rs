@@ -8,7 +8,9 @@
 //!
 //! Read off the equations (docs/model.md): F(q_L) and M(q_L) of eqs. 5-6, α = atan(q_L/σ), eq. 1 for dΩ/dt and
 //! eq. 4 for dq_L/dt. The region boundaries ±q_crit = ±f2/(3 f3) make F, M and `regime` depend on f2 and f3
-//! everywhere, and μF_z = F(q_crit) makes the sliding force depend on f1 too.
+//! everywhere, and μF_z = F(q_crit) makes the sliding force depend on f1 too. With `tyre_input` = 1 the
+//! coefficients are the brush model's, made from C_alpha, F_slide, a and sigma, so whatever depends on a
+//! coefficient depends on those too: the dependencies in Initialization Mode are those of either input.
 
 /// What each output and state derivative depends on between events, where the knowns are the input and the
 /// continuous states (FMI 2.0 §2.2.8). `regime` is a discrete state: it changes only at events.
@@ -51,12 +53,54 @@ pub const CONTINUOUS_TIME: &[(&str, &[&str])] = &[
 /// What each initial unknown depends on in Initialization Mode, where the knowns are the input, the parameters
 /// and the states with initial="exact".
 pub const INITIALIZATION: &[(&str, &[&str])] = &[
-    ("F", &["f1", "f2", "f3", "qL"]),
-    ("M", &["f2", "f3", "m1", "m2", "m3", "m4", "qL"]),
+    (
+        "F",
+        &[
+            "f1",
+            "f2",
+            "f3",
+            "qL",
+            "sigma",
+            "C_alpha",
+            "F_slide",
+            "tyre_input",
+        ],
+    ),
+    (
+        "M",
+        &[
+            "f2",
+            "f3",
+            "m1",
+            "m2",
+            "m3",
+            "m4",
+            "qL",
+            "a",
+            "sigma",
+            "C_alpha",
+            "F_slide",
+            "tyre_input",
+        ],
+    ),
     ("alpha", &["sigma", "qL"]),
-    ("regime", &["f2", "f3", "qL"]),
-    ("q_crit", &["f2", "f3"]),
-    ("muFz", &["f1", "f2", "f3"]),
+    (
+        "regime",
+        &[
+            "f2",
+            "f3",
+            "qL",
+            "sigma",
+            "C_alpha",
+            "F_slide",
+            "tyre_input",
+        ],
+    ),
+    (
+        "q_crit",
+        &["f2", "f3", "sigma", "C_alpha", "F_slide", "tyre_input"],
+    ),
+    ("muFz", &["f1", "f2", "f3", "F_slide", "tyre_input"]),
     ("der(psi)", &["Omega"]),
     ("der(Omega)", YAW_ACCELERATION),
     (
@@ -76,14 +120,37 @@ pub const INITIALIZATION: &[(&str, &[&str])] = &[
     ("shimmy_period", &[]),
     ("shimmy_growth", &[]),
     ("shimmy_periods", &[]),
+    // The linearisation at the straight line (stability.rs): the inertia about the pin, the pin's spring and
+    // damper, the tyre's lengths and its slopes f1 and m1 at qL = 0 (with the brush model C/sigma and a C/(3 sigma)).
+    ("V_hopf_lower", HOPF),
+    ("V_hopf_upper", HOPF),
 ];
 
-/// What dΩ/dt of eq. (1) depends on in Initialization Mode (the loads too: they contain m l_C dΩ/dt).
+/// What the Hopf speeds of straight towing depend on.
+const HOPF: &[&str] = &[
+    "m",
+    "J_C",
+    "k_t",
+    "d_t",
+    "a",
+    "sigma",
+    "f1",
+    "m1",
+    "l",
+    "l_C",
+    "C_alpha",
+    "tyre_input",
+];
+
+/// What dΩ/dt of eq. (1) depends on in Initialization Mode (the loads too: they contain m l_C dΩ/dt). The
+/// tyre's coefficients are set, or made by the brush model from C_alpha, F_slide, a and sigma (tyre_input).
 const YAW_ACCELERATION: &[&str] = &[
     "m",
     "J_C",
     "k_t",
     "d_t",
+    "a",
+    "sigma",
     "f1",
     "f2",
     "f3",
@@ -93,6 +160,9 @@ const YAW_ACCELERATION: &[&str] = &[
     "m4",
     "l",
     "l_C",
+    "C_alpha",
+    "F_slide",
+    "tyre_input",
     "a_x",
     "a_y",
     "theta",

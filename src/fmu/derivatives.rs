@@ -18,7 +18,7 @@ pub(super) fn known_index(var: RealVar) -> Option<usize> {
 /// the tyre's slopes for F, M and alpha, [`Dynamics::loads_partials`] for the loads. `None` for a variable that is
 /// not an output, a state derivative or a calculated parameter.
 pub(super) fn sensitivity(src: &ValueSource, u: RealVar) -> Option<[f64; 9]> {
-    let dynamics = Dynamics::new(*src.params);
+    let dynamics = Dynamics::new(src.params);
     let (region, carrier, x) = (src.region, &src.carrier, src.state);
     let mut row = [0.0; 9];
     let on_ql = |slope: f64| {
@@ -56,7 +56,7 @@ pub(super) fn sensitivity(src: &ValueSource, u: RealVar) -> Option<[f64; 9]> {
             row[PSI] = 1.0;
             row[3 + 4] = -1.0;
         }
-        RealVar::q_crit | RealVar::muFz => {}
+        RealVar::q_crit | RealVar::muFz | RealVar::V_hopf_lower | RealVar::V_hopf_upper => {}
         // The shimmy monitors hold between the instants they change at: no instantaneous dependence.
         RealVar::psi_max
         | RealVar::t_psi_max
@@ -103,12 +103,17 @@ impl CasterWheel {
             if u.variability() == Variability::Discrete {
                 return 0.0;
             }
-            let p0 = parameter(src.params, k);
+            let p0 = parameter(src.settings, k);
             let h = 1e-6 * p0.abs().max(1e-3);
             let at = |value: f64| {
-                let mut p = *src.params;
-                *parameter_mut(&mut p, k) = value;
-                ValueSource { params: &p, ..src }.real(u)
+                let mut s = *src.settings;
+                *parameter_mut(&mut s, k) = value;
+                ValueSource {
+                    settings: &s,
+                    params: s.resolved(),
+                    ..src
+                }
+                .real(u)
             };
             (at(p0 + h) - at(p0 - h)) / (2.0 * h)
         };

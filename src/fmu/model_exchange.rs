@@ -25,7 +25,10 @@ impl CasterWheel {
         if state == ModelState::InitializationMode {
             let s = &self.setup;
             return Ok(Cow::Owned(ContinuousModel::new(
-                s.params, s.carrier, s.x0, self.start,
+                s.settings.resolved(),
+                s.carrier,
+                s.x0,
+                self.start,
             )));
         }
         Err(Problem::error(

@@ -5,7 +5,7 @@ use fmi_runtime::{FmuKind, ModelState};
 
 use super::adapter::{CasterWheel, Phase, Setup};
 use super::variables::*;
-use crate::params::Parameters;
+use crate::params::Settings;
 use crate::snapshot::{persist_fields, save_optional, Persist, Reader, SnapshotError, Writer};
 
 impl CasterWheel {
@@ -13,13 +13,13 @@ impl CasterWheel {
     /// would accept, and after initialization exactly the model of the interface, sound.
     pub(super) fn check(&self, kind: FmuKind, state: ModelState) -> Result<(), String> {
         let Setup {
-            params,
+            settings,
             x0,
             carrier,
         } = &self.setup;
         for which in Parameter::ALL {
-            let value = parameter(params, which);
-            Parameters::check_one(|p| *parameter_mut(p, which) = value)
+            let value = parameter(settings, which);
+            Settings::check_one(|s| *parameter_mut(s, which) = value)
                 .map_err(|e| format!("the start value {} = {value}: {}", which.name(), e.rule))?;
         }
         let inputs = carrier.as_array().into_iter().chain(self.rate.as_array());
@@ -56,7 +56,7 @@ impl CasterWheel {
 }
 
 persist_fields!(Setup {
-    params,
+    settings,
     x0,
     carrier
 });

@@ -3,7 +3,7 @@
 //! the model does not know is a compile error here.
 
 use crate::dynamics::{Carrier, Dynamics, State, OMEGA, PSI, QL};
-use crate::params::Parameters;
+use crate::params::{Parameters, Settings, TyreInput};
 use crate::shimmy::Shimmy;
 use crate::tyre::{Region, Tyre};
 
@@ -11,9 +11,10 @@ pub use fmi_runtime::{Causality, Variability};
 
 include!(concat!(env!("OUT_DIR"), "/variables.rs"));
 
-/// The model's field of the parameter `which`: one arm per parameter of the XML, so that a parameter renamed,
+/// The field of the Real parameter `which`: one arm per parameter of the XML, so that a parameter renamed,
 /// added or removed there fails to compile here.
-pub fn parameter_mut(params: &mut Parameters, which: Parameter) -> &mut f64 {
+pub fn parameter_mut(settings: &mut Settings, which: Parameter) -> &mut f64 {
+    let params = &mut settings.params;
     match which {
         Parameter::m => &mut params.m,
         Parameter::J_C => &mut params.j_c,
@@ -30,20 +31,24 @@ pub fn parameter_mut(params: &mut Parameters, which: Parameter) -> &mut f64 {
         Parameter::m4 => &mut params.m4,
         Parameter::l => &mut params.l,
         Parameter::l_C => &mut params.l_c,
+        Parameter::C_alpha => &mut settings.c_alpha,
+        Parameter::F_slide => &mut settings.f_slide,
     }
 }
 
-/// The value of the parameter `which`.
-pub fn parameter(params: &Parameters, which: Parameter) -> f64 {
-    let mut copy = *params;
+/// The value of the Real parameter `which`.
+pub fn parameter(settings: &Settings, which: Parameter) -> f64 {
+    let mut copy = *settings;
     *parameter_mut(&mut copy, which)
 }
 
 /// Everything a variable's value is read from: parameters, the input, the state and its tyre region.
 #[derive(Clone, Copy, Debug)]
 pub struct ValueSource<'a> {
-    /// The parameters (possibly not yet validated, before initialization ends).
-    pub params: &'a Parameters,
+    /// The parameters as set (possibly not yet validated, before initialization ends).
+    pub settings: &'a Settings,
+    /// The model's parameters they give ([`Settings::resolved`]).
+    pub params: Parameters,
     /// The carrier's motion (the inputs).
     pub carrier: Carrier,
     /// State (ψ, Ω, q_L).
@@ -59,7 +64,7 @@ pub struct ValueSource<'a> {
 impl ValueSource<'_> {
     /// The value of a Real variable.
     pub fn real(&self, var: RealVar) -> f64 {
-        let p = self.params;
+        let p = &self.params;
         let tyre = || Tyre::new(p).forces(self.region, self.state[QL]);
         match var {
             RealVar::m
@@ -76,7 +81,12 @@ impl ValueSource<'_> {
             | RealVar::m3
             | RealVar::m4
             | RealVar::l
-            | RealVar::l_C => parameter(p, var.parameter().expect("one of the parameters")),
+            | RealVar::l_C
+            | RealVar::C_alpha
+            | RealVar::F_slide => parameter(
+                self.settings,
+                var.parameter().expect("one of the parameters"),
+            ),
             RealVar::V => self.carrier.v,
             RealVar::V_y => self.carrier.v_y,
             RealVar::a_x => self.carrier.a_x,
@@ -94,7 +104,13 @@ impl ValueSource<'_> {
             RealVar::M => tyre().torque,
             RealVar::alpha => (self.state[QL] / p.sigma).atan(),
             RealVar::q_crit => p.q_crit(),
-            RealVar::muFz => p.mu_fz(),
+            // The brush model's F(q_crit) is its sliding force exactly; the polynomial would give it rounded.
+            RealVar::muFz => match self.settings.tyre_input {
+                TyreInput::Coefficients => p.mu_fz(),
+                TyreInput::Brush => self.settings.f_slide,
+            },
+            RealVar::V_hopf_lower => crate::stability::critical_speeds(p).0,
+            RealVar::V_hopf_upper => crate::stability::critical_speeds(p).1,
             // Not defined yet: 0, with the start time for the times. Importers drop or refuse NaN (OMSimulator
             // drops every result row with one), so a value not defined yet is finite and told apart otherwise: an
             // extremum lies after the start time, and shimmy_periods counts the periods (docs/model.md).
@@ -114,7 +130,7 @@ impl ValueSource<'_> {
 
     /// The loads on the carrier at the king pin.
     pub fn loads(&self) -> crate::dynamics::Loads {
-        Dynamics::new(*self.params).loads(self.region, &self.carrier, self.state)
+        Dynamics::new(self.params).loads(self.region, &self.carrier, self.state)
     }
 
     /// The value of an Integer variable.
@@ -122,6 +138,7 @@ impl ValueSource<'_> {
         match var {
             IntegerVar::regime => self.region.code(),
             IntegerVar::shimmy_periods => i32::try_from(self.shimmy.periods).unwrap_or(i32::MAX),
+            IntegerVar::tyre_input => self.settings.tyre_input as i32,
         }
     }
 }
@@ -197,15 +214,16 @@ mod tests {
 
     #[test]
     fn parameters_read_back_what_was_set() {
-        let mut p = Parameters::default();
+        let mut s = Settings::default();
         for (i, v) in RealVar::ALL
             .into_iter()
             .filter(|v| v.causality() == Causality::Parameter)
             .enumerate()
         {
-            *parameter_mut(&mut p, v.parameter().unwrap()) = 1.0 + i as f64;
+            *parameter_mut(&mut s, v.parameter().unwrap()) = 1.0 + i as f64;
             let src = ValueSource {
-                params: &p,
+                settings: &s,
+                params: s.resolved(),
                 carrier: Carrier::default(),
                 state: &State::zeros(),
                 region: Region::AdhesionPos,
@@ -227,7 +245,7 @@ mod tests {
     #[test]
     fn the_xml_declares_table_1_as_the_model_s_default_parameters() {
         // The model keeps its own Table 1 (it imports nothing of the FMI description); the two must agree.
-        let p = Parameters::default();
+        let p = Settings::default();
         let parameters: Vec<RealVar> = RealVar::ALL
             .into_iter()
             .filter(|v| v.causality() == Causality::Parameter)
@@ -240,8 +258,13 @@ mod tests {
         for q in Parameter::ALL {
             assert_eq!(q.var().start(), Some(parameter(&p, q)), "{}", q.name());
             // The model's refusals name a parameter as the XML does.
-            let refused = Parameters::check_one(|p| *parameter_mut(p, q) = f64::NAN).unwrap_err();
+            let refused = Settings::check_one(|s| *parameter_mut(s, q) = f64::NAN).unwrap_err();
             assert_eq!(refused.name(), q.name());
         }
+        assert_eq!(
+            IntegerVar::tyre_input.start(),
+            Some(p.tyre_input as i32),
+            "tyre_input"
+        );
     }
 }

@@ -30,6 +30,14 @@ POINTS = [
     for q, v in [(-0.5, 1.3), (-0.1, 0.7), (0.1, 1.0), (0.5, 2.1), (1e-12, 1.0),
                  (Q_CRIT * (1 - 1e-7), 1.0), (-Q_CRIT * (1 - 1e-7), 1.0)]
 ]
+# The same with the tyre given by the brush model (tyre_input = 1), whose q_crit is 3 F_slide sigma / C_alpha: the
+# dependencies in Initialization Mode are those of either input.
+BRUSH_Q_CRIT = 3 * 180.0 * 0.12 / 180.3
+BRUSH_POINTS = [
+    dict(psi=0.05, Omega=0.3, qL=q, V=v, k_t=0.3, tyre_input=1)
+    for q, v in [(-0.5, 1.3), (-0.1, 0.7), (0.1, 1.0), (0.5, 2.1),
+                 (BRUSH_Q_CRIT * (1 - 1e-7), 1.0), (-BRUSH_Q_CRIT * (1 - 1e-7), 1.0)]
+]
 
 
 @pytest.fixture(scope="module")
@@ -53,7 +61,12 @@ def instance(unzipped, start, mode):
 
 
 def set_values(fmu, values):
-    fmu.setReal([VARS[n].valueReference for n in values], list(values.values()))
+    integers = {n: x for n, x in values.items() if VARS[n].type == "Integer"}
+    reals = {n: x for n, x in values.items() if n not in integers}
+    if integers:
+        fmu.setInteger([VARS[n].valueReference for n in integers], [int(x) for x in integers.values()])
+    if reals:
+        fmu.setReal([VARS[n].valueReference for n in reals], list(reals.values()))
 
 
 def read(fmu, names):
@@ -79,10 +92,11 @@ def changed(a, b):
     return a != b and not (math.isnan(a) and math.isnan(b))
 
 
-def perturbation_pattern(unzipped, unknowns, knowns, mode):
-    """{unknown: set of knowns whose perturbation (±1e-6 relative) changes it at some point}."""
+def perturbation_pattern(unzipped, unknowns, knowns, mode, points=POINTS):
+    """{unknown: set of knowns whose perturbation (±1e-6 relative; an Integer to each other legal value) changes
+    it at some point}."""
     pattern = {u: set() for u in unknowns}
-    for point in POINTS:
+    for point in points:
         start = dict(point)
         fmu = instance(unzipped, start, mode)
         base = read(fmu, unknowns)
@@ -91,7 +105,11 @@ def perturbation_pattern(unzipped, unknowns, knowns, mode):
             h = max(1e-6 * abs(x), 1e-8)
             # Only upwards where the known is at its declared minimum (k_t = 0).
             lower = VARS[k].min
-            for dx in (h, -h) if lower is None or x - h >= float(lower) else (h,):
+            if VARS[k].type == "Integer":
+                steps = [y - x for y in range(int(VARS[k].min), int(VARS[k].max) + 1) if y != x]
+            else:
+                steps = (h, -h) if lower is None or x - h >= float(lower) else (h,)
+            for dx in steps:
                 set_known(fmu, k, x + dx, mode, start)
                 moved = read(fmu, unknowns)
                 pattern.update({u: pattern[u] | {k} for u in unknowns if changed(moved[u], base[u])})
@@ -120,8 +138,14 @@ def test_initial_unknowns_declare_exactly_what_perturbations_change():
     knowns = [v.name for v in MD.modelVariables
               if v.causality in ("parameter", "input") or v.initial == "exact"]
     assert set(STATES) <= set(knowns)
-    got = perturbation_pattern(extract(FMU), list(want), knowns, "initialization")
-    assert got == want
+    by_coefficients = perturbation_pattern(extract(FMU), list(want), knowns, "initialization")
+    by_brush = perturbation_pattern(extract(FMU), list(want), knowns, "initialization", BRUSH_POINTS)
+    assert {u: by_coefficients[u] | by_brush[u] for u in want} == want
+    # Each input uses its own parameters only: the brush model's change nothing while the coefficients are used,
+    # and the coefficients nothing while the brush model is.
+    assert not any(deps & {"C_alpha", "F_slide"} for deps in by_coefficients.values()), by_coefficients
+    coefficients = {"f1", "f2", "f3", "m1", "m2", "m3", "m4"}
+    assert not any(deps & coefficients for deps in by_brush.values()), by_brush
 
 
 def test_directional_derivatives_are_nonzero_exactly_on_the_declared_dependencies(unzipped):
@@ -152,7 +176,7 @@ def settable():
     return [v for v in MD.modelVariables if v.causality in ("parameter", "input")]
 
 
-@pytest.mark.parametrize("name", [v.name for v in settable()])
+@pytest.mark.parametrize("name", [v.name for v in settable() if v.type == "Real"])
 def test_declared_limits_are_the_ones_the_fmu_enforces(unzipped, name):
     v = VARS[name]
     lower = None if v.min is None else float(v.min)
@@ -175,11 +199,35 @@ def test_declared_limits_are_the_ones_the_fmu_enforces(unzipped, name):
     fmu.freeInstance()
 
 
-@pytest.mark.parametrize("point", POINTS[:4], ids=["sliding-", "adhesion-", "adhesion+", "sliding+"])
+def test_the_integer_parameter_takes_its_declared_range_before_initialization_only(unzipped):
+    v = VARS["tyre_input"]
+    assert (int(v.min), int(v.max), int(v.start)) == (0, 1, 0)
+    fmu = FMU2Model(guid=MD.guid, unzipDirectory=unzipped, modelIdentifier="CasterWheel", instanceName="limits")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    for outside in (-1, 2):
+        with pytest.raises(FMICallException):
+            fmu.setInteger([v.valueReference], [outside])
+    assert fmu.getInteger([v.valueReference]) == [0]
+    fmu.setInteger([v.valueReference], [1])
+    assert fmu.getInteger([v.valueReference]) == [1]
+    fmu.exitInitializationMode()
+    with pytest.raises(FMICallException):
+        fmu.setInteger([v.valueReference], [0])
+    assert fmu.getInteger([v.valueReference]) == [1]
+    fmu.terminate()
+    fmu.freeInstance()
+
+
+@pytest.mark.parametrize("point", POINTS[:4] + BRUSH_POINTS[:4],
+                         ids=[f"{tyre}{region}" for tyre in ("", "brush,")
+                              for region in ("sliding-", "adhesion-", "adhesion+", "sliding+")])
 def test_in_initialization_mode_directional_derivatives_cover_the_initial_unknowns_and_parameters(unzipped, point):
     want = declared(MD.initialUnknowns)
     reals = [u for u in want if VARS[u].type == "Real"]
-    knowns = [v.name for v in MD.modelVariables if v.causality in ("parameter", "input") or v.initial == "exact"]
+    knowns = [v.name for v in MD.modelVariables
+              if v.type == "Real" and (v.causality in ("parameter", "input") or v.initial == "exact")]
     fmu = instance(unzipped, dict(point), "initialization")
     for k in knowns:
         analytic = np.array(fmu.getDirectionalDerivative([VARS[u].valueReference for u in reals],
@@ -195,7 +243,8 @@ def test_in_initialization_mode_directional_derivatives_cover_the_initial_unknow
         undefined = np.isnan(plus) & np.isnan(minus)
         assert (analytic[undefined] == 0.0).all(), k
         fd = np.where(undefined, 0.0, (plus - minus) / (2 * h))
-        np.testing.assert_allclose(analytic, fd, rtol=1e-5, atol=1e-7, err_msg=k)
+        # atol: where a value is flat in k (the brush model's sliding force in sigma), both differences are round-off.
+        np.testing.assert_allclose(analytic, fd, rtol=1e-5, atol=1e-6, err_msg=k)
         # A known an unknown does not depend on has a zero derivative.
         for u, d in zip(reals, analytic):
             assert d == 0.0 or k in want[u], (u, k, d)

@@ -180,7 +180,8 @@ order 1; FMU states, serializable), <code>modelIdentifier</code> <code>{id}</cod
 
 <h2>The model</h2>
 <p>From <em>Nonlinear analysis of a shimmying wheel with contact-force characteristics featuring higher-order
-discontinuities</em> (Nonlinear Dynamics). A caster is attached to a king pin; in the paper the pin is towed along a
+discontinuities</em>, in the journal <em>Nonlinear Dynamics</em> (Springer); its authors, year and DOI could not be
+confirmed from the public record this project can reach, so they are not given here. A caster is attached to a king pin; in the paper the pin is towed along a
 straight line at speed <i>V</i>, here it may also ride a moving carrier (below). The caster's yaw angle &psi; is
 the one degree of freedom. The tyre is semi-stationary (stretched string): the
 lateral deformation <i>q<sub>L</sub></i> of the leading edge of the contact patch is a second state with a

@@ -1,6 +1,10 @@
 //! The tyre characteristics: lateral force F(q_L) of eq. (5) and aligning torque M(q_L) of eq. (6), piecewise
 //! polynomials on four regions separated by three switching surfaces.
 
+mod brush;
+
+pub use brush::Brush;
+
 use crate::params::Parameters;
 
 /// One of the four regions of eqs. (5)-(6). The discriminant is the `regime` output of the FMU.

@@ -1,0 +1,100 @@
+//! The tyre given by physical quantities: the brush model's cornering stiffness, sliding force, contact
+//! half-length and relaxation length, and the coefficients of eqs. (5)-(6) they make (docs/model.md, "The brush
+//! parameterisation").
+//!
+//! The brush model with a parabolic pressure distribution gives, for a slip angle α, the lateral force
+//! F = C α − C² α|α| / (3 μF_z) + C³ α³ / (27 μ²F_z²) up to full sliding at tan α = 3 μF_z / C, and an aligning torque
+//! of the same form times the pneumatic trail (Pacejka, *Tyre and Vehicle Dynamics*, §3.2). The semi-stationary
+//! tyre's slip is α = q_L / σ, so each power of α is one of q_L / σ.
+
+/// A tyre by the brush model's physical parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Brush {
+    /// Cornering stiffness C = dF/dα at α = 0, N/rad.
+    pub cornering_stiffness: f64,
+    /// The lateral force when the whole contact patch slides, μF_z, N.
+    pub sliding_force: f64,
+    /// Half-length of the contact patch a, m.
+    pub a: f64,
+    /// Relaxation length σ, m.
+    pub sigma: f64,
+}
+
+impl Brush {
+    /// The coefficients (f1, f2, f3) of eq. (5) and (m1, m2, m3, m4) of eq. (6): with θ = C / (3 μF_z σ),
+    /// f1 = C/σ, f2 = f1 θ, f3 = f1 θ²/3, m1 = a f1 / 3, m2 = a f1 θ, m3 = a f1 θ², m4 = a f1 θ³ / 3.
+    pub fn coefficients(&self) -> ([f64; 3], [f64; 4]) {
+        let f1 = self.cornering_stiffness / self.sigma;
+        let theta = self.cornering_stiffness / (3.0 * self.sliding_force * self.sigma);
+        let a = self.a;
+        (
+            [f1, f1 * theta, f1 * theta * theta / 3.0],
+            [
+                a * f1 / 3.0,
+                a * f1 * theta,
+                a * f1 * theta * theta,
+                a * f1 * theta * theta * theta / 3.0,
+            ],
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::Parameters;
+
+    /// The issue's formulas as written (f1 = C/σ, f2 = C²/(3μF_zσ²), f3 = C³/(27μ²F_z²σ³), m1 = aC/(3σ),
+    /// m2 = aC²/(3μF_zσ²), m3 = aC³/(9μ²F_z²σ³), m4 = aC⁴/(81μ³F_z³σ⁴)), against the factored form above.
+    #[test]
+    fn the_coefficients_are_the_brush_formulas() {
+        let b = Brush {
+            cornering_stiffness: 80_000.0,
+            sliding_force: 8_900.0,
+            a: 0.07,
+            sigma: 0.5,
+        };
+        let (c, mu, a, s) = (b.cornering_stiffness, b.sliding_force, b.a, b.sigma);
+        let want = [
+            c / s,
+            c * c / (3.0 * mu * s * s),
+            c.powi(3) / (27.0 * mu * mu * s.powi(3)),
+            a * c / (3.0 * s),
+            a * c * c / (3.0 * mu * s * s),
+            a * c.powi(3) / (9.0 * mu * mu * s.powi(3)),
+            a * c.powi(4) / (81.0 * mu.powi(3) * s.powi(4)),
+        ];
+        let (f, m) = b.coefficients();
+        for (got, want) in f.iter().chain(&m).zip(want) {
+            assert!((got - want).abs() <= 1e-14 * want, "{got} against {want}");
+        }
+    }
+
+    /// With the caster's C = f1 σ and μF_z = F(q_crit) of Table 1, the brush model gives Table 1 back: the force
+    /// coefficients to 2e-5 (Table 1's own rounding), the torque's within 1.4% (the paper's m_i are 1.3% below
+    /// the brush model's a f1/3 …, a constant factor: its pneumatic trail is a little shorter than a/3).
+    #[test]
+    fn with_the_caster_s_stiffness_and_sliding_force_the_brush_model_gives_table_1() {
+        let p = Parameters::default();
+        let b = Brush {
+            cornering_stiffness: p.f1 * p.sigma,
+            sliding_force: p.mu_fz(),
+            a: p.a,
+            sigma: p.sigma,
+        };
+        let (f, m) = b.coefficients();
+        let rel = |got: f64, want: f64| (got - want).abs() / want;
+        for (got, want) in f.iter().zip([p.f1, p.f2, p.f3]) {
+            assert!(rel(*got, want) < 2e-5, "{got} against {want}");
+        }
+        let ratios: Vec<f64> = m
+            .iter()
+            .zip([p.m1, p.m2, p.m3, p.m4])
+            .map(|(got, want)| got / want)
+            .collect();
+        for r in &ratios {
+            assert!((r - 1.0).abs() < 0.014, "{ratios:?}");
+            assert!((r - ratios[0]).abs() < 2e-3, "{ratios:?}");
+        }
+    }
+}

@@ -1,0 +1,95 @@
+"""Every recipe of docs/cookbook.md, run as a user would and checked against what it claims."""
+
+import importlib.util
+import math
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+
+from packaged import CASTER_FMU, ROOT
+
+COOKBOOK = ROOT / "docs" / "cookbook"
+
+
+def recipe(name):
+    sys.path.insert(0, str(COOKBOOK))
+    spec = importlib.util.spec_from_file_location(name, COOKBOOK / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_fmi3_events_stop_the_step_on_each_switching_surface():
+    plain, events, added = recipe("fmi3_events").main()
+    assert len(added) > 0 and len(events) == len(plain) + len(added)
+    q_crit = 4181.35 / (3 * 3878.44)
+    # Each event row sits on a switching surface, and the regime changes there.
+    distance = np.minimum(np.abs(added["qL"]), np.abs(np.abs(added["qL"]) - q_crit))
+    assert distance.max() < 1e-9, distance.max()
+    changes = events["time"][1:][np.diff(events["regime"]) != 0]
+    assert set(changes) == set(added["time"])
+
+
+def test_a_python_master_on_the_carrier_inputs_sees_the_same_caster_along_any_heading():
+    master = recipe("carrier_master")
+    turned = np.array(master.main(heading=0.3))
+    straight = np.array(master.main(heading=0.0))
+    # The ground axes are arbitrary: along a heading of 0.3 rad psi_rel is what psi is along X.
+    np.testing.assert_allclose(turned[:, 1], straight[:, 1], rtol=0, atol=1e-9)
+    # and the loads turn with the carrier.
+    c, s = math.cos(0.3), math.sin(0.3)
+    np.testing.assert_allclose(turned[:, 2], c * straight[:, 2] - s * straight[:, 3], atol=1e-7)
+    np.testing.assert_allclose(turned[:, 3], s * straight[:, 2] + c * straight[:, 3], atol=1e-7)
+
+
+def test_the_critical_speeds_of_a_brush_tyre_bound_where_shimmy_grows():
+    speeds = recipe("critical_speeds")
+    lower, upper = speeds.main()
+    assert 0 < lower < upper
+
+    def final_angle(v):
+        start = dict(speeds.MY_TYRE, **speeds.MY_CASTER, tyre_input=1, V=v, psi=0.01)
+        run = simulate_fmu(CASTER_FMU, stop_time=15.0, start_values=start, output=["psi"])
+        return np.abs(run["psi"][-200:]).max()
+
+    assert final_angle(math.sqrt(lower * upper)) > 0.05
+    assert final_angle(1.2 * upper) < 0.01
+    assert final_angle(0.8 * lower) < 0.01
+
+
+def test_the_default_output_interval_gives_14_samples_a_period_and_the_monitors_do_not_care():
+    interval = recipe("output_interval")
+    coarse, fine = interval.main()
+    assert interval.samples_per_period(coarse) < 20 < 500 < interval.samples_per_period(fine)
+    assert coarse["shimmy_amplitude"][-1] == fine["shimmy_amplitude"][-1]
+    assert fine["shimmy_amplitude"][-1] - np.abs(fine["psi"][-2000:]).max() < 1e-6
+
+
+def test_libcosim_at_its_default_level_prints_no_call_trace_and_at_warning_nothing():
+    counts = recipe("libcosim_log_lines").main()
+    fmu = [line for line in counts["default"] if "FMI status" in line]
+    assert fmu and not [line for line in fmu if "logAll" in line]
+    assert {line.split("category=")[1].split("]")[0] for line in fmu} <= {"logEvents", "logStatistics"}
+    assert counts["WARNING"] == []
+
+
+OMSIMULATOR = recipe("omsimulator")
+
+
+@pytest.mark.skipif(OMSIMULATOR.program() is None,
+                    reason="OMSimulator is not installed (set $OMSIMULATOR or put it on PATH); it is in no registry")
+@pytest.mark.parametrize("archive", ["fmi3", "ssp"])
+def test_omsimulator_records_every_step_from_t_0_with_no_error(archive):
+    path = OMSIMULATOR.CASTER_FMU3 if archive == "fmi3" else OMSIMULATOR.TROLLEY_SSP
+    code, header, rows, errors = OMSIMULATOR.run(path, 3.0)
+    assert code == 0 and errors == [], errors[:5]
+    times = np.array([row[0] for row in rows])
+    # A row at every 1 ms step from the start (OMSimulator dropped every row with a NaN in it).
+    assert times[0] == 0.0 and times[-1] == pytest.approx(3.0)
+    np.testing.assert_allclose(np.diff(np.unique(times)), 1e-3, rtol=1e-6)
+    assert len(np.unique(times)) == 3001
+    assert all(math.isfinite(x) for row in rows for x in row)
