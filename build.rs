@@ -3,12 +3,4 @@
 //! causality/variability/initial combinations, units, the ModelStructure sets, and the dependencies against the
 //! declaration in `src/fmu/declaration.rs`.
 
-/// The FMU's declaration beside the XML.
-#[path = "src/fmu/declaration.rs"]
-mod declaration;
-
-fn main() {
-    println!("cargo:rerun-if-changed=build.rs");
-    println!("cargo:rerun-if-changed=src/fmu/declaration.rs");
-    fmi_runtime::codegen::generate(&declaration::DECLARATION);
-}
+fmi_runtime::fmu_build_script!();

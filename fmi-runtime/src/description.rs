@@ -42,6 +42,54 @@ pub struct Declaration {
     pub fmi3: Option<Fmi3>,
 }
 
+/// The type of a variable, as far as the runtime checks it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ValueType {
+    /// `Real` (FMI 3.0: `Float64`).
+    Real,
+    /// `Integer` (FMI 3.0: `Int32`).
+    Integer,
+}
+
+impl ValueType {
+    /// The FMI 2.0 name.
+    pub const fn name(self) -> &'static str {
+        match self {
+            ValueType::Real => "Real",
+            ValueType::Integer => "Integer",
+        }
+    }
+}
+
+/// `initial` of FMI 2.0 §2.2.7, the attribute or the standard's default for the causality and variability.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Initial {
+    /// The start value is the value.
+    Exact,
+    /// The start value is a guess an iteration starts from.
+    Approx,
+    /// Computed from other variables.
+    Calculated,
+}
+
+/// One variable of modelDescription.xml: what the runtime needs to check a set, a read or an input derivative
+/// before the model sees it, and to name the variable in a refusal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Variable {
+    /// The name.
+    pub name: &'static str,
+    /// The value reference.
+    pub vr: u32,
+    /// The type.
+    pub value_type: ValueType,
+    /// The causality.
+    pub causality: crate::Causality,
+    /// The variability.
+    pub variability: crate::Variability,
+    /// `initial` (none for inputs and the independent variable).
+    pub initial: Option<Initial>,
+}
+
 /// The facts of modelDescription.xml the runtime acts on, generated as `DESCRIPTION` in `variables.rs`.
 #[derive(Clone, Copy, Debug)]
 pub struct Description {
@@ -68,9 +116,21 @@ pub struct Description {
     pub default_tolerance: f64,
     /// The FMI 3.0 interface, when the FMU offers one.
     pub fmi3: Option<Fmi3>,
+    /// Every variable of modelDescription.xml, ordered by value reference and then type.
+    pub variables: &'static [Variable],
 }
 
 impl Description {
+    /// The variable of this type with value reference `vr`.
+    pub fn variable(&self, vr: u32, value_type: ValueType) -> Option<&'static Variable> {
+        let variables = self.variables;
+        let first = variables.partition_point(|v| v.vr < vr);
+        variables[first..]
+            .iter()
+            .take_while(|v| v.vr == vr)
+            .find(|v| v.value_type == value_type)
+    }
+
     /// FMI 3.0's value reference of `time`: the one after the description's last.
     pub const fn time_vr(&self) -> u32 {
         self.last_value_reference + 1

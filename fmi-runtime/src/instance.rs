@@ -5,11 +5,13 @@
 
 use std::path::PathBuf;
 
+use crate::description::ValueType;
 use crate::envelope;
 use crate::logger::{Category, Logger};
 use crate::model::{CoSimulation, Experiment, Log, Model, ModelExchange, StepEnd};
 use crate::problem::Problem;
 use crate::state_machine::{list_states, Call, FmuKind, ModelState, StateSet};
+use crate::values;
 
 /// A communication point within this relative distance (of max(|t|, 1 s)) of the FMU's own time is accepted as
 /// that time: masters that accumulate `t += h` drift by a few ulps per step (OMSimulator, for one).
@@ -373,6 +375,14 @@ impl<M: Model> Instance<M> {
     /// instance exactly as it was.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), Problem> {
         for (&vr, &value) in vrs.iter().zip(values) {
+            values::check_settable(
+                &M::DESCRIPTION,
+                vr,
+                ValueType::Real,
+                &value,
+                value.is_finite(),
+                self.state,
+            )?;
             self.model.check_real(vr, value, self.state)?;
         }
         for (&vr, &value) in vrs.iter().zip(values) {
@@ -384,6 +394,14 @@ impl<M: Model> Instance<M> {
     /// `fmi2SetInteger`: all or nothing.
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), Problem> {
         for (&vr, &value) in vrs.iter().zip(values) {
+            values::check_settable(
+                &M::DESCRIPTION,
+                vr,
+                ValueType::Integer,
+                &value,
+                true,
+                self.state,
+            )?;
             self.model.check_integer(vr, value, self.state)?;
         }
         for (&vr, &value) in vrs.iter().zip(values) {
@@ -410,6 +428,7 @@ impl<M: Model> Instance<M> {
                     M::DESCRIPTION.max_input_derivative_order
                 )));
             }
+            values::check_input_derivative(&M::DESCRIPTION, vr, value)?;
             self.model.check_input_derivative(vr, value)?;
         }
         for (&vr, &value) in vrs.iter().zip(values) {
@@ -436,6 +455,7 @@ impl<M: Model> Instance<M> {
                     M::DESCRIPTION.max_output_derivative_order
                 )));
             }
+            values::check_output(&M::DESCRIPTION, vr)?;
             *value = self.model.output_derivative(vr)?;
         }
         Ok(())
@@ -785,7 +805,7 @@ impl<M: Model> Saved<M> {
             None => body.push(0),
         }
         body.extend_from_slice(&self.experiment.tolerance.to_le_bytes());
-        self.model.save(&mut body);
+        self.model.save_state(&mut body);
         envelope::seal::<M>(&body)
     }
 
@@ -851,7 +871,7 @@ impl<M: Model> Saved<M> {
                 "the tolerance {tolerance} is not positive"
             )));
         }
-        let model = M::load(r.rest(), kind, state).map_err(|e| malformed(&e))?;
+        let model = M::load_state(r.rest(), kind, state).map_err(|e| malformed(&e))?;
         Ok(Saved {
             kind,
             standard,

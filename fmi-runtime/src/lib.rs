@@ -5,7 +5,8 @@
 //! - [`fmi3`] and [`export_fmi3!`]: the FMI 3.0 C ABI beside it, over the same model, with [`instance3`]'s
 //!   state machine.
 //! - [`Instance`]: one instance in safe Rust, with the state machines of [`state_machine`].
-//! - [`logger`], [`envelope`] (serialized FMU states), [`resource`] (resource URIs), [`problem`].
+//! - [`logger`], [`envelope`] (serialized FMU states) and [`persist`] (their body), [`resource`] (resource URIs),
+//!   [`problem`], [`values`] (what may be set when).
 //! - [`description`]: what an FMU declares beside its XML, and what the runtime reads of both.
 //! - `codegen` (feature `build`): modelDescription.xml and the declaration to Rust and to the FMI 3.0
 //!   description, for the FMU crate's `build.rs`.
@@ -27,11 +28,15 @@ pub mod logger;
 #[cfg(feature = "ffi")]
 pub mod model;
 #[cfg(feature = "ffi")]
+pub mod persist;
+#[cfg(feature = "ffi")]
 pub mod problem;
 #[cfg(feature = "ffi")]
 pub mod resource;
 #[cfg(feature = "ffi")]
 pub mod state_machine;
+#[cfg(feature = "ffi")]
+pub mod values;
 
 #[cfg(feature = "build")]
 pub mod codegen;

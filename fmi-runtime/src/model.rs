@@ -7,6 +7,7 @@
 
 use crate::description::Description;
 use crate::logger::Category;
+use crate::persist::Persist;
 use crate::problem::Problem;
 use crate::state_machine::{FmuKind, ModelState};
 
@@ -40,13 +41,15 @@ pub enum StepEnd {
 }
 
 /// What every FMU's model has, whatever the interface: its description, its variables, initialization, its
-/// FMU state and its directional derivatives.
-pub trait Model: Sized {
+/// FMU state and its directional derivatives. Its FMU state is its [`Persist`] encoding (a struct's, written by
+/// [`persist_fields!`](crate::persist_fields) from the list of its fields), checked on the way back in by
+/// [`Model::check_restored`].
+pub trait Model: Sized + Persist {
     /// The facts of modelDescription.xml and the declaration: the generated `variables::DESCRIPTION`.
     const DESCRIPTION: Description;
     /// The first eight bytes of a serialized FMU state, so that another model's bytes are told apart at once.
     const STATE_MAGIC: [u8; 8];
-    /// The version of the model's part of the serialized state; bump it when [`Model::save`] changes.
+    /// The version of the model's part of the serialized state; bump it when [`Model::save_state`] changes.
     const STATE_VERSION: u64;
     /// Tolerances outside this range are clamped, with a warning.
     const TOLERANCE_RANGE: (f64, f64);
@@ -55,8 +58,10 @@ pub trait Model: Sized {
     fn new() -> Self;
 
     /// The refusal of a value reference that is not a variable of `type_name` ("Real", "Boolean", ...), saying
-    /// what it is instead.
-    fn unknown_reference(vr: u32, type_name: &str) -> Problem;
+    /// what it is instead (from the description's variables).
+    fn unknown_reference(vr: u32, type_name: &str) -> Problem {
+        crate::values::unknown_reference(&Self::DESCRIPTION, vr, type_name)
+    }
 
     /// The value of a Real variable; `state` is the instance's state (values can depend on the mode).
     fn get_real(&self, vr: u32, state: ModelState) -> Result<f64, Problem>;
@@ -68,17 +73,26 @@ pub trait Model: Sized {
         }
         Ok(())
     }
-    /// The value of an Integer variable.
-    fn get_integer(&self, vr: u32, state: ModelState) -> Result<i32, Problem>;
-    /// Whether `value` may be set for `vr` in `state`; changes nothing. The runtime checks every value of a call
+    /// The value of an Integer variable (a model without Integer variables keeps the default refusal).
+    fn get_integer(&self, vr: u32, _state: ModelState) -> Result<i32, Problem> {
+        Err(Self::unknown_reference(vr, "Integer"))
+    }
+    /// Whether `value` may be set for `vr` in `state` by the model's own rules (a mass > 0); changes nothing.
+    /// The runtime has checked before that `vr` is a Real variable that may be set in `state` and that `value`
+    /// is finite ([`values::check_settable`](crate::values::check_settable)), and checks every value of a call
     /// before it sets any, so that a refused call changes nothing.
-    fn check_real(&self, vr: u32, value: f64, state: ModelState) -> Result<(), Problem>;
+    fn check_real(&self, _vr: u32, _value: f64, _state: ModelState) -> Result<(), Problem> {
+        Ok(())
+    }
     /// Sets a value [`Model::check_real`] accepted.
     fn set_real(&mut self, vr: u32, value: f64);
-    /// Whether `value` may be set for the Integer `vr` in `state`.
-    fn check_integer(&self, vr: u32, value: i32, state: ModelState) -> Result<(), Problem>;
-    /// Sets a value [`Model::check_integer`] accepted.
-    fn set_integer(&mut self, vr: u32, value: i32);
+    /// Whether `value` may be set for the Integer `vr` in `state` by the model's own rules; the runtime has
+    /// checked its settability as for [`Model::check_real`].
+    fn check_integer(&self, _vr: u32, _value: i32, _state: ModelState) -> Result<(), Problem> {
+        Ok(())
+    }
+    /// Sets a value [`Model::check_integer`] accepted (a model without settable Integers keeps the default).
+    fn set_integer(&mut self, _vr: u32, _value: i32) {}
 
     /// Leaves Initialization Mode: validates the values set as a whole and starts the model for `kind`. On an
     /// error the model stays as it was, so the master can correct the values.
@@ -105,10 +119,23 @@ pub trait Model: Sized {
         out: &mut [f64],
     ) -> Result<(), Problem>;
 
-    /// Appends everything of the model to `out`, so that [`Model::load`] restores it exactly.
-    fn save(&self, out: &mut Vec<u8>);
-    /// The model [`Model::save`] wrote, checked for consistency with the instance's interface and state.
-    fn load(bytes: &[u8], kind: FmuKind, state: ModelState) -> Result<Self, String>;
+    /// Appends everything of the model to `out`, so that [`Model::load_state`] restores it exactly.
+    fn save_state(&self, out: &mut Vec<u8>) {
+        crate::persist::save_into(self, out);
+    }
+    /// The model [`Model::save_state`] wrote, checked by [`Model::check_restored`].
+    fn load_state(bytes: &[u8], kind: FmuKind, state: ModelState) -> Result<Self, String> {
+        let model: Self = crate::persist::load_all(bytes).map_err(|e| e.to_string())?;
+        model
+            .check_restored(kind, state)
+            .map_err(|what| format!("no instance can be in this state: {what}"))?;
+        Ok(model)
+    }
+    /// Whether a model read back from FMU-state bytes is one an instance of `kind` in `state` could hold: every
+    /// value one `fmi2SetReal` would accept, the model of the interface present exactly after initialization. The
+    /// envelope's checksum catches damage; this catches bytes forged with a matching checksum, and says what is
+    /// wrong.
+    fn check_restored(&self, kind: FmuKind, state: ModelState) -> Result<(), String>;
 
     /// The model's work so far, as logged under logStatistics.
     fn statistics(&self) -> String;
@@ -133,16 +160,17 @@ pub trait CoSimulation: Model {
         false
     }
 
-    /// Whether `value` may be the first time derivative of the input `vr`.
-    fn check_input_derivative(&self, vr: u32, _value: f64) -> Result<(), Problem> {
-        Err(Problem::error(format!(
-            "value reference {vr}: the model takes no input derivatives"
-        )))
+    /// Whether `value` may be the first time derivative of the input `vr` by the model's own rules; the runtime
+    /// has checked that `vr` is a Real input and `value` finite
+    /// ([`values::check_input_derivative`](crate::values::check_input_derivative)).
+    fn check_input_derivative(&self, _vr: u32, _value: f64) -> Result<(), Problem> {
+        Ok(())
     }
     /// Sets the first derivative of an input, which holds for the next communication step: within it the input
     /// follows u + u'·(t − tc).
     fn set_input_derivative(&mut self, _vr: u32, _value: f64) {}
-    /// The first time derivative of the output `vr` at the communication point.
+    /// The first time derivative of the output `vr` at the communication point; the runtime has checked that `vr`
+    /// is a Real output.
     fn output_derivative(&self, vr: u32) -> Result<f64, Problem> {
         Err(Problem::error(format!(
             "value reference {vr}: the model provides no output derivatives"

@@ -14,7 +14,6 @@ use crate::model_exchange::ContinuousModel;
 use crate::params::{Settings, TyreInput};
 use crate::shimmy::Shimmy;
 use crate::simulation::Simulation;
-use crate::snapshot::{Persist, Reader, Writer};
 use crate::tyre::Region;
 
 /// Tolerances outside this range are clamped: below it round-off dominates DOP853's error estimate, above it the
@@ -100,16 +99,7 @@ thread_local! {
 }
 
 pub(super) fn unknown_reference(vr: u32, type_name: &str) -> Problem {
-    let actually = if let Some(v) = RealVar::from_vr(vr) {
-        format!("it belongs to the Real variable {}", v.name())
-    } else if let Some(v) = IntegerVar::from_vr(vr) {
-        format!("it belongs to the Integer variable {}", v.name())
-    } else {
-        "no variable has it".to_owned()
-    };
-    Problem::error(format!(
-        "value reference {vr} names no {type_name} variable of this model: {actually}"
-    ))
+    fmi_runtime::values::unknown_reference(&DESCRIPTION, vr, type_name)
 }
 
 /// Checks every value reference first, so that an unknown one refuses the whole call, then yields the
@@ -173,53 +163,14 @@ impl CasterWheel {
         }
     }
 
-    pub(super) fn check_settable(
-        &self,
-        var: RealVar,
-        value: f64,
-        state: ModelState,
-    ) -> Result<(), Problem> {
-        let name = var.name();
-        let before_init = matches!(
-            state,
-            ModelState::Instantiated | ModelState::InitializationMode
-        );
-        match var.causality() {
-            Causality::Parameter if !before_init => Err(Problem::error(format!(
-                "{name} = {value} refused: {name} is a fixed parameter, settable only before \
-                 ExitInitializationMode (the instance is in state {})",
-                state
-            ))),
-            Causality::Parameter => {
-                let which = var.parameter().expect("a parameter");
-                Settings::check_one(|s| *parameter_mut(s, which) = value)
-                    .map_err(|e| Problem::error(format!("{name} = {value} refused: {}", e.rule)))
-            }
-            // Any heading: what must hold is a positive rolling speed, which the step checks.
-            Causality::Input if value.is_finite() => Ok(()),
-            Causality::Input => Err(Problem::error(format!(
-                "{name} = {value} refused: the carrier's motion must be finite"
-            ))),
-            Causality::Output if state_index(var).is_some() => {
-                if !before_init {
-                    Err(Problem::error(format!(
-                        "{name} = {value} refused: {name} is a state with initial=\"exact\", settable only before \
-                         ExitInitializationMode (the instance is in state {})",
-                        state
-                    )))
-                } else if !value.is_finite() {
-                    Err(Problem::error(format!(
-                        "{name} = {value} refused: the initial state must be finite"
-                    )))
-                } else {
-                    Ok(())
-                }
-            }
-            Causality::Output | Causality::CalculatedParameter | Causality::Local => {
-                Err(Problem::error(format!(
-                    "{name} = {value} refused: {name} is computed by the FMU and cannot be set"
-                )))
-            }
+    /// The parameters' own rules on a single value; the runtime has checked what may be set when, and that the
+    /// value is finite (`fmi_runtime::values`). The rules on several parameters wait for the whole set.
+    pub(super) fn check_settable(&self, var: RealVar, value: f64) -> Result<(), Problem> {
+        match var.parameter() {
+            Some(which) => Settings::check_one(|s| *parameter_mut(s, which) = value).map_err(|e| {
+                Problem::error(format!("{} = {value} refused: {}", var.name(), e.rule))
+            }),
+            None => Ok(()),
         }
     }
 }
@@ -238,10 +189,6 @@ impl Model for CasterWheel {
             derivative_calls: 0,
             rate: Carrier::default(),
         }
-    }
-
-    fn unknown_reference(vr: u32, type_name: &str) -> Problem {
-        unknown_reference(vr, type_name)
     }
 
     fn get_real(&self, vr: u32, _state: ModelState) -> Result<f64, Problem> {
@@ -267,8 +214,8 @@ impl Model for CasterWheel {
         Ok(self.values().integer(var))
     }
 
-    fn check_real(&self, vr: u32, value: f64, state: ModelState) -> Result<(), Problem> {
-        self.check_settable(real_var(vr)?, value, state)
+    fn check_real(&self, vr: u32, value: f64, _state: ModelState) -> Result<(), Problem> {
+        self.check_settable(real_var(vr)?, value)
     }
 
     fn set_real(&mut self, vr: u32, value: f64) {
@@ -300,31 +247,17 @@ impl Model for CasterWheel {
         }
     }
 
-    fn check_integer(&self, vr: u32, value: i32, state: ModelState) -> Result<(), Problem> {
-        let var = IntegerVar::from_vr(vr).ok_or_else(|| unknown_reference(vr, "Integer"))?;
-        let name = var.name();
-        match var {
-            IntegerVar::tyre_input
-                if !matches!(
-                    state,
-                    ModelState::Instantiated | ModelState::InitializationMode
-                ) =>
-            {
+    /// `tyre_input` takes 0 or 1; the runtime refuses the computed Integers and a fixed parameter after
+    /// initialization.
+    fn check_integer(&self, vr: u32, value: i32, _state: ModelState) -> Result<(), Problem> {
+        match IntegerVar::from_vr(vr) {
+            Some(IntegerVar::tyre_input) if TyreInput::from_code(value).is_none() => {
                 Err(Problem::error(format!(
-                    "{name} = {value} refused: {name} is a fixed parameter, settable only before \
-                     ExitInitializationMode (the instance is in state {state})"
-                )))
-            }
-            IntegerVar::tyre_input if TyreInput::from_code(value).is_none() => {
-                Err(Problem::error(format!(
-                    "{name} = {value} refused: it must be 0 (the coefficients f1-m4) or 1 (the brush model's \
+                    "tyre_input = {value} refused: it must be 0 (the coefficients f1-m4) or 1 (the brush model's \
                      C_alpha, F_slide, a and sigma)"
                 )))
             }
-            IntegerVar::tyre_input => Ok(()),
-            IntegerVar::regime | IntegerVar::shimmy_periods => Err(Problem::error(format!(
-                "{name} = {value} refused: {name} is computed by the FMU and cannot be set"
-            ))),
+            _ => Ok(()),
         }
     }
 
@@ -421,20 +354,8 @@ impl Model for CasterWheel {
         self.directional(state, unknowns, knowns, dv_known, dv_unknown)
     }
 
-    fn save(&self, out: &mut Vec<u8>) {
-        let mut w = Writer::new();
-        Persist::save(self, &mut w);
-        out.extend_from_slice(&w.into_bytes());
-    }
-
-    fn load(bytes: &[u8], kind: FmuKind, state: ModelState) -> Result<CasterWheel, String> {
-        let mut r = Reader::new(bytes);
-        let model = <CasterWheel as Persist>::load(&mut r).map_err(|e| e.to_string())?;
-        r.finish().map_err(|e| e.to_string())?;
-        model
-            .check(kind, state)
-            .map_err(|what| format!("no instance can be in this state: {what}"))?;
-        Ok(model)
+    fn check_restored(&self, kind: FmuKind, state: ModelState) -> Result<(), String> {
+        self.check(kind, state)
     }
 
     fn statistics(&self) -> String {

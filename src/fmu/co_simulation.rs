@@ -2,7 +2,7 @@
 //! its events), the input derivatives, and the output derivatives.
 
 use fmi_runtime::logger::Category;
-use fmi_runtime::{Causality, CoSimulation, Log, Problem, StepEnd};
+use fmi_runtime::{CoSimulation, Log, Problem, StepEnd};
 
 use super::adapter::{real_var, CasterWheel};
 use super::derivatives::sensitivity;
@@ -23,23 +23,6 @@ fn describe_event(e: &Event) -> String {
 }
 
 impl CoSimulation for CasterWheel {
-    fn check_input_derivative(&self, vr: u32, value: f64) -> Result<(), Problem> {
-        let var = real_var(vr)?;
-        if input_index(var).is_none() {
-            return Err(Problem::error(format!(
-                "{} refused: input derivatives are for the inputs V, V_y, a_x, a_y, theta and theta_dot",
-                var.name()
-            )));
-        }
-        if !value.is_finite() {
-            return Err(Problem::error(format!(
-                "d{}/dt = {value} refused: it must be finite",
-                var.name()
-            )));
-        }
-        Ok(())
-    }
-
     /// The rate holds for the next step only (see [`Model::do_step`]): without a new one an input is held.
     fn set_input_derivative(&mut self, vr: u32, value: f64) {
         let Some(i) = RealVar::from_vr(vr).and_then(input_index) else {
@@ -54,20 +37,14 @@ impl CoSimulation for CasterWheel {
         }
     }
 
-    /// d/dt of an output at the communication point: its sensitivity times the state derivative plus times the
-    /// input rates.
+    /// d/dt of an output at the communication point (the runtime has checked that `vr` is one): its sensitivity
+    /// times the state derivative plus times the input rates.
     fn output_derivative(&self, vr: u32) -> Result<f64, Problem> {
         let var = real_var(vr)?;
         let sim = self
             .phase
             .simulation()
             .ok_or_else(|| Problem::error("not initialized"))?;
-        if var.causality() != Causality::Output {
-            return Err(Problem::error(format!(
-                "{} refused: output derivatives are provided for the outputs",
-                var.name()
-            )));
-        }
         let src = self.values();
         let row = sensitivity(&src, var)
             .ok_or_else(|| Problem::error(format!("{}: no output derivative", var.name())))?;

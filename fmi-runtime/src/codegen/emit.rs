@@ -168,6 +168,46 @@ fn generate_parameters(code: &mut String, vars: &[Variable]) {
     );
 }
 
+/// `VARIABLES`: every variable as the runtime checks it, ordered by value reference and then type (the order
+/// [`Description::variable`](crate::Description::variable) searches in).
+fn generate_variable_table(code: &mut String, vars: &[Variable]) {
+    let mut table: Vec<&Variable> = vars.iter().collect();
+    table.sort_by_key(|v| (v.vr, v.type_name.clone()));
+    let _ = writeln!(
+        code,
+        "/// Every variable, ordered by value reference and type, as the runtime checks them.\n\
+         pub const VARIABLES: [::fmi_runtime::description::Variable; {}] = [",
+        table.len()
+    );
+    for v in table {
+        let value_type = match v.type_name.as_str() {
+            "Real" => "Real",
+            "Integer" => "Integer",
+            other => fail(&format!(
+                "variable {}: type {other} is not supported",
+                v.name
+            )),
+        };
+        let initial = match v.initial.as_deref() {
+            Some("exact") => "Some(::fmi_runtime::description::Initial::Exact)",
+            Some("approx") => "Some(::fmi_runtime::description::Initial::Approx)",
+            Some("calculated") => "Some(::fmi_runtime::description::Initial::Calculated)",
+            _ => "None",
+        };
+        let _ = writeln!(
+            code,
+            "    ::fmi_runtime::description::Variable {{ name: {:?}, vr: {}, \
+             value_type: ::fmi_runtime::description::ValueType::{value_type}, causality: {}, variability: {}, \
+             initial: {initial} }},",
+            v.name,
+            v.vr,
+            rust_causality(&v.causality),
+            rust_variability(&v.variability)
+        );
+    }
+    let _ = writeln!(code, "];");
+}
+
 /// A `bool` attribute of an interface element.
 fn flag(el: Option<&Element>, key: &str) -> bool {
     el.and_then(|e| e.attr(key)) == Some("true")
@@ -281,9 +321,11 @@ pub(super) fn generate_code(
          guid: GUID,\n    model_identifier: MODEL_IDENTIFIER,\n    model_exchange: {},\n    states: {states},\n    \
          event_indicators: {indicators},\n    last_value_reference: {last_vr},\n    \
          max_input_derivative_order: {max_input_order},\n    max_output_derivative_order: {max_output_order},\n    \
-         default_start_time: DEFAULT_START_TIME,\n    default_tolerance: DEFAULT_TOLERANCE,\n    fmi3: {fmi3},\n}};",
+         default_start_time: DEFAULT_START_TIME,\n    default_tolerance: DEFAULT_TOLERANCE,\n    fmi3: {fmi3},\n    \
+         variables: &VARIABLES,\n}};",
         me.is_some()
     );
+    generate_variable_table(&mut code, vars);
     let _ = writeln!(
         code,
         "/// The FMI 3.0 value reference of `time`.\npub const TIME_VR: u32 = DESCRIPTION.time_vr();"

@@ -90,3 +90,20 @@ pub fn generate(declaration: &Declaration) {
 
 #[cfg(test)]
 mod tests;
+
+/// The whole `build.rs` of an FMU crate laid out as the template (docs/architecture.md, "Adding an FMU"): the
+/// declaration in `src/fmu/declaration.rs`, handed to [`generate`] beside `modelDescription.xml`.
+#[macro_export]
+macro_rules! fmu_build_script {
+    () => {
+        /// The FMU's declaration beside the XML.
+        #[path = "src/fmu/declaration.rs"]
+        mod declaration;
+
+        fn main() {
+            println!("cargo:rerun-if-changed=build.rs");
+            println!("cargo:rerun-if-changed=src/fmu/declaration.rs");
+            $crate::codegen::generate(&declaration::DECLARATION);
+        }
+    };
+}

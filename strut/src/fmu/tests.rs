@@ -1,0 +1,84 @@
+//! The strut through its `Model`: the output derivatives and the feedthrough against differences of the exact
+//! step, and a restored state.
+
+use super::*;
+
+#[test]
+fn output_derivatives_and_the_feedthrough_match_differences_of_the_exact_step() {
+    let mut s = Strut::new();
+    s.set_real(RealVar::F_y.vr(), 120.0);
+    s.do_step(0.05, &NoLog, |_| false).unwrap();
+    s.set_input_derivative(RealVar::F_y.vr(), -800.0);
+    let outputs = [RealVar::y, RealVar::V_y, RealVar::a_y, RealVar::V];
+    let rates: Vec<f64> = outputs
+        .iter()
+        .map(|v| s.output_derivative(v.vr()).unwrap())
+        .collect();
+    let value = |s: &Strut, v: RealVar| s.get_real(v.vr(), ModelState::StepComplete).unwrap();
+    // Central difference in time of the exact solution under the same ramp, backwards and forwards.
+    let delta = 1e-6;
+    let mut ahead = s.clone();
+    ahead.do_step(0.05 + delta, &NoLog, |_| false).unwrap();
+    let mut back = s.clone();
+    back.oscillator.state = (s.oscillator.params.system() * -delta).exp() * s.oscillator.state;
+    for (v, rate) in outputs.iter().zip(&rates) {
+        let fd = (value(&ahead, *v) - value(&back, *v)) / (2.0 * delta);
+        assert!(
+            (fd - rate).abs() < 1e-6 * (1.0 + rate.abs()),
+            "d{}/dt: {rate} vs {fd}",
+            v.name()
+        );
+    }
+    // ∂a_y/∂F_y by perturbing the input.
+    let mut out = [0.0; 4];
+    let unknowns = outputs.map(|v| v.vr());
+    s.directional_derivative(
+        ModelState::StepComplete,
+        &unknowns,
+        &[RealVar::F_y.vr()],
+        &[1.0],
+        &mut out,
+    )
+    .unwrap();
+    let mut pushed = s.clone();
+    pushed.set_real(RealVar::F_y.vr(), value(&s, RealVar::F_y) + 1.0);
+    for (v, d) in outputs.iter().zip(out) {
+        let fd = value(&pushed, *v) - value(&s, *v);
+        assert!((d - fd).abs() < 1e-14, "d{}/dF_y: {d} vs {fd}", v.name());
+    }
+}
+
+struct NoLog;
+
+impl Log for NoLog {
+    fn enabled(&self, _: fmi_runtime::Category) -> bool {
+        false
+    }
+    fn log(&self, _: fmi_runtime::Category, _: &str) {}
+}
+
+#[test]
+fn a_saved_state_goes_on_bit_for_bit_and_one_no_instance_can_hold_is_refused() {
+    let mut s = Strut::new();
+    s.set_real(RealVar::F_y.vr(), 80.0);
+    s.do_step(0.1, &NoLog, |_| false).unwrap();
+    let mut bytes = Vec::new();
+    s.save_state(&mut bytes);
+    let mut restored =
+        Strut::load_state(&bytes, FmuKind::CoSimulation, ModelState::StepComplete).unwrap();
+    s.do_step(0.2, &NoLog, |_| false).unwrap();
+    restored.do_step(0.2, &NoLog, |_| false).unwrap();
+    assert_eq!(s.oscillator.state, restored.oscillator.state);
+    // k_s is the second number: a negative stiffness, and a cut, are refused.
+    let mut forged = bytes.clone();
+    forged[8..16].copy_from_slice(&(-1.0f64).to_bits().to_le_bytes());
+    let refused =
+        Strut::load_state(&forged, FmuKind::CoSimulation, ModelState::StepComplete).unwrap_err();
+    assert!(refused.contains("k_s = -1"), "{refused}");
+    assert!(Strut::load_state(
+        &bytes[..bytes.len() - 1],
+        FmuKind::CoSimulation,
+        ModelState::StepComplete
+    )
+    .is_err());
+}
