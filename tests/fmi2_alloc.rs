@@ -1,9 +1,10 @@
 //! `fmi2DoStep` and `fmi2GetReal` make no heap allocation: the exported functions, linked into this test binary
-//! from the rlib, run under a counting global allocator.
+//! from the rlib, run under a counting global allocator. It counts the allocations of the calling thread only:
+//! the test harness's own thread may allocate at any time (seen under valgrind on a loaded machine).
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::ptr::null;
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use caster_wheel::fmu::*;
 use caster_wheel::variables::{RealVar, GUID};
@@ -11,12 +12,24 @@ use fmi_sys::fmi2::{fmi2CallbackFunctions, fmi2Status_fmi2OK, fmi2Type_fmi2CoSim
 
 struct Counting;
 
-static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
+thread_local! {
+    /// This thread's allocations (a const-initialised `Cell`: reading and counting allocate nothing).
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+}
+
+fn count() {
+    // During a thread's teardown the counter may be gone already; such an allocation is not the FMU's.
+    let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+}
+
+fn allocations() -> u64 {
+    ALLOCATIONS.with(Cell::get)
+}
 
 // SAFETY: forwards to the system allocator unchanged; only counts.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: the caller's contract is passed on unchanged.
         unsafe { System.alloc(layout) }
     }
@@ -25,7 +38,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: the caller's contract is passed on unchanged.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -69,7 +82,7 @@ fn do_step_and_get_real_allocate_nothing_across_events() {
         );
         assert_eq!(fmi2EnterInitializationMode(c), fmi2Status_fmi2OK);
         assert_eq!(fmi2ExitInitializationMode(c), fmi2Status_fmi2OK);
-        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        let before = allocations();
         let mut psi_signs = 0;
         let mut last = 0.0;
         for k in 0..5000 {
@@ -82,7 +95,7 @@ fn do_step_and_get_real_allocate_nothing_across_events() {
             psi_signs += usize::from((values[2] >= 0.0) != (last >= 0.0));
             last = values[2];
         }
-        let allocated = ALLOCATIONS.load(Ordering::Relaxed) - before;
+        let allocated = allocations() - before;
         fmi2FreeInstance(c);
         assert!(
             psi_signs >= 5,

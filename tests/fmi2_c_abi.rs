@@ -8,7 +8,7 @@ use std::ptr::{null, null_mut};
 
 use caster_wheel::variables::{IntegerVar, RealVar, GUID};
 use fmi_sys::fmi2::*;
-use support::fmi2::raw::{callbacks, instantiate, lib, Inst};
+use support::fmi2::raw::{callbacks, caster, instantiate, lib, Inst};
 
 const OK: fmi2Status = fmi2Status_fmi2OK;
 const ERROR: fmi2Status = fmi2Status_fmi2Error;
@@ -252,6 +252,7 @@ fn instantiate_refuses_what_it_cannot_use_and_accepts_every_resource_uri_spellin
         let quiet = Inst {
             c,
             name: "quiet".to_owned(),
+            fmu: caster(),
         };
         assert_eq!(quiet.set_real(&[RealVar::m.vr()], &[-1.0]), ERROR);
         assert_eq!(quiet.setup(Some(1.0)), OK);

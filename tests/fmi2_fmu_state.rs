@@ -348,19 +348,8 @@ fn a_model_exchange_state_restores_bit_for_bit_in_the_same_and_a_new_instance() 
 #[test]
 fn a_state_of_one_interface_is_refused_by_the_other_and_changes_nothing() {
     use fmi_sys::fmi2::*;
-    use support::fmi2::raw::{callbacks, instantiate, lib, Inst};
-    let me = {
-        let name = support::unique_name("me-raw");
-        let c = instantiate(
-            Some(&name),
-            fmi2Type_fmi2ModelExchange,
-            caster_wheel::variables::GUID,
-            None,
-            &callbacks(),
-            false,
-        );
-        Inst { c, name }
-    };
+    use support::fmi2::raw::{caster, lib, Inst};
+    let me = Inst::of(caster(), fmi2Type_fmi2ModelExchange, false);
     let cs = Inst::new(false);
     assert_eq!(cs.setup(None), 0);
     assert_eq!(cs.enter_init(), 0);

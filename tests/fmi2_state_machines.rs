@@ -12,10 +12,9 @@ mod support;
 use std::ffi::c_char;
 use std::ptr::{null, null_mut};
 
-use caster_wheel::model_exchange::INDICATORS;
-use caster_wheel::variables::{IntegerVar, RealVar, GUID};
+use caster_wheel::variables::RealVar;
 use fmi_sys::fmi2::*;
-use support::fmi2::raw::{callbacks, instantiate, lib, Inst};
+use support::fmi2::raw::{archives, callbacks, instantiate_in, Archive, Inst};
 
 const OK: fmi2Status = fmi2Status_fmi2OK;
 const DISCARD: fmi2Status = fmi2Status_fmi2Discard;
@@ -184,19 +183,23 @@ fn expected(kind: Kind, name: &str, state: S) -> fmi2Status {
     }
 }
 
-type Export = fn(fmi2Component) -> fmi2Status;
+type Export = fn(&'static Archive, fmi2Component) -> fmi2Status;
 
 /// Takes an FMU state of `c` and frees it; the status of the worse of the two calls.
 ///
 /// # Safety
-/// `c` is NULL or live.
-unsafe fn with_state(c: fmi2Component, f: impl FnOnce(fmi2FMUstate) -> fmi2Status) -> fmi2Status {
+/// `c` is NULL or a live instance of `a`.
+unsafe fn with_state(
+    a: &Archive,
+    c: fmi2Component,
+    f: impl FnOnce(fmi2FMUstate) -> fmi2Status,
+) -> fmi2Status {
     let mut s: fmi2FMUstate = null_mut();
     // SAFETY: per the function's contract; `s` is a valid out-pointer.
     unsafe {
-        let got = lib().fmi2GetFMUstate(c, &mut s);
+        let got = a.binding.fmi2GetFMUstate(c, &mut s);
         let result = f(s);
-        lib().fmi2FreeFMUstate(c, &mut s);
+        a.binding.fmi2FreeFMUstate(c, &mut s);
         got.max(result)
     }
 }
@@ -204,150 +207,171 @@ unsafe fn with_state(c: fmi2Component, f: impl FnOnce(fmi2FMUstate) -> fmi2Statu
 /// Each state-dependent export (all but fmi2GetTypesPlatform, fmi2GetVersion, fmi2Instantiate and
 /// fmi2FreeInstance), called with valid arguments.
 fn exports() -> Vec<(&'static str, Export)> {
-    // SAFETY (for every closure): `c` is NULL or live, and each array is valid for the length passed with it.
+    // SAFETY (for every closure): `c` is NULL or a live instance of `a`, and each array is valid for the length
+    // passed with it.
     unsafe {
         vec![
-            ("fmi2SetDebugLogging", |c| {
-                lib().fmi2SetDebugLogging(c, 1, 0, null())
+            ("fmi2SetDebugLogging", |a, c| {
+                a.binding.fmi2SetDebugLogging(c, 1, 0, null())
             }),
-            ("fmi2SetupExperiment", |c| {
-                lib().fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, 10.0)
+            ("fmi2SetupExperiment", |a, c| {
+                a.binding.fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, 10.0)
             }),
-            ("fmi2EnterInitializationMode", |c| {
-                lib().fmi2EnterInitializationMode(c)
+            ("fmi2EnterInitializationMode", |a, c| {
+                a.binding.fmi2EnterInitializationMode(c)
             }),
-            ("fmi2ExitInitializationMode", |c| {
-                lib().fmi2ExitInitializationMode(c)
+            ("fmi2ExitInitializationMode", |a, c| {
+                a.binding.fmi2ExitInitializationMode(c)
             }),
-            ("fmi2Terminate", |c| lib().fmi2Terminate(c)),
-            ("fmi2Reset", |c| lib().fmi2Reset(c)),
-            ("fmi2GetReal", |c| {
+            ("fmi2Terminate", |a, c| a.binding.fmi2Terminate(c)),
+            ("fmi2Reset", |a, c| a.binding.fmi2Reset(c)),
+            ("fmi2GetReal", |a, c| {
                 let mut v = [0.0];
-                lib().fmi2GetReal(c, &RealVar::psi.vr(), 1, v.as_mut_ptr())
+                a.binding.fmi2GetReal(c, &a.output, 1, v.as_mut_ptr())
             }),
-            ("fmi2GetInteger", |c| {
+            ("fmi2GetInteger", |a, c| {
                 let mut v = [0];
-                lib().fmi2GetInteger(c, &IntegerVar::regime.vr(), 1, v.as_mut_ptr())
+                match &a.integer {
+                    Some(vr) => a.binding.fmi2GetInteger(c, vr, 1, v.as_mut_ptr()),
+                    None => a.binding.fmi2GetInteger(c, null(), 0, null_mut()),
+                }
             }),
-            ("fmi2GetBoolean", |c| {
-                lib().fmi2GetBoolean(c, null(), 0, null_mut())
+            ("fmi2GetBoolean", |a, c| {
+                a.binding.fmi2GetBoolean(c, null(), 0, null_mut())
             }),
-            ("fmi2GetString", |c| {
-                lib().fmi2GetString(c, null(), 0, null_mut())
+            ("fmi2GetString", |a, c| {
+                a.binding.fmi2GetString(c, null(), 0, null_mut())
             }),
-            ("fmi2SetReal", |c| {
-                lib().fmi2SetReal(c, &RealVar::V.vr(), 1, &1.0)
+            ("fmi2SetReal", |a, c| {
+                a.binding.fmi2SetReal(c, &a.input, 1, &1.0)
             }),
-            ("fmi2SetInteger", |c| {
-                lib().fmi2SetInteger(c, null(), 0, null())
+            ("fmi2SetInteger", |a, c| {
+                a.binding.fmi2SetInteger(c, null(), 0, null())
             }),
-            ("fmi2SetBoolean", |c| {
-                lib().fmi2SetBoolean(c, null(), 0, null())
+            ("fmi2SetBoolean", |a, c| {
+                a.binding.fmi2SetBoolean(c, null(), 0, null())
             }),
-            ("fmi2SetString", |c| {
-                lib().fmi2SetString(c, null(), 0, null())
+            ("fmi2SetString", |a, c| {
+                a.binding.fmi2SetString(c, null(), 0, null())
             }),
-            ("fmi2GetFMUstate", |c| with_state(c, |_| OK)),
-            ("fmi2SetFMUstate", |c| {
-                with_state(c, |s| lib().fmi2SetFMUstate(c, s))
+            ("fmi2GetFMUstate", |a, c| with_state(a, c, |_| OK)),
+            ("fmi2SetFMUstate", |a, c| {
+                with_state(a, c, |s| a.binding.fmi2SetFMUstate(c, s))
             }),
-            ("fmi2FreeFMUstate", |c| {
+            ("fmi2FreeFMUstate", |a, c| {
                 let mut s: fmi2FMUstate = null_mut();
-                let got = lib().fmi2GetFMUstate(c, &mut s);
-                got.max(lib().fmi2FreeFMUstate(c, &mut s))
+                let got = a.binding.fmi2GetFMUstate(c, &mut s);
+                got.max(a.binding.fmi2FreeFMUstate(c, &mut s))
             }),
-            ("fmi2SerializedFMUstateSize", |c| {
-                with_state(c, |s| {
+            ("fmi2SerializedFMUstateSize", |a, c| {
+                with_state(a, c, |s| {
                     let mut size = 0;
-                    lib().fmi2SerializedFMUstateSize(c, s, &mut size)
+                    a.binding.fmi2SerializedFMUstateSize(c, s, &mut size)
                 })
             }),
-            ("fmi2SerializeFMUstate", |c| {
-                with_state(c, |s| {
+            ("fmi2SerializeFMUstate", |a, c| {
+                with_state(a, c, |s| {
                     let mut bytes = vec![0 as c_char; 4096];
                     let mut size = 0;
-                    let sized = lib().fmi2SerializedFMUstateSize(c, s, &mut size);
-                    sized.max(lib().fmi2SerializeFMUstate(c, s, bytes.as_mut_ptr(), size))
+                    let sized = a.binding.fmi2SerializedFMUstateSize(c, s, &mut size);
+                    sized.max(
+                        a.binding
+                            .fmi2SerializeFMUstate(c, s, bytes.as_mut_ptr(), size),
+                    )
                 })
             }),
-            ("fmi2DeSerializeFMUstate", |c| {
-                let bytes = state_bytes(c).unwrap_or_default();
+            ("fmi2DeSerializeFMUstate", |a, c| {
+                let bytes = state_bytes(a, c).unwrap_or_default();
                 let mut back: fmi2FMUstate = null_mut();
-                let read = lib().fmi2DeSerializeFMUstate(c, bytes.as_ptr(), bytes.len(), &mut back);
-                lib().fmi2FreeFMUstate(c, &mut back);
+                let read =
+                    a.binding
+                        .fmi2DeSerializeFMUstate(c, bytes.as_ptr(), bytes.len(), &mut back);
+                a.binding.fmi2FreeFMUstate(c, &mut back);
                 read
             }),
-            ("fmi2GetDirectionalDerivative", |c| {
+            ("fmi2GetDirectionalDerivative", |a, c| {
                 let mut du = [0.0];
-                lib().fmi2GetDirectionalDerivative(
+                a.binding.fmi2GetDirectionalDerivative(
                     c,
-                    &RealVar::F.vr(),
+                    &a.derivative.0,
                     1,
-                    &RealVar::qL.vr(),
+                    &a.derivative.1,
                     1,
                     &1.0,
                     du.as_mut_ptr(),
                 )
             }),
-            ("fmi2EnterEventMode", |c| lib().fmi2EnterEventMode(c)),
-            ("fmi2NewDiscreteStates", |c| {
+            ("fmi2EnterEventMode", |a, c| a.binding.fmi2EnterEventMode(c)),
+            ("fmi2NewDiscreteStates", |a, c| {
                 let mut info = fmi2EventInfo::default();
-                lib().fmi2NewDiscreteStates(c, &mut info)
+                a.binding.fmi2NewDiscreteStates(c, &mut info)
             }),
-            ("fmi2EnterContinuousTimeMode", |c| {
-                lib().fmi2EnterContinuousTimeMode(c)
+            ("fmi2EnterContinuousTimeMode", |a, c| {
+                a.binding.fmi2EnterContinuousTimeMode(c)
             }),
-            ("fmi2CompletedIntegratorStep", |c| {
+            ("fmi2CompletedIntegratorStep", |a, c| {
                 let (mut enter, mut stop) = (0, 0);
-                lib().fmi2CompletedIntegratorStep(c, 1, &mut enter, &mut stop)
+                a.binding
+                    .fmi2CompletedIntegratorStep(c, 1, &mut enter, &mut stop)
             }),
-            ("fmi2SetTime", |c| lib().fmi2SetTime(c, 0.0)),
-            ("fmi2SetContinuousStates", |c| {
-                lib().fmi2SetContinuousStates(c, [0.01, 0.0, 0.0].as_ptr(), 3)
+            ("fmi2SetTime", |a, c| a.binding.fmi2SetTime(c, 0.0)),
+            ("fmi2SetContinuousStates", |a, c| {
+                let x = vec![0.01; a.states];
+                a.binding.fmi2SetContinuousStates(c, x.as_ptr(), a.states)
             }),
-            ("fmi2GetDerivatives", |c| {
-                let mut dx = [0.0; 3];
-                lib().fmi2GetDerivatives(c, dx.as_mut_ptr(), 3)
+            ("fmi2GetDerivatives", |a, c| {
+                let mut dx = vec![0.0; a.states];
+                a.binding.fmi2GetDerivatives(c, dx.as_mut_ptr(), a.states)
             }),
-            ("fmi2GetEventIndicators", |c| {
-                let mut z = [0.0; INDICATORS];
-                lib().fmi2GetEventIndicators(c, z.as_mut_ptr(), INDICATORS)
+            ("fmi2GetEventIndicators", |a, c| {
+                let mut z = vec![0.0; a.indicators];
+                a.binding
+                    .fmi2GetEventIndicators(c, z.as_mut_ptr(), a.indicators)
             }),
-            ("fmi2GetContinuousStates", |c| {
-                let mut x = [0.0; 3];
-                lib().fmi2GetContinuousStates(c, x.as_mut_ptr(), 3)
+            ("fmi2GetContinuousStates", |a, c| {
+                let mut x = vec![0.0; a.states];
+                a.binding
+                    .fmi2GetContinuousStates(c, x.as_mut_ptr(), a.states)
             }),
-            ("fmi2GetNominalsOfContinuousStates", |c| {
-                let mut n = [0.0; 3];
-                lib().fmi2GetNominalsOfContinuousStates(c, n.as_mut_ptr(), 3)
+            ("fmi2GetNominalsOfContinuousStates", |a, c| {
+                let mut n = vec![0.0; a.states];
+                a.binding
+                    .fmi2GetNominalsOfContinuousStates(c, n.as_mut_ptr(), a.states)
             }),
-            ("fmi2SetRealInputDerivatives", |c| {
-                lib().fmi2SetRealInputDerivatives(c, null(), 0, null(), null())
+            ("fmi2SetRealInputDerivatives", |a, c| {
+                a.binding
+                    .fmi2SetRealInputDerivatives(c, null(), 0, null(), null())
             }),
-            ("fmi2GetRealOutputDerivatives", |c| {
-                lib().fmi2GetRealOutputDerivatives(c, null(), 0, null(), null_mut())
+            ("fmi2GetRealOutputDerivatives", |a, c| {
+                a.binding
+                    .fmi2GetRealOutputDerivatives(c, null(), 0, null(), null_mut())
             }),
-            ("fmi2DoStep", |c| lib().fmi2DoStep(c, 0.0, 0.01, 1)),
-            ("fmi2CancelStep", |c| lib().fmi2CancelStep(c)),
-            ("fmi2GetStatus", |c| {
+            ("fmi2DoStep", |a, c| a.binding.fmi2DoStep(c, 0.0, 0.01, 1)),
+            ("fmi2CancelStep", |a, c| a.binding.fmi2CancelStep(c)),
+            ("fmi2GetStatus", |a, c| {
                 let mut s = OK;
-                lib().fmi2GetStatus(c, fmi2StatusKind_fmi2DoStepStatus, &mut s)
+                a.binding
+                    .fmi2GetStatus(c, fmi2StatusKind_fmi2DoStepStatus, &mut s)
             }),
-            ("fmi2GetRealStatus", |c| {
+            ("fmi2GetRealStatus", |a, c| {
                 let mut t = f64::NAN;
-                lib().fmi2GetRealStatus(c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut t)
+                a.binding
+                    .fmi2GetRealStatus(c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut t)
             }),
-            ("fmi2GetIntegerStatus", |c| {
+            ("fmi2GetIntegerStatus", |a, c| {
                 let mut v = 0;
-                lib().fmi2GetIntegerStatus(c, fmi2StatusKind_fmi2DoStepStatus, &mut v)
+                a.binding
+                    .fmi2GetIntegerStatus(c, fmi2StatusKind_fmi2DoStepStatus, &mut v)
             }),
-            ("fmi2GetBooleanStatus", |c| {
+            ("fmi2GetBooleanStatus", |a, c| {
                 let mut v = 0;
-                lib().fmi2GetBooleanStatus(c, fmi2StatusKind_fmi2Terminated, &mut v)
+                a.binding
+                    .fmi2GetBooleanStatus(c, fmi2StatusKind_fmi2Terminated, &mut v)
             }),
-            ("fmi2GetStringStatus", |c| {
+            ("fmi2GetStringStatus", |a, c| {
                 let mut v: fmi2String = null();
-                lib().fmi2GetStringStatus(c, fmi2StatusKind_fmi2PendingStatus, &mut v)
+                a.binding
+                    .fmi2GetStringStatus(c, fmi2StatusKind_fmi2PendingStatus, &mut v)
             }),
         ]
     }
@@ -356,18 +380,20 @@ fn exports() -> Vec<(&'static str, Export)> {
 /// The serialized bytes of a state of `c`, if the FMU gives them.
 ///
 /// # Safety
-/// `c` is NULL or live.
-unsafe fn state_bytes(c: fmi2Component) -> Option<Vec<c_char>> {
+/// `c` is NULL or a live instance of `a`.
+unsafe fn state_bytes(a: &Archive, c: fmi2Component) -> Option<Vec<c_char>> {
     let mut bytes = None;
     // SAFETY: per the function's contract; the buffer holds `size` bytes.
     unsafe {
-        with_state(c, |s| {
+        with_state(a, c, |s| {
             let mut size = 0;
-            if lib().fmi2SerializedFMUstateSize(c, s, &mut size) != OK {
+            if a.binding.fmi2SerializedFMUstateSize(c, s, &mut size) != OK {
                 return ERROR;
             }
             let mut buffer = vec![0 as c_char; size];
-            let status = lib().fmi2SerializeFMUstate(c, s, buffer.as_mut_ptr(), size);
+            let status = a
+                .binding
+                .fmi2SerializeFMUstate(c, s, buffer.as_mut_ptr(), size);
             bytes = Some(buffer);
             status
         });
@@ -377,8 +403,8 @@ unsafe fn state_bytes(c: fmi2Component) -> Option<Vec<c_char>> {
 
 /// Offset of the state-machine byte in a serialized state: magic, version, GUID length and GUID, body length,
 /// then the body, whose first byte is the interface and second the state (docs/guarantees.md, "FMU state").
-fn state_byte_offset() -> usize {
-    support::state_body_offset() + 1
+fn state_byte_offset(a: &Archive) -> usize {
+    a.state_body_offset() + 1
 }
 
 /// The position of each state in the FMU's serialized state field (the order of FMI 2.0's state list).
@@ -395,50 +421,58 @@ fn code(state: S) -> u8 {
     }
 }
 
-/// The state `c` is in, read from a serialized FMU state.
-fn state_of(c: fmi2Component) -> u8 {
+/// The state `inst` is in, read from a serialized FMU state.
+fn state_of(inst: &Inst) -> u8 {
     // SAFETY: `c` is live.
-    let bytes = unsafe { state_bytes(c) }.expect("an FMU state can be taken in every state");
-    bytes[state_byte_offset()] as u8
+    let bytes =
+        unsafe { state_bytes(inst.fmu, inst.c) }.expect("an FMU state can be taken in every state");
+    bytes[state_byte_offset(inst.fmu)] as u8
 }
 
 /// Puts `inst` into `state` by restoring a copy of its own FMU state with the state field changed.
 fn force_state(inst: &Inst, state: S) {
     // SAFETY: `c` is live; the buffers hold the lengths passed.
     unsafe {
-        let mut bytes: Vec<u8> = state_bytes(inst.c)
+        let lib = &inst.fmu.binding;
+        let mut bytes: Vec<u8> = state_bytes(inst.fmu, inst.c)
             .unwrap()
             .iter()
             .map(|b| *b as u8)
             .collect();
-        bytes[state_byte_offset()] = code(state);
+        bytes[state_byte_offset(inst.fmu)] = code(state);
         let bytes = support::reseal(bytes);
         let raw: Vec<c_char> = bytes.iter().map(|b| *b as c_char).collect();
         let mut s: fmi2FMUstate = null_mut();
         assert_eq!(
-            lib().fmi2DeSerializeFMUstate(inst.c, raw.as_ptr(), raw.len(), &mut s),
+            lib.fmi2DeSerializeFMUstate(inst.c, raw.as_ptr(), raw.len(), &mut s),
             OK
         );
-        assert_eq!(lib().fmi2SetFMUstate(inst.c, s), OK);
-        lib().fmi2FreeFMUstate(inst.c, &mut s);
+        assert_eq!(lib.fmi2SetFMUstate(inst.c, s), OK);
+        lib.fmi2FreeFMUstate(inst.c, &mut s);
     }
 }
 
-fn new_instance(kind: Kind) -> Inst {
+fn new_instance(a: &'static Archive, kind: Kind) -> Inst {
     let name = support::unique_name("sm");
     let fmu_type = match kind {
         Kind::Cs => fmi2Type_fmi2CoSimulation,
         Kind::Me => fmi2Type_fmi2ModelExchange,
     };
-    let c = instantiate(Some(&name), fmu_type, GUID, None, &callbacks(), false);
-    assert!(!c.is_null());
-    Inst { c, name }
+    let c = instantiate_in(a, Some(&name), fmu_type, &a.guid, None, &callbacks(), false);
+    assert!(!c.is_null(), "{}", a.file);
+    Inst { c, name, fmu: a }
 }
 
-/// A fresh instance driven into `state` by the calls a master makes.
-fn reach(kind: Kind, state: S) -> Inst {
-    let inst = new_instance(kind);
-    if state == StepFailed {
+/// Whether `a` is the caster wheel, the one archive whose run can be made to fail (the others' steps cannot
+/// fail from legal values: their failed state is reached through a restored FMU state, as the Error state is).
+fn is_caster(a: &Archive) -> bool {
+    a.file == "CasterWheel.fmu"
+}
+
+/// A fresh instance of `a` driven into `state` by the calls a master makes.
+fn reach(a: &'static Archive, kind: Kind, state: S) -> Inst {
+    let inst = new_instance(a, kind);
+    if state == StepFailed && is_caster(a) {
         // The finite-time blow-up of docs/model.md.
         let vr = [RealVar::psi.vr(), RealVar::Omega.vr(), RealVar::V.vr()];
         assert_eq!(inst.set_real(&vr, &[1.5, 10.0, 6.0]), OK);
@@ -453,14 +487,20 @@ fn reach(kind: Kind, state: S) -> Inst {
     // SAFETY: `c` is live.
     unsafe {
         match (kind, state) {
-            (_, StepFailed) => assert_eq!(inst.do_step(0.0, 5.0), DISCARD),
-            (Kind::Me, Continuous) => assert_eq!(lib().fmi2EnterContinuousTimeMode(inst.c), OK),
-            (_, Terminated) => assert_eq!(lib().fmi2Terminate(inst.c), OK),
+            (_, StepFailed) if is_caster(a) => assert_eq!(inst.do_step(0.0, 5.0), DISCARD),
+            (_, StepFailed) => force_state(&inst, StepFailed),
+            (Kind::Me, Continuous) => assert_eq!(a.binding.fmi2EnterContinuousTimeMode(inst.c), OK),
+            (_, Terminated) => assert_eq!(a.binding.fmi2Terminate(inst.c), OK),
             (_, Error) => force_state(&inst, Error),
             _ => {}
         }
     }
-    assert_eq!(state_of(inst.c), code(state), "{kind:?} {state:?} reached");
+    assert_eq!(
+        state_of(&inst),
+        code(state),
+        "{} {kind:?} {state:?} reached",
+        a.file
+    );
     inst.log();
     inst
 }
@@ -477,79 +517,126 @@ fn still_works(kind: Kind, state: S, inst: &Inst) {
     };
     let call = exports().into_iter().find(|(n, _)| *n == name).unwrap().1;
     assert_eq!(
-        call(inst.c),
+        call(inst.fmu, inst.c),
         OK,
-        "{name} after a refusal in {kind:?} {state:?}"
+        "{name} after a refusal in {} {kind:?} {state:?}",
+        inst.fmu.file
     );
 }
 
+/// The interfaces an archive offers, with their states.
+fn interfaces(a: &Archive) -> Vec<(Kind, [S; 6])> {
+    let mut out = vec![(Kind::Cs, CS_STATES)];
+    if a.model_exchange {
+        out.push((Kind::Me, ME_STATES));
+    }
+    out
+}
+
 #[test]
-fn every_export_in_every_state_of_both_interfaces_answers_as_the_standard_says() {
+fn every_export_in_every_state_of_every_archive_answers_as_the_standard_says() {
     let exports = exports();
     assert_eq!(exports.len(), 40);
-    let mut refusals = 0;
-    for (kind, states) in [(Kind::Cs, CS_STATES), (Kind::Me, ME_STATES)] {
-        for state in states {
-            for (name, call) in &exports {
-                let inst = reach(kind, state);
-                let want = expected(kind, name, state);
-                assert_eq!(
-                    call(inst.c),
-                    want,
-                    "{name} in {kind:?} {state:?}: {:?}",
-                    inst.log()
-                );
-                if want != ERROR {
-                    continue;
+    for a in archives() {
+        let mut refusals = 0;
+        for (kind, states) in interfaces(a) {
+            for state in states {
+                for (name, call) in &exports {
+                    let inst = reach(a, kind, state);
+                    let want = expected(kind, name, state);
+                    assert_eq!(
+                        call(a, inst.c),
+                        want,
+                        "{name} in {} {kind:?} {state:?}: {:?}",
+                        a.file,
+                        inst.log()
+                    );
+                    if want != ERROR {
+                        continue;
+                    }
+                    refusals += 1;
+                    let log = inst.log();
+                    assert!(
+                        log.iter().any(|m| m.starts_with(&format!("{name}: "))
+                            && m.contains("not allowed in state")),
+                        "{name} in {} {kind:?} {state:?}: {log:?}",
+                        a.file
+                    );
+                    assert_eq!(
+                        state_of(&inst),
+                        code(state),
+                        "{name} in {} {kind:?} {state:?} moved the state",
+                        a.file
+                    );
+                    still_works(kind, state, &inst);
                 }
-                refusals += 1;
-                let log = inst.log();
-                assert!(
-                    log.iter().any(|m| m.starts_with(&format!("{name}: "))
-                        && m.contains("not allowed in state")),
-                    "{name} in {kind:?} {state:?}: {log:?}"
-                );
+            }
+        }
+        // 6 states × 40 exports per interface, most of them refused somewhere.
+        assert!(
+            refusals > 100 * interfaces(a).len(),
+            "{}: {refusals}",
+            a.file
+        );
+    }
+}
+
+#[test]
+fn an_archive_without_model_exchange_refuses_to_instantiate_for_it() {
+    for a in archives().iter().filter(|a| !a.model_exchange) {
+        let name = support::unique_name("no-me");
+        let c = instantiate_in(
+            a,
+            Some(&name),
+            fmi2Type_fmi2ModelExchange,
+            &a.guid,
+            None,
+            &callbacks(),
+            false,
+        );
+        assert!(c.is_null(), "{} instantiated for Model Exchange", a.file);
+    }
+}
+
+#[test]
+fn reset_recovers_from_every_state_of_every_archive() {
+    for a in archives() {
+        for (kind, states) in interfaces(a) {
+            for state in states {
+                let inst = reach(a, kind, state);
+                // SAFETY: `c` is live.
                 assert_eq!(
-                    state_of(inst.c),
-                    code(state),
-                    "{name} in {kind:?} {state:?} moved the state"
+                    unsafe { a.binding.fmi2Reset(inst.c) },
+                    OK,
+                    "{} {kind:?} {state:?}",
+                    a.file
                 );
-                still_works(kind, state, &inst);
+                assert_eq!(state_of(&inst), code(Instantiated));
+                assert_eq!(inst.setup(None), OK);
+                assert_eq!(inst.enter_init(), OK);
+                assert_eq!(inst.exit_init(), OK);
             }
         }
     }
-    // 2 interfaces × 6 states × 40 exports, most of them refused somewhere.
-    assert!(refusals > 200, "{refusals}");
 }
 
 #[test]
-fn reset_recovers_from_every_state_of_both_interfaces() {
-    for (kind, states) in [(Kind::Cs, CS_STATES), (Kind::Me, ME_STATES)] {
-        for state in states {
-            let inst = reach(kind, state);
-            // SAFETY: `c` is live.
-            assert_eq!(unsafe { lib().fmi2Reset(inst.c) }, OK, "{kind:?} {state:?}");
-            assert_eq!(state_of(inst.c), code(Instantiated));
-            assert_eq!(inst.setup(None), OK);
-            assert_eq!(inst.enter_init(), OK);
-            assert_eq!(inst.exit_init(), OK);
+fn a_null_component_is_an_error_for_every_export_of_every_archive_and_free_instance_ignores_it() {
+    for a in archives() {
+        for (name, call) in exports() {
+            assert_eq!(call(a, null_mut()), ERROR, "{name} of {}", a.file);
         }
+        // SAFETY: NULL is what is under test.
+        unsafe { a.binding.fmi2FreeInstance(null_mut()) };
     }
-}
-
-#[test]
-fn a_null_component_is_an_error_for_every_export_and_free_instance_ignores_it() {
-    for (name, call) in exports() {
-        assert_eq!(call(null_mut()), ERROR, "{name}");
-    }
-    // SAFETY: NULL is what is under test.
-    unsafe { lib().fmi2FreeInstance(null_mut()) };
 }
 
 #[test]
 fn null_output_pointers_are_refused_with_a_log_line() {
-    let cs = reach(Kind::Cs, StepComplete);
-    let me = reach(Kind::Me, Event);
+    let caster = &archives()[0];
+    let lib = &caster.binding;
+    let cs = reach(caster, Kind::Cs, StepComplete);
+    let me = reach(caster, Kind::Me, Event);
     let expect = |inst: &Inst, status: fmi2Status, needle: &str| {
         assert_eq!(status, ERROR, "{needle}");
         let log = inst.log();
@@ -563,95 +650,95 @@ fn null_output_pointers_are_refused_with_a_log_line() {
         let c = cs.c;
         expect(
             &cs,
-            lib().fmi2GetStatus(c, fmi2StatusKind_fmi2DoStepStatus, null_mut()),
+            lib.fmi2GetStatus(c, fmi2StatusKind_fmi2DoStepStatus, null_mut()),
             "NULL",
         );
         expect(
             &cs,
-            lib().fmi2GetRealStatus(c, fmi2StatusKind_fmi2LastSuccessfulTime, null_mut()),
+            lib.fmi2GetRealStatus(c, fmi2StatusKind_fmi2LastSuccessfulTime, null_mut()),
             "NULL",
         );
         expect(
             &cs,
-            lib().fmi2GetBooleanStatus(c, fmi2StatusKind_fmi2Terminated, null_mut()),
+            lib.fmi2GetBooleanStatus(c, fmi2StatusKind_fmi2Terminated, null_mut()),
             "NULL",
         );
         expect(
             &cs,
-            lib().fmi2GetIntegerStatus(c, fmi2StatusKind_fmi2DoStepStatus, null_mut()),
+            lib.fmi2GetIntegerStatus(c, fmi2StatusKind_fmi2DoStepStatus, null_mut()),
             "NULL",
         );
         expect(
             &cs,
-            lib().fmi2GetStringStatus(c, fmi2StatusKind_fmi2PendingStatus, null_mut()),
+            lib.fmi2GetStringStatus(c, fmi2StatusKind_fmi2PendingStatus, null_mut()),
             "NULL",
         );
-        expect(&cs, lib().fmi2GetFMUstate(c, null_mut()), "NULL");
-        expect(&cs, lib().fmi2SetFMUstate(c, null_mut()), "NULL");
+        expect(&cs, lib.fmi2GetFMUstate(c, null_mut()), "NULL");
+        expect(&cs, lib.fmi2SetFMUstate(c, null_mut()), "NULL");
         let mut s: fmi2FMUstate = null_mut();
-        assert_eq!(lib().fmi2GetFMUstate(c, &mut s), OK);
+        assert_eq!(lib.fmi2GetFMUstate(c, &mut s), OK);
         expect(
             &cs,
-            lib().fmi2SerializedFMUstateSize(c, s, null_mut()),
+            lib.fmi2SerializedFMUstateSize(c, s, null_mut()),
             "NULL",
         );
         let mut size = 0;
-        assert_eq!(lib().fmi2SerializedFMUstateSize(c, s, &mut size), OK);
+        assert_eq!(lib.fmi2SerializedFMUstateSize(c, s, &mut size), OK);
         expect(
             &cs,
-            lib().fmi2SerializeFMUstate(c, s, null_mut(), size),
+            lib.fmi2SerializeFMUstate(c, s, null_mut(), size),
             "NULL",
         );
         expect(
             &cs,
-            lib().fmi2DeSerializeFMUstate(c, null(), 16, &mut s),
+            lib.fmi2DeSerializeFMUstate(c, null(), 16, &mut s),
             "NULL",
         );
         let bytes = [0 as c_char; 16];
         expect(
             &cs,
-            lib().fmi2DeSerializeFMUstate(c, bytes.as_ptr(), 16, null_mut()),
+            lib.fmi2DeSerializeFMUstate(c, bytes.as_ptr(), 16, null_mut()),
             "NULL",
         );
-        assert_eq!(lib().fmi2FreeFMUstate(c, &mut s), OK);
+        assert_eq!(lib.fmi2FreeFMUstate(c, &mut s), OK);
         assert_eq!(
-            lib().fmi2FreeFMUstate(c, null_mut()),
+            lib.fmi2FreeFMUstate(c, null_mut()),
             OK,
             "freeing nothing is a no-op"
         );
-        expect(&me, lib().fmi2NewDiscreteStates(me.c, null_mut()), "NULL");
-        expect(&me, lib().fmi2GetDerivatives(me.c, null_mut(), 3), "NULL");
+        expect(&me, lib.fmi2NewDiscreteStates(me.c, null_mut()), "NULL");
+        expect(&me, lib.fmi2GetDerivatives(me.c, null_mut(), 3), "NULL");
         expect(
             &me,
-            lib().fmi2GetEventIndicators(me.c, null_mut(), INDICATORS),
+            lib.fmi2GetEventIndicators(me.c, null_mut(), caster.indicators),
             "NULL",
         );
         expect(
             &me,
-            lib().fmi2GetContinuousStates(me.c, null_mut(), 3),
+            lib.fmi2GetContinuousStates(me.c, null_mut(), 3),
             "NULL",
         );
         expect(
             &me,
-            lib().fmi2GetNominalsOfContinuousStates(me.c, null_mut(), 3),
+            lib.fmi2GetNominalsOfContinuousStates(me.c, null_mut(), 3),
             "NULL",
         );
-        expect(&me, lib().fmi2SetContinuousStates(me.c, null(), 3), "NULL");
-        assert_eq!(lib().fmi2EnterContinuousTimeMode(me.c), OK);
+        expect(&me, lib.fmi2SetContinuousStates(me.c, null(), 3), "NULL");
+        assert_eq!(lib.fmi2EnterContinuousTimeMode(me.c), OK);
         let mut enter = 0;
         expect(
             &me,
-            lib().fmi2CompletedIntegratorStep(me.c, 1, &mut enter, null_mut()),
+            lib.fmi2CompletedIntegratorStep(me.c, 1, &mut enter, null_mut()),
             "NULL",
         );
         expect(
             &me,
-            lib().fmi2CompletedIntegratorStep(me.c, 1, null_mut(), &mut enter),
+            lib.fmi2CompletedIntegratorStep(me.c, 1, null_mut(), &mut enter),
             "NULL",
         );
     }
     // Neither instance lost its state.
-    assert_eq!(state_of(cs.c), code(StepComplete));
+    assert_eq!(state_of(&cs), code(StepComplete));
     assert_eq!(cs.do_step(0.0, 0.01), OK);
-    assert_eq!(state_of(me.c), code(Continuous));
+    assert_eq!(state_of(&me), code(Continuous));
 }

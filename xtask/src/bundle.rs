@@ -17,14 +17,16 @@ use crate::{cargo, docs, output_dir, root, setup, systems};
 
 /// One FMU of the workspace: its package, the folder of its modelDescription.xml, its library's crate name, and
 /// whether its documentation page is the caster wheel's (with the analysis figures) or the generic one.
-struct FmuCrate {
+pub struct FmuCrate {
     package: &'static str,
     dir: &'static str,
-    library: &'static str,
+    /// The shared library's stem.
+    pub library: &'static str,
     caster_page: bool,
 }
 
-const FMUS: [FmuCrate; 3] = [
+/// Every FMU the bundle writes, the caster wheel's first.
+pub const FMUS: [FmuCrate; 3] = [
     FmuCrate {
         package: "caster-wheel",
         dir: "",

@@ -169,6 +169,7 @@ fn memcheck() -> Result<(), String> {
         "fmi3",
         "fmi2_model_structure",
         "shimmy_monitors",
+        "conformance",
     ]
     .map(|t| format!("--test={t}"));
     run(cargo()

@@ -27,9 +27,10 @@ const SYSTEM_DLLS: [&str; 9] = [
     "api-ms-win-core-synch-l1-2-0.dll",
 ];
 
-/// The tests that run on the other platforms: what a master on them relies on (the C ABI, both interfaces, FMU
-/// states in bytes, FMI 3.0), not the studies, which only repeat the same arithmetic more slowly under qemu.
-pub const CROSS_TESTS: [&str; 5] = [
+/// The tests that run on the other platforms: what a master on them relies on (the C ABI of every archive, both
+/// interfaces, FMU states in bytes, FMI 3.0), not the studies, which only repeat the same arithmetic more slowly under qemu.
+pub const CROSS_TESTS: [&str; 6] = [
+    "conformance",
     "fmi2_c_abi",
     "fmi2_co_simulation",
     "fmi2_model_exchange",
@@ -63,7 +64,7 @@ fn imports(dll: &Path) -> Result<Vec<String>, String> {
 
 /// Every Windows binary in the archives imports system DLLs only.
 fn check_imports() -> Result<(), String> {
-    for stem in ["caster_wheel", "strut"] {
+    for stem in crate::bundle::FMUS.map(|f| f.library) {
         let dll = WIN64.release_dir().join(WIN64.library_file(stem));
         let names = imports(&dll)?;
         let foreign: Vec<&String> = names
@@ -269,11 +270,26 @@ fn compare(platform: &Platform, host: &Run, other: &Run) -> Result<(), String> {
     Ok(())
 }
 
-/// A copy of the FMI 2.0 archive whose `binaries/linux64/` holds the aarch64 library: FMI 2.0 names no ARM
-/// platform, and rust-fmi (like fmpy) loads `linux64` on any 64-bit Linux, so this is what the native harness's
-/// importer finds under qemu.
+/// Every archive beside `fmu` (the caster wheel's; the conformance tests take the others from beside it) with
+/// its aarch64 library in the host's platform directory, in a directory of their own: the test binary runs under
+/// qemu and loads what rust-fmi finds for the host. Returns the caster wheel's.
 fn aarch64_test_archive(fmu: &Path) -> Result<PathBuf, String> {
-    let file = std::fs::File::open(fmu).map_err(|e| format!("{}: {e}", fmu.display()))?;
+    let dir = cross::cross_dir().join("aarch64-linux");
+    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+    let beside = fmu.parent().ok_or("the archive has no directory")?;
+    for entry in std::fs::read_dir(beside).map_err(|e| format!("{}: {e}", beside.display()))? {
+        let path = entry.map_err(|e| e.to_string())?.path();
+        if path.extension().is_some_and(|e| e == "fmu") {
+            let name = path.file_name().expect("a file");
+            rewrite_for_aarch64(&path, &dir.join(name))?;
+        }
+    }
+    Ok(dir.join(fmu.file_name().ok_or("the archive has no file name")?))
+}
+
+/// `from` with its aarch64-linux library in place of its linux64 one, written to `to`.
+fn rewrite_for_aarch64(from: &Path, to: &Path) -> Result<(), String> {
+    let file = std::fs::File::open(from).map_err(|e| format!("{}: {e}", from.display()))?;
     let mut archive = zip::ZipArchive::new(file).map_err(|e| e.to_string())?;
     let mut entries: Vec<(String, Vec<u8>)> = Vec::new();
     for i in 0..archive.len() {
@@ -286,21 +302,17 @@ fn aarch64_test_archive(fmu: &Path) -> Result<PathBuf, String> {
         .iter()
         .find(|(n, _)| n.starts_with("binaries/aarch64-linux/"))
         .map(|(_, b)| b.clone())
-        .ok_or("the archive has no aarch64-linux binary")?;
+        .ok_or_else(|| format!("{} has no aarch64-linux binary", from.display()))?;
     for (name, bytes) in entries.iter_mut() {
         if name.starts_with("binaries/linux64/") {
             *bytes = arm.clone();
         }
     }
-    let dir = cross::cross_dir().join("aarch64-linux");
-    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
-    let path = dir.join("CasterWheel.fmu");
     let refs: Vec<(String, &[u8])> = entries
         .iter()
         .map(|(n, b)| (n.clone(), b.as_slice()))
         .collect();
-    crate::bundle::write_zip(&path, &refs).map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok(path)
+    crate::bundle::write_zip(to, &refs).map_err(|e| format!("{}: {e}", to.display()))
 }
 
 /// The native harness's [`CROSS_TESTS`] for a cross platform, under its runner.

@@ -5,24 +5,125 @@ use std::ffi::CString;
 use std::ptr::{null, null_mut};
 use std::sync::OnceLock;
 
-use caster_wheel::variables::GUID;
 use fmi::fmi2::import::Fmi2Import;
 use fmi::traits::FmiImport as _;
+
 use fmi_sys::fmi2::*;
 
-pub fn lib() -> &'static Fmi2Binding {
+/// One packaged FMI 2.0 archive as the conformance tests drive it: its library, loaded once, and what they need
+/// of its modelDescription.xml (read with rust-fmi, not from the model's code).
+pub struct Archive {
+    /// The file name in `target/fmu`.
+    pub file: &'static str,
+    /// The library.
+    pub binding: Fmi2Binding,
+    /// The GUID.
+    pub guid: String,
+    /// Whether it offers Model Exchange.
+    pub model_exchange: bool,
+    /// Continuous states and event indicators.
+    pub states: usize,
+    pub indicators: usize,
+    /// A Real output, a Real input, an Integer variable (if any), and an output with a known it depends on (the
+    /// first of `<ModelStructure><Outputs>` with dependencies).
+    pub output: u32,
+    pub input: u32,
+    pub integer: Option<u32>,
+    pub derivative: (u32, u32),
+    /// Every Real variable's value reference, and every output's.
+    pub reals: Vec<u32>,
+    pub outputs: Vec<u32>,
     // The import owns the unpacked directory the library is loaded from: it lives as long as the binding.
-    static LIB: OnceLock<(Fmi2Import, Fmi2Binding)> = OnceLock::new();
-    &LIB.get_or_init(|| {
-        let import = super::import(&super::packaged_path()).unwrap();
+    _import: Fmi2Import,
+}
+
+/// The archives the bundle writes, the caster wheel's first.
+pub const ARCHIVES: [&str; 3] = ["CasterWheel.fmu", "Strut.fmu", "Trolley.fmu"];
+
+impl Archive {
+    fn open(file: &'static str) -> Archive {
+        use fmi::fmi2::schema::{Causality, ScalarVariableElement};
+        let path = super::packaged_path().with_file_name(file);
+        let import = super::import(&path).unwrap();
+        let md = import.model_description();
+        let identifier = &md
+            .co_simulation
+            .as_ref()
+            .expect("every archive offers CS")
+            .model_identifier;
         let so = import
             .archive_path()
-            .join(import.shared_lib_path("CasterWheel").unwrap());
-        // SAFETY: the library is this project's FMU, whose symbols have the fmi2 signatures (checked at its build).
+            .join(import.shared_lib_path(identifier).unwrap());
+        // SAFETY: the library is one of this project's FMUs, whose symbols have the fmi2 signatures (checked at
+        // its build).
         let binding = unsafe { Fmi2Binding::new(so) }.unwrap();
-        (import, binding)
-    })
-    .1
+        let variables = &md.model_variables.variables;
+        let real = |c: Causality| {
+            variables
+                .iter()
+                .find(|v| v.causality == c && matches!(v.elem, ScalarVariableElement::Real(_)))
+                .map(|v| v.value_reference)
+        };
+        let integer = variables
+            .iter()
+            .find(|v| matches!(v.elem, ScalarVariableElement::Integer(_)))
+            .map(|v| v.value_reference);
+        let vr_at = |index: u32| variables[index as usize - 1].value_reference;
+        let fed = md
+            .model_structure
+            .outputs
+            .unknowns
+            .iter()
+            .find(|u| !u.dependencies.is_empty())
+            .expect("an output that depends on something");
+        Archive {
+            file,
+            guid: md.guid.clone(),
+            model_exchange: md.model_exchange.is_some(),
+            states: md.num_states(),
+            indicators: md.num_event_indicators(),
+            output: real(Causality::Output).expect("a Real output"),
+            input: real(Causality::Input).expect("a Real input"),
+            integer,
+            derivative: (vr_at(fed.index), vr_at(fed.dependencies[0])),
+            reals: variables
+                .iter()
+                .filter(|v| matches!(v.elem, ScalarVariableElement::Real(_)))
+                .map(|v| v.value_reference)
+                .collect(),
+            outputs: variables
+                .iter()
+                .filter(|v| {
+                    v.causality == Causality::Output
+                        && matches!(v.elem, ScalarVariableElement::Real(_))
+                })
+                .map(|v| v.value_reference)
+                .collect(),
+            binding,
+            _import: import,
+        }
+    }
+
+    /// Where the body of a serialized FMU state starts (docs/guarantees.md, "FMU state").
+    pub fn state_body_offset(&self) -> usize {
+        8 + 8 + 8 + self.guid.len() + 8
+    }
+}
+
+/// Every archive of [`ARCHIVES`], opened once.
+pub fn archives() -> &'static [Archive] {
+    static ALL: OnceLock<Vec<Archive>> = OnceLock::new();
+    ALL.get_or_init(|| ARCHIVES.iter().map(|f| Archive::open(f)).collect())
+}
+
+/// The caster wheel's.
+pub fn caster() -> &'static Archive {
+    &archives()[0]
+}
+
+/// The caster wheel's library.
+pub fn lib() -> &'static Fmi2Binding {
+    &caster().binding
 }
 
 pub fn callbacks() -> fmi2CallbackFunctions {
@@ -35,32 +136,44 @@ pub fn callbacks() -> fmi2CallbackFunctions {
     }
 }
 
-/// An instance, freed on drop, with its name (the log's key).
+/// An instance of one archive, freed on drop, with its name (the log's key).
 pub struct Inst {
     pub c: fmi2Component,
     pub name: String,
+    pub fmu: &'static Archive,
 }
 
 impl Drop for Inst {
     fn drop(&mut self) {
         // SAFETY: `c` came from fmi2Instantiate and is freed once.
-        unsafe { lib().fmi2FreeInstance(self.c) }
+        unsafe { self.fmu.binding.fmi2FreeInstance(self.c) }
     }
 }
 
 impl Inst {
+    /// A Co-Simulation instance of the caster wheel.
     pub fn new(logging: bool) -> Inst {
+        Inst::of(caster(), fmi2Type_fmi2CoSimulation, logging)
+    }
+
+    /// An instance of `fmu` for `kind`.
+    pub fn of(fmu: &'static Archive, kind: fmi2Type, logging: bool) -> Inst {
         let name = super::super::unique_name("abi");
-        let c = instantiate(
+        let c = instantiate_in(
+            fmu,
             Some(&name),
-            fmi2Type_fmi2CoSimulation,
-            GUID,
+            kind,
+            &fmu.guid,
             None,
             &callbacks(),
             logging,
         );
-        assert!(!c.is_null());
-        Inst { c, name }
+        assert!(!c.is_null(), "{} refused to instantiate", fmu.file);
+        Inst { c, name, fmu }
+    }
+
+    fn lib(&self) -> &'static Fmi2Binding {
+        &self.fmu.binding
     }
 
     pub fn log(&self) -> Vec<String> {
@@ -72,13 +185,19 @@ impl Inst {
 
     pub fn set_real(&self, vr: &[u32], v: &[f64]) -> fmi2Status {
         // SAFETY: both arrays hold vr.len() elements.
-        unsafe { lib().fmi2SetReal(self.c, vr.as_ptr(), vr.len(), v.as_ptr()) }
+        unsafe {
+            self.lib()
+                .fmi2SetReal(self.c, vr.as_ptr(), vr.len(), v.as_ptr())
+        }
     }
 
     pub fn get_real(&self, vr: &[u32]) -> (fmi2Status, Vec<f64>) {
         let mut v = vec![0.0; vr.len()];
         // SAFETY: both arrays hold vr.len() elements.
-        let s = unsafe { lib().fmi2GetReal(self.c, vr.as_ptr(), vr.len(), v.as_mut_ptr()) };
+        let s = unsafe {
+            self.lib()
+                .fmi2GetReal(self.c, vr.as_ptr(), vr.len(), v.as_mut_ptr())
+        };
         (s, v)
     }
 
@@ -90,7 +209,7 @@ impl Inst {
     pub fn setup_with(&self, tolerance: Option<f64>, stop: Option<f64>) -> fmi2Status {
         // SAFETY: `c` is live.
         unsafe {
-            lib().fmi2SetupExperiment(
+            self.lib().fmi2SetupExperiment(
                 self.c,
                 i32::from(tolerance.is_some()),
                 tolerance.unwrap_or(0.0),
@@ -103,31 +222,81 @@ impl Inst {
 
     pub fn enter_init(&self) -> fmi2Status {
         // SAFETY: `c` is live.
-        unsafe { lib().fmi2EnterInitializationMode(self.c) }
+        unsafe { self.lib().fmi2EnterInitializationMode(self.c) }
     }
 
     pub fn exit_init(&self) -> fmi2Status {
         // SAFETY: `c` is live.
-        unsafe { lib().fmi2ExitInitializationMode(self.c) }
+        unsafe { self.lib().fmi2ExitInitializationMode(self.c) }
     }
 
     pub fn do_step(&self, tc: f64, h: f64) -> fmi2Status {
         // SAFETY: `c` is live.
-        unsafe { lib().fmi2DoStep(self.c, tc, h, 1) }
+        unsafe { self.lib().fmi2DoStep(self.c, tc, h, 1) }
     }
 
     pub fn terminate(&self) -> fmi2Status {
         // SAFETY: `c` is live.
-        unsafe { lib().fmi2Terminate(self.c) }
+        unsafe { self.lib().fmi2Terminate(self.c) }
+    }
+
+    /// The serialized bytes of a state taken now.
+    pub fn serialize(&self) -> Vec<u8> {
+        let lib = self.lib();
+        let mut s: fmi2FMUstate = null_mut();
+        // SAFETY: `c` is live; the buffer holds `size` bytes; the state is freed here.
+        unsafe {
+            assert_eq!(lib.fmi2GetFMUstate(self.c, &mut s), 0);
+            let mut size = 0;
+            assert_eq!(lib.fmi2SerializedFMUstateSize(self.c, s, &mut size), 0);
+            let mut bytes = vec![0u8; size];
+            assert_eq!(
+                lib.fmi2SerializeFMUstate(self.c, s, bytes.as_mut_ptr().cast(), size),
+                0
+            );
+            lib.fmi2FreeFMUstate(self.c, &mut s);
+            bytes
+        }
+    }
+
+    /// Deserializes `bytes` and, if that works, sets the instance to them: the worse status of the two.
+    pub fn restore(&self, bytes: &[u8]) -> fmi2Status {
+        let lib = self.lib();
+        let mut s: fmi2FMUstate = null_mut();
+        // SAFETY: `c` is live; `bytes` holds its length; the state is freed here.
+        unsafe {
+            let read =
+                lib.fmi2DeSerializeFMUstate(self.c, bytes.as_ptr().cast(), bytes.len(), &mut s);
+            if read != 0 {
+                return read;
+            }
+            let set = lib.fmi2SetFMUstate(self.c, s);
+            lib.fmi2FreeFMUstate(self.c, &mut s);
+            set
+        }
     }
 
     pub fn reset(&self) -> fmi2Status {
         // SAFETY: `c` is live.
-        unsafe { lib().fmi2Reset(self.c) }
+        unsafe { self.lib().fmi2Reset(self.c) }
     }
 }
 
+/// `fmi2Instantiate` of the caster wheel.
 pub fn instantiate(
+    name: Option<&str>,
+    kind: fmi2Type,
+    guid: &str,
+    resources: Option<&str>,
+    callbacks: *const fmi2CallbackFunctions,
+    logging: bool,
+) -> fmi2Component {
+    instantiate_in(caster(), name, kind, guid, resources, callbacks, logging)
+}
+
+/// `fmi2Instantiate` of `fmu`.
+pub fn instantiate_in(
+    fmu: &Archive,
     name: Option<&str>,
     kind: fmi2Type,
     guid: &str,
@@ -141,7 +310,7 @@ pub fn instantiate(
     let ptr = |s: &Option<CString>| s.as_ref().map_or(null(), |s| s.as_ptr());
     // SAFETY: the strings and the callbacks outlive the call; NULLs are what is under test.
     unsafe {
-        lib().fmi2Instantiate(
+        fmu.binding.fmi2Instantiate(
             ptr(&name),
             kind,
             guid.as_ptr(),

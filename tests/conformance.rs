@@ -1,0 +1,151 @@
+//! What every archive the bundle writes must do at its C ABI, whatever its model: the FMI 2.0 checks the runtime
+//! makes for all of them, run on each (the state machines are in `fmi2_state_machines.rs`, over every archive
+//! too). Values: an unknown value reference, a variable of another type, a computed variable set, a non-finite
+//! value, each refused with a message that names it, and the refused call changes nothing. FMU states: a state
+//! restored goes on bit for bit; cut, damaged, another archive's, or forged with a matching checksum, it is
+//! refused and the instance keeps its own.
+
+mod support;
+
+use fmi_sys::fmi2::*;
+use support::fmi2::raw::{archives, Archive, Inst};
+
+const OK: fmi2Status = fmi2Status_fmi2OK;
+const ERROR: fmi2Status = fmi2Status_fmi2Error;
+
+/// A Co-Simulation instance of `a` after ten steps of 10 ms.
+fn stepped(a: &'static Archive) -> Inst {
+    let inst = Inst::of(a, fmi2Type_fmi2CoSimulation, false);
+    assert_eq!(inst.setup(Some(10.0)), OK, "{}", a.file);
+    assert_eq!(inst.enter_init(), OK);
+    assert_eq!(inst.exit_init(), OK);
+    for k in 0..10 {
+        assert_eq!(inst.do_step(f64::from(k) * 0.01, 0.01), OK, "{}", a.file);
+    }
+    inst
+}
+
+/// Every Real's bits.
+fn values(inst: &Inst) -> Vec<u64> {
+    let (status, v) = inst.get_real(&inst.fmu.reals);
+    assert_eq!(status, OK, "{}", inst.fmu.file);
+    v.into_iter().map(f64::to_bits).collect()
+}
+
+fn logged(inst: &Inst, needle: &str) -> bool {
+    inst.log().iter().any(|m| m.contains(needle))
+}
+
+#[test]
+fn every_archive_refuses_bad_values_naming_them_and_changes_nothing() {
+    for a in archives() {
+        let inst = stepped(a);
+        let before = values(&inst);
+        let unknown = a.reals.iter().max().unwrap() + 1000;
+        let (status, _) = inst.get_real(&[unknown]);
+        assert_eq!(status, ERROR, "{}", a.file);
+        assert!(
+            logged(
+                &inst,
+                &format!("value reference {unknown} names no Real variable")
+            ),
+            "{}",
+            a.file
+        );
+        // A Real output is computed: setting it is refused; NaN for an input too.
+        assert_eq!(
+            inst.set_real(&[a.input, a.outputs[a.outputs.len() - 1]], &[1.0, 1.0]),
+            ERROR
+        );
+        assert!(logged(&inst, "refused"), "{}", a.file);
+        assert_eq!(inst.set_real(&[a.input], &[f64::NAN]), ERROR, "{}", a.file);
+        assert!(logged(&inst, "it must be finite"), "{}", a.file);
+        let mut v = [0];
+        // SAFETY: `c` is live; the arrays hold one element.
+        let status = unsafe {
+            a.binding
+                .fmi2GetInteger(inst.c, &a.output, 1, v.as_mut_ptr())
+        };
+        assert_eq!(status, ERROR, "{}: a Real read as an Integer", a.file);
+        assert!(logged(&inst, "names no Integer variable"), "{}", a.file);
+        // Nothing of the refused calls arrived: the input kept its value, the run goes on.
+        assert_eq!(values(&inst), before, "{}", a.file);
+        assert_eq!(inst.do_step(0.1, 0.01), OK, "{}", a.file);
+    }
+}
+
+#[test]
+fn every_archive_s_state_goes_on_bit_for_bit_and_refuses_bytes_no_instance_wrote() {
+    for a in archives() {
+        let inst = stepped(a);
+        let bytes = inst.serialize();
+        let other = stepped(a);
+        assert_eq!(other.do_step(0.1, 0.01), OK);
+        assert_eq!(other.restore(&bytes), OK, "{}", a.file);
+        assert_eq!(values(&other), values(&inst), "{}: restored", a.file);
+        assert_eq!(other.do_step(0.1, 0.01), OK);
+        assert_eq!(inst.do_step(0.1, 0.01), OK);
+        assert_eq!(values(&other), values(&inst), "{}: after a step", a.file);
+        let kept = values(&other);
+        // Cut anywhere, one bit flipped anywhere: refused, and the instance keeps its state.
+        for cut in (0..bytes.len()).step_by(7) {
+            assert_eq!(
+                other.restore(&bytes[..cut]),
+                ERROR,
+                "{} cut at {cut}",
+                a.file
+            );
+        }
+        for at in (0..bytes.len()).step_by(5) {
+            let mut flipped = bytes.clone();
+            flipped[at] ^= 0x10;
+            assert_eq!(
+                other.restore(&flipped),
+                ERROR,
+                "{}: byte {at} flipped",
+                a.file
+            );
+        }
+        assert_eq!(values(&other), kept, "{}", a.file);
+        // A body that parses but that no instance can hold, its checksum made to match: the model's first number
+        // (every model's is a mass) negative, or NaN. The model's part follows the runtime's: the interface, the
+        // state, the standard, the options (4 bytes), the start time, the stop time's flag and value, the
+        // tolerance (8 + 1 + 8 + 8).
+        let model = a.state_body_offset() + 4 + 8 + 1 + 8 + 8;
+        for mass in [-1.0f64, f64::NAN] {
+            let mut forged = bytes.clone();
+            forged[model..model + 8].copy_from_slice(&mass.to_le_bytes());
+            assert_eq!(
+                other.restore(&support::reseal(forged)),
+                ERROR,
+                "{}: mass {mass}",
+                a.file
+            );
+            assert!(
+                logged(&other, "no instance can be in this state"),
+                "{}: mass {mass}",
+                a.file
+            );
+        }
+        assert_eq!(values(&other), kept, "{}", a.file);
+        assert_eq!(other.do_step(0.11, 0.01), OK, "{}", a.file);
+    }
+}
+
+#[test]
+fn no_archive_takes_another_archive_s_state() {
+    let states: Vec<Vec<u8>> = archives().iter().map(|a| stepped(a).serialize()).collect();
+    for (i, a) in archives().iter().enumerate() {
+        let inst = stepped(a);
+        for (j, bytes) in states.iter().enumerate().filter(|(j, _)| *j != i) {
+            assert_eq!(
+                inst.restore(bytes),
+                ERROR,
+                "{} took {}'s state",
+                a.file,
+                archives()[j].file
+            );
+        }
+        assert_eq!(inst.do_step(0.1, 0.01), OK);
+    }
+}
