@@ -56,11 +56,27 @@ pub use instance::{Dialect, EventOptions, Instance, Saved, Standard, StatusKind,
 #[cfg(feature = "ffi")]
 pub use logger::{Category, Logger};
 #[cfg(feature = "ffi")]
-pub use model::{CoSimulation, Experiment, Fmu, Log, Model, ModelExchange, StepEnd};
+pub use model::{CoSimulation, Experiment, Fmu, Log, Model, ModelExchange, NoLog, StepEnd};
 #[cfg(feature = "ffi")]
 pub use problem::{Problem, Status};
 #[cfg(feature = "ffi")]
 pub use state_machine::{FmuKind, ModelState};
+
+/// Exports the FMI 2.0 and FMI 3.0 functions for the model type `$model` ([`export_fmi2!`] and
+/// [`export_fmi3!`]); with `co_simulation_only`, also the empty `ModelExchange` of a model without it (the runtime
+/// refuses to instantiate it for Model Exchange, so the trait's refusals are never reached).
+#[cfg(feature = "ffi")]
+#[macro_export]
+macro_rules! export_fmu {
+    ($model:ty) => {
+        $crate::export_fmi2!($model);
+        $crate::export_fmi3!($model);
+    };
+    ($model:ty, co_simulation_only) => {
+        impl $crate::ModelExchange for $model {}
+        $crate::export_fmu!($model);
+    };
+}
 
 /// The log categories every FMU of the runtime declares in `<LogCategories>`, in order (the names of
 /// `logger::Category`).

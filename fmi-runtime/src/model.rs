@@ -19,6 +19,17 @@ pub trait Log {
     fn log(&self, category: Category, message: &str);
 }
 
+/// A [`Log`] that logs nothing, for calling a model outside an instance (its tests, a master of its own).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoLog;
+
+impl Log for NoLog {
+    fn enabled(&self, _category: Category) -> bool {
+        false
+    }
+    fn log(&self, _category: Category, _message: &str) {}
+}
+
 /// What `SetupExperiment` fixed, or the DefaultExperiment when it was not called.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Experiment {

@@ -116,7 +116,7 @@ pub(super) fn resolve<'a, V: 'a>(
 }
 
 pub(super) fn real_var(vr: u32) -> Result<RealVar, Problem> {
-    RealVar::from_vr(vr).ok_or_else(|| unknown_reference(vr, "Real"))
+    RealVar::lookup(vr)
 }
 
 impl CasterWheel {

@@ -21,8 +21,7 @@ pub mod variables;
 
 pub use adapter::CasterWheel;
 
-fmi_runtime::export_fmi2!(CasterWheel);
-fmi_runtime::export_fmi3!(CasterWheel);
+fmi_runtime::export_fmu!(CasterWheel);
 
 #[cfg(test)]
 mod tests;

@@ -32,7 +32,13 @@ fn rust_variability(v: &str) -> &'static str {
 }
 
 /// Writes one enum (`RealVar` or `IntegerVar`) with its lookup tables.
-fn generate_enum(code: &mut String, enum_name: &str, value_type: &str, vars: &[&Variable]) {
+fn generate_enum(
+    code: &mut String,
+    enum_name: &str,
+    value_type: &str,
+    value_type_xml: &str,
+    vars: &[&Variable],
+) {
     let n = vars.len();
     let _ = writeln!(
         code,
@@ -108,6 +114,17 @@ fn generate_enum(code: &mut String, enum_name: &str, value_type: &str, vars: &[&
         .iter()
         .map(|v| format!("            {} => Some({enum_name}::{}),\n", v.vr, v.ident))
         .collect();
+    let _ = writeln!(
+        code,
+        "    /// The variable with this value reference, or the runtime's refusal that names what `vr` is.\n    \
+         pub fn lookup(vr: u32) -> Result<Self, ::fmi_runtime::Problem> {{\n        \
+         Self::from_vr(vr).ok_or_else(|| ::fmi_runtime::values::unknown_reference(&DESCRIPTION, vr, {value_type_xml:?}))\n    }}\n"
+    );
+    let _ = writeln!(
+        code,
+        "    /// The XML's start value, 0 where it gives none.\n    pub fn start_value(self) -> {value_type} {{\n        \
+         self.start().unwrap_or_default()\n    }}\n"
+    );
     let _ = writeln!(
         code,
         "    /// The variable with this value reference, if it is of this type.\n    #[allow(clippy::match_single_binding)]\n    pub const fn from_vr(vr: u32) -> Option<Self> {{\n        match vr {{\n{from_vr}            _ => None,\n        }}\n    }}\n}}\n"
@@ -345,7 +362,7 @@ pub(super) fn generate_code(
         [("RealVar", "Real", "f64"), ("IntegerVar", "Integer", "i32")]
     {
         let of_type: Vec<&Variable> = vars.iter().filter(|v| v.type_name == xml_type).collect();
-        generate_enum(&mut code, enum_name, rust_type, &of_type);
+        generate_enum(&mut code, enum_name, rust_type, xml_type, &of_type);
     }
     generate_parameters(&mut code, vars);
     code

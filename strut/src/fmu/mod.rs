@@ -14,8 +14,8 @@ pub mod variables {
 
 use fmi_runtime::persist::{Persist, Reader, SnapshotError, Writer};
 use fmi_runtime::{
-    persist_fields, CoSimulation, Description, Experiment, FmuKind, Log, Model, ModelExchange,
-    ModelState, Problem, StepEnd,
+    persist_fields, CoSimulation, Description, Experiment, FmuKind, Log, Model, ModelState,
+    Problem, StepEnd,
 };
 use nalgebra::Vector4;
 
@@ -28,14 +28,6 @@ pub struct Strut {
     /// The oscillator at `time`.
     pub oscillator: Oscillator,
     time: f64,
-}
-
-fn start(var: RealVar) -> f64 {
-    var.start().unwrap_or(0.0)
-}
-
-fn real_var(vr: u32) -> Result<RealVar, Problem> {
-    RealVar::from_vr(vr).ok_or_else(|| Strut::unknown_reference(vr, "Real"))
 }
 
 /// The field of a parameter.
@@ -108,15 +100,15 @@ impl Model for Strut {
         Strut {
             oscillator: Oscillator {
                 params: StrutParameters {
-                    m_s: start(RealVar::m_s),
-                    k_s: start(RealVar::k_s),
-                    c_s: start(RealVar::c_s),
-                    speed: start(RealVar::speed),
+                    m_s: RealVar::m_s.start_value(),
+                    k_s: RealVar::k_s.start_value(),
+                    c_s: RealVar::c_s.start_value(),
+                    speed: RealVar::speed.start_value(),
                 },
                 state: Vector4::new(
-                    start(RealVar::y),
-                    start(RealVar::V_y),
-                    start(RealVar::F_y),
+                    RealVar::y.start_value(),
+                    RealVar::V_y.start_value(),
+                    RealVar::F_y.start_value(),
                     0.0,
                 ),
                 propagator: Propagator::default(),
@@ -127,7 +119,7 @@ impl Model for Strut {
 
     fn get_real(&self, vr: u32, _state: ModelState) -> Result<f64, Problem> {
         let s = &self.oscillator;
-        Ok(match real_var(vr)? {
+        Ok(match RealVar::lookup(vr)? {
             RealVar::m_s => s.params.m_s,
             RealVar::k_s => s.params.k_s,
             RealVar::c_s => s.params.c_s,
@@ -140,7 +132,7 @@ impl Model for Strut {
     }
 
     fn check_real(&self, vr: u32, value: f64, _state: ModelState) -> Result<(), Problem> {
-        let name = real_var(vr)?.name();
+        let name = RealVar::lookup(vr)?.name();
         match StrutParameters::rule(name, value) {
             Some(rule) => Err(Problem::error(format!("{name} = {value} refused: {rule}"))),
             None => Ok(()),
@@ -188,16 +180,16 @@ impl Model for Strut {
         out: &mut [f64],
     ) -> Result<(), Problem> {
         for &k in knowns {
-            if real_var(k)? != RealVar::F_y {
+            if RealVar::lookup(k)? != RealVar::F_y {
                 return Err(Problem::error(format!(
                     "{} is not a known of the strut's directional derivatives: only the input F_y is",
-                    real_var(k)?.name()
+                    RealVar::lookup(k)?.name()
                 )));
             }
         }
         let d_force: f64 = seed.iter().sum();
         for (o, &u) in out.iter_mut().zip(unknowns) {
-            *o = match real_var(u)? {
+            *o = match RealVar::lookup(u)? {
                 RealVar::a_y => d_force / self.oscillator.params.m_s,
                 RealVar::y | RealVar::V_y | RealVar::V => 0.0,
                 other => {
@@ -243,7 +235,7 @@ impl CoSimulation for Strut {
     /// derivative: y' = V_y, V_y' = a_y and a_y' = (F_y' − c_s a_y − k_s V_y)/m_s.
     fn output_derivative(&self, vr: u32) -> Result<f64, Problem> {
         let s = &self.oscillator;
-        Ok(match real_var(vr)? {
+        Ok(match RealVar::lookup(vr)? {
             RealVar::y => s.state[1],
             RealVar::V_y => s.acceleration(),
             RealVar::a_y => s.jerk(),
@@ -259,11 +251,7 @@ impl CoSimulation for Strut {
     }
 }
 
-/// Co-Simulation only: the runtime refuses a Model Exchange instance, so the trait's refusals stand.
-impl ModelExchange for Strut {}
-
-fmi_runtime::export_fmi2!(Strut);
-fmi_runtime::export_fmi3!(Strut);
+fmi_runtime::export_fmu!(Strut, co_simulation_only);
 
 #[cfg(test)]
 mod tests;

@@ -2,6 +2,7 @@
 //! step, and a restored state.
 
 use super::*;
+use fmi_runtime::NoLog;
 
 #[test]
 fn output_derivatives_and_the_feedthrough_match_differences_of_the_exact_step() {
@@ -46,15 +47,6 @@ fn output_derivatives_and_the_feedthrough_match_differences_of_the_exact_step() 
         let fd = value(&pushed, *v) - value(&s, *v);
         assert!((d - fd).abs() < 1e-14, "d{}/dF_y: {d} vs {fd}", v.name());
     }
-}
-
-struct NoLog;
-
-impl Log for NoLog {
-    fn enabled(&self, _: fmi_runtime::Category) -> bool {
-        false
-    }
-    fn log(&self, _: fmi_runtime::Category, _: &str) {}
 }
 
 #[test]

@@ -13,8 +13,8 @@ pub mod variables {
 }
 
 use fmi_runtime::{
-    persist_fields, CoSimulation, Description, Experiment, FmuKind, Log, Model, ModelExchange,
-    ModelState, Problem, StepEnd,
+    persist_fields, CoSimulation, Description, Experiment, FmuKind, Log, Model, ModelState,
+    Problem, StepEnd,
 };
 use nalgebra::{Vector2, Vector4};
 
@@ -61,14 +61,6 @@ persist_fields!(Trolley {
     rates,
     substeps
 });
-
-fn start(var: RealVar) -> f64 {
-    var.start().unwrap_or(0.0)
-}
-
-fn real_var(vr: u32) -> Result<RealVar, Problem> {
-    RealVar::from_vr(vr).ok_or_else(|| Trolley::unknown_reference(vr, "Real"))
-}
 
 fn discard(j: Jackknife) -> Problem {
     Problem::discard(j.to_string())
@@ -246,31 +238,36 @@ impl Model for Trolley {
         Trolley {
             rig: Rig {
                 body: Body {
-                    m_b: start(RealVar::m_b),
-                    b: start(RealVar::b),
-                    i_b: start(RealVar::I_b),
-                    c: start(RealVar::c),
-                    c_a: start(RealVar::C_a),
-                    d: start(RealVar::d),
-                    w: start(RealVar::w),
+                    m_b: RealVar::m_b.start_value(),
+                    b: RealVar::b.start_value(),
+                    i_b: RealVar::I_b.start_value(),
+                    c: RealVar::c.start_value(),
+                    c_a: RealVar::C_a.start_value(),
+                    d: RealVar::d.start_value(),
+                    w: RealVar::w.start_value(),
                 },
                 tug: Tug {
-                    speed: start(RealVar::speed),
-                    curvature: start(RealVar::turn_curvature),
-                    start: start(RealVar::turn_start),
-                    ramp: start(RealVar::turn_ramp),
+                    speed: RealVar::speed.start_value(),
+                    curvature: RealVar::turn_curvature.start_value(),
+                    start: RealVar::turn_start.start_value(),
+                    ramp: RealVar::turn_ramp.start_value(),
                 },
             },
             time: DEFAULT_START_TIME,
-            state: Vector4::new(start(RealVar::theta), start(RealVar::theta_dot), 0.0, 0.0),
-            loads: LOADS.map(start),
+            state: Vector4::new(
+                RealVar::theta.start_value(),
+                RealVar::theta_dot.start_value(),
+                0.0,
+                0.0,
+            ),
+            loads: LOADS.map(RealVar::start_value),
             rates: [0.0; 6],
             substeps: 0,
         }
     }
 
     fn get_real(&self, vr: u32, _state: ModelState) -> Result<f64, Problem> {
-        let var = real_var(vr)?;
+        let var = RealVar::lookup(vr)?;
         if let Some(k) = LOADS.iter().position(|v| *v == var) {
             return Ok(self.loads[k]);
         }
@@ -282,7 +279,7 @@ impl Model for Trolley {
     }
 
     fn check_real(&self, vr: u32, value: f64, _state: ModelState) -> Result<(), Problem> {
-        let name = real_var(vr)?.name();
+        let name = RealVar::lookup(vr)?.name();
         match Rig::rule(name, value) {
             Some(rule) => Err(Problem::error(format!("{name} = {value} refused: {rule}"))),
             None => Ok(()),
@@ -333,7 +330,7 @@ impl Model for Trolley {
         let per_load = self.rig.yaw_acceleration_per_load(self.state[0]);
         let mut d_theta_dd = 0.0;
         for (&k, s) in knowns.iter().zip(seed) {
-            let var = real_var(k)?;
+            let var = RealVar::lookup(k)?;
             let Some(index) = LOADS.iter().position(|v| *v == var) else {
                 return Err(Problem::error(format!(
                     "{} is not a known of the trolley's directional derivatives: only the six loads are",
@@ -343,7 +340,7 @@ impl Model for Trolley {
             d_theta_dd += per_load[index] * s;
         }
         for (o, &u) in out.iter_mut().zip(unknowns) {
-            let var = real_var(u)?;
+            let var = RealVar::lookup(u)?;
             *o = match (pin_output(var), var.causality()) {
                 (Some((i, 2)), _) => perp(self.rig.pin(self.state[0], i)).x * d_theta_dd,
                 (Some((i, 3)), _) => perp(self.rig.pin(self.state[0], i)).y * d_theta_dd,
@@ -415,7 +412,7 @@ impl CoSimulation for Trolley {
 
     /// First derivatives of the outputs at the communication point, with the loads along their rates.
     fn output_derivative(&self, vr: u32) -> Result<f64, Problem> {
-        let var = real_var(vr)?;
+        let var = RealVar::lookup(vr)?;
         if let Some((i, k)) = pin_output(var) {
             return Ok(match k {
                 0 | 1 => self.pin_motion(i)?[1][k],
@@ -452,11 +449,7 @@ impl CoSimulation for Trolley {
     }
 }
 
-/// Co-Simulation only: the runtime refuses a Model Exchange instance, so the trait's refusals stand.
-impl ModelExchange for Trolley {}
-
-fmi_runtime::export_fmi2!(Trolley);
-fmi_runtime::export_fmi3!(Trolley);
+fmi_runtime::export_fmu!(Trolley, co_simulation_only);
 
 #[cfg(test)]
 mod tests;

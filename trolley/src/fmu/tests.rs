@@ -1,15 +1,7 @@
 //! The trolley through its `Model`: output and directional derivatives against differences of the step, a
 //! restored state, a jackknife.
 use super::*;
-
-struct NoLog;
-
-impl Log for NoLog {
-    fn enabled(&self, _: fmi_runtime::Category) -> bool {
-        false
-    }
-    fn log(&self, _: fmi_runtime::Category, _: &str) {}
-}
+use fmi_runtime::NoLog;
 
 /// A trolley off the straight line, in a turn, with loads and load rates on both pins.
 fn loaded() -> Trolley {
