@@ -22,11 +22,7 @@ pub fn characteristic_polynomial(p: &Parameters, v: f64) -> [f64; 3] {
 /// by J this is the quadratic (d_t/σ²) V² + (d_t²/(Jσ) + c (l − a − σ)/σ) V + d_t (k_t + c (l − a))/J = 0 with
 /// c = f1 l + m1. Returns the non-negative roots, ascending.
 pub fn hopf_speeds(p: &Parameters) -> Vec<f64> {
-    let j = p.inertia();
-    let c = p.f1 * p.l + p.m1;
-    let qa = p.d_t / (p.sigma * p.sigma);
-    let qb = p.d_t * p.d_t / (j * p.sigma) + c * (p.l - p.a - p.sigma) / p.sigma;
-    let qc = p.d_t * (p.k_t + c * (p.l - p.a)) / j;
+    let [qa, qb, qc] = hurwitz_quadratic(p);
     let roots = if qa == 0.0 {
         if qb == 0.0 {
             vec![]
@@ -51,6 +47,18 @@ pub fn hopf_speeds(p: &Parameters) -> Vec<f64> {
         .collect()
 }
 
+/// (qa, qb, qc) of J (a2 a1 − a0) = qa V² + qb V + qc, the quadratic of [`hopf_speeds`]: J > 0, so it has the sign
+/// of the Routh–Hurwitz determinant.
+fn hurwitz_quadratic(p: &Parameters) -> [f64; 3] {
+    let j = p.inertia();
+    let c = p.f1 * p.l + p.m1;
+    [
+        p.d_t / (p.sigma * p.sigma),
+        p.d_t * p.d_t / (j * p.sigma) + c * (p.l - p.a - p.sigma) / p.sigma,
+        p.d_t * (p.k_t + c * (p.l - p.a)) / j,
+    ]
+}
+
 /// The straight line's critical speeds of the FMU's calculated parameters `V_hopf_lower` and `V_hopf_upper`: the
 /// Hopf speed at which straight towing loses its stability as V grows (a2 a1 − a0 turns negative: a pair of
 /// eigenvalues crosses into the right half-plane, shimmy sets in) and the one at which it regains it (the pair
@@ -58,15 +66,11 @@ pub fn hopf_speeds(p: &Parameters) -> Vec<f64> {
 /// quadratic of [`hopf_speeds`] has two of one kind (it cannot: its roots alternate, but a double root counts as
 /// neither). With Table 1: 0.1646 and 1.6581 m/s.
 pub fn critical_speeds(p: &Parameters) -> (f64, f64) {
-    let hurwitz = |v: f64| {
-        let [a2, a1, a0] = characteristic_polynomial(p, v);
-        a2 * a1 - a0
-    };
+    let [qa, qb, _] = hurwitz_quadratic(p);
     let (mut onset, mut end) = (None::<f64>, None::<f64>);
     for v in hopf_speeds(p).into_iter().filter(|&v| v > 0.0) {
-        // The side the determinant leaves to: its slope by a central difference a millionth of V wide.
-        let h = 1e-6 * v;
-        let slope = hurwitz(v + h) - hurwitz(v - h);
+        // The side the determinant leaves to: the quadratic's slope at its root.
+        let slope = 2.0 * qa * v + qb;
         if slope < 0.0 {
             onset = Some(onset.map_or(v, |o| o.min(v)));
         } else if slope > 0.0 {

@@ -7,7 +7,6 @@ the same: the patterns are compared exactly, with no threshold."""
 
 import ctypes
 
-import math
 
 import numpy as np
 import pytest
@@ -87,9 +86,6 @@ def set_known(fmu, name, value, mode, point):
         set_values(fmu, {name: value})
 
 
-def changed(a, b):
-    """Whether a perturbation changed a value: NaN (a shimmy monitor not defined yet) stays NaN."""
-    return a != b and not (math.isnan(a) and math.isnan(b))
 
 
 def perturbation_pattern(unzipped, unknowns, knowns, mode, points=POINTS):
@@ -112,7 +108,7 @@ def perturbation_pattern(unzipped, unknowns, knowns, mode, points=POINTS):
             for dx in steps:
                 set_known(fmu, k, x + dx, mode, start)
                 moved = read(fmu, unknowns)
-                pattern.update({u: pattern[u] | {k} for u in unknowns if changed(moved[u], base[u])})
+                pattern.update({u: pattern[u] | {k} for u in unknowns if moved[u] != base[u]})
             set_known(fmu, k, x, mode, start)
         fmu.freeInstance()
     return pattern
@@ -239,10 +235,7 @@ def test_in_initialization_mode_directional_derivatives_cover_the_initial_unknow
         set_values(fmu, {k: x - h})
         minus = np.array([read(fmu, [u])[u] for u in reals])
         set_values(fmu, {k: x})
-        # A monitor not defined yet (NaN either side) has nothing to difference: its derivative is declared 0.
-        undefined = np.isnan(plus) & np.isnan(minus)
-        assert (analytic[undefined] == 0.0).all(), k
-        fd = np.where(undefined, 0.0, (plus - minus) / (2 * h))
+        fd = (plus - minus) / (2 * h)
         # atol: where a value is flat in k (the brush model's sliding force in sigma), both differences are round-off.
         np.testing.assert_allclose(analytic, fd, rtol=1e-5, atol=1e-6, err_msg=k)
         # A known an unknown does not depend on has a zero derivative.
