@@ -18,7 +18,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-# The trolley of the example (caster_wheel::trolley::Body::default): pins d behind H at +-w, axle c behind H.
+# The trolley of the example (trolley_physics::Rig::default, the Trolley FMU's start values): pins d behind H at +-w, axle c behind H.
 D, W, C, TRAIL = 1.6, 0.3, 0.8, 0.1
 
 

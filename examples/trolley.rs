@@ -13,7 +13,7 @@
 //!   as `tests/trolley_casters.rs` measures it;
 //! - trolley_modes.csv: where each mode of the straight line changes stability, V from 0.05 to 4 m/s;
 //! - trolley_loop.csv: the trolley's inertia about H below which the delayed loop diverges, by step and scheme
-//!   (the closed form, `caster_wheel::trolley::delayed_loop`);
+//!   (the closed form, `systems::trolley_casters::delayed_loop`);
 //!
 //! printing each table too. `analysis/trolley_plots.py` draws the figures.
 
@@ -23,19 +23,17 @@ mod support;
 use std::fmt::Write as _;
 
 use caster_wheel::params::Parameters;
-use caster_wheel::trolley::delayed_loop::{DelayedLoop, Exchange};
-use caster_wheel::trolley::{
-    caster, Body, ModeKind, TrolleyCasters, TrolleyState, Tug, Turn, THETA,
-};
 use fmi_master::Options;
-use support::trolley::{cosimulate, monolithic, system, ORDER_STEPS, SCHEMES, TURN};
+use support::trolley::{cosimulate, monolithic, system, ORDER_STEPS, SCHEMES, STRAIGHT, TURN};
+use systems::trolley_casters::delayed_loop::{DelayedLoop, Exchange};
+use systems::trolley_casters::{caster, ModeKind, Rig, TrolleyCasters, TrolleyState, Tug, THETA};
+use systems::PiecewiseSystem;
 
 const T_END: f64 = 3.0;
 
-/// The monolithic run from (psi_1, psi_2) at the times `at`, straight or in `turn`.
-fn run(psi: (f64, f64), turn: Option<Turn>, at: &[f64]) -> Result<Vec<TrolleyState>, String> {
-    let tug = Tug { speed: 1.0, turn };
-    let model = TrolleyCasters::new(Parameters::default(), Body::default(), tug);
+/// The monolithic run from (psi_1, psi_2) at the times `at` behind `tug`.
+fn run(psi: (f64, f64), tug: Tug, at: &[f64]) -> Result<Vec<TrolleyState>, String> {
+    let model = TrolleyCasters::new(Parameters::default(), Rig::default().body, tug);
     let mut z0 = TrolleyState::zeros();
     z0[caster(0)] = psi.0;
     z0[caster(1)] = psi.1;
@@ -73,8 +71,8 @@ fn main() -> Result<(), String> {
     let out = std::path::PathBuf::from(out);
     std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
     // The bundled system as it is: both casters from the FMU's psi = 0.01 rad.
-    let mono = monolithic(None, 0.01, T_END);
-    let own = cosimulate(&system(None, 0.01), Options::default(), 1e-3, T_END)
+    let mono = monolithic(STRAIGHT, 0.01, T_END);
+    let own = cosimulate(&system(STRAIGHT, 0.01), Options::default(), 1e-3, T_END)
         .map_err(|e| e.to_string())?;
     let list = |v: [f64; 3]| format!("[{:e}, {:e}, {:e}]", v[0], v[1], v[2]);
     let json = format!(
@@ -90,7 +88,7 @@ fn main() -> Result<(), String> {
     let cost = (0..3)
         .map(|_| {
             let started = std::time::Instant::now();
-            cosimulate(&system(None, 0.01), Options::default(), 1e-3, 10.0)
+            cosimulate(&system(STRAIGHT, 0.01), Options::default(), 1e-3, 10.0)
                 .map(|_| started.elapsed().as_secs_f64())
         })
         .collect::<Result<Vec<f64>, _>>()
@@ -178,7 +176,7 @@ fn orders(out: &std::path::Path) -> Result<(), String> {
     println!("the co-simulation's errors at 3 s (rad) and orders:");
     let mut csv = String::from("scheme,path,h,error,order\n");
     for (name, options) in SCHEMES {
-        for (path, turn) in [("straight", None), ("turn", Some(TURN))] {
+        for (path, turn) in [("straight", STRAIGHT), ("turn", TURN)] {
             let (errors, orders) = support::trolley::orders(options, turn);
             let shown: Vec<String> = errors.iter().map(|e| format!("{e:.2e}")).collect();
             println!(
@@ -202,7 +200,7 @@ fn limit_cycles(out: &std::path::Path) -> Result<(), String> {
     let at: Vec<f64> = (0..=24_000).map(|k| k as f64 * 1e-2).collect();
     let mut csv = String::from("start,t,psi_1,psi_2,theta\n");
     for (name, psi) in [("psi_1", (0.01, 0.0)), ("both", (0.01, 0.01))] {
-        let run = run(psi, None, &at)?;
+        let run = run(psi, STRAIGHT, &at)?;
         for (t, z) in at.iter().zip(&run) {
             let _ = writeln!(
                 csv,
@@ -257,23 +255,20 @@ fn limit_cycles(out: &std::path::Path) -> Result<(), String> {
 /// The vehicle entering a turn of R = 10 m from 2 s over 2 s, from psi_1 = psi_2 = 0.01: H's path, the trolley's
 /// yaw and the casters'.
 fn turn(out: &std::path::Path) -> Result<(), String> {
-    let turn = Turn {
-        radius: 10.0,
+    let tug = Tug {
+        curvature: 0.1,
         start: 2.0,
         ramp: 2.0,
+        ..STRAIGHT
     };
     let at: Vec<f64> = (0..=3000).map(|k| k as f64 * 1e-2).collect();
-    let run = run((0.01, 0.01), Some(turn), &at)?;
-    let tug = Tug {
-        speed: 1.0,
-        turn: Some(turn),
-    };
+    let run = run((0.01, 0.01), tug, &at)?;
     // H's position: the trapezoidal integral of its velocity on the 10 ms grid (its heading is closed-form).
     let (mut x, mut y) = (0.0, 0.0);
     let mut csv = String::from("t,x_H,y_H,theta,psi_1,psi_2\n");
     for (k, (t, z)) in at.iter().zip(&run).enumerate() {
         if k > 0 {
-            let (a, b) = (tug.velocity(at[k - 1]), tug.velocity(*t));
+            let (a, b) = (tug.motion(at[k - 1])[0], tug.motion(*t)[0]);
             x += 0.5 * (t - at[k - 1]) * (a.x + b.x);
             y += 0.5 * (t - at[k - 1]) * (a.y + b.y);
         }

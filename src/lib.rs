@@ -7,26 +7,24 @@
 //! the piecewise-polynomial force and aligning torque of eqs. (5)-(6).
 //!
 //! - [`analysis`]: the paper's normal form, Galerkin cycles and periodic orbits with Floquet multipliers.
-//! - [`coupled`]: the caster on a laterally flexible strut, monolithic: the co-simulations' reference.
 //! - [`params`]: the parameters of Table 1, validated once.
 //! - [`tyre`]: F(q_L), M(q_L), the regions and the switching surfaces.
 //! - [`dynamics`]: the right-hand side and its Jacobian.
-//! - [`integrator`]: DOP853 with dense output and event bisection.
+//! - [`integrator`]: DOP853 with dense output and event bisection (the workspace's `integrator` crate, shared
+//!   with the other FMUs and the monolithic models of the systems in `systems`).
 //! - [`model_exchange`]: the continuous state and the region as a discrete state, for importers' solvers.
 //! - [`simulation`]: time stepping across the switching surfaces (what `fmi2DoStep` calls).
 //! - [`shimmy`]: the shimmy monitors: extrema, periods and amplitudes located on the dense output.
 //! - [`signal`]: amplitude and frequency of a simulated shimmy.
 //! - [`snapshot`]: the byte encoding of FMU states.
 //! - [`stability`]: linear stability of the straight-line motion.
-//! - [`trolley`]: a towed trolley with two casters, monolithic: the two-caster co-simulations' reference.
 //! - [`fmu`]: the FMU: the variables of modelDescription.xml mapped to the model, and the adapter that makes the
 //!   model the generic runtime's (`fmi-runtime`, which holds the C ABI: the only code that touches raw pointers).
 
 pub mod analysis;
-pub mod coupled;
 pub mod dynamics;
 pub mod fmu;
-pub mod integrator;
+pub use integrator;
 pub mod model_exchange;
 pub mod params;
 pub mod shimmy;
@@ -34,7 +32,6 @@ pub mod signal;
 pub mod simulation;
 pub mod snapshot;
 pub mod stability;
-pub mod trolley;
 pub mod tyre;
 
 pub use fmu::variables;

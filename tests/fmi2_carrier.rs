@@ -1,6 +1,6 @@
 //! The caster on a moving carrier, each property against something independent (docs/coupling.md):
 //! - rotation invariance: a yawed carrier towed along its own axis gives the straight-towing run in psi - theta;
-//! - a monolithic model of the caster on a laterally flexible strut, from the Lagrangian (`caster_wheel::coupled`),
+//! - a monolithic model of the caster on a laterally flexible strut, from the Lagrangian (`systems::strut_caster`),
 //!   integrated with the project's DOP853 and its own event location; the loads equal the tyre force minus the rate of change of the
 //!   caster's momentum, by finite differences of that solution;
 //! - the packaged FMU coupled to a strut in this file's own master: Jacobi with held values converges to the
@@ -13,7 +13,6 @@
 mod independent;
 mod support;
 
-use caster_wheel::coupled::{Strut, StrutCaster};
 use caster_wheel::dynamics::{Carrier, Dynamics, State, OMEGA, PSI, QL};
 use caster_wheel::params::Parameters;
 use caster_wheel::tyre::Region;
@@ -21,6 +20,8 @@ use caster_wheel::variables::RealVar;
 use fmi_sys::fmi2::*;
 use nalgebra::SVector;
 use support::fmi2::raw::{lib, Inst};
+use systems::strut_caster::{Strut, StrutCaster};
+use systems::PiecewiseSystem;
 
 const OK: fmi2Status = fmi2Status_fmi2OK;
 
@@ -107,7 +108,7 @@ fn a_yawed_carrier_towed_along_its_axis_gives_the_straight_run_in_the_relative_y
 const STRUT: (f64, f64, f64) = (50.0, 30.0, 20_000.0);
 const SPEED: f64 = 1.0;
 
-/// The caster on the laterally flexible strut from the Lagrangian of (y, psi) (`caster_wheel::coupled`, derived
+/// The caster on the laterally flexible strut from the Lagrangian of (y, psi) (`systems::strut_caster`, derived
 /// independently of the FMU's Newton–Euler loads).
 fn strut_caster() -> StrutCaster {
     let (m_s, c_s, k_s) = STRUT;
@@ -148,7 +149,7 @@ fn the_loads_are_the_tyre_force_minus_the_rate_of_change_of_the_caster_s_momentu
         let carrier = Carrier {
             v: SPEED,
             v_y: z[1][1],
-            a_y: strut_caster().rhs(region, &z[1])[1],
+            a_y: strut_caster().rhs(0.0, region, &z[1])[1],
             ..Carrier::default()
         };
         let loads = d.loads(region, &carrier, &x);

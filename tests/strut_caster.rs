@@ -1,5 +1,5 @@
 //! The bundled coupled system (the caster on its strut: two FMUs, `target/systems/strut_caster/`) in the
-//! project's own master (`fmi-master`), against the monolithic Lagrangian model (`caster_wheel::coupled`):
+//! project's own master (`fmi-master`), against the monolithic Lagrangian model (`systems::strut_caster`):
 //! - each scheme converges at its order;
 //! - explicit coupling is stable exactly while the strut outweighs the caster's effective mass in the loop
 //!   a_y → F_y (a closed form from the parameters), and solving the loop removes the limit;
@@ -7,10 +7,11 @@
 
 mod support;
 
-use caster_wheel::coupled::StrutCaster;
 use caster_wheel::params::Parameters;
 use fmi_master::{Algorithm, Error, Options};
 use support::system::{cosimulate, growth_rate, monolithic, shimmy_error, system};
+use systems::strut_caster::StrutCaster;
+use systems::PiecewiseSystem;
 
 const T_END: f64 = 3.0;
 const HELD: Options = Options {

@@ -1,14 +1,14 @@
 //! The bundled trolley with two casters (`target/systems/trolley_casters/`: the Trolley FMU and one
 //! CasterWheel.fmu instantiated twice) in the project's own master, against the monolithic model
-//! (`caster_wheel::trolley`, Lagrange's equations): each scheme converges at its order, straight and in a turn.
+//! (`systems::trolley_casters`, Lagrange's equations): each scheme converges at its order, straight and in a turn.
 
 mod support;
 
 use caster_wheel::params::Parameters;
-use caster_wheel::trolley::delayed_loop::{DelayedLoop, Exchange};
-use caster_wheel::trolley::{Body, ModeKind, TrolleyCasters, Tug};
 use fmi_master::{Algorithm, Master, Options};
-use support::trolley::{orders, system, trajectory, SCHEMES, TURN};
+use support::trolley::{orders, system, trajectory, SCHEMES, STRAIGHT, TURN};
+use systems::trolley_casters::delayed_loop::{DelayedLoop, Exchange};
+use systems::trolley_casters::{Body, ModeKind, Rig, TrolleyCasters, Tug};
 
 #[test]
 fn the_trolley_system_converges_to_the_monolithic_model_at_each_scheme_s_order() {
@@ -18,9 +18,9 @@ fn the_trolley_system_converges_to_the_monolithic_model_at_each_scheme_s_order()
             .into_iter()
             .zip([(1.0, 1e-4), (2.0, 1e-6), (1.0, 1e-4), (2.0, 1e-6)])
     {
-        for path in [None, Some(TURN)] {
+        for path in [STRAIGHT, TURN] {
             let (errors, orders) = orders(options, path);
-            let which = if path.is_some() {
+            let which = if path.curvature != 0.0 {
                 "turning"
             } else {
                 "straight"
@@ -51,7 +51,7 @@ fn either_side_of_each_caster_mode_s_boundary_the_co_simulation_grows_and_decays
         (ModeKind::InPhase, 1.0, [0.165, 0.185, 1.45, 1.56]),
     ] {
         for v in speeds {
-            let mut s = system(None, sign * 1e-3);
+            let mut s = system(STRAIGHT, sign * 1e-3);
             s.set_initial("trolley", "speed", v).unwrap();
             s.set_initial("caster_1", "psi", 1e-3).unwrap();
             let run = trajectory(&s, options, 1e-3, 10.0).unwrap();
@@ -79,7 +79,7 @@ fn either_side_of_each_caster_mode_s_boundary_the_co_simulation_grows_and_decays
 /// the trolley yawing at 1e-5 rad/s: run delayed (held) with `exchange` at step `h` for `steps`, the trolley's
 /// a_y_1 at every communication point, the start included.
 fn kicked_light_trolley(inertia: f64, exchange: Exchange, h: f64, steps: usize) -> Vec<f64> {
-    let mut s = system(None, 0.0);
+    let mut s = system(STRAIGHT, 0.0);
     for (simulator, variable, value) in [
         ("caster_1", "psi", 0.0),
         ("trolley", "m_b", 10.0),
@@ -127,7 +127,7 @@ fn the_delayed_loop_diverges_below_the_closed_form_s_inertia_at_its_eigenvalue_s
             let body = Body {
                 m_b: 10.0,
                 i_b: inertia - 10.0,
-                ..Body::default()
+                ..Rig::default().body
             };
             DelayedLoop::straight(&TrolleyCasters::new(
                 Parameters::default(),

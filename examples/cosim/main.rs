@@ -26,10 +26,11 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
-use caster_wheel::coupled::{StrutCaster, PSI, Y};
 use caster_wheel::params::Parameters;
 use fmi_master::{Algorithm, Error, Master, Options, Slave, System};
 use support::system::{cosimulate, growth_rate, monolithic, shimmy_error, Trajectory};
+use systems::strut_caster::{StrutCaster, PSI, Y};
+use systems::PiecewiseSystem;
 
 /// A master configuration of the study.
 #[derive(Clone, Copy)]

@@ -4,9 +4,10 @@
 
 use std::path::PathBuf;
 
-use caster_wheel::coupled::{CoupledState, Strut, StrutCaster, PSI, Y};
 use caster_wheel::params::Parameters;
 use fmi_master::{Error, Master, Options, System};
+use systems::strut_caster::{CoupledState, Strut, StrutCaster, PSI, Y};
+use systems::PiecewiseSystem;
 
 /// The scales of the shimmy the errors are measured in: y against 1e-4 m, psi against 0.1 rad.
 pub const SCALES: (f64, f64) = (1e-4, 0.1);

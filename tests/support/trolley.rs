@@ -1,13 +1,14 @@
 //! The trolley with two casters as the bundle writes it (`target/systems/trolley_casters/`, both casters at the
-//! FMU's psi = 0.01 rad), run in the project's own master, and the monolithic reference (`caster_wheel::trolley`)
+//! FMU's psi = 0.01 rad), run in the project's own master, and the monolithic reference (`systems::trolley_casters`)
 //! with the same start: caster 1 at psi = 0.01 rad, caster 2 at a given psi, the trolley straight, towed at
 //! 1 m/s. Shared by `tests/trolley_casters.rs` and the `trolley` example.
 
 use std::path::PathBuf;
 
 use caster_wheel::params::Parameters;
-use caster_wheel::trolley::{caster, Body, TrolleyCasters, TrolleyState, Tug, Turn, THETA};
 use fmi_master::{Algorithm, Error, Master, Options, System};
+use systems::trolley_casters::{caster, Rig, TrolleyCasters, TrolleyState, Tug, THETA};
+use systems::PiecewiseSystem;
 
 /// What is compared: psi of caster 1 and of caster 2, and theta of the trolley, rad.
 pub const COMPARED: [(&str, &str); 3] = [
@@ -52,11 +53,20 @@ pub const SCHEMES: [(&str, Options); 4] = [
     ),
 ];
 
-/// The turn the orders are measured in: R = 10 m, from 0.5 s over 1 s.
-pub const TURN: Turn = Turn {
-    radius: 10.0,
+/// The tug of the straight runs: 1 m/s along X.
+pub const STRAIGHT: Tug = Tug {
+    speed: 1.0,
+    curvature: 0.0,
+    start: 0.0,
+    ramp: 1.0,
+};
+
+/// The turn the orders are measured in: R = 10 m, from 0.5 s over 1 s, at 1 m/s.
+pub const TURN: Tug = Tug {
+    curvature: 0.1,
     start: 0.5,
     ramp: 1.0,
+    ..STRAIGHT
 };
 
 /// When the orders are measured, s.
@@ -68,9 +78,9 @@ pub const ORDER_STEPS: [f64; 3] = [4e-3, 2e-3, 1e-3];
 /// The errors against the monolithic model at [`ORDER_STEPS`] (the largest of [`COMPARED`] at [`ORDERS_AT`],
 /// rad), and the orders between them, from psi_1 = 0.01 rad and psi_2 = 0 (both the in-phase and the anti-phase
 /// motions excited).
-pub fn orders(options: Options, turn: Option<Turn>) -> (Vec<f64>, Vec<f64>) {
-    let system = system(turn, 0.0);
-    let reference = monolithic(turn, 0.0, ORDERS_AT);
+pub fn orders(options: Options, tug: Tug) -> (Vec<f64>, Vec<f64>) {
+    let system = system(tug, 0.0);
+    let reference = monolithic(tug, 0.0, ORDERS_AT);
     let errors: Vec<f64> = ORDER_STEPS
         .iter()
         .map(|&h| {
@@ -92,18 +102,17 @@ pub fn system_path() -> PathBuf {
     )
 }
 
-/// The bundled system with caster 2 starting at `psi_2`, and the tug entering `turn` if given.
-pub fn system(turn: Option<Turn>, psi_2: f64) -> System {
+/// The bundled system with caster 2 starting at `psi_2`, and the trolley's tug on the path of `tug`.
+pub fn system(tug: Tug, psi_2: f64) -> System {
     let mut system = System::from_osp_file(&system_path()).unwrap();
     system.set_initial("caster_2", "psi", psi_2).unwrap();
-    if let Some(turn) = turn {
-        for (name, value) in [
-            ("turn_curvature", 1.0 / turn.radius),
-            ("turn_start", turn.start),
-            ("turn_ramp", turn.ramp),
-        ] {
-            system.set_initial("trolley", name, value).unwrap();
-        }
+    for (name, value) in [
+        ("speed", tug.speed),
+        ("turn_curvature", tug.curvature),
+        ("turn_start", tug.start),
+        ("turn_ramp", tug.ramp),
+    ] {
+        system.set_initial("trolley", name, value).unwrap();
     }
     system
 }
@@ -125,9 +134,8 @@ pub fn cosimulate(
 }
 
 /// [`COMPARED`] at `t_end` from the monolithic model (tolerance 1e-12), caster 2 from `psi_2`.
-pub fn monolithic(turn: Option<Turn>, psi_2: f64, t_end: f64) -> [f64; 3] {
-    let tug = Tug { speed: 1.0, turn };
-    let model = TrolleyCasters::new(Parameters::default(), Body::default(), tug);
+pub fn monolithic(tug: Tug, psi_2: f64, t_end: f64) -> [f64; 3] {
+    let model = TrolleyCasters::new(Parameters::default(), Rig::default().body, tug);
     let mut z0 = TrolleyState::zeros();
     z0[caster(0)] = 0.01;
     z0[caster(1)] = psi_2;

@@ -16,7 +16,8 @@
 //!   model, docs/coupling.md).
 
 pub mod fmu;
-pub mod physics;
+/// The trolley's mechanics (the `trolley-physics` crate).
+pub use trolley_physics as physics;
 
 pub use fmu::variables;
 pub use fmu::Trolley;

@@ -16,6 +16,7 @@ use fmi_runtime::{
     persist_fields, CoSimulation, Description, Experiment, FmuKind, Log, Model, ModelState,
     Problem, StepEnd,
 };
+use integrator::short_step::classical_rk4;
 use nalgebra::{Vector2, Vector4};
 
 use crate::physics::{perp, Body, Jackknife, Rig, Tug};
@@ -37,22 +38,6 @@ pub struct Trolley {
     substeps: u64,
 }
 
-persist_fields!(Body {
-    m_b,
-    b,
-    i_b,
-    c,
-    c_a,
-    d,
-    w
-});
-persist_fields!(Tug {
-    speed,
-    curvature,
-    start,
-    ramp
-});
-persist_fields!(Rig { body, tug });
 persist_fields!(Trolley {
     rig,
     time,
@@ -388,19 +373,15 @@ impl CoSimulation for Trolley {
         let n = (h / SUBSTEP).ceil().max(1.0) as u64;
         let dt = h / n as f64;
         let mut x = self.state;
+        // Time within the communication step, so that the loads follow their rates.
+        let mut f = |s: f64, x: &Vector4<f64>| {
+            self.rig
+                .derivative(self.time + s, x, &self.loads_at(s))
+                .map_err(discard)
+        };
         for k in 0..n {
             let s = k as f64 * dt;
-            let t = self.time + s;
-            let f = |ds: f64, x: &Vector4<f64>| {
-                self.rig
-                    .derivative(t + ds, x, &self.loads_at(s + ds))
-                    .map_err(discard)
-            };
-            let k1 = f(0.0, &x)?;
-            let k2 = f(0.5 * dt, &(x + 0.5 * dt * k1))?;
-            let k3 = f(0.5 * dt, &(x + 0.5 * dt * k2))?;
-            let k4 = f(dt, &(x + dt * k3))?;
-            x += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+            x = classical_rk4(s, &x, f(s, &x)?, dt, &mut f)?.0;
         }
         self.loads = self.loads_at(h);
         self.rates = [0.0; 6];

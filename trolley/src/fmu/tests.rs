@@ -134,3 +134,9 @@ fn a_jackknife_is_discarded_with_the_axle_s_speed_named() {
     );
     assert_eq!(t.time, 0.0, "a discarded step changes nothing");
 }
+
+#[test]
+fn the_physics_default_rig_is_the_description_s_start_values() {
+    // What the monolithic model (systems::trolley_casters) takes as the default trolley is the FMU's.
+    assert_eq!(Rig::default(), Trolley::new().rig);
+}

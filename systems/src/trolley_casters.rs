@@ -2,7 +2,7 @@
 //! co-simulations and the linear stability of its straight-line motion (docs/coupling.md, "The trolley").
 //!
 //! Ground axes x forward, y left, yaw counter-clockwise. A tug moves the drawbar eye H on a prescribed path
-//! ([`Tug`]). The trolley is a rigid body pinned at H: one degree of freedom, its yaw θ. It carries a fixed axle
+//! ([`Tug`], the Trolley FMU's). The trolley is a rigid body pinned at H: one degree of freedom, its yaw θ. It carries a fixed axle
 //! c behind H, whose linear tyre pushes along the trolley's lateral axis, and two casters (Table 1's) whose king
 //! pins sit d behind H and w to either side. Each caster has its yaw ψ_i, Ω_i and its tyre's q_L,i (eq. 4 with
 //! its pin's velocity). The state is z = (θ, θ', ψ_1, Ω_1, q_L1, ψ_2, Ω_2, q_L2).
@@ -16,12 +16,15 @@
 //!   with those loads; the pins' accelerations contain θ'', which the loads then contain too, so the balance is
 //!   solved for θ''.
 
+use caster_wheel::dynamics::{Carrier, Dynamics, State, OMEGA, PSI, QL};
+use caster_wheel::params::Parameters;
+use caster_wheel::tyre::Region;
 use nalgebra::{Complex, Matrix3, SMatrix, SVector, Vector2, Vector3};
+use trolley_physics::perp;
+/// The trolley's body, the tug's path and their defaults (the Trolley FMU's start values), as the FMU has them.
+pub use trolley_physics::{Body, Rig, Tug};
 
-use crate::dynamics::{Carrier, Dynamics, State, OMEGA, PSI, QL};
-use crate::integrator::{bisect, solve_piecewise, StepError, Tolerances};
-use crate::params::Parameters;
-use crate::tyre::Region;
+use crate::piecewise::{stability_changes, PiecewiseSystem};
 
 pub mod delayed_loop;
 
@@ -36,124 +39,9 @@ pub const fn caster(i: usize) -> usize {
     2 + 3 * i
 }
 
-/// The trolley: its mass, inertia, axle and where the casters' king pins are.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Body {
-    /// Mass, kg.
-    pub m_b: f64,
-    /// Distance of the centre of mass behind H, on the trolley's axis, m.
-    pub b: f64,
-    /// Moment of inertia about the centre of mass, kg m².
-    pub i_b: f64,
-    /// Distance of the axle behind H, m.
-    pub c: f64,
-    /// The axle's cornering stiffness: its lateral force is −C_a × (lateral / forward velocity of the axle
-    /// centre, in trolley axes), N.
-    pub c_a: f64,
-    /// Distance of the king pins behind H, m.
-    pub d: f64,
-    /// Lateral offset of each king pin from the axis, m: caster 1 at +w (left), caster 2 at −w.
-    pub w: f64,
-}
-
-impl Default for Body {
-    /// The trolley of the two-caster example: 100 kg, b = 1.0 m, 30 kg m², the axle 0.8 m behind H with
-    /// C_a = 20,000 N, the pins 1.6 m behind H at ±0.3 m.
-    fn default() -> Body {
-        Body {
-            m_b: 100.0,
-            b: 1.0,
-            i_b: 30.0,
-            c: 0.8,
-            c_a: 20_000.0,
-            d: 1.6,
-            w: 0.3,
-        }
-    }
-}
-
-impl Body {
-    /// Caster `i`'s king pin relative to H in trolley axes, m.
-    pub fn pin(&self, i: usize) -> Vector2<f64> {
-        Vector2::new(-self.d, if i == 0 { self.w } else { -self.w })
-    }
-
-    /// The moment of inertia about H, kg m².
-    pub fn inertia_about_hitch(&self) -> f64 {
-        self.i_b + self.m_b * self.b * self.b
-    }
-}
-
-/// A turn the tug enters: its path's yaw rate ramps from 0 to V/R over `ramp` seconds from `start`, by the
-/// smootherstep 6τ⁵ − 15τ⁴ + 10τ³ (so that the eye's acceleration and its rate are continuous).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Turn {
-    /// Radius of the final circle, m (positive: to the left).
-    pub radius: f64,
-    /// When the ramp starts, s.
-    pub start: f64,
-    /// How long it takes, s.
-    pub ramp: f64,
-}
-
-/// The drawbar eye's prescribed motion: along x at constant speed, possibly entering a turn.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Tug {
-    /// Speed of H along its path, m/s.
-    pub speed: f64,
-    /// The turn, if any.
-    pub turn: Option<Turn>,
-}
-
-impl Tug {
-    /// Straight along x at `speed`.
-    pub fn straight(speed: f64) -> Tug {
-        Tug { speed, turn: None }
-    }
-
-    /// The path's heading χ, its rate and its acceleration at `t`.
-    pub fn heading(&self, t: f64) -> (f64, f64, f64) {
-        let Some(turn) = self.turn else {
-            return (0.0, 0.0, 0.0);
-        };
-        let rate = self.speed / turn.radius;
-        let tau = ((t - turn.start) / turn.ramp).clamp(0.0, 1.0);
-        // s(τ), its integral over time and its time derivative.
-        let s = tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
-        let area = if t >= turn.start + turn.ramp {
-            turn.ramp * 0.5 + (t - turn.start - turn.ramp)
-        } else {
-            turn.ramp * tau * tau * tau * tau * (2.5 + tau * (-3.0 + tau))
-        };
-        let ds = if tau > 0.0 && tau < 1.0 {
-            30.0 * tau * tau * (1.0 - tau) * (1.0 - tau) / turn.ramp
-        } else {
-            0.0
-        };
-        (rate * area, rate * s, rate * ds)
-    }
-
-    /// H's velocity in ground axes, m/s.
-    pub fn velocity(&self, t: f64) -> Vector2<f64> {
-        let (chi, _, _) = self.heading(t);
-        self.speed * Vector2::new(chi.cos(), chi.sin())
-    }
-
-    /// H's acceleration in ground axes, m/s²: V χ' along the path's normal.
-    pub fn acceleration(&self, t: f64) -> Vector2<f64> {
-        let (chi, chi_dot, _) = self.heading(t);
-        self.speed * chi_dot * Vector2::new(-chi.sin(), chi.cos())
-    }
-}
-
 /// The 2-D cross product a × b (its z component).
 fn cross(a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
     a.x * b.y - a.y * b.x
-}
-
-/// k × a: `a` turned by +90°.
-fn perp(a: &Vector2<f64>) -> Vector2<f64> {
-    Vector2::new(-a.y, a.x)
 }
 
 /// The unit vectors along and across a body at yaw `angle`.
@@ -182,9 +70,13 @@ impl TrolleyCasters {
         }
     }
 
-    /// Table 1's casters on the default trolley, towed straight at `speed`.
+    /// Table 1's casters on the Trolley FMU's default trolley, towed straight at `speed`.
     pub fn straight(speed: f64) -> TrolleyCasters {
-        TrolleyCasters::new(Parameters::default(), Body::default(), Tug::straight(speed))
+        TrolleyCasters::new(
+            Parameters::default(),
+            Rig::default().body,
+            Tug::straight(speed),
+        )
     }
 
     /// The casters' equations.
@@ -205,8 +97,8 @@ impl TrolleyCasters {
         let (t_b, n_b) = axes(theta);
         let local = self.body.pin(i);
         let r = local.x * t_b + local.y * n_b;
-        let v = self.tug.velocity(t) + theta_dot * perp(&r);
-        let a = self.tug.acceleration(t) + theta_ddot * perp(&r) - theta_dot * theta_dot * r;
+        let v = self.tug.motion(t)[0] + theta_dot * perp(r);
+        let a = self.tug.motion(t)[1] + theta_ddot * perp(r) - theta_dot * theta_dot * r;
         (r, v, a)
     }
 
@@ -228,7 +120,7 @@ impl TrolleyCasters {
     /// axle centre in trolley axes.
     pub fn axle_force(&self, t: f64, z: &TrolleyState) -> f64 {
         let (t_b, n_b) = axes(z[THETA]);
-        let v = self.tug.velocity(t) - self.body.c * z[THETA + 1] * n_b;
+        let v = self.tug.motion(t)[0] - self.body.c * z[THETA + 1] * n_b;
         -self.body.c_a * v.dot(&n_b) / v.dot(&t_b)
     }
 
@@ -247,11 +139,11 @@ impl TrolleyCasters {
         let body = &self.body;
         let theta_dot = z[THETA + 1];
         let (_, n_b) = axes(z[THETA]);
-        let a_h = self.tug.acceleration(t);
+        let a_h = self.tug.motion(t)[1];
         let mut mass = Matrix3::zeros();
         let mut force = Vector3::zeros();
         // The trolley: its centre B = H − b t_b, ∂B/∂θ = −b n_b, a_B = a_H − b θ'' n_b + b θ'² t_b.
-        mass[(0, 0)] = body.inertia_about_hitch();
+        mass[(0, 0)] = body.inertia_about_h();
         force[0] += body.m_b * body.b * a_h.dot(&n_b);
         // The axle's force at A = H − c t_b, ∂A/∂θ = −c n_b.
         force[0] -= body.c * self.axle_force(t, z);
@@ -262,7 +154,7 @@ impl TrolleyCasters {
             let (e_t, e_n) = axes(psi);
             let (r, v_pin, _) = self.pin_motion(t, z, i, 0.0);
             // ∂C/∂θ = ∂P/∂θ = k × r; ∂C/∂ψ = −l_C e_n, with C = P − l_C e_t.
-            let s = perp(&r);
+            let s = perp(r);
             let g = -p.l_c * e_n;
             // a_C = a_H + θ'' s + ψ'' g − θ'² r + l_C Ω² e_t: the part without the second derivatives.
             let a_known = a_h - theta_dot * theta_dot * r + p.l_c * omega * omega * e_t;
@@ -308,8 +200,8 @@ impl TrolleyCasters {
     pub fn rhs_newton_euler(&self, t: f64, regions: [Region; 2], z: &TrolleyState) -> TrolleyState {
         let body = &self.body;
         let (_, n_b) = axes(z[THETA]);
-        let external = -body.c * self.axle_force(t, z)
-            + body.m_b * body.b * self.tug.acceleration(t).dot(&n_b);
+        let external =
+            -body.c * self.axle_force(t, z) + body.m_b * body.b * self.tug.motion(t)[1].dot(&n_b);
         let residual = |theta_ddot: f64| {
             let mut moment = external;
             for (i, &region) in regions.iter().enumerate() {
@@ -318,7 +210,7 @@ impl TrolleyCasters {
                 let loads = self.caster.loads(region, &c, &Self::caster_state(z, i));
                 moment += cross(&r, &Vector2::new(loads.f_x, loads.f_y)) + loads.t_z;
             }
-            body.inertia_about_hitch() * theta_ddot - moment
+            body.inertia_about_h() * theta_ddot - moment
         };
         let (g0, g1) = (residual(0.0), residual(1.0));
         let theta_ddot = -g0 / (g1 - g0);
@@ -353,54 +245,7 @@ impl TrolleyCasters {
         moment(0.0) - moment(1.0)
     }
 
-    /// The regions both casters' q_L lie in.
-    pub fn regions(&self, z: &TrolleyState) -> [Region; 2] {
-        let qc = self.caster.tyre.q_crit;
-        [0, 1].map(|i| Region::of(z[caster(i) + 2], qc))
-    }
-
-    /// The solution from `z0` at the times `at` (increasing, from 0), at tolerance `rtol`, with
-    /// [`TrolleyCasters::rhs_lagrange`]. Crossings of either caster's switching surfaces are located on the dense
-    /// output by bisection to 1e-14 s, and the integration restarts there with the new regions.
-    pub fn solve(
-        &self,
-        z0: TrolleyState,
-        at: &[f64],
-        rtol: f64,
-    ) -> Result<Vec<TrolleyState>, StepError> {
-        let scales = TrolleyState::from([0.1, 1.0, 0.1, 1.0, 0.01, 0.1, 1.0, 0.01]);
-        let tol = Tolerances {
-            rtol,
-            atol: scales * rtol,
-        };
-        solve_piecewise(
-            z0,
-            at,
-            tol,
-            |z| self.regions(z),
-            |regions, t, z| self.rhs_lagrange(t, regions, z),
-        )
-    }
-
-    /// The Jacobian of [`TrolleyCasters::rhs_lagrange`] at the straight line (z = 0, towed straight), by central
-    /// differences of 1e-7: there the tyres are in adhesion, whose polynomial is smooth through q_L = 0 to first
-    /// order (eqs. 5-6).
-    pub fn linearization(&self) -> SMatrix<f64, 8, 8> {
-        let h = 1e-7;
-        let regions = [Region::AdhesionPos; 2];
-        let mut jac = SMatrix::<f64, 8, 8>::zeros();
-        for k in 0..8 {
-            let mut e = TrolleyState::zeros();
-            e[k] = h;
-            let column = (self.rhs_lagrange(0.0, regions, &e)
-                - self.rhs_lagrange(0.0, regions, &-e))
-                / (2.0 * h);
-            jac.set_column(k, &column);
-        }
-        jac
-    }
-
-    /// The straight line's modes: the eigenvalues of [`TrolleyCasters::linearization`], each with what moves in
+    /// The straight line's modes: the eigenvalues of its linearisation ([`PiecewiseSystem::linearization`]), each with what moves in
     /// it. By the trolley's symmetry the casters move in phase (with the trolley) or in anti-phase (the trolley
     /// still: its yaw and the casters' sum are exactly zero in such an eigenvector).
     pub fn modes(&self) -> Vec<Mode> {
@@ -430,7 +275,7 @@ impl TrolleyCasters {
                 kind: symmetric_kind(
                     &in_phase,
                     eigenvalue,
-                    self.body.inertia_about_hitch(),
+                    self.body.inertia_about_h(),
                     2.0 * self.caster.params.inertia(),
                 ),
             })
@@ -505,26 +350,40 @@ impl TrolleyCasters {
             tug: Tug::straight(v),
             ..*self
         };
-        let mut out = Vec::new();
-        for kind in [ModeKind::Trolley, ModeKind::InPhase, ModeKind::AntiPhase] {
-            let unstable = |v: f64| at(v).leading(kind).is_some_and(|l| l.re > 0.0);
-            let speeds: Vec<f64> = (0..=samples)
-                .map(|i| v_min + (v_max - v_min) * i as f64 / samples as f64)
-                .collect();
-            for w in speeds.windows(2) {
-                if unstable(w[0]) != unstable(w[1]) {
-                    let below = unstable(w[0]);
-                    let (_, speed) = bisect(w[0], w[1], 1e-10, |v| unstable(v) != below);
-                    out.push(ModeBoundary {
+        [ModeKind::Trolley, ModeKind::InPhase, ModeKind::AntiPhase]
+            .into_iter()
+            .flat_map(|kind| {
+                let unstable = move |v: f64| at(v).leading(kind).is_some_and(|l| l.re > 0.0);
+                stability_changes(v_min, v_max, samples, 1e-10, unstable)
+                    .into_iter()
+                    .map(move |(speed, unstable_above)| ModeBoundary {
                         kind,
                         speed,
                         frequency: at(speed).leading(kind).map_or(0.0, |l| l.im.abs()),
-                        unstable_above: !below,
-                    });
-                }
-            }
-        }
-        out
+                        unstable_above,
+                    })
+            })
+            .collect()
+    }
+}
+
+impl PiecewiseSystem<8> for TrolleyCasters {
+    type Regions = [Region; 2];
+    const SCALES: [f64; 8] = [0.1, 1.0, 0.1, 1.0, 0.01, 0.1, 1.0, 0.01];
+
+    /// The regions both casters' q_L lie in.
+    fn regions(&self, z: &TrolleyState) -> [Region; 2] {
+        let qc = self.caster.tyre.q_crit;
+        [0, 1].map(|i| Region::of(z[caster(i) + 2], qc))
+    }
+
+    /// [`TrolleyCasters::rhs_lagrange`].
+    fn rhs(&self, t: f64, regions: [Region; 2], z: &TrolleyState) -> TrolleyState {
+        self.rhs_lagrange(t, regions, z)
+    }
+
+    fn straight_regions(&self) -> [Region; 2] {
+        [Region::AdhesionPos; 2]
     }
 }
 
@@ -551,7 +410,7 @@ pub struct Mode {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::stability;
+    use caster_wheel::stability;
 
     /// A state off the straight line, with each caster's q_L in `regions`.
     fn state(regions: [Region; 2], seed: f64) -> TrolleyState {
@@ -579,11 +438,9 @@ mod tests {
     ) {
         let turning = Tug {
             speed: 1.3,
-            turn: Some(Turn {
-                radius: 10.0,
-                start: 0.5,
-                ramp: 2.0,
-            }),
+            curvature: 0.1,
+            start: 0.5,
+            ramp: 2.0,
         };
         let all = [
             Region::SlidingNeg,
@@ -592,7 +449,7 @@ mod tests {
             Region::SlidingPos,
         ];
         for tug in [Tug::straight(0.9), turning] {
-            let model = TrolleyCasters::new(Parameters::default(), Body::default(), tug);
+            let model = TrolleyCasters::new(Parameters::default(), Rig::default().body, tug);
             for t in [0.0, 1.0, 1.7, 4.0] {
                 for &r1 in &all {
                     for &r2 in &all {
@@ -613,28 +470,6 @@ mod tests {
                 }
             }
         }
-    }
-
-    #[test]
-    fn the_tug_s_heading_is_the_integral_of_its_rate_and_the_rate_of_its_rate() {
-        let tug = Tug {
-            speed: 2.0,
-            turn: Some(Turn {
-                radius: 10.0,
-                start: 1.0,
-                ramp: 3.0,
-            }),
-        };
-        let h = 1e-5;
-        for t in [0.5, 1.0, 1.3, 2.5, 3.9, 4.0, 6.0] {
-            let (chi, rate, accel) = tug.heading(t);
-            let (lo, hi) = (tug.heading(t - h), tug.heading(t + h));
-            assert!(((hi.0 - lo.0) / (2.0 * h) - rate).abs() < 1e-8, "t = {t}");
-            assert!(((hi.1 - lo.1) / (2.0 * h) - accel).abs() < 1e-7, "t = {t}");
-            assert!(chi >= 0.0);
-        }
-        // After the ramp: on the circle, V/R.
-        assert!((tug.heading(6.0).1 - 0.2).abs() < 1e-15);
     }
 
     #[test]
@@ -685,7 +520,7 @@ mod tests {
         z0[caster(1)] = -0.01;
         let at: Vec<f64> = (1..=40).map(|k| 0.25 * k as f64).collect();
         let run = model.solve(z0, &at, 1e-11).unwrap();
-        let mut single = crate::simulation::Simulation::new(
+        let mut single = caster_wheel::simulation::Simulation::new(
             Parameters::default(),
             v,
             State::new(0.01, 0.0, 0.0),
@@ -744,11 +579,11 @@ mod tests {
         // (−w_i θ'', −d θ'') in trolley axes, and the moment arms are the same.
         let p = Parameters::default();
         let lateral = p.m - (p.m * p.l_c).powi(2) / p.inertia();
-        let body = Body::default();
+        let body = Rig::default().body;
         let want = 2.0 * (lateral * body.d * body.d + p.m * body.w * body.w);
         let got = TrolleyCasters::straight(1.0).loop_inertia(0.0, &TrolleyState::zeros());
         assert!((got / want - 1.0).abs() < 1e-12, "{got} vs {want}");
-        assert!(body.inertia_about_hitch() > 5.0 * got);
+        assert!(body.inertia_about_h() > 5.0 * got);
     }
 
     #[test]
@@ -762,7 +597,7 @@ mod tests {
                 .map(|m| m.eigenvalue)
                 .max_by(|a, b| a.re.total_cmp(&b.re))
                 .unwrap();
-            let kinematic = -v / Body::default().c;
+            let kinematic = -v / Rig::default().body.c;
             assert!(
                 slow.im == 0.0 && (slow.re / kinematic - 1.0).abs() < 0.01,
                 "V = {v}: {slow}"

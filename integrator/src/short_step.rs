@@ -10,6 +10,8 @@
 //!
 //! Each one's own error estimate decides; a step neither accepts is left to DOP853.
 
+use std::convert::Infallible;
+
 use nalgebra::SVector;
 
 use super::{Interpolant, Tolerances};
@@ -188,15 +190,29 @@ impl<const N: usize> Start<'_, N> {
     /// third-order error. Four evaluations of `rhs`.
     pub fn rk4(&self, rhs: &mut impl FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>) -> Taken<N> {
         let Start { t, y, f, h, tol } = *self;
-        let k1 = *f;
-        let k2 = rhs(t + 0.5 * h, &(y + k1 * (0.5 * h)));
-        let k3 = rhs(t + 0.5 * h, &(y + k2 * (0.5 * h)));
-        let k4 = rhs(t + h, &(y + k3 * h));
-        let y_new = y + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
+        let Ok((y_new, k4)) =
+            classical_rk4(t, y, *f, h, &mut |t, y| Ok::<_, Infallible>(rhs(t, y)));
         let k5 = rhs(t + h, &y_new);
         let err = (k4 - k5) * (h / 6.0);
-        Taken::new((t, h), (y, y_new), (k1, k5), err, SVector::zeros(), tol)
+        Taken::new((t, h), (y, y_new), (*f, k5), err, SVector::zeros(), tol)
     }
+}
+
+/// One step of classical RK4 (Hairer, Nørsett & Wanner, §II.1, Table 1.2) from (t, y) over h, with k1 = f(t, y)
+/// given: the solution at t + h and the last stage k4. Three evaluations of `rhs`, which may refuse a state (the
+/// error is returned at once): the fixed substeps of an FMU whose right-hand side has a domain, and
+/// [`Start::rk4`].
+pub fn classical_rk4<const N: usize, E>(
+    t: f64,
+    y: &SVector<f64, N>,
+    k1: SVector<f64, N>,
+    h: f64,
+    rhs: &mut impl FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
+) -> Result<(SVector<f64, N>, SVector<f64, N>), E> {
+    let k2 = rhs(t + 0.5 * h, &(y + k1 * (0.5 * h)))?;
+    let k3 = rhs(t + 0.5 * h, &(y + k2 * (0.5 * h)))?;
+    let k4 = rhs(t + h, &(y + k3 * h))?;
+    Ok((y + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0), k4))
 }
 
 #[cfg(test)]

@@ -30,6 +30,11 @@ impl Body {
     pub fn inertia_about_h(&self) -> f64 {
         self.i_b + self.m_b * self.b * self.b
     }
+
+    /// Pin `i` relative to H in the trolley's axes (forward, left), m.
+    pub fn pin(&self, i: usize) -> Vector2<f64> {
+        Vector2::new(-self.d, if i == 0 { self.w } else { -self.w })
+    }
 }
 
 /// The tug's path: H moves at `speed`, along X until `start`, then its heading's rate ramps to speed × curvature
@@ -47,6 +52,16 @@ pub struct Tug {
 }
 
 impl Tug {
+    /// Straight along X at `speed`.
+    pub fn straight(speed: f64) -> Tug {
+        Tug {
+            speed,
+            curvature: 0.0,
+            start: 0.0,
+            ramp: 1.0,
+        }
+    }
+
     /// The heading χ, χ' and χ'' at `t`.
     pub fn heading(&self, t: f64) -> [f64; 3] {
         let rate = self.speed * self.curvature;
@@ -116,6 +131,26 @@ pub struct Rig {
     pub tug: Tug,
 }
 
+impl Default for Rig {
+    /// The trolley of the two-caster example, behind a tug going straight at 1 m/s: 100 kg, its centre 1 m
+    /// behind H, 30 kg m², the axle 0.8 m behind H with C_a = 20,000 N, the pins 1.6 m behind H at ±0.3 m. The
+    /// Trolley FMU's start values (its tests hold the two equal).
+    fn default() -> Rig {
+        Rig {
+            body: Body {
+                m_b: 100.0,
+                b: 1.0,
+                i_b: 30.0,
+                c: 0.8,
+                c_a: 20_000.0,
+                d: 1.6,
+                w: 0.3,
+            },
+            tug: Tug::straight(1.0),
+        }
+    }
+}
+
 impl Rig {
     /// The rule a parameter's value breaks, if any: a positive mass, speed and ramp, an inertia, axle stiffness
     /// and pin distance not negative.
@@ -131,8 +166,8 @@ impl Rig {
     pub fn pin(&self, theta: f64, i: usize) -> Vector2<f64> {
         let (sin, cos) = theta.sin_cos();
         let (along, across) = (Vector2::new(cos, sin), Vector2::new(-sin, cos));
-        let w = if i == 0 { self.body.w } else { -self.body.w };
-        -self.body.d * along + w * across
+        let local = self.body.pin(i);
+        local.x * along + local.y * across
     }
 
     /// The axle's lateral force, N: −C_a × (lateral / forward velocity of the axle centre, in trolley axes).
@@ -197,5 +232,80 @@ impl Rig {
             out[3 * i + 2] = 1.0 / inertia;
         }
         out
+    }
+}
+
+#[cfg(feature = "persist")]
+mod persist {
+    use super::{Body, Rig, Tug};
+    use fmi_runtime::persist_fields;
+
+    persist_fields!(Body {
+        m_b,
+        b,
+        i_b,
+        c,
+        c_a,
+        d,
+        w
+    });
+    persist_fields!(Tug {
+        speed,
+        curvature,
+        start,
+        ramp
+    });
+    persist_fields!(Rig { body, tug });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_tug_s_heading_is_the_integral_of_its_rate_and_its_motion_the_derivatives_of_its_heading()
+    {
+        let tug = Tug {
+            speed: 2.0,
+            curvature: 0.1,
+            start: 1.0,
+            ramp: 3.0,
+        };
+        let h = 1e-5;
+        for t in [0.5, 1.0, 1.3, 2.5, 3.9, 4.0, 6.0] {
+            let [chi, rate, accel] = tug.heading(t);
+            let (lo, hi) = (tug.heading(t - h), tug.heading(t + h));
+            assert!(((hi[0] - lo[0]) / (2.0 * h) - rate).abs() < 1e-8, "t = {t}");
+            assert!(
+                ((hi[1] - lo[1]) / (2.0 * h) - accel).abs() < 1e-7,
+                "t = {t}"
+            );
+            assert!(chi >= 0.0);
+            // The velocity's derivative is the acceleration, the acceleration's the jerk.
+            let (m_lo, m, m_hi) = (tug.motion(t - h), tug.motion(t), tug.motion(t + h));
+            for k in 0..2 {
+                let fd = (m_hi[k] - m_lo[k]) / (2.0 * h);
+                assert!(
+                    (fd - m[k + 1]).norm() < 1e-6,
+                    "t = {t}, {k}: {fd} vs {}",
+                    m[k + 1]
+                );
+            }
+        }
+        // After the ramp: on the circle, V κ.
+        assert!((tug.heading(6.0)[1] - 0.2).abs() < 1e-15);
+        assert_eq!(Tug::straight(2.0).heading(5.0), [0.0; 3]);
+    }
+
+    #[test]
+    fn the_pins_sit_d_behind_h_and_w_to_either_side_at_any_yaw() {
+        let rig = Rig::default();
+        let theta = 0.4_f64;
+        let forward = Vector2::new(theta.cos(), theta.sin());
+        for (i, side) in [(0, 1.0), (1, -1.0)] {
+            let r = rig.pin(theta, i);
+            assert!((r.dot(&forward) + 1.6).abs() < 1e-15);
+            assert!((perp(forward).dot(&r) - side * 0.3).abs() < 1e-15);
+        }
     }
 }

@@ -21,7 +21,7 @@
 use nalgebra::{Complex, DMatrix};
 
 use super::{TrolleyCasters, TrolleyState};
-use crate::integrator::bisect;
+use integrator::bisect;
 
 /// How the master orders the FMUs' steps.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -48,7 +48,7 @@ impl DelayedLoop {
     pub fn straight(model: &TrolleyCasters) -> DelayedLoop {
         let body = &model.body;
         DelayedLoop {
-            inertia: body.inertia_about_hitch(),
+            inertia: body.inertia_about_h(),
             loop_inertia: model.loop_inertia(0.0, &TrolleyState::zeros()),
             damping: body.c * body.c * body.c_a / model.tug.speed,
         }

@@ -1,7 +1,7 @@
-//! The byte form of the integrator ([`crate::snapshot`]).
+//! The byte form of the integrator, on the runtime's FMU-state encoding ([`fmi_runtime::persist`]).
 
 use super::{DenseOutput, Dop853, Stats, Tolerances};
-use crate::snapshot::persist_fields;
+use fmi_runtime::persist_fields;
 
 persist_fields!(Stats {
     rhs_evals,

@@ -12,12 +12,12 @@
 //!
 //! with eq. (4) on the moving carrier, V_y = y'. The state is z = (y, y', ψ, Ω, q_L).
 
-use nalgebra::{Complex, SMatrix, SVector};
+use caster_wheel::dynamics::Dynamics;
+use caster_wheel::params::Parameters;
+use caster_wheel::tyre::Region;
+use nalgebra::{SMatrix, SVector};
 
-use crate::dynamics::Dynamics;
-use crate::integrator::{bisect, solve_piecewise, StepError, Tolerances};
-use crate::params::Parameters;
-use crate::tyre::Region;
+use crate::piecewise::{stability_changes, PiecewiseSystem};
 
 /// The coupled state (y, y', ψ, Ω, q_L).
 pub type CoupledState = SVector<f64, 5>;
@@ -87,9 +87,32 @@ impl StrutCaster {
         StrutCaster::new(Parameters::default(), strut, speed)
     }
 
-    /// dz/dt with the tyre polynomial of `region`: the two Lagrange equations solved for (y'', Ω'), and eq. (4)
+    /// The speeds in (0, `v_max`] where the leading eigenvalue crosses the imaginary axis: sign changes of its
+    /// real part on `samples` equal steps, each refined by bisection to 1e-12 m/s.
+    pub fn boundaries(&self, v_max: f64, samples: usize) -> Vec<Boundary> {
+        let at = |v: f64| StrutCaster { speed: v, ..*self };
+        let first = v_max / samples as f64;
+        stability_changes(first, v_max, samples - 1, 1e-12, |v| !at(v).is_stable())
+            .into_iter()
+            .map(|(speed, _)| Boundary {
+                speed,
+                frequency: at(speed).leading_eigenvalue().im.abs(),
+            })
+            .collect()
+    }
+}
+
+impl PiecewiseSystem<5> for StrutCaster {
+    type Regions = Region;
+    const SCALES: [f64; 5] = [1e-4, 1e-3, 0.1, 1.0, 0.01];
+
+    fn regions(&self, z: &CoupledState) -> Region {
+        Region::of(z[4], self.dynamics.tyre.q_crit)
+    }
+
+    /// dz/dt (autonomous) with the tyre polynomial of `region`: the two Lagrange equations solved for (y'', Ω'), and eq. (4)
     /// with the king pin's velocity (V, y').
-    pub fn rhs(&self, region: Region, z: &CoupledState) -> CoupledState {
+    fn rhs(&self, _t: f64, region: Region, z: &CoupledState) -> CoupledState {
         let p = &self.dynamics.params;
         let Strut { m_s, c_s, k_s } = self.strut;
         let (y, yd, psi, omega, q) = (z[0], z[1], z[2], z[3], z[4]);
@@ -112,34 +135,14 @@ impl StrutCaster {
         ])
     }
 
-    /// The solution from `z0` at the times `at` (increasing, from 0), at tolerance `rtol`. Crossings of the
-    /// tyre's switching surfaces are located on the dense output by bisection to 1e-14 s and the integration
-    /// restarts there in the new region.
-    pub fn solve(
-        &self,
-        z0: CoupledState,
-        at: &[f64],
-        rtol: f64,
-    ) -> Result<Vec<CoupledState>, StepError> {
-        let qc = self.dynamics.tyre.q_crit;
-        let scales = CoupledState::from([1e-4, 1e-3, 0.1, 1.0, 0.01]);
-        let tol = Tolerances {
-            rtol,
-            atol: scales * rtol,
-        };
-        solve_piecewise(
-            z0,
-            at,
-            tol,
-            |z| Region::of(z[4], qc),
-            |region, _t, z| self.rhs(region, z),
-        )
+    fn straight_regions(&self) -> Region {
+        Region::AdhesionPos
     }
 
-    /// The Jacobian of [`StrutCaster::rhs`] at the straight line z = 0, where the tyre is linear: F ≈ f1 q_L,
+    /// The Jacobian of [`StrutCaster`]'s right-hand side at the straight line z = 0, where the tyre is linear: F ≈ f1 q_L,
     /// M ≈ −m1 q_L (eqs. 5-6). With the mass matrix A = [[m_s + m, −m l_C], [−m l_C, J]] (J = J_C + m l_C²) and
     /// the linearised generalised forces B, the rows of y'' and Ω' are A⁻¹ B (docs/coupling.md).
-    pub fn linearization(&self) -> SMatrix<f64, 5, 5> {
+    fn linearization(&self) -> SMatrix<f64, 5, 5> {
         let p = &self.dynamics.params;
         let Strut { m_s, c_s, k_s } = self.strut;
         let (a11, a12, a22) = (m_s + p.m, -p.m * p.l_c, p.inertia());
@@ -162,54 +165,12 @@ impl StrutCaster {
         jac[(4, 4)] = -v / p.sigma;
         jac
     }
-
-    /// The eigenvalue of [`StrutCaster::linearization`] with the largest real part.
-    pub fn leading_eigenvalue(&self) -> Complex<f64> {
-        self.linearization()
-            .complex_eigenvalues()
-            .iter()
-            .copied()
-            .fold(Complex::new(f64::NEG_INFINITY, 0.0), |a, b| {
-                if b.re > a.re {
-                    b
-                } else {
-                    a
-                }
-            })
-    }
-
-    /// Whether the straight line is asymptotically stable at this speed.
-    pub fn is_stable(&self) -> bool {
-        self.leading_eigenvalue().re < 0.0
-    }
-
-    /// The speeds in (0, `v_max`] where the leading eigenvalue crosses the imaginary axis: sign changes of its
-    /// real part on `samples` equal steps, each refined by bisection to 1e-12 m/s.
-    pub fn boundaries(&self, v_max: f64, samples: usize) -> Vec<Boundary> {
-        let at = |v: f64| StrutCaster { speed: v, ..*self };
-        let stable = |v: f64| at(v).is_stable();
-        let speeds: Vec<f64> = (1..=samples)
-            .map(|i| v_max * i as f64 / samples as f64)
-            .collect();
-        speeds
-            .windows(2)
-            .filter(|w| stable(w[0]) != stable(w[1]))
-            .map(|w| {
-                let side = stable(w[0]);
-                let (_, speed) = bisect(w[0], w[1], 1e-12, |v| stable(v) != side);
-                Boundary {
-                    speed,
-                    frequency: at(speed).leading_eigenvalue().im.abs(),
-                }
-            })
-            .collect()
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::stability;
+    use caster_wheel::stability;
 
     #[test]
     fn the_linearization_is_the_jacobian_of_the_right_hand_side_at_the_straight_line() {
@@ -230,7 +191,7 @@ mod tests {
                 } else {
                     Region::of(0.0, 1.0)
                 };
-                let fd = (m.rhs(region, &e) - m.rhs(region, &-e)) / (2.0 * h);
+                let fd = (m.rhs(0.0, region, &e) - m.rhs(0.0, region, &-e)) / (2.0 * h);
                 for i in 0..5 {
                     let scale = 1.0 + jac[(i, k)].abs();
                     assert!(
