@@ -75,6 +75,68 @@ fn every_archive_refuses_bad_values_naming_them_and_changes_nothing() {
 }
 
 #[test]
+fn every_archive_s_directional_derivatives_are_of_outputs_by_inputs_as_a_difference_of_the_outputs_gives(
+) {
+    for a in archives() {
+        let inst = stepped(a);
+        // An output by the input it depends on (ModelStructure), against a central difference through SetReal.
+        let (output, known) = a.derivative;
+        let (status, partial) = inst.directional(&[output], &[known], &[1.0]);
+        assert_eq!(status, OK, "{}", a.file);
+        if a.inputs.contains(&known) {
+            let (_, v0) = inst.get_real(&[known]);
+            let h = 1e-4 * v0[0].abs().max(1.0);
+            let at = |v: f64| {
+                assert_eq!(inst.set_real(&[known], &[v]), OK, "{}", a.file);
+                inst.get_real(&[output]).1[0]
+            };
+            let difference = (at(v0[0] + h) - at(v0[0] - h)) / (2.0 * h);
+            at(v0[0]);
+            let scale = partial[0].abs().max(1e-12);
+            assert!(
+                (difference - partial[0]).abs() <= 1e-5 * scale,
+                "{}: {output} by {known}: {} against the difference {difference}",
+                a.file,
+                partial[0]
+            );
+        }
+        // Every output by every input is finite.
+        let seed = vec![1.0; a.inputs.len()];
+        let (status, all) = inst.directional(&a.outputs, &a.inputs, &seed);
+        assert_eq!(status, OK, "{}", a.file);
+        assert!(all.iter().all(|v| v.is_finite()), "{}: {all:?}", a.file);
+        // An input is no unknown, a computed output no known: refused, naming the variable.
+        let (status, _) = inst.directional(&[a.input], &[a.input], &[1.0]);
+        assert_eq!(status, ERROR, "{}: an input as the unknown", a.file);
+        assert!(logged(&inst, "refused as an unknown"), "{}", a.file);
+        let last = *a.outputs.last().unwrap();
+        let (status, _) = inst.directional(&[output], &[last], &[1.0]);
+        assert_eq!(status, ERROR, "{}: the output {last} as a known", a.file);
+        assert!(logged(&inst, "refused as a known"), "{}", a.file);
+        assert_eq!(inst.do_step(0.1, 0.01), OK, "{}", a.file);
+    }
+}
+
+#[test]
+fn initializing_only_the_caster_differentiates_by_its_parameters() {
+    for a in archives() {
+        let inst = Inst::of(a, fmi2Type_fmi2CoSimulation, false);
+        assert_eq!(inst.setup(Some(10.0)), OK);
+        assert_eq!(inst.enter_init(), OK);
+        let (output, _) = a.derivative;
+        let (status, partial) = inst.directional(&[output], &[a.parameter], &[1.0]);
+        if a.file == "CasterWheel.fmu" {
+            assert_eq!(status, OK);
+            assert!(partial[0].is_finite());
+        } else {
+            assert_eq!(status, ERROR, "{}", a.file);
+            assert!(logged(&inst, "offers no partials"), "{}", a.file);
+        }
+        assert_eq!(inst.exit_init(), OK, "{}", a.file);
+    }
+}
+
+#[test]
 fn every_archive_s_state_goes_on_bit_for_bit_and_refuses_bytes_no_instance_wrote() {
     for a in archives() {
         let inst = stepped(a);

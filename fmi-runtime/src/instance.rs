@@ -646,6 +646,13 @@ impl<M: Model> Instance<M> {
         dv_known: &[f64],
         dv_unknown: &mut [f64],
     ) -> Result<(), Problem> {
+        crate::values::check_directional(
+            &M::DESCRIPTION,
+            self.state,
+            M::PARAMETER_PARTIALS,
+            unknowns,
+            knowns,
+        )?;
         self.model
             .directional_derivative(self.state, unknowns, knowns, dv_known, dv_unknown)
     }

@@ -120,7 +120,15 @@ pub trait Model: Sized + Persist {
         Ok(())
     }
 
-    /// The directional derivative Σ ∂unknown/∂known · seed, for each unknown.
+    /// Whether [`Model::directional_derivative`] takes, in Initialization Mode, the variables with
+    /// initial="exact" (its parameters) as knowns. Without, the runtime refuses them and the knowns are the inputs
+    /// (and the states, of a model with continuous states).
+    const PARAMETER_PARTIALS: bool = false;
+
+    /// The directional derivative Σ ∂unknown/∂known · seed, for each unknown. The runtime has checked the
+    /// references ([`values::check_directional`](crate::values::check_directional)): of a model without
+    /// continuous states every unknown is an output or a calculated parameter and every known an input (or, with
+    /// [`Model::PARAMETER_PARTIALS`], initializing, an initial="exact" variable).
     fn directional_derivative(
         &self,
         state: ModelState,

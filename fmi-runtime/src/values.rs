@@ -115,6 +115,56 @@ pub fn check_output(description: &Description, vr: u32) -> Result<&'static Varia
     Ok(var)
 }
 
+/// Whether a directional derivative may be asked with these `unknowns` and `knowns` in `state` (FMI 2.0 §2.1.9,
+/// FMI 3.0 §2.2.11): every reference a Real variable; each unknown an output or a calculated parameter, each known
+/// an input, or in Initialization Mode a variable with initial="exact" when the model offers partials with
+/// respect to its parameters (`parameter_partials`). In an FMU with continuous states the states and their
+/// derivatives are knowns and unknowns too: the description does not say which variables they are, so there
+/// any Real is passed on and the model refuses what it does not differentiate.
+pub fn check_directional(
+    description: &Description,
+    state: ModelState,
+    parameter_partials: bool,
+    unknowns: &[u32],
+    knowns: &[u32],
+) -> Result<(), Problem> {
+    let with_states = description.states > 0;
+    let initializing = state == ModelState::InitializationMode;
+    for &vr in knowns {
+        let var = lookup(description, vr, ValueType::Real)?;
+        let exact = var.initial == Some(Initial::Exact);
+        let legal = var.causality == Causality::Input
+            || with_states
+            || (initializing && parameter_partials && exact);
+        if !legal {
+            let also = if parameter_partials {
+                ", and in Initialization Mode the variables with initial=\"exact\""
+            } else {
+                " (this FMU offers no partials with respect to its parameters)"
+            };
+            return Err(Problem::error(format!(
+                "{} refused as a known of a directional derivative: the knowns are the inputs{also}",
+                var.name
+            )));
+        }
+    }
+    for &vr in unknowns {
+        let var = lookup(description, vr, ValueType::Real)?;
+        let legal = matches!(
+            var.causality,
+            Causality::Output | Causality::CalculatedParameter
+        ) || with_states;
+        if !legal {
+            return Err(Problem::error(format!(
+                "{} refused as an unknown of a directional derivative: the unknowns are the outputs and the \
+                 calculated parameters",
+                var.name
+            )));
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -292,5 +342,33 @@ mod tests {
             Some("y")
         );
         assert!(check_output(&DESCRIPTION, 1).is_err());
+    }
+
+    #[test]
+    fn directional_derivatives_are_of_outputs_with_respect_to_inputs_and_initializing_to_exact_variables(
+    ) {
+        use ModelState::*;
+        let check = |state, partials, unknowns: &[u32], knowns: &[u32]| {
+            check_directional(&DESCRIPTION, state, partials, unknowns, knowns)
+                .map_err(|p| p.message)
+        };
+        assert_eq!(check(StepComplete, false, &[2, 3], &[1]), Ok(()));
+        let parameter = check(StepComplete, true, &[3], &[0]).unwrap_err();
+        assert!(parameter.starts_with("m refused as a known"), "{parameter}");
+        // Initializing, the exact variables are knowns if the model offers their partials.
+        assert_eq!(check(InitializationMode, true, &[3], &[0, 2, 1]), Ok(()));
+        let offered = check(InitializationMode, false, &[3], &[0]).unwrap_err();
+        assert!(offered.contains("offers no partials"), "{offered}");
+        // The calculated y is never a known, an input never an unknown, an Integer neither.
+        assert!(check(InitializationMode, true, &[3], &[3]).is_err());
+        let input = check(StepComplete, false, &[1], &[1]).unwrap_err();
+        assert!(input.starts_with("u refused as an unknown"), "{input}");
+        assert!(check(StepComplete, false, &[2], &[9]).is_err());
+        // With continuous states the model decides.
+        let with_states = Description {
+            states: 1,
+            ..DESCRIPTION
+        };
+        assert!(check_directional(&with_states, StepComplete, false, &[1], &[0]).is_ok());
     }
 }

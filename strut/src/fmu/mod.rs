@@ -157,10 +157,8 @@ impl Model for Strut {
         }
     }
 
-    fn initialize(&mut self, kind: FmuKind, experiment: &Experiment) -> Result<(), Problem> {
-        if kind != FmuKind::CoSimulation {
-            return Err(Problem::error("the strut offers Co-Simulation only"));
-        }
+    // Co-Simulation only: the runtime refuses to instantiate it for Model Exchange.
+    fn initialize(&mut self, _kind: FmuKind, experiment: &Experiment) -> Result<(), Problem> {
         self.time = experiment.start;
         Ok(())
     }
@@ -169,35 +167,21 @@ impl Model for Strut {
         self.time
     }
 
-    /// The outputs are linear in (y, y', F): the only partial a master can ask for is ∂a_y/∂F_y = 1/m_s (the
-    /// feedthrough); the parameters' partials are not offered.
+    /// The outputs are linear in (y, y', F): of the partials with respect to the one input F_y (the runtime
+    /// passes only inputs as knowns, and outputs as unknowns), only ∂a_y/∂F_y = 1/m_s (the feedthrough) is not 0.
     fn directional_derivative(
         &self,
         _state: ModelState,
         unknowns: &[u32],
-        knowns: &[u32],
+        _knowns: &[u32],
         seed: &[f64],
         out: &mut [f64],
     ) -> Result<(), Problem> {
-        for &k in knowns {
-            if RealVar::lookup(k)? != RealVar::F_y {
-                return Err(Problem::error(format!(
-                    "{} is not a known of the strut's directional derivatives: only the input F_y is",
-                    RealVar::lookup(k)?.name()
-                )));
-            }
-        }
         let d_force: f64 = seed.iter().sum();
         for (o, &u) in out.iter_mut().zip(unknowns) {
             *o = match RealVar::lookup(u)? {
                 RealVar::a_y => d_force / self.oscillator.params.m_s,
-                RealVar::y | RealVar::V_y | RealVar::V => 0.0,
-                other => {
-                    return Err(Problem::error(format!(
-                        "{} is not an output of the strut",
-                        other.name()
-                    )))
-                }
+                _ => 0.0,
             };
         }
         Ok(())
@@ -239,14 +223,8 @@ impl CoSimulation for Strut {
             RealVar::y => s.state[1],
             RealVar::V_y => s.acceleration(),
             RealVar::a_y => s.jerk(),
-            // The speed is a parameter.
-            RealVar::V => 0.0,
-            other => {
-                return Err(Problem::error(format!(
-                    "{} is not an output: it has no output derivative",
-                    other.name()
-                )))
-            }
+            // The speed is a parameter; the runtime asks only for outputs.
+            _ => 0.0,
         })
     }
 }

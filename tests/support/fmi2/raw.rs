@@ -30,9 +30,11 @@ pub struct Archive {
     pub input: u32,
     pub integer: Option<u32>,
     pub derivative: (u32, u32),
-    /// Every Real variable's value reference, and every output's.
+    /// Every Real variable's value reference, every output's and every input's, and a fixed parameter's.
     pub reals: Vec<u32>,
     pub outputs: Vec<u32>,
+    pub inputs: Vec<u32>,
+    pub parameter: u32,
     // The import owns the unpacked directory the library is loaded from: it lives as long as the binding.
     _import: Fmi2Import,
 }
@@ -64,6 +66,13 @@ impl Archive {
                 .find(|v| v.causality == c && matches!(v.elem, ScalarVariableElement::Real(_)))
                 .map(|v| v.value_reference)
         };
+        let reals_of = |c: Causality| -> Vec<u32> {
+            variables
+                .iter()
+                .filter(|v| v.causality == c && matches!(v.elem, ScalarVariableElement::Real(_)))
+                .map(|v| v.value_reference)
+                .collect()
+        };
         let integer = variables
             .iter()
             .find(|v| matches!(v.elem, ScalarVariableElement::Integer(_)))
@@ -91,14 +100,9 @@ impl Archive {
                 .filter(|v| matches!(v.elem, ScalarVariableElement::Real(_)))
                 .map(|v| v.value_reference)
                 .collect(),
-            outputs: variables
-                .iter()
-                .filter(|v| {
-                    v.causality == Causality::Output
-                        && matches!(v.elem, ScalarVariableElement::Real(_))
-                })
-                .map(|v| v.value_reference)
-                .collect(),
+            outputs: reals_of(Causality::Output),
+            inputs: reals_of(Causality::Input),
+            parameter: real(Causality::Parameter).expect("a Real parameter"),
             binding,
             _import: import,
         }
@@ -199,6 +203,30 @@ impl Inst {
                 .fmi2GetReal(self.c, vr.as_ptr(), vr.len(), v.as_mut_ptr())
         };
         (s, v)
+    }
+
+    /// `fmi2GetDirectionalDerivative` of `unknowns` along `seed` over `knowns`.
+    pub fn directional(
+        &self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+    ) -> (fmi2Status, Vec<f64>) {
+        assert_eq!(knowns.len(), seed.len());
+        let mut out = vec![0.0; unknowns.len()];
+        // SAFETY: the arrays hold the lengths passed with them.
+        let s = unsafe {
+            self.lib().fmi2GetDirectionalDerivative(
+                self.c,
+                unknowns.as_ptr(),
+                unknowns.len(),
+                knowns.as_ptr(),
+                knowns.len(),
+                seed.as_ptr(),
+                out.as_mut_ptr(),
+            )
+        };
+        (s, out)
     }
 
     pub fn setup(&self, stop: Option<f64>) -> fmi2Status {

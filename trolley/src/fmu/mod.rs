@@ -61,6 +61,11 @@ const LOADS: [RealVar; 6] = [
     RealVar::T_z_2,
 ];
 
+/// Which load a variable is.
+fn load_index(var: RealVar) -> Option<usize> {
+    LOADS.iter().position(|v| *v == var)
+}
+
 /// Each pin's six outputs, in a caster's input order (V, V_y, a_x, a_y, theta, theta_dot).
 const PINS: [[RealVar; 6]; 2] = [
     [
@@ -253,7 +258,7 @@ impl Model for Trolley {
 
     fn get_real(&self, vr: u32, _state: ModelState) -> Result<f64, Problem> {
         let var = RealVar::lookup(vr)?;
-        if let Some(k) = LOADS.iter().position(|v| *v == var) {
+        if let Some(k) = load_index(var) {
             return Ok(self.loads[k]);
         }
         let mut rig = self.rig;
@@ -275,7 +280,7 @@ impl Model for Trolley {
         let Some(var) = RealVar::from_vr(vr) else {
             return;
         };
-        if let Some(k) = LOADS.iter().position(|v| *v == var) {
+        if let Some(k) = load_index(var) {
             self.loads[k] = value;
         } else if let Some(p) = parameter_mut(&mut self.rig, var) {
             *p = value;
@@ -286,10 +291,8 @@ impl Model for Trolley {
         }
     }
 
-    fn initialize(&mut self, kind: FmuKind, experiment: &Experiment) -> Result<(), Problem> {
-        if kind != FmuKind::CoSimulation {
-            return Err(Problem::error("the trolley offers Co-Simulation only"));
-        }
+    // Co-Simulation only: the runtime refuses to instantiate it for Model Exchange.
+    fn initialize(&mut self, _kind: FmuKind, experiment: &Experiment) -> Result<(), Problem> {
         self.time = experiment.start;
         // The start must be one the axle can roll in.
         self.rig
@@ -314,28 +317,18 @@ impl Model for Trolley {
     ) -> Result<(), Problem> {
         let per_load = self.rig.yaw_acceleration_per_load(self.state[0]);
         let mut d_theta_dd = 0.0;
+        // The runtime passes only inputs as knowns (the loads: a test holds them to be all the inputs) and
+        // outputs as unknowns.
         for (&k, s) in knowns.iter().zip(seed) {
-            let var = RealVar::lookup(k)?;
-            let Some(index) = LOADS.iter().position(|v| *v == var) else {
-                return Err(Problem::error(format!(
-                    "{} is not a known of the trolley's directional derivatives: only the six loads are",
-                    var.name()
-                )));
-            };
-            d_theta_dd += per_load[index] * s;
+            if let Some(index) = load_index(RealVar::lookup(k)?) {
+                d_theta_dd += per_load[index] * s;
+            }
         }
         for (o, &u) in out.iter_mut().zip(unknowns) {
-            let var = RealVar::lookup(u)?;
-            *o = match (pin_output(var), var.causality()) {
-                (Some((i, 2)), _) => perp(self.rig.pin(self.state[0], i)).x * d_theta_dd,
-                (Some((i, 3)), _) => perp(self.rig.pin(self.state[0], i)).y * d_theta_dd,
-                (_, fmi_runtime::Causality::Output) => 0.0,
-                _ => {
-                    return Err(Problem::error(format!(
-                        "{} is not an output of the trolley",
-                        var.name()
-                    )))
-                }
+            *o = match pin_output(RealVar::lookup(u)?) {
+                Some((i, 2)) => perp(self.rig.pin(self.state[0], i)).x * d_theta_dd,
+                Some((i, 3)) => perp(self.rig.pin(self.state[0], i)).y * d_theta_dd,
+                _ => 0.0,
             };
         }
         Ok(())
@@ -355,7 +348,7 @@ impl Model for Trolley {
 
 impl CoSimulation for Trolley {
     fn set_input_derivative(&mut self, vr: u32, value: f64) {
-        if let Some(k) = RealVar::from_vr(vr).and_then(|var| LOADS.iter().position(|v| *v == var)) {
+        if let Some(k) = RealVar::from_vr(vr).and_then(load_index) {
             self.rates[k] = value;
         }
     }

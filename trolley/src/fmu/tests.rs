@@ -140,3 +140,13 @@ fn the_physics_default_rig_is_the_description_s_start_values() {
     // What the monolithic model (systems::trolley_casters) takes as the default trolley is the FMU's.
     assert_eq!(Rig::default(), Trolley::new().rig);
 }
+
+#[test]
+fn the_inputs_are_the_six_loads() {
+    // The directional derivatives take every known the runtime passes (an input) as a load.
+    let inputs: Vec<RealVar> = RealVar::ALL
+        .into_iter()
+        .filter(|v| v.causality() == fmi_runtime::Causality::Input)
+        .collect();
+    assert_eq!(inputs, LOADS);
+}
