@@ -26,25 +26,13 @@ fn value(t: &Trolley, v: RealVar) -> f64 {
     t.get_real(v.vr(), ModelState::StepComplete).unwrap()
 }
 
-const OUTPUTS: [RealVar; 17] = [
-    RealVar::theta,
-    RealVar::theta_dot,
-    RealVar::V_1,
-    RealVar::V_y_1,
-    RealVar::a_x_1,
-    RealVar::a_y_1,
-    RealVar::theta_1,
-    RealVar::theta_dot_1,
-    RealVar::V_2,
-    RealVar::V_y_2,
-    RealVar::a_x_2,
-    RealVar::a_y_2,
-    RealVar::theta_2,
-    RealVar::theta_dot_2,
-    RealVar::F_a,
-    RealVar::x_H,
-    RealVar::y_H,
-];
+/// Every output of the description.
+fn outputs() -> Vec<RealVar> {
+    RealVar::ALL
+        .into_iter()
+        .filter(|v| v.causality() == fmi_runtime::Causality::Output)
+        .collect()
+}
 
 #[test]
 fn output_derivatives_are_central_differences_of_the_step_in_time() {
@@ -57,7 +45,7 @@ fn output_derivatives_are_central_differences_of_the_step_in_time() {
     // Backwards: the same RK4 with a negative step and the loads along their rates.
     let mut back = t.clone();
     back.do_step(t.time - delta, &NoLog, |_| false).unwrap();
-    for v in OUTPUTS {
+    for v in outputs() {
         let rate = t.output_derivative(v.vr()).unwrap();
         let fd = (value(&ahead, v) - value(&back, v)) / (2.0 * delta);
         assert!(
@@ -71,9 +59,9 @@ fn output_derivatives_are_central_differences_of_the_step_in_time() {
 #[test]
 fn directional_derivatives_are_the_change_of_the_outputs_with_each_load() {
     let t = loaded();
-    let unknowns = OUTPUTS.map(RealVar::vr);
+    let unknowns: Vec<u32> = outputs().into_iter().map(RealVar::vr).collect();
     for load in LOADS {
-        let mut out = [0.0; 17];
+        let mut out = vec![0.0; unknowns.len()];
         t.directional_derivative(
             ModelState::StepComplete,
             &unknowns,
@@ -84,7 +72,7 @@ fn directional_derivatives_are_the_change_of_the_outputs_with_each_load() {
         .unwrap();
         let mut pushed = t.clone();
         pushed.set_real(load.vr(), value(&t, load) + 1.0);
-        for (v, d) in OUTPUTS.iter().zip(out) {
+        for (v, d) in outputs().iter().zip(out) {
             // The outputs are affine in the loads: the difference is the derivative.
             let fd = value(&pushed, *v) - value(&t, *v);
             assert!(
