@@ -34,6 +34,8 @@ pub mod problem;
 #[cfg(feature = "ffi")]
 pub mod resource;
 #[cfg(feature = "ffi")]
+pub mod saved;
+#[cfg(feature = "ffi")]
 pub mod state_machine;
 #[cfg(feature = "ffi")]
 pub mod values;
