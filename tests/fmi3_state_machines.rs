@@ -1,5 +1,5 @@
-//! Every state-dependent FMI 3.0 export of the packaged FMI 3.0 FMU, in every state a master can drive it into,
-//! for both interfaces, against this file's own transcription of FMI 3.0's state machines (Model Exchange §3.2,
+//! Every state-dependent FMI 3.0 export of every packaged FMI 3.0 archive, in every state a master can drive it
+//! into, for the interfaces it offers, against this file's own transcription of FMI 3.0's state machines (Model Exchange §3.2,
 //! Co-Simulation §4.2, with Event Mode) and the one place where the FMU is deliberately more lenient. A refused
 //! call must return fmi3Error, say in the log where it would be allowed, and leave the instance in its state (read
 //! back from a serialized FMU state); a legal call must not return fmi3Error.
@@ -8,14 +8,14 @@ mod support;
 
 use std::ptr::null_mut;
 
-use caster_wheel::variables::{IntegerVar, RealVar, DESCRIPTION};
+use caster_wheel::variables::RealVar;
 use fmi_sys::fmi3::*;
-use support::fmi3::{lib, CsOptions, Fmu, OK};
+use support::fmi3::{archives3, caster3, Archive3, CsOptions, Fmu, OK};
 
 const ERROR: fmi3Status = fmi3Status_fmi3Error;
 
-/// The states of FMI 3.0 this FMU reaches (no Configuration, Reconfiguration, Clock Activation or Intermediate
-/// Update Mode: it has no structural parameters and no clocks, and its callback allows no calls).
+/// The states of FMI 3.0 these FMUs reach (no Configuration, Reconfiguration, Clock Activation or Intermediate
+/// Update Mode: they have no structural parameters and no clocks, and their callbacks allow no calls).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum S {
     Instantiated,
@@ -31,10 +31,22 @@ use S::*;
 const CS_STATES: [S; 6] = [Instantiated, Init, Event, Step, Discarded, Terminated];
 const ME_STATES: [S; 5] = [Instantiated, Init, Event, Continuous, Terminated];
 
+/// The states an interface of `a` reaches: Co-Simulation's Event Mode only where the archive offers it, a
+/// discarded step only where its model can fail one.
+fn reached(a: &Archive3, me: bool) -> Vec<S> {
+    let all: &[S] = if me { &ME_STATES } else { &CS_STATES };
+    all.iter()
+        .copied()
+        .filter(|&s| me || s != Event || a.event_mode)
+        .filter(|&s| s != Discarded || a.discard.is_some())
+        .collect()
+}
+
 /// Where FMI 3.0 allows each function, transcribed from the standard's state machines (the union over both
 /// interfaces; a state of the other interface never occurs). `None`: the function belongs to the other
-/// interface's state machine only, or to one this FMU does not offer, and is refused everywhere.
-fn standard(name: &str, me: bool) -> &'static [S] {
+/// interface's state machine only, or to one this FMU does not offer, and is refused everywhere. Co-Simulation
+/// enters Event Mode only in an instance created with `eventModeUsed` (`event_mode`).
+fn standard(name: &str, me: bool, event_mode: bool) -> &'static [S] {
     const EVERYWHERE: &[S] = &[
         Instantiated,
         Init,
@@ -53,7 +65,7 @@ fn standard(name: &str, me: bool) -> &'static [S] {
         "fmi3GetNumberOfEventIndicators" => EVERYWHERE,
         "fmi3EnterInitializationMode" => &[Instantiated],
         "fmi3ExitInitializationMode" => &[Init],
-        "fmi3EnterEventMode" => &[Continuous, Step],
+        "fmi3EnterEventMode" if me || event_mode => &[Continuous, Step],
         "fmi3Terminate" => &[Event, Continuous, Step, Discarded],
         "fmi3GetFloat64" | "fmi3GetInt32" => &[Init, Event, Continuous, Step, Terminated],
         "fmi3SetFloat64" => &[Instantiated, Init, Event, Continuous, Step],
@@ -93,15 +105,18 @@ fn probes() -> Vec<(&'static str, Probe)> {
     vec![
         ("fmi3SetDebugLogging", |f| {
             // SAFETY: no categories.
-            unsafe { lib().fmi3SetDebugLogging(f.instance, true, 0, std::ptr::null()) }
+            unsafe {
+                f.lib()
+                    .fmi3SetDebugLogging(f.instance, true, 0, std::ptr::null())
+            }
         }),
         ("fmi3Reset", |f| f.reset()),
         ("fmi3GetFMUState", |f| {
             let mut state: fmi3FMUState = null_mut();
             // SAFETY: a valid slot; the state is freed again.
             unsafe {
-                let status = lib().fmi3GetFMUState(f.instance, &mut state);
-                lib().fmi3FreeFMUState(f.instance, &mut state);
+                let status = f.lib().fmi3GetFMUState(f.instance, &mut state);
+                f.lib().fmi3FreeFMUState(f.instance, &mut state);
                 status
             }
         }),
@@ -110,42 +125,62 @@ fn probes() -> Vec<(&'static str, Probe)> {
             let mut size = 0;
             // SAFETY: valid slots; the state is freed again.
             unsafe {
-                lib().fmi3GetFMUState(f.instance, &mut state);
-                let status = lib().fmi3SerializedFMUStateSize(f.instance, state, &mut size);
-                lib().fmi3FreeFMUState(f.instance, &mut state);
+                f.lib().fmi3GetFMUState(f.instance, &mut state);
+                let status = f
+                    .lib()
+                    .fmi3SerializedFMUStateSize(f.instance, state, &mut size);
+                f.lib().fmi3FreeFMUState(f.instance, &mut state);
                 status
             }
         }),
         ("fmi3GetNumberOfContinuousStates", |f| {
             let mut n = 0;
             // SAFETY: a valid output.
-            unsafe { lib().fmi3GetNumberOfContinuousStates(f.instance, &mut n) }
+            unsafe { f.lib().fmi3GetNumberOfContinuousStates(f.instance, &mut n) }
         }),
         ("fmi3GetNumberOfEventIndicators", |f| {
             let mut n = 0;
             // SAFETY: a valid output.
-            unsafe { lib().fmi3GetNumberOfEventIndicators(f.instance, &mut n) }
+            unsafe { f.lib().fmi3GetNumberOfEventIndicators(f.instance, &mut n) }
         }),
         ("fmi3EnterInitializationMode", |f| {
             // SAFETY: a live instance.
-            unsafe { lib().fmi3EnterInitializationMode(f.instance, false, 0.0, 0.0, false, 0.0) }
+            unsafe {
+                f.lib()
+                    .fmi3EnterInitializationMode(f.instance, false, 0.0, 0.0, false, 0.0)
+            }
         }),
         ("fmi3ExitInitializationMode", |f| {
             f.exit_initialization_mode()
         }),
         ("fmi3EnterEventMode", |f| f.enter_event_mode()),
         ("fmi3Terminate", |f| f.terminate()),
-        ("fmi3GetFloat64", |f| f.try_get(&[RealVar::psi.vr()]).0),
+        ("fmi3GetFloat64", |f| f.try_get(&[f.fmu.output]).0),
         ("fmi3GetInt32", |f| {
-            let (vr, mut v) = ([IntegerVar::regime.vr()], [0]);
-            // SAFETY: both arrays hold one element.
-            unsafe { lib().fmi3GetInt32(f.instance, vr.as_ptr(), 1, v.as_mut_ptr(), 1) }
+            // An Int32 variable where the archive has one; else no variable, and the state machine decides.
+            let vr: Vec<u32> = f
+                .fmu
+                .declared
+                .iter()
+                .filter(|v| !v.float)
+                .map(|v| v.vr)
+                .take(1)
+                .collect();
+            let mut v = vec![0; vr.len()];
+            // SAFETY: both arrays hold vr.len() elements.
+            unsafe {
+                f.lib()
+                    .fmi3GetInt32(f.instance, vr.as_ptr(), vr.len(), v.as_mut_ptr(), v.len())
+            }
         }),
-        ("fmi3SetFloat64", |f| f.set(&[RealVar::V.vr()], &[1.0])),
+        ("fmi3SetFloat64", |f| f.set(&[f.fmu.input], &[1.0])),
         ("fmi3SetInt32", |f| {
             // No variable: only the state machine decides.
             // SAFETY: empty arrays.
-            unsafe { lib().fmi3SetInt32(f.instance, std::ptr::null(), 0, std::ptr::null(), 0) }
+            unsafe {
+                f.lib()
+                    .fmi3SetInt32(f.instance, std::ptr::null(), 0, std::ptr::null(), 0)
+            }
         }),
         ("fmi3GetDirectionalDerivative", |f| derivative(f, false)),
         ("fmi3GetAdjointDerivative", |f| derivative(f, true)),
@@ -160,41 +195,44 @@ fn probes() -> Vec<(&'static str, Probe)> {
             let (mut enter, mut terminate) = (false, false);
             // SAFETY: valid outputs.
             unsafe {
-                lib().fmi3CompletedIntegratorStep(f.instance, false, &mut enter, &mut terminate)
+                f.lib()
+                    .fmi3CompletedIntegratorStep(f.instance, false, &mut enter, &mut terminate)
             }
         }),
         ("fmi3SetContinuousStates", |f| {
-            let x = [0.1, 0.0, 0.0];
-            // SAFETY: three elements.
-            unsafe { lib().fmi3SetContinuousStates(f.instance, x.as_ptr(), 3) }
+            let mut x = vec![0.0; f.fmu.states];
+            if let Some(first) = x.first_mut() {
+                *first = 0.1;
+            }
+            // SAFETY: x holds the number of states.
+            unsafe {
+                f.lib()
+                    .fmi3SetContinuousStates(f.instance, x.as_ptr(), x.len())
+            }
         }),
         ("fmi3SetTime", |f| {
             // SAFETY: a live instance.
-            unsafe { lib().fmi3SetTime(f.instance, 0.0) }
+            unsafe { f.lib().fmi3SetTime(f.instance, 0.0) }
         }),
         ("fmi3GetContinuousStateDerivatives", |f| {
-            fill(f, 3, &lib().fmi3GetContinuousStateDerivatives)
+            fill(f, f.fmu.states, &f.lib().fmi3GetContinuousStateDerivatives)
         }),
         ("fmi3GetEventIndicators", |f| {
-            fill(
-                f,
-                DESCRIPTION.event_indicators,
-                &lib().fmi3GetEventIndicators,
-            )
+            fill(f, f.fmu.indicators, &f.lib().fmi3GetEventIndicators)
         }),
         ("fmi3GetContinuousStates", |f| {
-            fill(f, 3, &lib().fmi3GetContinuousStates)
+            fill(f, f.fmu.states, &f.lib().fmi3GetContinuousStates)
         }),
         ("fmi3GetNominalsOfContinuousStates", |f| {
-            fill(f, 3, &lib().fmi3GetNominalsOfContinuousStates)
+            fill(f, f.fmu.states, &f.lib().fmi3GetNominalsOfContinuousStates)
         }),
         ("fmi3EnterStepMode", |f| f.enter_step_mode()),
         ("fmi3DoStep", |f| f.step(0.0, 1e-3).0),
         ("fmi3GetOutputDerivatives", |f| {
-            let (vr, order, mut v) = ([RealVar::psi.vr()], [1], [0.0]);
+            let (vr, order, mut v) = ([f.fmu.output], [1], [0.0]);
             // SAFETY: one element each.
             unsafe {
-                lib().fmi3GetOutputDerivatives(
+                f.lib().fmi3GetOutputDerivatives(
                     f.instance,
                     vr.as_ptr(),
                     1,
@@ -225,14 +263,14 @@ fn fill<E>(
     unsafe { get(f.instance, values.as_mut_ptr(), n) }
 }
 
-/// ∂der(psi)/∂Omega, by the directional or the adjoint function.
+/// The first output of ModelStructure by its first dependency, by the directional or the adjoint function.
 fn derivative(f: &Fmu, adjoint: bool) -> fmi3Status {
     let (unknown, known, seed, mut out) =
-        ([RealVar::der_psi.vr()], [RealVar::Omega.vr()], [1.0], [0.0]);
+        ([f.fmu.derivative.0], [f.fmu.derivative.1], [1.0], [0.0]);
     let call = if adjoint {
-        lib().fmi3GetAdjointDerivative.as_ref().ok()
+        f.lib().fmi3GetAdjointDerivative.as_ref().ok()
     } else {
-        lib().fmi3GetDirectionalDerivative.as_ref().ok()
+        f.lib().fmi3GetDirectionalDerivative.as_ref().ok()
     };
     // SAFETY: one element each.
     unsafe {
@@ -250,28 +288,35 @@ fn derivative(f: &Fmu, adjoint: bool) -> fmi3Status {
     }
 }
 
-/// A fresh instance of the interface, driven into `state` by legal calls (Co-Simulation with Event Mode).
-fn drive(me: bool, state: S) -> Fmu {
-    drive_with(me, true, state)
+/// A fresh instance of the interface of `a`, driven into `state` by legal calls (Co-Simulation with Event Mode
+/// where the archive offers it).
+fn drive(a: &'static Archive3, me: bool, state: S) -> Fmu {
+    drive_with(a, me, a.event_mode, state)
 }
 
 /// As [`drive`], with Co-Simulation's Event Mode and early return on or off.
-fn drive_with(me: bool, event_mode: bool, state: S) -> Fmu {
+fn drive_with(a: &'static Archive3, me: bool, event_mode: bool, state: S) -> Fmu {
     let fmu = if me {
-        Fmu::model_exchange()
+        Fmu::model_exchange_of(a)
     } else {
-        Fmu::co_simulation(CsOptions {
-            event_mode,
-            early_return: event_mode,
-            request_return: false,
-        })
+        Fmu::co_simulation_of(
+            a,
+            CsOptions {
+                event_mode,
+                early_return: event_mode,
+                request_return: false,
+            },
+        )
     };
     if state == Instantiated {
         return fmu;
     }
     // SAFETY: a live instance.
     assert_eq!(
-        unsafe { lib().fmi3EnterInitializationMode(fmu.instance, false, 0.0, 0.0, false, 0.0) },
+        unsafe {
+            fmu.lib()
+                .fmi3EnterInitializationMode(fmu.instance, false, 0.0, 0.0, false, 0.0)
+        },
         OK
     );
     if state == Init {
@@ -290,9 +335,9 @@ fn drive_with(me: bool, event_mode: bool, state: S) -> Fmu {
         Step => enter_step_mode(),
         Discarded => {
             enter_step_mode();
-            // A carrier heading backwards with the wheel trailing forwards: the first step is discarded.
-            assert_eq!(fmu.set(&[RealVar::V.vr()], &[-1.0]), OK);
-            assert_eq!(fmu.step(0.0, 1e-3).0, fmi3Status_fmi3Discard);
+            let (vr, value) = a.discard.expect("a model that can fail a step");
+            assert_eq!(fmu.set(&[vr], &[value]), OK);
+            assert_eq!(fmu.step(0.0, 1e-3).0, fmi3Status_fmi3Discard, "{}", a.file);
         }
         Terminated => assert_eq!(fmu.terminate(), OK),
         Instantiated | Init => unreachable!(),
@@ -316,45 +361,56 @@ fn code(state: S) -> u8 {
 
 #[test]
 fn every_state_dependent_export_in_every_state_follows_the_standards_table() {
-    let mut checked = 0;
-    for me in [false, true] {
-        let states: &[S] = if me { &ME_STATES } else { &CS_STATES };
-        for &state in states {
-            for (name, probe) in probes() {
-                let fmu = drive(me, state);
-                let status = probe(&fmu);
-                let legal = standard(name, me).contains(&state) || lenient(name, state);
-                let interface = if me { "ME" } else { "CS" };
-                if legal {
-                    assert_ne!(
-                        status,
-                        ERROR,
-                        "{interface} {name} in {state:?}: {:?}",
-                        fmu.take_log()
-                    );
-                } else {
-                    assert_eq!(
-                        status, ERROR,
-                        "{interface} {name} in {state:?} must be refused"
-                    );
-                    let log = fmu.take_log().join("\n");
-                    // Configuration Mode is refused everywhere: by the state machine, or where the standard would
-                    // allow it, because there is none.
-                    let why =
-                        log.contains("not allowed in") || log.contains("no Configuration Mode");
-                    assert!(why, "{interface} {name} in {state:?}: {log}");
-                    let bytes = support::fmi3::serialize(&fmu);
-                    assert_eq!(
-                        bytes[support::state_body_offset() + 1],
-                        code(state),
-                        "{interface} {name} in {state:?} changed the state"
-                    );
+    let (mut checked, mut expected) = (0, 0);
+    for a in archives3() {
+        for me in [false, true]
+            .into_iter()
+            .filter(|&me| !me || a.model_exchange)
+        {
+            let states = reached(a, me);
+            expected += states.len() * probes().len();
+            for &state in &states {
+                for (name, probe) in probes() {
+                    let fmu = drive(a, me, state);
+                    let status = probe(&fmu);
+                    let legal =
+                        standard(name, me, a.event_mode).contains(&state) || lenient(name, state);
+                    let interface = format!("{} {}", a.file, if me { "ME" } else { "CS" });
+                    if legal {
+                        assert_ne!(
+                            status,
+                            ERROR,
+                            "{interface} {name} in {state:?}: {:?}",
+                            fmu.take_log()
+                        );
+                    } else {
+                        assert_eq!(
+                            status, ERROR,
+                            "{interface} {name} in {state:?} must be refused"
+                        );
+                        let log = fmu.take_log().join("\n");
+                        // Configuration Mode is refused everywhere: by the state machine, or where the standard would
+                        // allow it, because there is none; Event Mode in Co-Simulation without eventModeUsed, so.
+                        let why = log.contains("not allowed in")
+                            || log.contains("no Configuration Mode")
+                            || log.contains("so it has no Event Mode");
+                        assert!(why, "{interface} {name} in {state:?}: {log}");
+                        let bytes = support::fmi3::serialize(&fmu);
+                        assert_eq!(
+                            bytes[a.state_body_offset() + 1],
+                            code(state),
+                            "{interface} {name} in {state:?} changed the state"
+                        );
+                    }
+                    checked += 1;
                 }
-                checked += 1;
             }
         }
     }
-    assert_eq!(checked, 11 * probes().len());
+    assert_eq!(checked, expected);
+    // The caster in both interfaces' eleven states, the strut and the trolley in Co-Simulation without Event
+    // Mode (four states, and the trolley's discarded step).
+    assert_eq!(expected, (11 + 4 + 5) * probes().len());
 }
 
 /// fmusim and OMSimulator read every variable of the description, locals included, by value reference, at
@@ -362,7 +418,6 @@ fn every_state_dependent_export_in_every_state_follows_the_standards_table() {
 /// FMI 3.0 allows reads, in both interfaces, with the same value either way, and leave the state as it was.
 #[test]
 fn every_declared_variable_reads_wherever_the_standard_allows_reads() {
-    let declared = support::fmi3::declared_variables();
     for name in [
         "time",
         "psi",
@@ -371,81 +426,91 @@ fn every_declared_variable_reads_wherever_the_standard_allows_reads() {
         "z_rolling_speed",
         "der(qL)",
     ] {
-        assert!(
-            declared.iter().any(|v| v.name == name),
-            "{name} is declared"
-        );
+        caster3().variable(name);
     }
-    let floats: Vec<u32> = declared.iter().filter(|v| v.float).map(|v| v.vr).collect();
-    let ints: Vec<u32> = declared.iter().filter(|v| !v.float).map(|v| v.vr).collect();
-    let cases: [(&str, bool, bool, &[S]); 3] = [
-        ("CS", false, false, &[Init, Step, Discarded, Terminated]),
-        (
-            "CS with Event Mode",
-            false,
-            true,
-            &[Init, Event, Step, Discarded, Terminated],
-        ),
-        ("ME", true, false, &[Init, Event, Continuous, Terminated]),
-    ];
     let mut read = 0;
-    for (interface, me, event_mode, states) in cases {
-        for &state in states {
-            let fmu = drive_with(me, event_mode, state);
-            let before = support::fmi3::serialize(&fmu);
-            let (status, together) = fmu.try_get(&floats);
-            assert_eq!(status, OK, "{interface} in {state:?}: {:?}", fmu.take_log());
-            for (v, value) in declared.iter().filter(|v| v.float).zip(&together) {
-                let (status, alone) = fmu.try_get(&[v.vr]);
+    for a in archives3() {
+        let floats: Vec<u32> = a
+            .declared
+            .iter()
+            .filter(|v| v.float)
+            .map(|v| v.vr)
+            .collect();
+        let ints: Vec<u32> = a
+            .declared
+            .iter()
+            .filter(|v| !v.float)
+            .map(|v| v.vr)
+            .collect();
+        let steps = |event_mode: bool| -> Vec<S> {
+            [Init, Event, Step, Discarded, Terminated]
+                .into_iter()
+                .filter(|&s| s != Event || event_mode)
+                .filter(|&s| s != Discarded || a.discard.is_some())
+                .collect()
+        };
+        let mut cases = vec![("CS", false, false, steps(false))];
+        if a.event_mode {
+            cases.push(("CS with Event Mode", false, true, steps(true)));
+        }
+        if a.model_exchange {
+            cases.push(("ME", true, false, vec![Init, Event, Continuous, Terminated]));
+        }
+        for (interface, me, event_mode, states) in cases {
+            for state in states {
+                let fmu = drive_with(a, me, event_mode, state);
+                let before = support::fmi3::serialize(&fmu);
+                let (status, together) = fmu.try_get(&floats);
                 assert_eq!(
                     status,
                     OK,
-                    "{interface} {} in {state:?}: {:?}",
-                    v.name,
+                    "{} {interface} in {state:?}: {:?}",
+                    a.file,
                     fmu.take_log()
                 );
+                for (v, value) in a.declared.iter().filter(|v| v.float).zip(&together) {
+                    let (status, alone) = fmu.try_get(&[v.vr]);
+                    let what = format!("{} {interface} {} in {state:?}", a.file, v.name);
+                    assert_eq!(status, OK, "{what}: {:?}", fmu.take_log());
+                    assert_eq!(alone[0].to_bits(), value.to_bits(), "{what}");
+                    assert!(value.is_finite(), "{what} = {value}");
+                    read += 1;
+                }
+                let mut values = vec![i32::MIN; ints.len()];
+                // SAFETY: both arrays hold ints.len() elements.
+                let status = unsafe {
+                    fmu.lib().fmi3GetInt32(
+                        fmu.instance,
+                        ints.as_ptr(),
+                        ints.len(),
+                        values.as_mut_ptr(),
+                        values.len(),
+                    )
+                };
                 assert_eq!(
-                    alone[0].to_bits(),
-                    value.to_bits(),
-                    "{interface} {} in {state:?}",
-                    v.name
+                    status,
+                    OK,
+                    "{} {interface} Int32 in {state:?}: {:?}",
+                    a.file,
+                    fmu.take_log()
                 );
-                // Finite, but for a shimmy monitor not yet defined (NaN until the run has an extremum or a
-                // complete period; none of these short runs has).
-                let monitor = v.name.starts_with("shimmy_") || v.name.contains("psi_m");
-                assert!(
-                    value.is_finite() || (monitor && value.is_nan()),
-                    "{interface} {} in {state:?} = {value}",
-                    v.name
+                assert!(!values.contains(&i32::MIN), "{} {values:?}", a.file);
+                assert_eq!(
+                    support::fmi3::serialize(&fmu),
+                    before,
+                    "{} {interface} reads in {state:?} changed the state",
+                    a.file
                 );
-                read += 1;
             }
-            let mut regime = vec![i32::MIN; ints.len()];
-            // SAFETY: both arrays hold ints.len() elements.
-            let status = unsafe {
-                lib().fmi3GetInt32(
-                    fmu.instance,
-                    ints.as_ptr(),
-                    ints.len(),
-                    regime.as_mut_ptr(),
-                    regime.len(),
-                )
-            };
-            assert_eq!(
-                status,
-                OK,
-                "{interface} Int32 in {state:?}: {:?}",
-                fmu.take_log()
-            );
-            assert!(regime.iter().all(|&r| (-1..=1).contains(&r)), "{regime:?}");
-            assert_eq!(
-                support::fmi3::serialize(&fmu),
-                before,
-                "{interface} reads in {state:?} changed the state"
-            );
         }
     }
-    assert_eq!(read, 13 * floats.len());
+    // The caster in 13 states; the strut in 3, the trolley in 4 (Co-Simulation without Event Mode).
+    let floats = |a: &Archive3| a.declared.iter().filter(|v| v.float).count();
+    let all = archives3();
+    assert_eq!(
+        read,
+        13 * floats(&all[0]) + 3 * floats(&all[1]) + 4 * floats(&all[2])
+    );
 }
 
 /// In Co-Simulation the event indicators mean what they mean in Model Exchange: the switching functions of the
@@ -459,9 +524,8 @@ fn co_simulation_event_indicators_are_the_switching_functions_of_the_current_sta
         request_return: false,
     });
     fmu.init(&[(RealVar::psi, 0.1)], 10.0);
-    let declared = support::fmi3::declared_variables();
     let value = |name: &str| {
-        let v = declared.iter().find(|v| v.name == name).unwrap();
+        let v = caster3().variable(name);
         fmu.get(&[v.vr])[0]
     };
     let mut t = 0.0;

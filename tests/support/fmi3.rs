@@ -1,81 +1,193 @@
-//! The packaged FMI 3.0 FMU through fmi-sys's FMI 3.0 bindings: the library, unpacked once per process, and one
-//! instance with callbacks that record what the FMU logs and when it calls the intermediate update.
+//! The packaged FMI 3.0 archives through fmi-sys's FMI 3.0 bindings: each library unpacked once per process, what
+//! the tests need of each description (read by a scan of the XML that knows nothing of the crates' tables), and
+//! one instance with callbacks that record what the FMU logs and when it calls the intermediate update.
 #![allow(dead_code)]
 
 use std::ffi::{CStr, CString};
 use std::ptr::{null, null_mut};
 use std::sync::{Mutex, OnceLock};
 
-use caster_wheel::variables::{IntegerVar, RealVar, GUID};
+use caster_wheel::variables::{IntegerVar, RealVar};
 use fmi_sys::fmi3::*;
 
 pub const OK: fmi3Status = fmi3Status_fmi3OK;
 
-/// The library of the packaged FMI 3.0 FMU, unpacked once per process into a directory of its own.
-pub fn lib() -> &'static Fmi3Binding {
-    static LIB: OnceLock<Fmi3Binding> = OnceLock::new();
-    LIB.get_or_init(|| {
-        let fmu = super::archive("fmi3/CasterWheel.fmu");
-        let dir = std::env::temp_dir().join(format!("caster-wheel-fmi3-{}", std::process::id()));
-        let mut archive = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
-        archive.extract(&dir).unwrap();
-        // The standard's place for this platform (FMI 3.0 §2.5.1.1).
-        let so = dir.join(if cfg!(windows) {
-            "binaries/x86_64-windows/CasterWheel.dll"
-        } else if cfg!(target_arch = "aarch64") {
-            "binaries/aarch64-linux/CasterWheel.so"
-        } else {
-            "binaries/x86_64-linux/CasterWheel.so"
-        });
-        // SAFETY: the library is this project's FMU, whose fmi3 symbols are checked against the headers' types
-        // at its build.
-        unsafe { Fmi3Binding::new(so) }.unwrap()
-    })
-}
-
-/// The packaged FMI 3.0 FMU's modelDescription.xml, as an importer reads it from the archive.
-pub fn description() -> String {
-    let fmu = super::archive("fmi3/CasterWheel.fmu");
-    let mut archive = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
-    let mut xml = String::new();
-    std::io::Read::read_to_string(
-        &mut archive.by_name("modelDescription.xml").unwrap(),
-        &mut xml,
-    )
-    .unwrap();
-    xml
-}
-
-/// A variable of the description: its name, value reference and type element (`Float64` or `Int32`).
+/// A variable of a description: its name, value reference, type element (`Float64` or `Int32`) and causality.
 #[derive(Clone, Debug)]
 pub struct Declared {
     pub name: String,
     pub vr: u32,
     pub float: bool,
+    pub causality: String,
 }
 
-/// Every variable of the description, read by a scan of the XML that knows nothing of the crate's tables.
-pub fn declared_variables() -> Vec<Declared> {
-    let xml = description();
-    let variables =
-        &xml[xml.find("<ModelVariables>").unwrap()..xml.find("</ModelVariables>").unwrap()];
-    let attribute = |element: &str, key: &str| -> String {
-        let start = element.find(&format!(" {key}=\"")).unwrap() + key.len() + 3;
-        element[start..][..element[start..].find('"').unwrap()].to_owned()
-    };
-    let mut found = Vec::new();
-    for (tag, float) in [("<Float64 ", true), ("<Int32 ", false)] {
-        for (at, _) in variables.match_indices(tag) {
-            let element = &variables[at..][..variables[at..].find('>').unwrap()];
-            found.push(Declared {
-                name: attribute(element, "name"),
-                vr: attribute(element, "valueReference").parse().unwrap(),
-                float,
+/// One FMI 3.0 archive of the bundle, unpacked, with its library loaded.
+pub struct Archive3 {
+    /// The file in `target/fmu`.
+    pub file: &'static str,
+    pub binding: Fmi3Binding,
+    pub token: String,
+    /// Whether it offers Model Exchange, and Co-Simulation's Event Mode.
+    pub model_exchange: bool,
+    pub event_mode: bool,
+    /// Continuous states and event indicators.
+    pub states: usize,
+    pub indicators: usize,
+    /// Every variable, by value reference.
+    pub declared: Vec<Declared>,
+    /// A Float64 output, a Float64 input, and the first output of ModelStructure with a dependency and that
+    /// dependency.
+    pub output: u32,
+    pub input: u32,
+    pub derivative: (u32, u32),
+    /// A value of an input that makes the next step fail with fmi3Discard, for a model that can fail a step.
+    pub discard: Option<(u32, f64)>,
+}
+
+/// The archives the bundle writes, the caster wheel's first.
+pub const ARCHIVES3: [&str; 3] = ["fmi3/CasterWheel.fmu", "fmi3/Strut.fmu", "fmi3/Trolley.fmu"];
+
+/// What fails a step, by archive: the caster's carrier heading backwards with the wheel trailing forwards; a
+/// torque on the trolley's pin that jackknifes it within the step. The strut's exact steps never fail.
+const DISCARDS: [(&str, &str, f64); 2] = [
+    ("fmi3/CasterWheel.fmu", "V", -1.0),
+    ("fmi3/Trolley.fmu", "T_z_1", 1e9),
+];
+
+/// The value of attribute `key` of the element text `element`.
+fn attribute(element: &str, key: &str) -> Option<String> {
+    let start = element.find(&format!(" {key}=\""))? + key.len() + 3;
+    Some(element[start..][..element[start..].find('"')?].to_owned())
+}
+
+/// The first element `<tag ...>` of `xml`.
+fn element<'a>(xml: &'a str, tag: &str) -> Option<&'a str> {
+    let at = xml.find(&format!("<{tag} "))?;
+    Some(&xml[at..][..xml[at..].find('>')?])
+}
+
+impl Archive3 {
+    fn open(file: &'static str) -> Archive3 {
+        let fmu = super::archive(file);
+        let mut archive = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
+        let mut xml = String::new();
+        std::io::Read::read_to_string(
+            &mut archive.by_name("modelDescription.xml").unwrap(),
+            &mut xml,
+        )
+        .unwrap();
+        let cs = element(&xml, "CoSimulation").expect("every archive offers CS");
+        let identifier = attribute(cs, "modelIdentifier").unwrap();
+        let dir = std::env::temp_dir().join(format!(
+            "caster-wheel-fmi3-{}-{identifier}",
+            std::process::id()
+        ));
+        archive.extract(&dir).unwrap();
+        // The standard's place for this platform (FMI 3.0 §2.5.1.1).
+        let platform = if cfg!(windows) {
+            "x86_64-windows"
+        } else if cfg!(target_arch = "aarch64") {
+            "aarch64-linux"
+        } else {
+            "x86_64-linux"
+        };
+        let extension = if cfg!(windows) { "dll" } else { "so" };
+        let so = dir.join(format!("binaries/{platform}/{identifier}.{extension}"));
+        // SAFETY: the library is one of this project's FMUs, whose fmi3 symbols are checked against the headers'
+        // types at its build.
+        let binding = unsafe { Fmi3Binding::new(so) }.unwrap();
+        let variables =
+            &xml[xml.find("<ModelVariables>").unwrap()..xml.find("</ModelVariables>").unwrap()];
+        let mut declared = Vec::new();
+        for (tag, float) in [("<Float64 ", true), ("<Int32 ", false)] {
+            for (at, _) in variables.match_indices(tag) {
+                let e = &variables[at..][..variables[at..].find('>').unwrap()];
+                declared.push(Declared {
+                    name: attribute(e, "name").unwrap(),
+                    vr: attribute(e, "valueReference").unwrap().parse().unwrap(),
+                    float,
+                    causality: attribute(e, "causality").unwrap_or_else(|| "local".to_owned()),
+                });
+            }
+        }
+        declared.sort_by_key(|v| v.vr);
+        let first = |causality: &str| {
+            declared
+                .iter()
+                .find(|v| v.float && v.causality == causality)
+                .map(|v| v.vr)
+        };
+        let structure = &xml[xml.find("<ModelStructure>").unwrap()..];
+        let derivative = structure
+            .match_indices("<Output ")
+            .filter_map(|(at, _)| {
+                let e = &structure[at..][..structure[at..].find('>').unwrap()];
+                let output = attribute(e, "valueReference")?.parse().ok()?;
+                let known = attribute(e, "dependencies")?
+                    .split_whitespace()
+                    .next()?
+                    .parse()
+                    .ok()?;
+                Some((output, known))
+            })
+            .next()
+            .expect("an output that depends on something");
+        let discard = DISCARDS
+            .iter()
+            .find(|(f, _, _)| *f == file)
+            .map(|(_, name, value)| {
+                let v = declared.iter().find(|v| v.name == *name).unwrap();
+                (v.vr, *value)
             });
+        Archive3 {
+            file,
+            binding,
+            token: attribute(&xml, "instantiationToken").unwrap(),
+            model_exchange: xml.contains("<ModelExchange "),
+            event_mode: attribute(cs, "hasEventMode").as_deref() == Some("true"),
+            states: structure.matches("<ContinuousStateDerivative ").count(),
+            indicators: structure.matches("<EventIndicator ").count(),
+            output: first("output").expect("a Float64 output"),
+            input: first("input").expect("a Float64 input"),
+            derivative,
+            discard,
+            declared,
         }
     }
-    found.sort_by_key(|v| v.vr);
-    found
+
+    /// Where the body of a serialized FMU state starts (docs/guarantees.md, "FMU state").
+    pub fn state_body_offset(&self) -> usize {
+        8 + 8 + 8 + self.token.len() + 8
+    }
+
+    /// The variable called `name`.
+    pub fn variable(&self, name: &str) -> &Declared {
+        self.declared
+            .iter()
+            .find(|v| v.name == name)
+            .unwrap_or_else(|| panic!("{} declares {name}", self.file))
+    }
+}
+
+/// Every archive of [`ARCHIVES3`], opened once.
+pub fn archives3() -> &'static [Archive3] {
+    static ALL: OnceLock<Vec<Archive3>> = OnceLock::new();
+    ALL.get_or_init(|| ARCHIVES3.iter().map(|f| Archive3::open(f)).collect())
+}
+
+/// The caster wheel's.
+pub fn caster3() -> &'static Archive3 {
+    &archives3()[0]
+}
+
+/// The library of the caster wheel's FMI 3.0 archive.
+pub fn lib() -> &'static Fmi3Binding {
+    &caster3().binding
+}
+
+/// Every variable of the caster wheel's FMI 3.0 description.
+pub fn declared_variables() -> Vec<Declared> {
+    caster3().declared.clone()
 }
 
 /// What the callbacks of one instance record.
@@ -121,16 +233,17 @@ pub unsafe extern "C" fn intermediate_update(
     }
 }
 
-/// One FMI 3.0 instance, freed on drop.
+/// One FMI 3.0 instance of an archive, freed on drop.
 pub struct Fmu {
     pub instance: fmi3Instance,
     pub env: Box<Environment>,
+    pub fmu: &'static Archive3,
 }
 
 impl Drop for Fmu {
     fn drop(&mut self) {
         // SAFETY: the instance came from an fmi3Instantiate* call and is freed once.
-        unsafe { lib().fmi3FreeInstance(self.instance) }
+        unsafe { self.lib().fmi3FreeInstance(self.instance) }
     }
 }
 
@@ -143,16 +256,32 @@ pub struct CsOptions {
 }
 
 impl Fmu {
+    /// A Co-Simulation instance of the caster wheel.
     pub fn co_simulation(o: CsOptions) -> Fmu {
+        Fmu::co_simulation_of(caster3(), o)
+    }
+
+    /// A Model Exchange instance of the caster wheel.
+    pub fn model_exchange() -> Fmu {
+        Fmu::model_exchange_of(caster3())
+    }
+
+    /// The library of the instance's archive.
+    pub fn lib(&self) -> &'static Fmi3Binding {
+        &self.fmu.binding
+    }
+
+    /// A Co-Simulation instance of `fmu`.
+    pub fn co_simulation_of(fmu: &'static Archive3, o: CsOptions) -> Fmu {
         let env = Box::new(Environment {
             request_return: o.request_return,
             ..Environment::default()
         });
         let name = CString::new("fmi3-cs").unwrap();
-        let token = CString::new(GUID).unwrap();
+        let token = CString::new(fmu.token.as_str()).unwrap();
         // SAFETY: the strings live for the call; the environment outlives the instance (both owned by `Fmu`).
         let instance = unsafe {
-            lib().fmi3InstantiateCoSimulation(
+            fmu.binding.fmi3InstantiateCoSimulation(
                 name.as_ptr(),
                 token.as_ptr(),
                 null(),
@@ -167,17 +296,22 @@ impl Fmu {
                 Some(intermediate_update),
             )
         };
-        assert!(!instance.is_null(), "fmi3InstantiateCoSimulation");
-        Fmu { instance, env }
+        assert!(
+            !instance.is_null(),
+            "{}: fmi3InstantiateCoSimulation",
+            fmu.file
+        );
+        Fmu { instance, env, fmu }
     }
 
-    pub fn model_exchange() -> Fmu {
+    /// A Model Exchange instance of `fmu`.
+    pub fn model_exchange_of(fmu: &'static Archive3) -> Fmu {
         let env = Box::<Environment>::default();
         let name = CString::new("fmi3-me").unwrap();
-        let token = CString::new(GUID).unwrap();
+        let token = CString::new(fmu.token.as_str()).unwrap();
         // SAFETY: as in `co_simulation`.
         let instance = unsafe {
-            lib().fmi3InstantiateModelExchange(
+            fmu.binding.fmi3InstantiateModelExchange(
                 name.as_ptr(),
                 token.as_ptr(),
                 null(),
@@ -187,8 +321,12 @@ impl Fmu {
                 Some(log_message),
             )
         };
-        assert!(!instance.is_null(), "fmi3InstantiateModelExchange");
-        Fmu { instance, env }
+        assert!(
+            !instance.is_null(),
+            "{}: fmi3InstantiateModelExchange",
+            fmu.file
+        );
+        Fmu { instance, env, fmu }
     }
 
     pub fn take_log(&self) -> Vec<String> {
@@ -211,7 +349,8 @@ impl Fmu {
     pub fn init(&self, start_values: &[(RealVar, f64)], stop: f64) {
         // SAFETY: a live instance of ours.
         let status = unsafe {
-            lib().fmi3EnterInitializationMode(self.instance, false, 0.0, 0.0, true, stop)
+            self.lib()
+                .fmi3EnterInitializationMode(self.instance, false, 0.0, 0.0, true, stop)
         };
         assert_eq!(status, OK);
         for &(var, value) in start_values {
@@ -219,7 +358,7 @@ impl Fmu {
         }
         // SAFETY: as above.
         assert_eq!(
-            unsafe { lib().fmi3ExitInitializationMode(self.instance) },
+            unsafe { self.lib().fmi3ExitInitializationMode(self.instance) },
             OK,
             "{}",
             self.last_log()
@@ -229,7 +368,7 @@ impl Fmu {
     pub fn set(&self, vrs: &[u32], values: &[f64]) -> fmi3Status {
         // SAFETY: both arrays hold their lengths.
         unsafe {
-            lib().fmi3SetFloat64(
+            self.lib().fmi3SetFloat64(
                 self.instance,
                 vrs.as_ptr(),
                 vrs.len(),
@@ -243,7 +382,7 @@ impl Fmu {
         let mut v = vec![f64::NAN; vrs.len()];
         // SAFETY: both arrays hold vrs.len() elements.
         let status = unsafe {
-            lib().fmi3GetFloat64(
+            self.lib().fmi3GetFloat64(
                 self.instance,
                 vrs.as_ptr(),
                 vrs.len(),
@@ -263,8 +402,10 @@ impl Fmu {
     pub fn regime(&self) -> i32 {
         let (vr, mut v) = ([IntegerVar::regime.vr()], [0]);
         // SAFETY: both arrays hold one element.
-        let status =
-            unsafe { lib().fmi3GetInt32(self.instance, vr.as_ptr(), 1, v.as_mut_ptr(), 1) };
+        let status = unsafe {
+            self.lib()
+                .fmi3GetInt32(self.instance, vr.as_ptr(), 1, v.as_mut_ptr(), 1)
+        };
         assert_eq!(status, OK);
         v[0]
     }
@@ -279,7 +420,7 @@ impl Fmu {
         let (mut event, mut terminate, mut early, mut last) = (false, false, false, f64::NAN);
         // SAFETY: the four outputs are valid locals.
         let status = unsafe {
-            lib().fmi3DoStep(
+            self.lib().fmi3DoStep(
                 self.instance,
                 t,
                 h,
@@ -295,47 +436,47 @@ impl Fmu {
 
     pub fn exit_initialization_mode(&self) -> fmi3Status {
         // SAFETY: a live instance of ours.
-        unsafe { lib().fmi3ExitInitializationMode(self.instance) }
+        unsafe { self.lib().fmi3ExitInitializationMode(self.instance) }
     }
 
     pub fn evaluate_discrete_states(&self) -> fmi3Status {
         // SAFETY: a live instance of ours.
-        unsafe { lib().fmi3EvaluateDiscreteStates(self.instance) }
+        unsafe { self.lib().fmi3EvaluateDiscreteStates(self.instance) }
     }
 
     pub fn exit_configuration_mode(&self) -> fmi3Status {
         // SAFETY: a live instance of ours.
-        unsafe { lib().fmi3ExitConfigurationMode(self.instance) }
+        unsafe { self.lib().fmi3ExitConfigurationMode(self.instance) }
     }
 
     pub fn enter_configuration_mode(&self) -> fmi3Status {
         // SAFETY: a live instance of ours.
-        unsafe { lib().fmi3EnterConfigurationMode(self.instance) }
+        unsafe { self.lib().fmi3EnterConfigurationMode(self.instance) }
     }
 
     pub fn enter_continuous_time_mode(&self) -> fmi3Status {
         // SAFETY: a live instance of ours.
-        unsafe { lib().fmi3EnterContinuousTimeMode(self.instance) }
+        unsafe { self.lib().fmi3EnterContinuousTimeMode(self.instance) }
     }
 
     pub fn enter_event_mode(&self) -> fmi3Status {
         // SAFETY: a live instance of ours.
-        unsafe { lib().fmi3EnterEventMode(self.instance) }
+        unsafe { self.lib().fmi3EnterEventMode(self.instance) }
     }
 
     pub fn enter_step_mode(&self) -> fmi3Status {
         // SAFETY: a live instance of ours.
-        unsafe { lib().fmi3EnterStepMode(self.instance) }
+        unsafe { self.lib().fmi3EnterStepMode(self.instance) }
     }
 
     pub fn reset(&self) -> fmi3Status {
         // SAFETY: a live instance of ours.
-        unsafe { lib().fmi3Reset(self.instance) }
+        unsafe { self.lib().fmi3Reset(self.instance) }
     }
 
     pub fn terminate(&self) -> fmi3Status {
         // SAFETY: a live instance of ours.
-        unsafe { lib().fmi3Terminate(self.instance) }
+        unsafe { self.lib().fmi3Terminate(self.instance) }
     }
 
     /// The master's side of an event the step returned at: Event Mode, the discrete update, Step Mode.
@@ -355,7 +496,7 @@ impl Fmu {
             (true, true, true, true, true, 0.0);
         // SAFETY: the six outputs are valid locals.
         let status = unsafe {
-            lib().fmi3UpdateDiscreteStates(
+            self.lib().fmi3UpdateDiscreteStates(
                 self.instance,
                 &mut need,
                 &mut terminate,
@@ -378,17 +519,19 @@ pub fn serialize(fmu: &Fmu) -> Vec<u8> {
     let mut size = 0;
     // SAFETY: a live instance; the slot and the buffer are valid.
     unsafe {
-        assert_eq!(lib().fmi3GetFMUState(fmu.instance, &mut state), OK);
+        assert_eq!(fmu.lib().fmi3GetFMUState(fmu.instance, &mut state), OK);
         assert_eq!(
-            lib().fmi3SerializedFMUStateSize(fmu.instance, state, &mut size),
+            fmu.lib()
+                .fmi3SerializedFMUStateSize(fmu.instance, state, &mut size),
             OK
         );
         let mut bytes = vec![0u8; size];
         assert_eq!(
-            lib().fmi3SerializeFMUState(fmu.instance, state, bytes.as_mut_ptr(), size),
+            fmu.lib()
+                .fmi3SerializeFMUState(fmu.instance, state, bytes.as_mut_ptr(), size),
             OK
         );
-        assert_eq!(lib().fmi3FreeFMUState(fmu.instance, &mut state), OK);
+        assert_eq!(fmu.lib().fmi3FreeFMUState(fmu.instance, &mut state), OK);
         assert!(state.is_null());
         bytes
     }
@@ -399,11 +542,15 @@ pub fn restore(fmu: &Fmu, bytes: &[u8]) -> fmi3Status {
     let mut state: fmi3FMUState = null_mut();
     // SAFETY: a live instance; the bytes and the slot are valid.
     unsafe {
-        let status =
-            lib().fmi3DeserializeFMUState(fmu.instance, bytes.as_ptr(), bytes.len(), &mut state);
+        let status = fmu.lib().fmi3DeserializeFMUState(
+            fmu.instance,
+            bytes.as_ptr(),
+            bytes.len(),
+            &mut state,
+        );
         if status == OK {
-            assert_eq!(lib().fmi3SetFMUState(fmu.instance, state), OK);
-            assert_eq!(lib().fmi3FreeFMUState(fmu.instance, &mut state), OK);
+            assert_eq!(fmu.lib().fmi3SetFMUState(fmu.instance, state), OK);
+            assert_eq!(fmu.lib().fmi3FreeFMUState(fmu.instance, &mut state), OK);
         }
         status
     }

@@ -167,6 +167,7 @@ fn memcheck() -> Result<(), String> {
         "fmi2_carrier",
         "strut_caster",
         "fmi3",
+        "fmi3_state_machines",
         "fmi2_model_structure",
         "shimmy_monitors",
         "conformance",

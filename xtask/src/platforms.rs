@@ -28,9 +28,12 @@ const SYSTEM_DLLS: [&str; 9] = [
 ];
 
 /// The tests that run on the other platforms: what a master on them relies on (the C ABI of every archive, both
-/// interfaces, FMU states in bytes, FMI 3.0), not the studies, which only repeat the same arithmetic more slowly under qemu.
-pub const CROSS_TESTS: [&str; 6] = [
+/// interfaces, both standards' state machines, FMU states in bytes, FMI 3.0), not the studies, which only repeat
+/// the same arithmetic more slowly under qemu.
+pub const CROSS_TESTS: [&str; 8] = [
     "conformance",
+    "fmi2_state_machines",
+    "fmi3_state_machines",
     "fmi2_c_abi",
     "fmi2_co_simulation",
     "fmi2_model_exchange",
