@@ -67,11 +67,17 @@ pub use state_machine::{FmuKind, ModelState};
 /// Exports the FMI 2.0 and FMI 3.0 functions for the model type `$model` ([`export_fmi2!`] and
 /// [`export_fmi3!`]); with `co_simulation_only`, also the empty `ModelExchange` of a model without it (the runtime
 /// refuses to instantiate it for Model Exchange, so the trait's refusals are never reached).
+///
+/// The exports exist where the FMU crate's feature `exports` (on by default) is: every FMU crate declares it. Two
+/// FMU crates' libraries cannot link into one binary with their exports (each has an `fmi2GetVersion`); the fuzz
+/// targets link all of them without, and call the runtime's generic functions for each model.
 #[cfg(feature = "ffi")]
 #[macro_export]
 macro_rules! export_fmu {
     ($model:ty) => {
+        #[cfg(feature = "exports")]
         $crate::export_fmi2!($model);
+        #[cfg(feature = "exports")]
         $crate::export_fmi3!($model);
     };
     ($model:ty, co_simulation_only) => {

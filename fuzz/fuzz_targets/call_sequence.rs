@@ -1,14 +1,13 @@
-//! Arbitrary call sequences with arbitrary arguments through both C ABIs, both interfaces: every call returns a
-//! legal status (never Pending or Fatal), nothing panics or crashes (libFuzzer aborts on a panic, even one the
+//! Arbitrary call sequences with arbitrary arguments through both C ABIs, both interfaces, of every FMU (the
+//! caster, the strut, the trolley): every call returns a legal status (never Pending or Fatal), nothing panics or crashes (libFuzzer aborts on a panic, even one the
 //! FMU would contain), and a refused call (Error) leaves the instance as its serialized state was.
 #![no_main]
 
 use std::ptr::null_mut;
 
-use caster_wheel::fmu as abi;
-use caster_wheel::fmu::fmi3_exports as abi3;
-use caster_wheel::model_exchange::INDICATORS;
-use caster_wheel_fuzz::{checked, legal, Fmi2, Fmi3, Fmu};
+use caster_wheel_fuzz::{checked, for_target, legal, Fmi2, Fmi3, Fmu, Target};
+use fmi_runtime::fmi2 as f2;
+use fmi_runtime::fmi3 as f3;
 use fmi_sys::fmi2::*;
 use fmi_sys::fmi3::*;
 use libfuzzer_sys::arbitrary::{self, Arbitrary};
@@ -120,7 +119,7 @@ enum Op {
 /// Runs `op` on the FMI 2.0 instance; returns the status.
 ///
 /// SAFETY: `c` is a live instance; every array passed holds what the call reads or writes.
-unsafe fn run2(fmu: &Fmi2, op: Op, time: &mut f64) -> fmi2Status {
+unsafe fn run2<M: Target>(fmu: &Fmi2<M>, op: Op, time: &mut f64) -> fmi2Status {
     let c = fmu.c;
     unsafe {
         match op {
@@ -128,7 +127,7 @@ unsafe fn run2(fmu: &Fmi2, op: Op, time: &mut f64) -> fmi2Status {
                 tolerance,
                 start,
                 stop,
-            } => abi::fmi2SetupExperiment(
+            } => f2::fmi2SetupExperiment::<M>(
                 c,
                 i32::from(tolerance.is_some()),
                 tolerance.map_or(0.0, Num::get),
@@ -136,19 +135,19 @@ unsafe fn run2(fmu: &Fmi2, op: Op, time: &mut f64) -> fmi2Status {
                 i32::from(stop.is_some()),
                 stop.map_or(0.0, Num::get),
             ),
-            Op::EnterInit => abi::fmi2EnterInitializationMode(c),
-            Op::ExitInit => abi::fmi2ExitInitializationMode(c),
-            Op::SetReal(vr, x) => abi::fmi2SetReal(c, &vr.get(), 1, &x.get()),
-            Op::GetReal(vr) => abi::fmi2GetReal(c, &vr.get(), 1, &mut 0.0),
-            Op::SetInteger(vr, x) => abi::fmi2SetInteger(c, &vr.get(), 1, &x),
-            Op::GetInteger(vr) => abi::fmi2GetInteger(c, &vr.get(), 1, &mut 0),
+            Op::EnterInit => f2::fmi2EnterInitializationMode::<M>(c),
+            Op::ExitInit => f2::fmi2ExitInitializationMode::<M>(c),
+            Op::SetReal(vr, x) => f2::fmi2SetReal::<M>(c, &vr.get(), 1, &x.get()),
+            Op::GetReal(vr) => f2::fmi2GetReal::<M>(c, &vr.get(), 1, &mut 0.0),
+            Op::SetInteger(vr, x) => f2::fmi2SetInteger::<M>(c, &vr.get(), 1, &x),
+            Op::GetInteger(vr) => f2::fmi2GetInteger::<M>(c, &vr.get(), 1, &mut 0),
             Op::InputDerivative(vr, order, x) => {
-                abi::fmi2SetRealInputDerivatives(c, &vr.get(), 1, &i32::from(order), &x.get())
+                f2::fmi2SetRealInputDerivatives::<M>(c, &vr.get(), 1, &i32::from(order), &x.get())
             }
             Op::OutputDerivative(vr, order) => {
-                abi::fmi2GetRealOutputDerivatives(c, &vr.get(), 1, &i32::from(order), &mut 0.0)
+                f2::fmi2GetRealOutputDerivatives::<M>(c, &vr.get(), 1, &i32::from(order), &mut 0.0)
             }
-            Op::Directional(u, k, seed) => abi::fmi2GetDirectionalDerivative(
+            Op::Directional(u, k, seed) => f2::fmi2GetDirectionalDerivative::<M>(
                 c,
                 &u.get(),
                 1,
@@ -160,23 +159,23 @@ unsafe fn run2(fmu: &Fmi2, op: Op, time: &mut f64) -> fmi2Status {
             Op::DoStep(at, h) => {
                 let tc = at.map_or(*time, Num::get);
                 let h = step_size(h);
-                on_ok(abi::fmi2DoStep(c, tc, h, 1), || *time = tc + h)
+                on_ok(f2::fmi2DoStep::<M>(c, tc, h, 1), || *time = tc + h)
             }
-            Op::Terminate => abi::fmi2Terminate(c),
-            Op::Reset => on_ok(abi::fmi2Reset(c), || *time = 0.0),
+            Op::Terminate => f2::fmi2Terminate::<M>(c),
+            Op::Reset => on_ok(f2::fmi2Reset::<M>(c), || *time = 0.0),
             Op::SaveRestore => save_restore(fmu),
             Op::Status(kind) => {
                 let kind = fmi2StatusKind::from(kind % 5);
                 let mut value = 0.0;
-                let real = abi::fmi2GetRealStatus(c, kind, &mut value);
+                let real = f2::fmi2GetRealStatus::<M>(c, kind, &mut value);
                 let mut flag = 0;
-                let boolean = abi::fmi2GetBooleanStatus(c, kind, &mut flag);
+                let boolean = f2::fmi2GetBooleanStatus::<M>(c, kind, &mut flag);
                 if !legal(boolean) {
                     return boolean;
                 }
                 real
             }
-            Op::EnterEventMode => abi::fmi2EnterEventMode(c),
+            Op::EnterEventMode => f2::fmi2EnterEventMode::<M>(c),
             Op::NewDiscreteStates => {
                 let mut info = fmi2EventInfo {
                     newDiscreteStatesNeeded: 0,
@@ -186,23 +185,24 @@ unsafe fn run2(fmu: &Fmi2, op: Op, time: &mut f64) -> fmi2Status {
                     nextEventTimeDefined: 0,
                     nextEventTime: 0.0,
                 };
-                abi::fmi2NewDiscreteStates(c, &mut info)
+                f2::fmi2NewDiscreteStates::<M>(c, &mut info)
             }
-            Op::EnterContinuous => abi::fmi2EnterContinuousTimeMode(c),
-            Op::SetTime(t) => abi::fmi2SetTime(c, t.get()),
-            Op::SetStates(x) => abi::fmi2SetContinuousStates(c, x.map(Num::get).as_ptr(), 3),
-            Op::Derivatives => abi::fmi2GetDerivatives(c, [0.0; 3].as_mut_ptr(), 3),
+            Op::EnterContinuous => f2::fmi2EnterContinuousTimeMode::<M>(c),
+            Op::SetTime(t) => f2::fmi2SetTime::<M>(c, t.get()),
+            Op::SetStates(x) => f2::fmi2SetContinuousStates::<M>(c, x.map(Num::get).as_ptr(), 3),
+            Op::Derivatives => f2::fmi2GetDerivatives::<M>(c, [0.0; 3].as_mut_ptr(), 3),
             Op::Indicators => {
-                abi::fmi2GetEventIndicators(c, [0.0; INDICATORS].as_mut_ptr(), INDICATORS)
+                let n = M::DESCRIPTION.event_indicators;
+                f2::fmi2GetEventIndicators::<M>(c, vec![0.0; n].as_mut_ptr(), n)
             }
             Op::CompletedStep => {
                 let (mut enter, mut terminate) = (0, 0);
-                abi::fmi2CompletedIntegratorStep(c, 1, &mut enter, &mut terminate)
+                f2::fmi2CompletedIntegratorStep::<M>(c, 1, &mut enter, &mut terminate)
             }
             Op::DebugLogging(on, category) => {
                 let names = ["logEvents", "logStatusError", "logAll", "nonsense"];
                 let name = std::ffi::CString::new(names[usize::from(category) % 4]).unwrap();
-                abi::fmi2SetDebugLogging(c, i32::from(on), 1, &name.as_ptr())
+                f2::fmi2SetDebugLogging::<M>(c, i32::from(on), 1, &name.as_ptr())
             }
         }
     }
@@ -211,26 +211,26 @@ unsafe fn run2(fmu: &Fmi2, op: Op, time: &mut f64) -> fmi2Status {
 /// Runs `op` on the FMI 3.0 instance; returns the status.
 ///
 /// SAFETY: as [`run2`].
-unsafe fn run3(fmu: &Fmi3, op: Op, time: &mut f64) -> fmi3Status {
+unsafe fn run3<M: Target>(fmu: &Fmi3<M>, op: Op, time: &mut f64) -> fmi3Status {
     let i = fmu.instance;
     unsafe {
         match op {
-            Op::Setup { .. } | Op::Status(_) => abi3::fmi3EnterConfigurationMode(i),
-            Op::EnterInit => abi3::fmi3EnterInitializationMode(i, true, 1e-8, 0.0, false, 0.0),
-            Op::ExitInit => abi3::fmi3ExitInitializationMode(i),
-            Op::SetReal(vr, x) => abi3::fmi3SetFloat64(i, &vr.get(), 1, &x.get(), 1),
-            Op::GetReal(vr) => abi3::fmi3GetFloat64(i, &vr.get(), 1, &mut 0.0, 1),
-            Op::SetInteger(vr, x) => abi3::fmi3SetInt32(i, &vr.get(), 1, &x, 1),
-            Op::GetInteger(vr) => abi3::fmi3GetInt32(i, &vr.get(), 1, &mut 0, 1),
+            Op::Setup { .. } | Op::Status(_) => f3::fmi3EnterConfigurationMode::<M>(i),
+            Op::EnterInit => f3::fmi3EnterInitializationMode::<M>(i, true, 1e-8, 0.0, false, 0.0),
+            Op::ExitInit => f3::fmi3ExitInitializationMode::<M>(i),
+            Op::SetReal(vr, x) => f3::fmi3SetFloat64::<M>(i, &vr.get(), 1, &x.get(), 1),
+            Op::GetReal(vr) => f3::fmi3GetFloat64::<M>(i, &vr.get(), 1, &mut 0.0, 1),
+            Op::SetInteger(vr, x) => f3::fmi3SetInt32::<M>(i, &vr.get(), 1, &x, 1),
+            Op::GetInteger(vr) => f3::fmi3GetInt32::<M>(i, &vr.get(), 1, &mut 0, 1),
             Op::InputDerivative(vr, _, x) => {
                 // FMI 3.0 has no input derivatives; an intermediate read stands in.
-                abi3::fmi3GetFloat64(i, &vr.get(), 1, &mut x.get(), 1)
+                f3::fmi3GetFloat64::<M>(i, &vr.get(), 1, &mut x.get(), 1)
             }
             Op::OutputDerivative(vr, order) => {
-                abi3::fmi3GetOutputDerivatives(i, &vr.get(), 1, &i32::from(order), &mut 0.0, 1)
+                f3::fmi3GetOutputDerivatives::<M>(i, &vr.get(), 1, &i32::from(order), &mut 0.0, 1)
             }
             Op::Directional(u, k, seed) => {
-                let status = abi3::fmi3GetDirectionalDerivative(
+                let status = f3::fmi3GetDirectionalDerivative::<M>(
                     i,
                     &u.get(),
                     1,
@@ -244,7 +244,7 @@ unsafe fn run3(fmu: &Fmi3, op: Op, time: &mut f64) -> fmi3Status {
                 if !legal(status) {
                     return status;
                 }
-                abi3::fmi3GetAdjointDerivative(
+                f3::fmi3GetAdjointDerivative::<M>(
                     i,
                     &u.get(),
                     1,
@@ -260,39 +260,44 @@ unsafe fn run3(fmu: &Fmi3, op: Op, time: &mut f64) -> fmi3Status {
                 let (status, _, last) = fmu.step(at.map_or(*time, Num::get), step_size(h));
                 on_ok(status, || *time = last)
             }
-            Op::Terminate => abi3::fmi3Terminate(i),
-            Op::Reset => on_ok(abi3::fmi3Reset(i), || *time = 0.0),
+            Op::Terminate => f3::fmi3Terminate::<M>(i),
+            Op::Reset => on_ok(f3::fmi3Reset::<M>(i), || *time = 0.0),
             Op::SaveRestore => save_restore(fmu),
-            Op::EnterEventMode => abi3::fmi3EnterEventMode(i),
+            Op::EnterEventMode => f3::fmi3EnterEventMode::<M>(i),
             Op::NewDiscreteStates => {
                 let mut flags = [false; 5];
                 let [a, b, c, d, e] = &mut flags;
-                abi3::fmi3UpdateDiscreteStates(i, a, b, c, d, e, &mut 0.0)
+                f3::fmi3UpdateDiscreteStates::<M>(i, a, b, c, d, e, &mut 0.0)
             }
             Op::EnterContinuous => {
-                let status = abi3::fmi3EnterContinuousTimeMode(i);
+                let status = f3::fmi3EnterContinuousTimeMode::<M>(i);
                 if status == fmi3Status_fmi3Error {
-                    return abi3::fmi3EnterStepMode(i);
+                    return f3::fmi3EnterStepMode::<M>(i);
                 }
                 status
             }
-            Op::SetTime(t) => abi3::fmi3SetTime(i, t.get()),
-            Op::SetStates(x) => abi3::fmi3SetContinuousStates(i, x.map(Num::get).as_ptr(), 3),
-            Op::Derivatives => abi3::fmi3GetContinuousStateDerivatives(i, [0.0; 3].as_mut_ptr(), 3),
+            Op::SetTime(t) => f3::fmi3SetTime::<M>(i, t.get()),
+            Op::SetStates(x) => f3::fmi3SetContinuousStates::<M>(i, x.map(Num::get).as_ptr(), 3),
+            Op::Derivatives => {
+                f3::fmi3GetContinuousStateDerivatives::<M>(i, [0.0; 3].as_mut_ptr(), 3)
+            }
             Op::Indicators => {
-                abi3::fmi3GetEventIndicators(i, [0.0; INDICATORS].as_mut_ptr(), INDICATORS)
+                let n = M::DESCRIPTION.event_indicators;
+                f3::fmi3GetEventIndicators::<M>(i, vec![0.0; n].as_mut_ptr(), n)
             }
             Op::CompletedStep => {
                 let (mut enter, mut terminate) = (false, false);
-                abi3::fmi3CompletedIntegratorStep(i, true, &mut enter, &mut terminate)
+                f3::fmi3CompletedIntegratorStep::<M>(i, true, &mut enter, &mut terminate)
             }
-            Op::DebugLogging(on, _) => abi3::fmi3SetDebugLogging(i, on, 0, null_mut()),
+            Op::DebugLogging(on, _) => f3::fmi3SetDebugLogging::<M>(i, on, 0, null_mut()),
         }
     }
 }
 
 #[derive(Arbitrary, Debug)]
 struct Sequence {
+    /// Which FMU: the caster, the strut, the trolley.
+    which: u8,
     fmi3: bool,
     model_exchange: bool,
     event_mode: bool,
@@ -300,20 +305,27 @@ struct Sequence {
     ops: Vec<Op>,
 }
 
-fuzz_target!(|s: Sequence| {
+/// The sequence on an instance of `M`, in the interfaces it offers.
+fn run<M: Target>(s: Sequence) {
     let mut time = 0.0;
     let ops = s.ops.into_iter().take(64);
+    let model_exchange = s.model_exchange && M::MODEL_EXCHANGE;
     if s.fmi3 {
-        let fmu = Fmi3::new(s.model_exchange, s.event_mode, s.early_return);
+        let event_mode = s.event_mode && M::event_mode();
+        let fmu = Fmi3::<M>::new(model_exchange, event_mode, s.early_return);
         for op in ops {
             // SAFETY: a live instance; `run3` passes valid arrays.
             checked(&fmu, op, || unsafe { run3(&fmu, op, &mut time) });
         }
     } else {
-        let fmu = Fmi2::new(s.model_exchange);
+        let fmu = Fmi2::<M>::new(model_exchange);
         for op in ops {
             // SAFETY: a live instance; `run2` passes valid arrays.
             checked(&fmu, op, || unsafe { run2(&fmu, op, &mut time) });
         }
     }
+}
+
+fuzz_target!(|s: Sequence| {
+    for_target!(s.which, M => run::<M>(s));
 });

@@ -1,15 +1,81 @@
-//! What the fuzz targets share: instances of the caster wheel through its exported FMI 2.0 and FMI 3.0
-//! functions (called in process, so that libFuzzer sees their coverage), their serialized FMU states, and the
-//! statuses a function may legally return.
+//! What the fuzz targets share: instances of every FMU of the workspace (the caster wheel, the strut, the
+//! trolley) through the runtime's FMI 2.0 and FMI 3.0 functions for its model (called in process, so that
+//! libFuzzer sees their coverage; the FMU crates are built without their exports, which could not all link into
+//! one binary), their serialized FMU states, and the statuses a function may legally return.
 
 use std::ffi::CString;
+use std::marker::PhantomData;
 use std::ptr::{null, null_mut};
 
-use caster_wheel::fmu as abi;
-use caster_wheel::fmu::fmi3_exports as abi3;
-use caster_wheel::variables::GUID;
+use caster_wheel::fmu::CasterWheel;
+use fmi_runtime::fmi2 as f2;
+use fmi_runtime::fmi3 as f3;
 use fmi_sys::fmi2::*;
 use fmi_sys::fmi3::*;
+use strut::Strut;
+use trolley::Trolley;
+
+/// An FMU under fuzzing: its model, and what starts it off its rest and must stay finite.
+pub trait Target: fmi_runtime::Fmu + 'static {
+    /// A variable set in Initialization Mode, and its value: the run leaves the rest state.
+    const START: (u32, f64);
+    /// Reals that stay finite in any state an instance accepts.
+    const WATCHED: &'static [u32];
+    /// Whether it offers Model Exchange, and Co-Simulation's Event Mode.
+    const MODEL_EXCHANGE: bool = Self::DESCRIPTION.model_exchange;
+    fn event_mode() -> bool {
+        Self::DESCRIPTION.fmi3.is_some_and(|f| f.event_mode)
+    }
+}
+
+impl Target for CasterWheel {
+    const START: (u32, f64) = (caster_wheel::variables::RealVar::psi.vr(), 0.1);
+    const WATCHED: &'static [u32] = {
+        use caster_wheel::variables::RealVar;
+        &[RealVar::psi.vr(), RealVar::Omega.vr(), RealVar::qL.vr()]
+    };
+}
+
+impl Target for Strut {
+    const START: (u32, f64) = (strut::variables::RealVar::y.vr(), 0.01);
+    const WATCHED: &'static [u32] = {
+        use strut::variables::RealVar;
+        &[RealVar::y.vr(), RealVar::V_y.vr(), RealVar::a_y.vr()]
+    };
+}
+
+impl Target for Trolley {
+    const START: (u32, f64) = (trolley::variables::RealVar::theta.vr(), 0.05);
+    const WATCHED: &'static [u32] = {
+        use trolley::variables::RealVar;
+        &[
+            RealVar::theta.vr(),
+            RealVar::theta_dot.vr(),
+            RealVar::a_y_1.vr(),
+        ]
+    };
+}
+
+/// Runs `$body` with `$m` the model chosen by the byte `$which`: the caster, the strut, the trolley.
+#[macro_export]
+macro_rules! for_target {
+    ($which:expr, $m:ident => $body:expr) => {
+        match $which % 3 {
+            0 => {
+                type $m = caster_wheel::fmu::CasterWheel;
+                $body
+            }
+            1 => {
+                type $m = strut::Strut;
+                $body
+            }
+            _ => {
+                type $m = trolley::Trolley;
+                $body
+            }
+        }
+    };
+}
 
 /// fmi2Status and fmi3Status share their codes for these.
 pub const OK: u32 = 0;
@@ -46,17 +112,18 @@ pub fn checked<F: Fmu>(fmu: &F, what: impl std::fmt::Debug, call: impl FnOnce() 
     status
 }
 
-/// An FMI 2.0 instance, freed on drop.
-pub struct Fmi2 {
+/// An FMI 2.0 instance of `M`, freed on drop.
+pub struct Fmi2<M: Target> {
     pub c: fmi2Component,
     /// The callbacks must outlive the instance in importers that do not copy them (this FMU does).
     _callbacks: Box<fmi2CallbackFunctions>,
+    model: PhantomData<M>,
 }
 
-impl Fmi2 {
+impl<M: Target> Fmi2<M> {
     /// A Co-Simulation or Model Exchange instance with the logger on (every message is formatted, which is
     /// code under test too) and every category enabled.
-    pub fn new(model_exchange: bool) -> Fmi2 {
+    pub fn new(model_exchange: bool) -> Fmi2<M> {
         let callbacks = Box::new(fmi2CallbackFunctions {
             logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
             allocateMemory: None,
@@ -64,7 +131,10 @@ impl Fmi2 {
             stepFinished: None,
             componentEnvironment: null_mut(),
         });
-        let (name, guid) = (CString::new("fuzz").unwrap(), CString::new(GUID).unwrap());
+        let (name, guid) = (
+            CString::new("fuzz").unwrap(),
+            CString::new(M::DESCRIPTION.guid).unwrap(),
+        );
         let kind = if model_exchange {
             fmi2Type_fmi2ModelExchange
         } else {
@@ -72,7 +142,7 @@ impl Fmi2 {
         };
         // SAFETY: the strings and the callbacks are valid for the call; the FMU copies what it keeps.
         let c = unsafe {
-            abi::fmi2Instantiate(
+            f2::fmi2Instantiate::<M>(
                 name.as_ptr(),
                 kind,
                 guid.as_ptr(),
@@ -86,22 +156,23 @@ impl Fmi2 {
         Fmi2 {
             c,
             _callbacks: callbacks,
+            model: PhantomData,
         }
     }
 
-    /// Set up, initialized, and (Co-Simulation) stepped for `steps` steps of 10 ms from ψ = 0.1.
-    pub fn started(model_exchange: bool, steps: usize) -> Fmi2 {
-        let fmu = Fmi2::new(model_exchange);
-        let psi = caster_wheel::variables::RealVar::psi.vr();
+    /// Set up, initialized from [`Target::START`], and (Co-Simulation) stepped for `steps` steps of 10 ms.
+    pub fn started(model_exchange: bool, steps: usize) -> Fmi2<M> {
+        let fmu = Fmi2::<M>::new(model_exchange);
+        let (start, value) = M::START;
         // SAFETY: a live instance; the arrays hold one element.
         unsafe {
-            assert_eq!(abi::fmi2SetupExperiment(fmu.c, 0, 0.0, 0.0, 0, 0.0), 0);
-            assert_eq!(abi::fmi2EnterInitializationMode(fmu.c), 0);
-            assert_eq!(abi::fmi2SetReal(fmu.c, &psi, 1, &0.1), 0);
-            assert_eq!(abi::fmi2ExitInitializationMode(fmu.c), 0);
+            assert_eq!(f2::fmi2SetupExperiment::<M>(fmu.c, 0, 0.0, 0.0, 0, 0.0), 0);
+            assert_eq!(f2::fmi2EnterInitializationMode::<M>(fmu.c), 0);
+            assert_eq!(f2::fmi2SetReal::<M>(fmu.c, &start, 1, &value), 0);
+            assert_eq!(f2::fmi2ExitInitializationMode::<M>(fmu.c), 0);
             for k in 0..steps {
                 if !model_exchange {
-                    assert_eq!(abi::fmi2DoStep(fmu.c, k as f64 * 0.01, 0.01, 1), 0);
+                    assert_eq!(f2::fmi2DoStep::<M>(fmu.c, k as f64 * 0.01, 0.01, 1), 0);
                 }
             }
         }
@@ -109,22 +180,25 @@ impl Fmi2 {
     }
 }
 
-impl Fmu for Fmi2 {
+impl<M: Target> Fmu for Fmi2<M> {
     fn serialize(&self) -> Option<Vec<u8>> {
         let mut state: fmi2FMUstate = null_mut();
         // SAFETY: a live instance; the slots and the buffer are valid; the state is freed again.
         unsafe {
-            if abi::fmi2GetFMUstate(self.c, &mut state) != 0 {
+            if f2::fmi2GetFMUstate::<M>(self.c, &mut state) != 0 {
                 return None;
             }
             let mut size = 0;
-            assert_eq!(abi::fmi2SerializedFMUstateSize(self.c, state, &mut size), 0);
-            let mut bytes = vec![0u8; size];
             assert_eq!(
-                abi::fmi2SerializeFMUstate(self.c, state, bytes.as_mut_ptr().cast(), size),
+                f2::fmi2SerializedFMUstateSize::<M>(self.c, state, &mut size),
                 0
             );
-            assert_eq!(abi::fmi2FreeFMUstate(self.c, &mut state), 0);
+            let mut bytes = vec![0u8; size];
+            assert_eq!(
+                f2::fmi2SerializeFMUstate::<M>(self.c, state, bytes.as_mut_ptr().cast(), size),
+                0
+            );
+            assert_eq!(f2::fmi2FreeFMUstate::<M>(self.c, &mut state), 0);
             Some(bytes)
         }
     }
@@ -133,7 +207,7 @@ impl Fmu for Fmi2 {
         let mut state: fmi2FMUstate = null_mut();
         // SAFETY: a live instance; the bytes and the slot are valid; the state is freed again.
         unsafe {
-            let status = abi::fmi2DeSerializeFMUstate(
+            let status = f2::fmi2DeSerializeFMUstate::<M>(
                 self.c,
                 bytes.as_ptr().cast(),
                 bytes.len(),
@@ -143,17 +217,17 @@ impl Fmu for Fmi2 {
                 assert!(state.is_null(), "a refused state leaves the slot empty");
                 return status;
             }
-            let status = abi::fmi2SetFMUstate(self.c, state);
-            assert_eq!(abi::fmi2FreeFMUstate(self.c, &mut state), 0);
+            let status = f2::fmi2SetFMUstate::<M>(self.c, state);
+            assert_eq!(f2::fmi2FreeFMUstate::<M>(self.c, &mut state), 0);
             status
         }
     }
 }
 
-impl Drop for Fmi2 {
+impl<M: Target> Drop for Fmi2<M> {
     fn drop(&mut self) {
         // SAFETY: the instance came from fmi2Instantiate and is freed once.
-        unsafe { abi::fmi2FreeInstance(self.c) }
+        unsafe { f2::fmi2FreeInstance::<M>(self.c) }
     }
 }
 
@@ -182,19 +256,23 @@ unsafe extern "C" fn update3(
     }
 }
 
-/// An FMI 3.0 instance, freed on drop.
-pub struct Fmi3 {
+/// An FMI 3.0 instance of `M`, freed on drop.
+pub struct Fmi3<M: Target> {
     pub instance: fmi3Instance,
+    model: PhantomData<M>,
 }
 
-impl Fmi3 {
+impl<M: Target> Fmi3<M> {
     /// Model Exchange, or Co-Simulation with the two options.
-    pub fn new(model_exchange: bool, event_mode: bool, early_return: bool) -> Fmi3 {
-        let (name, token) = (CString::new("fuzz").unwrap(), CString::new(GUID).unwrap());
+    pub fn new(model_exchange: bool, event_mode: bool, early_return: bool) -> Fmi3<M> {
+        let (name, token) = (
+            CString::new("fuzz").unwrap(),
+            CString::new(M::DESCRIPTION.guid).unwrap(),
+        );
         // SAFETY: the strings are valid for the call; the callbacks are functions.
         let instance = unsafe {
             if model_exchange {
-                abi3::fmi3InstantiateModelExchange(
+                f3::fmi3InstantiateModelExchange::<M>(
                     name.as_ptr(),
                     token.as_ptr(),
                     null(),
@@ -204,7 +282,7 @@ impl Fmi3 {
                     Some(log3),
                 )
             } else {
-                abi3::fmi3InstantiateCoSimulation(
+                f3::fmi3InstantiateCoSimulation::<M>(
                     name.as_ptr(),
                     token.as_ptr(),
                     null(),
@@ -221,27 +299,34 @@ impl Fmi3 {
             }
         };
         assert!(!instance.is_null(), "fmi3Instantiate");
-        Fmi3 { instance }
+        Fmi3 {
+            instance,
+            model: PhantomData,
+        }
     }
 
-    /// Initialized (and, with Event Mode, in Step Mode) and stepped for `steps` steps of 10 ms from ψ = 0.1.
-    pub fn started(model_exchange: bool, event_mode: bool, steps: usize) -> Fmi3 {
-        let fmu = Fmi3::new(model_exchange, event_mode, event_mode);
-        let psi = caster_wheel::variables::RealVar::psi.vr();
+    /// Initialized from [`Target::START`] (and, with Event Mode, in Step Mode) and stepped for `steps` steps of
+    /// 10 ms.
+    pub fn started(model_exchange: bool, event_mode: bool, steps: usize) -> Fmi3<M> {
+        let fmu = Fmi3::<M>::new(model_exchange, event_mode, event_mode);
+        let (start, value) = M::START;
         let ok = fmi3Status_fmi3OK;
         // SAFETY: a live instance; the arrays hold one element; the outputs are valid.
         unsafe {
             assert_eq!(
-                abi3::fmi3EnterInitializationMode(fmu.instance, false, 0.0, 0.0, false, 0.0),
+                f3::fmi3EnterInitializationMode::<M>(fmu.instance, false, 0.0, 0.0, false, 0.0),
                 ok
             );
-            assert_eq!(abi3::fmi3SetFloat64(fmu.instance, &psi, 1, &0.1, 1), ok);
-            assert_eq!(abi3::fmi3ExitInitializationMode(fmu.instance), ok);
+            assert_eq!(
+                f3::fmi3SetFloat64::<M>(fmu.instance, &start, 1, &value, 1),
+                ok
+            );
+            assert_eq!(f3::fmi3ExitInitializationMode::<M>(fmu.instance), ok);
             if model_exchange {
                 return fmu;
             }
             if event_mode {
-                assert_eq!(abi3::fmi3EnterStepMode(fmu.instance), ok);
+                assert_eq!(f3::fmi3EnterStepMode::<M>(fmu.instance), ok);
             }
             let mut t = 0.0;
             for _ in 0..steps {
@@ -249,15 +334,15 @@ impl Fmi3 {
                 assert_eq!(status, ok);
                 t = last;
                 if need {
-                    assert_eq!(abi3::fmi3EnterEventMode(fmu.instance), ok);
+                    assert_eq!(f3::fmi3EnterEventMode::<M>(fmu.instance), ok);
                     let mut flags = [false; 5];
                     let mut next = 0.0;
                     let [a, b, c, d, e] = &mut flags;
                     assert_eq!(
-                        abi3::fmi3UpdateDiscreteStates(fmu.instance, a, b, c, d, e, &mut next),
+                        f3::fmi3UpdateDiscreteStates::<M>(fmu.instance, a, b, c, d, e, &mut next),
                         ok
                     );
-                    assert_eq!(abi3::fmi3EnterStepMode(fmu.instance), ok);
+                    assert_eq!(f3::fmi3EnterStepMode::<M>(fmu.instance), ok);
                 }
             }
         }
@@ -269,7 +354,7 @@ impl Fmi3 {
         let (mut need, mut terminate, mut early, mut last) = (false, false, false, t);
         // SAFETY: a live instance; the four outputs are valid locals.
         let status = unsafe {
-            abi3::fmi3DoStep(
+            f3::fmi3DoStep::<M>(
                 self.instance,
                 t,
                 h,
@@ -284,26 +369,26 @@ impl Fmi3 {
     }
 }
 
-impl Fmu for Fmi3 {
+impl<M: Target> Fmu for Fmi3<M> {
     fn serialize(&self) -> Option<Vec<u8>> {
         let mut state: fmi3FMUState = null_mut();
         let ok = fmi3Status_fmi3OK;
         // SAFETY: a live instance; the slots and the buffer are valid; the state is freed again.
         unsafe {
-            if abi3::fmi3GetFMUState(self.instance, &mut state) != ok {
+            if f3::fmi3GetFMUState::<M>(self.instance, &mut state) != ok {
                 return None;
             }
             let mut size = 0;
             assert_eq!(
-                abi3::fmi3SerializedFMUStateSize(self.instance, state, &mut size),
+                f3::fmi3SerializedFMUStateSize::<M>(self.instance, state, &mut size),
                 ok
             );
             let mut bytes = vec![0u8; size];
             assert_eq!(
-                abi3::fmi3SerializeFMUState(self.instance, state, bytes.as_mut_ptr(), size),
+                f3::fmi3SerializeFMUState::<M>(self.instance, state, bytes.as_mut_ptr(), size),
                 ok
             );
-            assert_eq!(abi3::fmi3FreeFMUState(self.instance, &mut state), ok);
+            assert_eq!(f3::fmi3FreeFMUState::<M>(self.instance, &mut state), ok);
             Some(bytes)
         }
     }
@@ -313,7 +398,7 @@ impl Fmu for Fmi3 {
         let ok = fmi3Status_fmi3OK;
         // SAFETY: a live instance; the bytes and the slot are valid; the state is freed again.
         unsafe {
-            let status = abi3::fmi3DeserializeFMUState(
+            let status = f3::fmi3DeserializeFMUState::<M>(
                 self.instance,
                 bytes.as_ptr(),
                 bytes.len(),
@@ -323,17 +408,17 @@ impl Fmu for Fmi3 {
                 assert!(state.is_null(), "a refused state leaves the slot empty");
                 return status;
             }
-            let status = abi3::fmi3SetFMUState(self.instance, state);
-            assert_eq!(abi3::fmi3FreeFMUState(self.instance, &mut state), ok);
+            let status = f3::fmi3SetFMUState::<M>(self.instance, state);
+            assert_eq!(f3::fmi3FreeFMUState::<M>(self.instance, &mut state), ok);
             status
         }
     }
 }
 
-impl Drop for Fmi3 {
+impl<M: Target> Drop for Fmi3<M> {
     fn drop(&mut self) {
         // SAFETY: the instance came from an fmi3Instantiate* call and is freed once.
-        unsafe { abi3::fmi3FreeInstance(self.instance) }
+        unsafe { f3::fmi3FreeInstance::<M>(self.instance) }
     }
 }
 
@@ -345,15 +430,17 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     })
 }
 
-/// Where the body of a serialized state starts: magic, version, GUID length and GUID, body length.
-pub fn body_offset() -> usize {
-    8 + 8 + 8 + GUID.len() + 8
+/// Where the body of the serialized state `template` starts: magic, version, GUID length and GUID, body length
+/// (the GUID's length read from its place, so that one function serves every FMU).
+pub fn body_offset(template: &[u8]) -> usize {
+    let len = u64::from_le_bytes(template[16..24].try_into().expect("8 bytes"));
+    8 + 8 + 8 + len as usize + 8
 }
 
 /// `template` (a valid serialized state) with its body replaced by `body`, its length and checksum made to
 /// match: bytes that pass the envelope and reach the body's parser and the consistency checks.
 pub fn sealed(template: &[u8], body: &[u8]) -> Vec<u8> {
-    let at = body_offset();
+    let at = body_offset(template);
     let mut bytes = template[..at - 8].to_vec();
     bytes.extend_from_slice(&(body.len() as u64).to_le_bytes());
     bytes.extend_from_slice(body);
@@ -364,5 +451,5 @@ pub fn sealed(template: &[u8], body: &[u8]) -> Vec<u8> {
 
 /// The body of a valid serialized state.
 pub fn body(template: &[u8]) -> &[u8] {
-    &template[body_offset()..template.len() - 8]
+    &template[body_offset(template)..template.len() - 8]
 }

@@ -1,9 +1,10 @@
 //! `cargo xtask fuzz [--seconds N]`: coverage-guided fuzzing (cargo-fuzz, libFuzzer with AddressSanitizer, on the
-//! nightly toolchain) of what takes untrusted bytes or call sequences (`fuzz/`):
+//! nightly toolchain) of what takes untrusted bytes or call sequences (`fuzz/`), of every FMU (the caster, the
+//! strut, the trolley: the input's first byte or field chooses):
 //!
 //! - `fmu_state`: fmi2DeSerializeFMUstate and fmi3DeserializeFMUState on raw bytes and on bodies sealed with a
 //!   matching checksum;
-//! - `call_sequence`: arbitrary calls with arbitrary arguments through both C ABIs, both interfaces;
+//! - `call_sequence`: arbitrary calls with arbitrary arguments through both C ABIs, the interfaces each offers;
 //! - `model_description`: the build-time codegen's reading of modelDescription.xml.
 //!
 //! Each target first runs the inputs kept in `fuzz/regressions/<target>/` (what fuzzing found before), then fuzzes
@@ -97,8 +98,8 @@ fn stats(output: &str) -> Option<Stats> {
 }
 
 /// The first inputs of `target`, written into `dir`: the two FMUs' descriptions for the codegen; for the FMU
-/// states, one mode byte of each kind (standard, interface, Event Mode, how the bytes are forged, how far the
-/// saved instance ran) with a few zero bytes after it.
+/// states, for each FMU one mode byte of each kind (standard, interface, Event Mode, how the bytes are forged, how
+/// far the saved instance ran) with a few zero bytes after it.
 fn seeds(target: &str, dir: &Path) -> Result<String, String> {
     let path = self::dir(dir)?;
     let write = |name: &str, bytes: &[u8]| {
@@ -106,7 +107,11 @@ fn seeds(target: &str, dir: &Path) -> Result<String, String> {
     };
     match target {
         "model_description" => {
-            for (name, fmu) in [("caster.xml", ""), ("strut.xml", "strut")] {
+            for (name, fmu) in [
+                ("caster.xml", ""),
+                ("strut.xml", "strut"),
+                ("trolley.xml", "trolley"),
+            ] {
                 let xml = root().join(fmu).join("modelDescription.xml");
                 write(
                     name,
@@ -115,8 +120,14 @@ fn seeds(target: &str, dir: &Path) -> Result<String, String> {
             }
         }
         "fmu_state" => {
-            for mode in (0..=255u8).step_by(5) {
-                write(&format!("mode-{mode:03}"), &[mode, 0, 0, 0, 0])?;
+            // The first byte chooses the FMU (the caster, the strut, the trolley), the second is the mode.
+            for which in 0..3u8 {
+                for mode in (0..=255u8).step_by(5) {
+                    write(
+                        &format!("fmu-{which}-mode-{mode:03}"),
+                        &[which, mode, 0, 0, 0, 0],
+                    )?;
+                }
             }
         }
         _ => {}
