@@ -63,7 +63,7 @@ fn every_archive_refuses_bad_values_naming_them_and_changes_nothing() {
         let mut v = [0];
         // SAFETY: `c` is live; the arrays hold one element.
         let status = unsafe {
-            a.binding
+            a.binding()
                 .fmi2GetInteger(inst.c, &a.output, 1, v.as_mut_ptr())
         };
         assert_eq!(status, ERROR, "{}: a Real read as an Integer", a.file);

@@ -197,9 +197,9 @@ unsafe fn with_state(
     let mut s: fmi2FMUstate = null_mut();
     // SAFETY: per the function's contract; `s` is a valid out-pointer.
     unsafe {
-        let got = a.binding.fmi2GetFMUstate(c, &mut s);
+        let got = a.binding().fmi2GetFMUstate(c, &mut s);
         let result = f(s);
-        a.binding.fmi2FreeFMUstate(c, &mut s);
+        a.binding().fmi2FreeFMUstate(c, &mut s);
         got.max(result)
     }
 }
@@ -212,70 +212,70 @@ fn exports() -> Vec<(&'static str, Export)> {
     unsafe {
         vec![
             ("fmi2SetDebugLogging", |a, c| {
-                a.binding.fmi2SetDebugLogging(c, 1, 0, null())
+                a.binding().fmi2SetDebugLogging(c, 1, 0, null())
             }),
             ("fmi2SetupExperiment", |a, c| {
-                a.binding.fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, 10.0)
+                a.binding().fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, 10.0)
             }),
             ("fmi2EnterInitializationMode", |a, c| {
-                a.binding.fmi2EnterInitializationMode(c)
+                a.binding().fmi2EnterInitializationMode(c)
             }),
             ("fmi2ExitInitializationMode", |a, c| {
-                a.binding.fmi2ExitInitializationMode(c)
+                a.binding().fmi2ExitInitializationMode(c)
             }),
-            ("fmi2Terminate", |a, c| a.binding.fmi2Terminate(c)),
-            ("fmi2Reset", |a, c| a.binding.fmi2Reset(c)),
+            ("fmi2Terminate", |a, c| a.binding().fmi2Terminate(c)),
+            ("fmi2Reset", |a, c| a.binding().fmi2Reset(c)),
             ("fmi2GetReal", |a, c| {
                 let mut v = [0.0];
-                a.binding.fmi2GetReal(c, &a.output, 1, v.as_mut_ptr())
+                a.binding().fmi2GetReal(c, &a.output, 1, v.as_mut_ptr())
             }),
             ("fmi2GetInteger", |a, c| {
                 let mut v = [0];
                 match &a.integer {
-                    Some(vr) => a.binding.fmi2GetInteger(c, vr, 1, v.as_mut_ptr()),
-                    None => a.binding.fmi2GetInteger(c, null(), 0, null_mut()),
+                    Some(vr) => a.binding().fmi2GetInteger(c, vr, 1, v.as_mut_ptr()),
+                    None => a.binding().fmi2GetInteger(c, null(), 0, null_mut()),
                 }
             }),
             ("fmi2GetBoolean", |a, c| {
-                a.binding.fmi2GetBoolean(c, null(), 0, null_mut())
+                a.binding().fmi2GetBoolean(c, null(), 0, null_mut())
             }),
             ("fmi2GetString", |a, c| {
-                a.binding.fmi2GetString(c, null(), 0, null_mut())
+                a.binding().fmi2GetString(c, null(), 0, null_mut())
             }),
             ("fmi2SetReal", |a, c| {
-                a.binding.fmi2SetReal(c, &a.input, 1, &1.0)
+                a.binding().fmi2SetReal(c, &a.input, 1, &1.0)
             }),
             ("fmi2SetInteger", |a, c| {
-                a.binding.fmi2SetInteger(c, null(), 0, null())
+                a.binding().fmi2SetInteger(c, null(), 0, null())
             }),
             ("fmi2SetBoolean", |a, c| {
-                a.binding.fmi2SetBoolean(c, null(), 0, null())
+                a.binding().fmi2SetBoolean(c, null(), 0, null())
             }),
             ("fmi2SetString", |a, c| {
-                a.binding.fmi2SetString(c, null(), 0, null())
+                a.binding().fmi2SetString(c, null(), 0, null())
             }),
             ("fmi2GetFMUstate", |a, c| with_state(a, c, |_| OK)),
             ("fmi2SetFMUstate", |a, c| {
-                with_state(a, c, |s| a.binding.fmi2SetFMUstate(c, s))
+                with_state(a, c, |s| a.binding().fmi2SetFMUstate(c, s))
             }),
             ("fmi2FreeFMUstate", |a, c| {
                 let mut s: fmi2FMUstate = null_mut();
-                let got = a.binding.fmi2GetFMUstate(c, &mut s);
-                got.max(a.binding.fmi2FreeFMUstate(c, &mut s))
+                let got = a.binding().fmi2GetFMUstate(c, &mut s);
+                got.max(a.binding().fmi2FreeFMUstate(c, &mut s))
             }),
             ("fmi2SerializedFMUstateSize", |a, c| {
                 with_state(a, c, |s| {
                     let mut size = 0;
-                    a.binding.fmi2SerializedFMUstateSize(c, s, &mut size)
+                    a.binding().fmi2SerializedFMUstateSize(c, s, &mut size)
                 })
             }),
             ("fmi2SerializeFMUstate", |a, c| {
                 with_state(a, c, |s| {
                     let mut bytes = vec![0 as c_char; 4096];
                     let mut size = 0;
-                    let sized = a.binding.fmi2SerializedFMUstateSize(c, s, &mut size);
+                    let sized = a.binding().fmi2SerializedFMUstateSize(c, s, &mut size);
                     sized.max(
-                        a.binding
+                        a.binding()
                             .fmi2SerializeFMUstate(c, s, bytes.as_mut_ptr(), size),
                     )
                 })
@@ -284,14 +284,14 @@ fn exports() -> Vec<(&'static str, Export)> {
                 let bytes = state_bytes(a, c).unwrap_or_default();
                 let mut back: fmi2FMUstate = null_mut();
                 let read =
-                    a.binding
+                    a.binding()
                         .fmi2DeSerializeFMUstate(c, bytes.as_ptr(), bytes.len(), &mut back);
-                a.binding.fmi2FreeFMUstate(c, &mut back);
+                a.binding().fmi2FreeFMUstate(c, &mut back);
                 read
             }),
             ("fmi2GetDirectionalDerivative", |a, c| {
                 let mut du = [0.0];
-                a.binding.fmi2GetDirectionalDerivative(
+                a.binding().fmi2GetDirectionalDerivative(
                     c,
                     &a.derivative.0,
                     1,
@@ -301,76 +301,78 @@ fn exports() -> Vec<(&'static str, Export)> {
                     du.as_mut_ptr(),
                 )
             }),
-            ("fmi2EnterEventMode", |a, c| a.binding.fmi2EnterEventMode(c)),
+            ("fmi2EnterEventMode", |a, c| {
+                a.binding().fmi2EnterEventMode(c)
+            }),
             ("fmi2NewDiscreteStates", |a, c| {
                 let mut info = fmi2EventInfo::default();
-                a.binding.fmi2NewDiscreteStates(c, &mut info)
+                a.binding().fmi2NewDiscreteStates(c, &mut info)
             }),
             ("fmi2EnterContinuousTimeMode", |a, c| {
-                a.binding.fmi2EnterContinuousTimeMode(c)
+                a.binding().fmi2EnterContinuousTimeMode(c)
             }),
             ("fmi2CompletedIntegratorStep", |a, c| {
                 let (mut enter, mut stop) = (0, 0);
-                a.binding
+                a.binding()
                     .fmi2CompletedIntegratorStep(c, 1, &mut enter, &mut stop)
             }),
-            ("fmi2SetTime", |a, c| a.binding.fmi2SetTime(c, 0.0)),
+            ("fmi2SetTime", |a, c| a.binding().fmi2SetTime(c, 0.0)),
             ("fmi2SetContinuousStates", |a, c| {
                 let x = vec![0.01; a.states];
-                a.binding.fmi2SetContinuousStates(c, x.as_ptr(), a.states)
+                a.binding().fmi2SetContinuousStates(c, x.as_ptr(), a.states)
             }),
             ("fmi2GetDerivatives", |a, c| {
                 let mut dx = vec![0.0; a.states];
-                a.binding.fmi2GetDerivatives(c, dx.as_mut_ptr(), a.states)
+                a.binding().fmi2GetDerivatives(c, dx.as_mut_ptr(), a.states)
             }),
             ("fmi2GetEventIndicators", |a, c| {
                 let mut z = vec![0.0; a.indicators];
-                a.binding
+                a.binding()
                     .fmi2GetEventIndicators(c, z.as_mut_ptr(), a.indicators)
             }),
             ("fmi2GetContinuousStates", |a, c| {
                 let mut x = vec![0.0; a.states];
-                a.binding
+                a.binding()
                     .fmi2GetContinuousStates(c, x.as_mut_ptr(), a.states)
             }),
             ("fmi2GetNominalsOfContinuousStates", |a, c| {
                 let mut n = vec![0.0; a.states];
-                a.binding
+                a.binding()
                     .fmi2GetNominalsOfContinuousStates(c, n.as_mut_ptr(), a.states)
             }),
             ("fmi2SetRealInputDerivatives", |a, c| {
-                a.binding
+                a.binding()
                     .fmi2SetRealInputDerivatives(c, null(), 0, null(), null())
             }),
             ("fmi2GetRealOutputDerivatives", |a, c| {
-                a.binding
+                a.binding()
                     .fmi2GetRealOutputDerivatives(c, null(), 0, null(), null_mut())
             }),
-            ("fmi2DoStep", |a, c| a.binding.fmi2DoStep(c, 0.0, 0.01, 1)),
-            ("fmi2CancelStep", |a, c| a.binding.fmi2CancelStep(c)),
+            ("fmi2DoStep", |a, c| a.binding().fmi2DoStep(c, 0.0, 0.01, 1)),
+            ("fmi2CancelStep", |a, c| a.binding().fmi2CancelStep(c)),
             ("fmi2GetStatus", |a, c| {
                 let mut s = OK;
-                a.binding
+                a.binding()
                     .fmi2GetStatus(c, fmi2StatusKind_fmi2DoStepStatus, &mut s)
             }),
             ("fmi2GetRealStatus", |a, c| {
                 let mut t = f64::NAN;
-                a.binding
+                a.binding()
                     .fmi2GetRealStatus(c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut t)
             }),
             ("fmi2GetIntegerStatus", |a, c| {
                 let mut v = 0;
-                a.binding
+                a.binding()
                     .fmi2GetIntegerStatus(c, fmi2StatusKind_fmi2DoStepStatus, &mut v)
             }),
             ("fmi2GetBooleanStatus", |a, c| {
                 let mut v = 0;
-                a.binding
+                a.binding()
                     .fmi2GetBooleanStatus(c, fmi2StatusKind_fmi2Terminated, &mut v)
             }),
             ("fmi2GetStringStatus", |a, c| {
                 let mut v: fmi2String = null();
-                a.binding
+                a.binding()
                     .fmi2GetStringStatus(c, fmi2StatusKind_fmi2PendingStatus, &mut v)
             }),
         ]
@@ -387,12 +389,12 @@ unsafe fn state_bytes(a: &Archive, c: fmi2Component) -> Option<Vec<c_char>> {
     unsafe {
         with_state(a, c, |s| {
             let mut size = 0;
-            if a.binding.fmi2SerializedFMUstateSize(c, s, &mut size) != OK {
+            if a.binding().fmi2SerializedFMUstateSize(c, s, &mut size) != OK {
                 return ERROR;
             }
             let mut buffer = vec![0 as c_char; size];
             let status = a
-                .binding
+                .binding()
                 .fmi2SerializeFMUstate(c, s, buffer.as_mut_ptr(), size);
             bytes = Some(buffer);
             status
@@ -433,7 +435,7 @@ fn state_of(inst: &Inst) -> u8 {
 fn force_state(inst: &Inst, state: S) {
     // SAFETY: `c` is live; the buffers hold the lengths passed.
     unsafe {
-        let lib = &inst.fmu.binding;
+        let lib = inst.fmu.binding();
         let mut bytes: Vec<u8> = state_bytes(inst.fmu, inst.c)
             .unwrap()
             .iter()
@@ -489,8 +491,10 @@ fn reach(a: &'static Archive, kind: Kind, state: S) -> Inst {
         match (kind, state) {
             (_, StepFailed) if is_caster(a) => assert_eq!(inst.do_step(0.0, 5.0), DISCARD),
             (_, StepFailed) => force_state(&inst, StepFailed),
-            (Kind::Me, Continuous) => assert_eq!(a.binding.fmi2EnterContinuousTimeMode(inst.c), OK),
-            (_, Terminated) => assert_eq!(a.binding.fmi2Terminate(inst.c), OK),
+            (Kind::Me, Continuous) => {
+                assert_eq!(a.binding().fmi2EnterContinuousTimeMode(inst.c), OK)
+            }
+            (_, Terminated) => assert_eq!(a.binding().fmi2Terminate(inst.c), OK),
             (_, Error) => force_state(&inst, Error),
             _ => {}
         }
@@ -606,7 +610,7 @@ fn reset_recovers_from_every_state_of_every_archive() {
                 let inst = reach(a, kind, state);
                 // SAFETY: `c` is live.
                 assert_eq!(
-                    unsafe { a.binding.fmi2Reset(inst.c) },
+                    unsafe { a.binding().fmi2Reset(inst.c) },
                     OK,
                     "{} {kind:?} {state:?}",
                     a.file
@@ -627,14 +631,14 @@ fn a_null_component_is_an_error_for_every_export_of_every_archive_and_free_insta
             assert_eq!(call(a, null_mut()), ERROR, "{name} of {}", a.file);
         }
         // SAFETY: NULL is what is under test.
-        unsafe { a.binding.fmi2FreeInstance(null_mut()) };
+        unsafe { a.binding().fmi2FreeInstance(null_mut()) };
     }
 }
 
 #[test]
 fn null_output_pointers_are_refused_with_a_log_line() {
     let caster = &archives()[0];
-    let lib = &caster.binding;
+    let lib = caster.binding();
     let cs = reach(caster, Kind::Cs, StepComplete);
     let me = reach(caster, Kind::Me, Event);
     let expect = |inst: &Inst, status: fmi2Status, needle: &str| {

@@ -158,3 +158,47 @@ fn the_delayed_loop_diverges_below_the_closed_form_s_inertia_at_its_eigenvalue_s
         }
     }
 }
+
+/// The trolley system with every simulator's source the FMI 3.0 archive of its FMU (`fmu/fmi3/`).
+fn fmi3_system(tug: Tug, psi_2: f64) -> fmi_master::System {
+    let mut s = system(tug, psi_2);
+    for sim in &mut s.simulators {
+        let file = sim.source.file_name().unwrap().to_owned();
+        let fmi3 = support::archive("fmi3/CasterWheel.fmu")
+            .parent()
+            .unwrap()
+            .join(&file);
+        sim.source = support::bundled(fmi3);
+    }
+    s
+}
+
+#[test]
+fn the_master_couples_the_fmi3_archives_as_it_does_the_fmi2_ones_bit_for_bit() {
+    // The same libraries behind both standards' front ends: with held inputs (FMI 3.0 has no input
+    // derivatives), Jacobi with the loop delayed and Gauss-Seidel with it solved by the directional
+    // derivatives give the same numbers at every communication point, in a turn.
+    for options in [SCHEMES[0].1, SCHEMES[2].1] {
+        for options in [
+            options,
+            Options {
+                solve_loops: true,
+                ..options
+            },
+        ] {
+            let fmi2 = trajectory(&system(TURN, 0.0), options, 2e-3, 1.5).unwrap();
+            let fmi3 = trajectory(&fmi3_system(TURN, 0.0), options, 2e-3, 1.5).unwrap();
+            assert_eq!(fmi2.len(), fmi3.len());
+            for ((t2, v2), (t3, v3)) in fmi2.iter().zip(&fmi3) {
+                assert_eq!(t2.to_bits(), t3.to_bits());
+                assert_eq!(
+                    v2.map(f64::to_bits),
+                    v3.map(f64::to_bits),
+                    "{options:?} at t = {t2}"
+                );
+            }
+            // And the run is a run: the casters moved.
+            assert!(fmi3.last().unwrap().1[0] != 0.01, "{options:?}");
+        }
+    }
+}

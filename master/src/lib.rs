@@ -1,9 +1,11 @@
-//! A small FMI 2.0 Co-Simulation master. It knows no particular model: it reads an OSP system structure
+//! A small Co-Simulation master for FMUs of FMI 2.0 and FMI 3.0 (mixed as they come, through the workspace's
+//! importer `fmi-import`). It knows no particular model: it reads an OSP system structure
 //! ([`System`]), instantiates its FMUs ([`Slave`]) and steps them at a fixed communication step ([`Master`]):
 //!
 //! - Jacobi (every FMU from the same inputs) or Gauss–Seidel (in order, each taking the outputs its predecessors
 //!   just reached);
-//! - inputs held over the step, or extrapolated from the output derivatives with `fmi2SetRealInputDerivatives`;
+//! - inputs held over the step, or extrapolated from the output derivatives with `fmi2SetRealInputDerivatives`
+//!   (FMI 3.0 has no input derivatives: its inputs are held);
 //! - algebraic loops through direct feedthrough delayed by one step, as most masters do, or solved at each
 //!   communication point with the FMUs' directional derivatives.
 //!

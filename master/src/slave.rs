@@ -1,14 +1,10 @@
-//! One FMU instance through its C ABI: the only module of the master that touches raw pointers.
+//! One FMU instance of either standard, through the workspace's importer (`fmi-import`): what the master asks of
+//! a Co-Simulation FMU, with FMI 2.0's and FMI 3.0's calls behind one face.
 
 use std::collections::HashMap;
-use std::ffi::CString;
 use std::path::Path;
-use std::ptr::null_mut;
 
-use fmi::fmi2::import::Fmi2Import;
-use fmi::schema::fmi2::{Causality, Fmi2ModelDescription};
-use fmi::traits::FmiImport as _;
-use fmi_sys::fmi2::*;
+use fmi_import::{fmi2, fmi3, Archive, CallError, Causality, Standard};
 
 use crate::Error;
 
@@ -24,129 +20,89 @@ pub struct Variable {
 /// What the CoSimulation element declares, as far as the master uses it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Capabilities {
-    /// `canInterpolateInputs`: the FMU takes first-order input derivatives.
+    /// `canInterpolateInputs` (FMI 2.0; FMI 3.0 has no input derivatives): the FMU takes first-order input
+    /// derivatives.
     pub interpolate_inputs: bool,
     /// `maxOutputDerivativeOrder`.
     pub output_derivative_order: u32,
-    /// `providesDirectionalDerivative`.
+    /// `providesDirectionalDerivative(s)`.
     pub directional_derivatives: bool,
 }
 
-/// An instantiated Co-Simulation FMU, freed on drop.
+/// The instance, of its standard.
+enum Instance {
+    Fmi2(fmi2::Instance),
+    Fmi3(fmi3::Instance),
+}
+
+/// An instantiated Co-Simulation FMU of FMI 2.0 or FMI 3.0, freed on drop.
 pub struct Slave {
     name: String,
-    binding: Fmi2Binding,
-    component: fmi2Component,
-    // The FMU may keep the pointer to its callbacks: they live as long as the instance.
-    _callbacks: Box<fmi2CallbackFunctions>,
+    instance: Instance,
     variables: HashMap<String, Variable>,
     feedthrough: HashMap<u32, Vec<u32>>,
     capabilities: Capabilities,
-    // The unpacked archive the library is loaded from; dropped after the instance is freed.
-    _import: Fmi2Import,
-}
-
-impl Drop for Slave {
-    fn drop(&mut self) {
-        // SAFETY: `component` came from fmi2Instantiate of this binding and is freed once, here.
-        unsafe { self.binding.fmi2FreeInstance(self.component) }
-    }
-}
-
-/// The direct dependencies of each output on inputs, from ModelStructure/Outputs (indices are 1-based).
-fn feedthrough(md: &Fmi2ModelDescription) -> HashMap<u32, Vec<u32>> {
-    let vars = &md.model_variables.variables;
-    let input = |i: &u32| {
-        vars.get(*i as usize - 1)
-            .filter(|v| matches!(v.causality, Causality::Input))
-            .map(|v| v.value_reference)
-    };
-    md.model_structure
-        .outputs
-        .unknowns
-        .iter()
-        .filter_map(|u| {
-            let out = vars.get(u.index as usize - 1)?;
-            Some((
-                out.value_reference,
-                u.dependencies.iter().filter_map(input).collect(),
-            ))
-        })
-        .collect()
 }
 
 impl Slave {
-    /// Unpacks the FMU at `fmu` and instantiates it for Co-Simulation as `name`.
+    /// Unpacks the FMU at `fmu` (either standard: its description says) and instantiates it for Co-Simulation
+    /// as `name`.
     pub fn instantiate(fmu: &Path, name: &str) -> Result<Slave, Error> {
         let config = |what: String| Error::Config(format!("{}: {what}", fmu.display()));
-        let import: Fmi2Import = fmi::import::from_path(fmu).map_err(|e| config(e.to_string()))?;
-        let md = import.model_description();
-        let cs = md
+        let archive = Archive::open(fmu).map_err(Error::Config)?;
+        let description = archive.description.clone();
+        let cs = description
             .co_simulation
-            .as_ref()
             .ok_or_else(|| config("no CoSimulation interface".into()))?;
         let capabilities = Capabilities {
-            interpolate_inputs: cs.can_interpolate_inputs.unwrap_or(false),
-            output_derivative_order: cs.max_output_derivative_order.unwrap_or(0),
-            directional_derivatives: cs.provides_directional_derivative.unwrap_or(false),
+            interpolate_inputs: cs.interpolate_inputs,
+            output_derivative_order: cs.output_derivative_order,
+            directional_derivatives: cs.directional_derivatives,
         };
-        let variables = md
-            .model_variables
+        let variables = description
             .variables
             .iter()
             .map(|v| {
-                (
-                    v.name.clone(),
-                    Variable {
-                        vr: v.value_reference,
-                        causality: v.causality.clone(),
-                    },
-                )
+                let var = Variable {
+                    vr: v.vr,
+                    causality: v.causality,
+                };
+                (v.name.clone(), var)
             })
             .collect();
-        let feedthrough = feedthrough(md);
-        let library = import.archive_path().join(
-            import
-                .shared_lib_path(&cs.model_identifier)
-                .map_err(|e| config(e.to_string()))?,
-        );
-        // SAFETY: an FMI 2.0 binary exports the fmi2 functions with the standard's signatures.
-        let binding = unsafe { Fmi2Binding::new(&library) }
-            .map_err(|e| config(format!("{}: {e}", library.display())))?;
-        let callbacks = Box::new(fmi2CallbackFunctions {
-            logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
-            allocateMemory: Some(libc::calloc),
-            freeMemory: Some(libc::free),
-            stepFinished: None,
-            componentEnvironment: null_mut(),
-        });
-        let cstr = |s: &str| CString::new(s).map_err(|_| config(format!("{s:?} holds a NUL")));
-        let (c_name, guid) = (cstr(name)?, cstr(&md.guid)?);
-        let resources = cstr(&import.canonical_resource_path_string())?;
-        // SAFETY: the strings and the callbacks outlive the call (the callbacks the instance, too).
-        let component = unsafe {
-            binding.fmi2Instantiate(
-                c_name.as_ptr(),
-                fmi2Type_fmi2CoSimulation,
-                guid.as_ptr(),
-                resources.as_ptr(),
-                &*callbacks,
-                0,
-                0,
-            )
+        // The direct dependencies of each output on inputs, from ModelStructure.
+        let inputs = description.references(fmi_import::ValueType::Real, Causality::Input);
+        let feedthrough = description
+            .outputs
+            .iter()
+            .map(|(out, deps)| {
+                let fed: Vec<u32> = deps
+                    .iter()
+                    .copied()
+                    .filter(|d| inputs.contains(d))
+                    .collect();
+                (*out, fed)
+            })
+            .collect();
+        let instance = match description.standard {
+            Standard::Fmi2 => {
+                let fmu = fmi2::Fmu::load(archive).map_err(Error::Config)?;
+                Instance::Fmi2(
+                    fmi2::Instance::new(&fmu, name, fmi2::Kind::CoSimulation, false)
+                        .map_err(config)?,
+                )
+            }
+            Standard::Fmi3 => {
+                let fmu = fmi3::Fmu::load(archive).map_err(Error::Config)?;
+                Instance::Fmi3(fmi3::Instance::co_simulation(&fmu, name, false).map_err(config)?)
+            }
         };
-        if component.is_null() {
-            return Err(config(format!("fmi2Instantiate of {name} failed")));
-        }
         Ok(Slave {
             name: name.to_owned(),
-            binding,
-            component,
-            _callbacks: callbacks,
+            instance,
             variables,
             feedthrough,
             capabilities,
-            _import: import,
         })
     }
 
@@ -168,7 +124,7 @@ impl Slave {
             .ok_or_else(|| Error::Config(format!("{} has no variable called {name:?}", self.name)))
     }
 
-    /// Whether `output` depends directly on `input` (ModelStructure/Outputs).
+    /// Whether `output` depends directly on `input` (ModelStructure).
     pub fn feeds_through(&self, output: u32, input: u32) -> bool {
         self.feedthrough
             .get(&output)
@@ -185,55 +141,52 @@ impl Slave {
         v.causality == Causality::Input
     }
 
-    fn check(&self, function: &'static str, status: fmi2Status) -> Result<(), Error> {
-        match status {
-            s if s == fmi2Status_fmi2OK || s == fmi2Status_fmi2Warning => Ok(()),
-            s if s == fmi2Status_fmi2Discard => Err(Error::Discard {
+    /// The master's error for a call the FMU refused.
+    fn fail(&self, e: CallError) -> Error {
+        if e.is_discard() {
+            Error::Discard {
                 instance: self.name.clone(),
-                function,
-            }),
-            status => Err(Error::Fmi {
+                function: e.function,
+            }
+        } else {
+            Error::Fmi {
                 instance: self.name.clone(),
-                function,
-                status: status as i64,
-            }),
+                function: e.function,
+                status: i64::from(e.status),
+            }
         }
     }
 
-    /// fmi2SetupExperiment (no tolerance, no stop time), then Initialization Mode entered and left.
+    /// The experiment from `start` (no tolerance, no stop time), Initialization Mode entered and left.
     pub fn initialize(&mut self, start: f64) -> Result<(), Error> {
-        let c = self.component;
-        // SAFETY: `c` is this binding's live instance.
-        let status = unsafe { self.binding.fmi2SetupExperiment(c, 0, 0.0, start, 0, 0.0) };
-        self.check("fmi2SetupExperiment", status)?;
-        // SAFETY: as above.
-        let status = unsafe { self.binding.fmi2EnterInitializationMode(c) };
-        self.check("fmi2EnterInitializationMode", status)?;
-        // SAFETY: as above.
-        let status = unsafe { self.binding.fmi2ExitInitializationMode(c) };
-        self.check("fmi2ExitInitializationMode", status)
+        let result = match &self.instance {
+            Instance::Fmi2(i) => i
+                .setup_experiment(None, start, None)
+                .and_then(|()| i.enter_initialization_mode())
+                .and_then(|()| i.exit_initialization_mode()),
+            Instance::Fmi3(i) => i
+                .enter_initialization_mode(None, start, None)
+                .and_then(|()| i.exit_initialization_mode()),
+        };
+        result.map_err(|e| self.fail(e))
     }
 
-    /// fmi2SetReal.
+    /// Sets Real (Float64) values.
     pub fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), Error> {
-        assert_eq!(vrs.len(), values.len());
-        // SAFETY: both arrays hold vrs.len() elements.
-        let status = unsafe {
-            self.binding
-                .fmi2SetReal(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        };
-        self.check("fmi2SetReal", status)
+        match &self.instance {
+            Instance::Fmi2(i) => i.set_real(vrs, values),
+            Instance::Fmi3(i) => i.set_float64(vrs, values),
+        }
+        .map_err(|e| self.fail(e))
     }
 
-    /// fmi2GetReal.
+    /// Reads Real (Float64) values.
     pub fn get_reals(&self, vrs: &[u32], values: &mut [f64]) -> Result<(), Error> {
-        assert_eq!(vrs.len(), values.len());
-        // SAFETY: both arrays hold vrs.len() elements.
-        let status = unsafe {
-            self.binding
-                .fmi2GetReal(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
-        };
-        self.check("fmi2GetReal", status)
+        match &self.instance {
+            Instance::Fmi2(i) => i.get_real(vrs, values),
+            Instance::Fmi3(i) => i.get_float64(vrs, values),
+        }
+        .map_err(|e| self.fail(e))
     }
 
     /// One value, for observers.
@@ -243,63 +196,43 @@ impl Slave {
         Ok(v[0])
     }
 
-    /// fmi2SetRealInputDerivatives of order 1.
+    /// First-order input derivatives (FMI 2.0 only: [`Capabilities::interpolate_inputs`]).
     pub fn set_input_rates(&mut self, vrs: &[u32], rates: &[f64]) -> Result<(), Error> {
-        assert_eq!(vrs.len(), rates.len());
-        let orders = vec![1; vrs.len()];
-        // SAFETY: the three arrays hold vrs.len() elements.
-        let status = unsafe {
-            self.binding.fmi2SetRealInputDerivatives(
-                self.component,
-                vrs.as_ptr(),
-                vrs.len(),
-                orders.as_ptr(),
-                rates.as_ptr(),
-            )
-        };
-        self.check("fmi2SetRealInputDerivatives", status)
+        match &self.instance {
+            Instance::Fmi2(i) => i.set_input_rates(vrs, rates).map_err(|e| self.fail(e)),
+            Instance::Fmi3(_) => Err(Error::Config(format!(
+                "{}: FMI 3.0 has no input derivatives",
+                self.name
+            ))),
+        }
     }
 
-    /// fmi2GetRealOutputDerivatives of order 1.
+    /// First-order output derivatives.
     pub fn output_rates(&self, vrs: &[u32], rates: &mut [f64]) -> Result<(), Error> {
-        assert_eq!(vrs.len(), rates.len());
-        let orders = vec![1; vrs.len()];
-        // SAFETY: the three arrays hold vrs.len() elements.
-        let status = unsafe {
-            self.binding.fmi2GetRealOutputDerivatives(
-                self.component,
-                vrs.as_ptr(),
-                vrs.len(),
-                orders.as_ptr(),
-                rates.as_mut_ptr(),
-            )
-        };
-        self.check("fmi2GetRealOutputDerivatives", status)
+        match &self.instance {
+            Instance::Fmi2(i) => i.output_rates(vrs, rates),
+            Instance::Fmi3(i) => i.output_rates(vrs, rates),
+        }
+        .map_err(|e| self.fail(e))
     }
 
-    /// ∂unknown/∂known by fmi2GetDirectionalDerivative with a unit seed.
+    /// ∂unknown/∂known by the directional derivative with a unit seed.
     pub fn partial(&self, unknown: u32, known: u32) -> Result<f64, Error> {
-        let (seed, mut out) = (1.0, f64::NAN);
-        // SAFETY: one element in each array.
-        let status = unsafe {
-            self.binding.fmi2GetDirectionalDerivative(
-                self.component,
-                &unknown,
-                1,
-                &known,
-                1,
-                &seed,
-                &mut out,
-            )
-        };
-        self.check("fmi2GetDirectionalDerivative", status)?;
-        Ok(out)
+        let mut out = [f64::NAN];
+        match &self.instance {
+            Instance::Fmi2(i) => i.directional(&[unknown], &[known], &[1.0], &mut out),
+            Instance::Fmi3(i) => i.directional(&[unknown], &[known], &[1.0], &mut out),
+        }
+        .map_err(|e| self.fail(e))?;
+        Ok(out[0])
     }
 
-    /// fmi2DoStep from `t` over `h`, with noSetFMUStatePriorToCurrentPoint.
+    /// A step from `t` over `h`, with noSetFMUStatePriorToCurrentPoint.
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), Error> {
-        // SAFETY: `component` is this binding's live instance.
-        let status = unsafe { self.binding.fmi2DoStep(self.component, t, h, 1) };
-        self.check("fmi2DoStep", status)
+        match &self.instance {
+            Instance::Fmi2(i) => i.do_step(t, h),
+            Instance::Fmi3(i) => i.do_step(t, h),
+        }
+        .map_err(|e| self.fail(e))
     }
 }

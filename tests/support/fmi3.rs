@@ -1,5 +1,5 @@
-//! The packaged FMI 3.0 archives through fmi-sys's FMI 3.0 bindings: each library unpacked once per process, what
-//! the tests need of each description (read by a scan of the XML that knows nothing of the crates' tables), and
+//! The packaged FMI 3.0 archives through fmi-sys's FMI 3.0 bindings: each opened once per process by the
+//! workspace's importer (`fmi-import`, which reads the description knowing nothing of the crates' tables), and
 //! one instance with callbacks that record what the FMU logs and when it calls the intermediate update.
 #![allow(dead_code)]
 
@@ -21,11 +21,12 @@ pub struct Declared {
     pub causality: String,
 }
 
-/// One FMI 3.0 archive of the bundle, unpacked, with its library loaded.
+/// One FMI 3.0 archive of the bundle, opened by the workspace's importer, with what the tests need of it.
 pub struct Archive3 {
     /// The file in `target/fmu`.
     pub file: &'static str,
-    pub binding: Fmi3Binding,
+    /// The unpacked archive and its library (the workspace's importer).
+    pub fmu: std::sync::Arc<fmi_import::fmi3::Fmu>,
     pub token: String,
     /// Whether it offers Model Exchange, and Co-Simulation's Event Mode.
     pub model_exchange: bool,
@@ -54,105 +55,65 @@ const DISCARDS: [(&str, &str, f64); 2] = [
     ("fmi3/Trolley.fmu", "T_z_1", 1e9),
 ];
 
-/// The value of attribute `key` of the element text `element`.
-fn attribute(element: &str, key: &str) -> Option<String> {
-    let start = element.find(&format!(" {key}=\""))? + key.len() + 3;
-    Some(element[start..][..element[start..].find('"')?].to_owned())
-}
-
-/// The first element `<tag ...>` of `xml`.
-fn element<'a>(xml: &'a str, tag: &str) -> Option<&'a str> {
-    let at = xml.find(&format!("<{tag} "))?;
-    Some(&xml[at..][..xml[at..].find('>')?])
-}
-
 impl Archive3 {
     fn open(file: &'static str) -> Archive3 {
-        let fmu = super::archive(file);
-        let mut archive = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
-        let mut xml = String::new();
-        std::io::Read::read_to_string(
-            &mut archive.by_name("modelDescription.xml").unwrap(),
-            &mut xml,
-        )
-        .unwrap();
-        let cs = element(&xml, "CoSimulation").expect("every archive offers CS");
-        let identifier = attribute(cs, "modelIdentifier").unwrap();
-        let dir = std::env::temp_dir().join(format!(
-            "caster-wheel-fmi3-{}-{identifier}",
-            std::process::id()
-        ));
-        archive.extract(&dir).unwrap();
-        // The standard's place for this platform (FMI 3.0 §2.5.1.1).
-        let platform = if cfg!(windows) {
-            "x86_64-windows"
-        } else if cfg!(target_arch = "aarch64") {
-            "aarch64-linux"
-        } else {
-            "x86_64-linux"
-        };
-        let extension = if cfg!(windows) { "dll" } else { "so" };
-        let so = dir.join(format!("binaries/{platform}/{identifier}.{extension}"));
-        // SAFETY: the library is one of this project's FMUs, whose fmi3 symbols are checked against the headers'
-        // types at its build.
-        let binding = unsafe { Fmi3Binding::new(so) }.unwrap();
-        let variables =
-            &xml[xml.find("<ModelVariables>").unwrap()..xml.find("</ModelVariables>").unwrap()];
-        let mut declared = Vec::new();
-        for (tag, float) in [("<Float64 ", true), ("<Int32 ", false)] {
-            for (at, _) in variables.match_indices(tag) {
-                let e = &variables[at..][..variables[at..].find('>').unwrap()];
-                declared.push(Declared {
-                    name: attribute(e, "name").unwrap(),
-                    vr: attribute(e, "valueReference").unwrap().parse().unwrap(),
-                    float,
-                    causality: attribute(e, "causality").unwrap_or_else(|| "local".to_owned()),
-                });
+        use fmi_import::{Causality, ValueType};
+        let fmu = fmi_import::fmi3::Fmu::open(&super::archive(file)).unwrap();
+        let md = &fmu.archive.description;
+        let cs = md.co_simulation.expect("every archive offers CS");
+        let causality = |c: Causality| {
+            match c {
+                Causality::Parameter => "parameter",
+                Causality::CalculatedParameter => "calculatedParameter",
+                Causality::StructuralParameter => "structuralParameter",
+                Causality::Input => "input",
+                Causality::Output => "output",
+                Causality::Local => "local",
+                Causality::Independent => "independent",
             }
-        }
-        declared.sort_by_key(|v| v.vr);
-        let first = |causality: &str| {
-            declared
-                .iter()
-                .find(|v| v.float && v.causality == causality)
-                .map(|v| v.vr)
+            .to_owned()
         };
-        let structure = &xml[xml.find("<ModelStructure>").unwrap()..];
-        let derivative = structure
-            .match_indices("<Output ")
-            .filter_map(|(at, _)| {
-                let e = &structure[at..][..structure[at..].find('>').unwrap()];
-                let output = attribute(e, "valueReference")?.parse().ok()?;
-                let known = attribute(e, "dependencies")?
-                    .split_whitespace()
-                    .next()?
-                    .parse()
-                    .ok()?;
-                Some((output, known))
+        let mut declared: Vec<Declared> = md
+            .variables
+            .iter()
+            .filter(|v| v.value_type != ValueType::Other)
+            .map(|v| Declared {
+                name: v.name.clone(),
+                vr: v.vr,
+                float: v.value_type == ValueType::Real,
+                causality: causality(v.causality),
             })
-            .next()
+            .collect();
+        declared.sort_by_key(|v| v.vr);
+        let first = |c: Causality| md.references(ValueType::Real, c).first().copied();
+        let (output, deps) = md
+            .outputs
+            .iter()
+            .find(|(_, deps)| !deps.is_empty())
             .expect("an output that depends on something");
         let discard = DISCARDS
             .iter()
             .find(|(f, _, _)| *f == file)
-            .map(|(_, name, value)| {
-                let v = declared.iter().find(|v| v.name == *name).unwrap();
-                (v.vr, *value)
-            });
+            .map(|(_, name, value)| (md.variable(name).unwrap().vr, *value));
         Archive3 {
             file,
-            binding,
-            token: attribute(&xml, "instantiationToken").unwrap(),
-            model_exchange: xml.contains("<ModelExchange "),
-            event_mode: attribute(cs, "hasEventMode").as_deref() == Some("true"),
-            states: structure.matches("<ContinuousStateDerivative ").count(),
-            indicators: structure.matches("<EventIndicator ").count(),
-            output: first("output").expect("a Float64 output"),
-            input: first("input").expect("a Float64 input"),
-            derivative,
+            token: md.token.clone(),
+            model_exchange: md.model_exchange,
+            event_mode: cs.event_mode,
+            states: md.states,
+            indicators: md.indicators,
+            output: first(Causality::Output).expect("a Float64 output"),
+            input: first(Causality::Input).expect("a Float64 input"),
+            derivative: (*output, deps[0]),
             discard,
             declared,
+            fmu: fmu.clone(),
         }
+    }
+
+    /// The library's functions.
+    pub fn binding(&self) -> &Fmi3Binding {
+        &self.fmu.binding
     }
 
     /// Where the body of a serialized FMU state starts (docs/guarantees.md, "FMU state").
@@ -182,7 +143,7 @@ pub fn caster3() -> &'static Archive3 {
 
 /// The library of the caster wheel's FMI 3.0 archive.
 pub fn lib() -> &'static Fmi3Binding {
-    &caster3().binding
+    caster3().binding()
 }
 
 /// Every variable of the caster wheel's FMI 3.0 description.
@@ -268,7 +229,7 @@ impl Fmu {
 
     /// The library of the instance's archive.
     pub fn lib(&self) -> &'static Fmi3Binding {
-        &self.fmu.binding
+        self.fmu.binding()
     }
 
     /// A Co-Simulation instance of `fmu`.
@@ -281,7 +242,7 @@ impl Fmu {
         let token = CString::new(fmu.token.as_str()).unwrap();
         // SAFETY: the strings live for the call; the environment outlives the instance (both owned by `Fmu`).
         let instance = unsafe {
-            fmu.binding.fmi3InstantiateCoSimulation(
+            fmu.binding().fmi3InstantiateCoSimulation(
                 name.as_ptr(),
                 token.as_ptr(),
                 null(),
@@ -311,7 +272,7 @@ impl Fmu {
         let token = CString::new(fmu.token.as_str()).unwrap();
         // SAFETY: as in `co_simulation`.
         let instance = unsafe {
-            fmu.binding.fmi3InstantiateModelExchange(
+            fmu.binding().fmi3InstantiateModelExchange(
                 name.as_ptr(),
                 token.as_ptr(),
                 null(),

@@ -148,7 +148,7 @@ impl log::Log for Capture {
     fn flush(&self) {}
 }
 
-fn install_capture() {
+pub fn install_capture() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         if log::set_logger(&Capture).is_ok() {

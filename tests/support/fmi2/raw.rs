@@ -5,9 +5,6 @@ use std::ffi::CString;
 use std::ptr::{null, null_mut};
 use std::sync::OnceLock;
 
-use fmi::fmi2::import::Fmi2Import;
-use fmi::traits::FmiImport as _;
-
 use fmi_sys::fmi2::*;
 
 /// One packaged FMI 2.0 archive as the conformance tests drive it: its library, loaded once, and what they need
@@ -15,8 +12,7 @@ use fmi_sys::fmi2::*;
 pub struct Archive {
     /// The file name in `target/fmu`.
     pub file: &'static str,
-    /// The library.
-    pub binding: Fmi2Binding,
+
     /// The GUID.
     pub guid: String,
     /// Whether it offers Model Exchange.
@@ -35,8 +31,8 @@ pub struct Archive {
     pub outputs: Vec<u32>,
     pub inputs: Vec<u32>,
     pub parameter: u32,
-    // The import owns the unpacked directory the library is loaded from: it lives as long as the binding.
-    _import: Fmi2Import,
+    /// The unpacked archive and its library (the workspace's importer).
+    pub fmu: std::sync::Arc<fmi_import::fmi2::Fmu>,
 }
 
 /// The archives the bundle writes, the caster wheel's first.
@@ -44,68 +40,49 @@ pub const ARCHIVES: [&str; 3] = ["CasterWheel.fmu", "Strut.fmu", "Trolley.fmu"];
 
 impl Archive {
     fn open(file: &'static str) -> Archive {
-        use fmi::fmi2::schema::{Causality, ScalarVariableElement};
+        use fmi_import::{Causality, ValueType};
+        // The FMUs' messages reach the `log` crate: captured by instance name.
+        super::install_capture();
         let path = super::packaged_path().with_file_name(file);
-        let import = super::import(&path).unwrap();
-        let md = import.model_description();
-        let identifier = &md
-            .co_simulation
-            .as_ref()
-            .expect("every archive offers CS")
-            .model_identifier;
-        let so = import
-            .archive_path()
-            .join(import.shared_lib_path(identifier).unwrap());
-        // SAFETY: the library is one of this project's FMUs, whose symbols have the fmi2 signatures (checked at
-        // its build).
-        let binding = unsafe { Fmi2Binding::new(so) }.unwrap();
-        let variables = &md.model_variables.variables;
-        let real = |c: Causality| {
-            variables
-                .iter()
-                .find(|v| v.causality == c && matches!(v.elem, ScalarVariableElement::Real(_)))
-                .map(|v| v.value_reference)
-        };
-        let reals_of = |c: Causality| -> Vec<u32> {
-            variables
-                .iter()
-                .filter(|v| v.causality == c && matches!(v.elem, ScalarVariableElement::Real(_)))
-                .map(|v| v.value_reference)
-                .collect()
-        };
-        let integer = variables
+        let fmu = fmi_import::fmi2::Fmu::open(&path).unwrap();
+        let md = &fmu.archive.description;
+        let first = |c: Causality| md.references(ValueType::Real, c).first().copied();
+        let integer = md
+            .variables
             .iter()
-            .find(|v| matches!(v.elem, ScalarVariableElement::Integer(_)))
-            .map(|v| v.value_reference);
-        let vr_at = |index: u32| variables[index as usize - 1].value_reference;
-        let fed = md
-            .model_structure
+            .find(|v| v.value_type == ValueType::Integer)
+            .map(|v| v.vr);
+        let (fed, deps) = md
             .outputs
-            .unknowns
             .iter()
-            .find(|u| !u.dependencies.is_empty())
+            .find(|(_, deps)| !deps.is_empty())
             .expect("an output that depends on something");
         Archive {
             file,
-            guid: md.guid.clone(),
-            model_exchange: md.model_exchange.is_some(),
-            states: md.num_states(),
-            indicators: md.num_event_indicators(),
-            output: real(Causality::Output).expect("a Real output"),
-            input: real(Causality::Input).expect("a Real input"),
+            guid: md.token.clone(),
+            model_exchange: md.model_exchange,
+            states: md.states,
+            indicators: md.indicators,
+            output: first(Causality::Output).expect("a Real output"),
+            input: first(Causality::Input).expect("a Real input"),
             integer,
-            derivative: (vr_at(fed.index), vr_at(fed.dependencies[0])),
-            reals: variables
+            derivative: (*fed, deps[0]),
+            reals: md
+                .variables
                 .iter()
-                .filter(|v| matches!(v.elem, ScalarVariableElement::Real(_)))
-                .map(|v| v.value_reference)
+                .filter(|v| v.value_type == ValueType::Real)
+                .map(|v| v.vr)
                 .collect(),
-            outputs: reals_of(Causality::Output),
-            inputs: reals_of(Causality::Input),
-            parameter: real(Causality::Parameter).expect("a Real parameter"),
-            binding,
-            _import: import,
+            outputs: md.references(ValueType::Real, Causality::Output),
+            inputs: md.references(ValueType::Real, Causality::Input),
+            parameter: first(Causality::Parameter).expect("a Real parameter"),
+            fmu: fmu.clone(),
         }
+    }
+
+    /// The library's functions.
+    pub fn binding(&self) -> &Fmi2Binding {
+        &self.fmu.binding
     }
 
     /// Where the body of a serialized FMU state starts (docs/guarantees.md, "FMU state").
@@ -127,7 +104,7 @@ pub fn caster() -> &'static Archive {
 
 /// The caster wheel's library.
 pub fn lib() -> &'static Fmi2Binding {
-    &caster().binding
+    caster().binding()
 }
 
 pub fn callbacks() -> fmi2CallbackFunctions {
@@ -150,7 +127,7 @@ pub struct Inst {
 impl Drop for Inst {
     fn drop(&mut self) {
         // SAFETY: `c` came from fmi2Instantiate and is freed once.
-        unsafe { self.fmu.binding.fmi2FreeInstance(self.c) }
+        unsafe { self.fmu.binding().fmi2FreeInstance(self.c) }
     }
 }
 
@@ -177,7 +154,7 @@ impl Inst {
     }
 
     fn lib(&self) -> &'static Fmi2Binding {
-        &self.fmu.binding
+        self.fmu.binding()
     }
 
     pub fn log(&self) -> Vec<String> {
@@ -338,7 +315,7 @@ pub fn instantiate_in(
     let ptr = |s: &Option<CString>| s.as_ref().map_or(null(), |s| s.as_ptr());
     // SAFETY: the strings and the callbacks outlive the call; NULLs are what is under test.
     unsafe {
-        fmu.binding.fmi2Instantiate(
+        fmu.binding().fmi2Instantiate(
             ptr(&name),
             kind,
             guid.as_ptr(),

@@ -1,0 +1,116 @@
+//! An FMU archive, unpacked into a directory of its own that is removed with it, and its description.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use crate::description::{Description, Standard};
+
+/// An unpacked FMU.
+#[derive(Debug)]
+pub struct Archive {
+    /// Where the archive came from.
+    pub path: PathBuf,
+    /// What its modelDescription.xml declares.
+    pub description: Description,
+    /// The text of modelDescription.xml.
+    pub xml: String,
+    dir: PathBuf,
+}
+
+impl Drop for Archive {
+    fn drop(&mut self) {
+        // A library loaded from the directory stays mapped on Linux; on Windows the removal fails while it is
+        // loaded, and the directory is left to the temporary directory's cleaning.
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
+impl Archive {
+    /// Unpacks the archive at `path` and reads its description.
+    pub fn open(path: &Path) -> Result<Archive, String> {
+        static COUNT: AtomicUsize = AtomicUsize::new(0);
+        let at = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+        let file = std::fs::File::open(path).map_err(|e| at(&e))?;
+        let mut zip = zip::ZipArchive::new(file).map_err(|e| at(&e))?;
+        let mut xml = String::new();
+        zip.by_name("modelDescription.xml")
+            .map_err(|e| at(&e))?
+            .read_to_string(&mut xml)
+            .map_err(|e| at(&e))?;
+        let description = Description::parse(&xml).map_err(|e| at(&e))?;
+        let dir = std::env::temp_dir().join(format!(
+            "fmi-import-{}-{}-{}",
+            std::process::id(),
+            COUNT.fetch_add(1, Ordering::Relaxed),
+            description.model_identifier
+        ));
+        zip.extract(&dir).map_err(|e| at(&e))?;
+        Ok(Archive {
+            path: path.to_path_buf(),
+            description,
+            xml,
+            dir,
+        })
+    }
+
+    /// The directory it is unpacked in.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// The `resources` directory as a URI (FMI 2.0's `fmuResourceLocation`; FMI 3.0 takes the path itself).
+    pub fn resource_uri(&self) -> String {
+        let path = self.dir.join("resources");
+        let text = path.display().to_string().replace('\\', "/");
+        if text.starts_with('/') {
+            format!("file://{text}")
+        } else {
+            format!("file:///{text}")
+        }
+    }
+
+    /// The library for the platform this process runs on, where the standard puts it (FMI 2.0 §2.5.1.1 and FMI
+    /// 3.0 §2.5.1.1).
+    pub fn library(&self) -> Result<PathBuf, String> {
+        let (platform, extension) = match (self.description.standard, std::env::consts::OS) {
+            (Standard::Fmi2, "windows") => ("win64", "dll"),
+            (Standard::Fmi2, "macos") => ("darwin64", "dylib"),
+            (Standard::Fmi2, _) => ("linux64", "so"),
+            (Standard::Fmi3, os) => {
+                let arch = std::env::consts::ARCH;
+                let (os, ext) = match os {
+                    "windows" => ("windows", "dll"),
+                    "macos" => ("darwin", "dylib"),
+                    _ => ("linux", "so"),
+                };
+                let so = self.dir.join(format!(
+                    "binaries/{arch}-{os}/{}.{ext}",
+                    self.description.model_identifier
+                ));
+                return if so.exists() {
+                    Ok(so)
+                } else {
+                    Err(format!(
+                        "{} has no binary for {arch}-{os}",
+                        self.path.display()
+                    ))
+                };
+            }
+        };
+        // FMI 2.0 names one directory per OS and word size; on aarch64 Linux the tools that ship one put it in
+        // linux64 too (the cross tests rewrite the archives so).
+        let so = self.dir.join(format!(
+            "binaries/{platform}/{}.{extension}",
+            self.description.model_identifier
+        ));
+        if so.exists() {
+            Ok(so)
+        } else {
+            Err(format!(
+                "{} has no binary for {platform}",
+                self.path.display()
+            ))
+        }
+    }
+}
