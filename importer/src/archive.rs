@@ -70,6 +70,22 @@ impl Archive {
         }
     }
 
+    /// The library of an archive of `standard`, loaded by `load` (a binding's constructor).
+    pub(crate) fn load<B>(
+        &self,
+        standard: Standard,
+        load: impl FnOnce(&Path) -> Result<B, String>,
+    ) -> Result<B, String> {
+        if self.description.standard != standard {
+            return Err(format!(
+                "{} is not an archive of {standard:?}",
+                self.path.display()
+            ));
+        }
+        let library = self.library()?;
+        load(&library).map_err(|e| format!("{}: {e}", library.display()))
+    }
+
     /// The library for the platform this process runs on, where the standard puts it (FMI 2.0 §2.5.1.1 and FMI
     /// 3.0 §2.5.1.1).
     pub fn library(&self) -> Result<PathBuf, String> {

@@ -11,34 +11,17 @@ use std::sync::Arc;
 
 use fmi_sys::fmi2::*;
 
-use crate::{check, Archive, CallError, Standard};
+use crate::{check, CallError, Standard};
 
 /// An FMI 2.0 archive with its library loaded.
-pub struct Fmu {
-    /// The library's functions. Declared before `archive`: dropped before the directory it was loaded from.
-    pub binding: Fmi2Binding,
-    pub archive: Archive,
-}
+pub type Fmu = crate::Fmu<Fmi2Binding>;
 
-impl Fmu {
-    /// Unpacks and loads the FMI 2.0 archive at `path`.
-    pub fn open(path: &Path) -> Result<Arc<Fmu>, String> {
-        Fmu::load(Archive::open(path)?)
-    }
+impl crate::Binding for Fmi2Binding {
+    const STANDARD: Standard = Standard::Fmi2;
 
-    /// Loads the library of an unpacked FMI 2.0 archive.
-    pub fn load(archive: Archive) -> Result<Arc<Fmu>, String> {
-        if archive.description.standard != Standard::Fmi2 {
-            return Err(format!(
-                "{} is not an FMI 2.0 archive",
-                archive.path.display()
-            ));
-        }
-        let library = archive.library()?;
-        // SAFETY: an FMI 2.0 binary exports the fmi2 functions with the standard's signatures.
-        let binding = unsafe { Fmi2Binding::new(&library) }
-            .map_err(|e| format!("{}: {e}", library.display()))?;
-        Ok(Arc::new(Fmu { binding, archive }))
+    unsafe fn load(library: &Path) -> Result<Self, String> {
+        // SAFETY: the caller's: the library exports the fmi2 functions with the standard's signatures.
+        unsafe { Fmi2Binding::new(library) }.map_err(|e| e.to_string())
     }
 }
 
@@ -214,20 +197,9 @@ impl Instance {
         seed: &[f64],
         out: &mut [f64],
     ) -> Result<(), CallError> {
-        assert_eq!((knowns.len(), unknowns.len()), (seed.len(), out.len()));
-        // SAFETY: the arrays hold the lengths passed with them.
-        let s = unsafe {
-            self.b().fmi2GetDirectionalDerivative(
-                self.component,
-                unknowns.as_ptr(),
-                unknowns.len(),
-                knowns.as_ptr(),
-                knowns.len(),
-                seed.as_ptr(),
-                out.as_mut_ptr(),
-            )
-        };
-        check("fmi2GetDirectionalDerivative", s as u32)
+        // SAFETY: a live instance of this binding.
+        let s = unsafe { directional(self.b(), self.component, unknowns, knowns, seed, out) };
+        check("fmi2GetDirectionalDerivative", s)
     }
 
     /// `fmi2DoStep` from `t` over `h`, with noSetFMUStatePriorToCurrentPoint.
@@ -236,4 +208,33 @@ impl Instance {
         let s = unsafe { self.b().fmi2DoStep(self.component, t, h, 1) };
         check("fmi2DoStep", s as u32)
     }
+}
+
+/// `fmi2GetDirectionalDerivative` of `c` with slices, its status as it came: for the misuse tests too, which call
+/// it in states where it must be refused.
+///
+/// # Safety
+/// `c` is a live instance of `binding` (or NULL, which the FMU must refuse).
+pub unsafe fn directional(
+    binding: &Fmi2Binding,
+    c: fmi2Component,
+    unknowns: &[u32],
+    knowns: &[u32],
+    seed: &[f64],
+    out: &mut [f64],
+) -> u32 {
+    assert_eq!((knowns.len(), unknowns.len()), (seed.len(), out.len()));
+    // SAFETY: the arrays hold the lengths passed with them; `c` is the caller's.
+    let s = unsafe {
+        binding.fmi2GetDirectionalDerivative(
+            c,
+            unknowns.as_ptr(),
+            unknowns.len(),
+            knowns.as_ptr(),
+            knowns.len(),
+            seed.as_ptr(),
+            out.as_mut_ptr(),
+        )
+    };
+    s as u32
 }

@@ -12,34 +12,17 @@ use std::sync::Arc;
 
 use fmi_sys::fmi3::*;
 
-use crate::{check, Archive, CallError, Standard};
+use crate::{check, CallError, Standard};
 
 /// An FMI 3.0 archive with its library loaded.
-pub struct Fmu {
-    /// The library's functions. Declared before `archive`: dropped before the directory it was loaded from.
-    pub binding: Fmi3Binding,
-    pub archive: Archive,
-}
+pub type Fmu = crate::Fmu<Fmi3Binding>;
 
-impl Fmu {
-    /// Unpacks and loads the FMI 3.0 archive at `path`.
-    pub fn open(path: &Path) -> Result<Arc<Fmu>, String> {
-        Fmu::load(Archive::open(path)?)
-    }
+impl crate::Binding for Fmi3Binding {
+    const STANDARD: Standard = Standard::Fmi3;
 
-    /// Loads the library of an unpacked FMI 3.0 archive.
-    pub fn load(archive: Archive) -> Result<Arc<Fmu>, String> {
-        if archive.description.standard != Standard::Fmi3 {
-            return Err(format!(
-                "{} is not an FMI 3.0 archive",
-                archive.path.display()
-            ));
-        }
-        let library = archive.library()?;
-        // SAFETY: an FMI 3.0 binary exports the fmi3 functions with the standard's signatures.
-        let binding = unsafe { Fmi3Binding::new(&library) }
-            .map_err(|e| format!("{}: {e}", library.display()))?;
-        Ok(Arc::new(Fmu { binding, archive }))
+    unsafe fn load(library: &Path) -> Result<Self, String> {
+        // SAFETY: the caller's: the library exports the fmi3 functions with the standard's signatures.
+        unsafe { Fmi3Binding::new(library) }.map_err(|e| e.to_string())
     }
 }
 
@@ -248,27 +231,60 @@ impl Instance {
     /// `fmi3DoStep` from `t` over `h`, with noSetFMUStatePriorToCurrentPoint. Without Event Mode the step ends at
     /// its end or is discarded; terminateSimulation is an error of the step.
     pub fn do_step(&self, t: f64, h: f64) -> Result<(), CallError> {
-        let (mut event, mut terminate, mut early, mut last) = (false, false, false, t);
-        // SAFETY: the four outputs are valid locals.
-        let s = unsafe {
-            self.b().fmi3DoStep(
-                self.instance,
-                t,
-                h,
-                true,
-                &mut event,
-                &mut terminate,
-                &mut early,
-                &mut last,
-            )
-        };
-        check("fmi3DoStep", s as u32)?;
-        if terminate {
+        // SAFETY: a live instance of this binding.
+        let step = unsafe { do_step(self.b(), self.instance, t, h, true) };
+        check("fmi3DoStep", step.status)?;
+        if step.terminate {
             return Err(CallError {
                 function: "fmi3DoStep",
                 status: 2,
             });
         }
         Ok(())
+    }
+}
+
+/// What `fmi3DoStep` answered.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Step {
+    pub status: u32,
+    pub event_handling_needed: bool,
+    pub terminate: bool,
+    pub early_return: bool,
+    pub last_successful_time: f64,
+}
+
+/// `fmi3DoStep` of `instance` from `t` over `h`, with `no_set_prior` as noSetFMUStatePriorToCurrentPoint, as it
+/// came: for the tests of Event Mode and early return too.
+///
+/// # Safety
+/// `instance` is a live instance of `binding`.
+pub unsafe fn do_step(
+    binding: &Fmi3Binding,
+    instance: fmi3Instance,
+    t: f64,
+    h: f64,
+    no_set_prior: bool,
+) -> Step {
+    let (mut event, mut terminate, mut early, mut last) = (false, false, false, f64::NAN);
+    // SAFETY: the four outputs are valid locals; the instance is the caller's.
+    let s = unsafe {
+        binding.fmi3DoStep(
+            instance,
+            t,
+            h,
+            no_set_prior,
+            &mut event,
+            &mut terminate,
+            &mut early,
+            &mut last,
+        )
+    };
+    Step {
+        status: s as u32,
+        event_handling_needed: event,
+        terminate,
+        early_return: early,
+        last_successful_time: last,
     }
 }

@@ -12,8 +12,44 @@ pub mod description;
 pub mod fmi2;
 pub mod fmi3;
 
+use std::path::Path;
+use std::sync::Arc;
+
 pub use archive::Archive;
 pub use description::{Causality, Description, Standard, ValueType, Variable};
+
+/// The functions of one standard, loaded from a library (fmi-sys's bindings).
+pub trait Binding: Sized {
+    /// The standard whose archives it loads.
+    const STANDARD: Standard;
+    /// Loads the library at `library`.
+    ///
+    /// # Safety
+    /// The library exports the standard's functions with the standard's signatures.
+    unsafe fn load(library: &Path) -> Result<Self, String>;
+}
+
+/// An archive with its library loaded: [`fmi2::Fmu`] or [`fmi3::Fmu`].
+pub struct Fmu<B> {
+    /// The library's functions. Declared before `archive`: dropped before the directory it was loaded from.
+    pub binding: B,
+    pub archive: Archive,
+}
+
+impl<B: Binding> Fmu<B> {
+    /// Unpacks and loads the archive at `path`.
+    pub fn open(path: &Path) -> Result<Arc<Fmu<B>>, String> {
+        Fmu::load(Archive::open(path)?)
+    }
+
+    /// Loads the library of an unpacked archive, which must be of the binding's standard.
+    pub fn load(archive: Archive) -> Result<Arc<Fmu<B>>, String> {
+        // SAFETY: an archive of the standard carries a library that exports its functions (FMI 2.0 §2.5.1,
+        // FMI 3.0 §2.5.1): what an importer must trust of any FMU.
+        let binding = archive.load(B::STANDARD, |so| unsafe { B::load(so) })?;
+        Ok(Arc::new(Fmu { binding, archive }))
+    }
+}
 
 /// A call an FMU did not answer with OK or Warning.
 #[derive(Clone, Debug, PartialEq, Eq)]

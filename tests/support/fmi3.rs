@@ -378,21 +378,15 @@ impl Fmu {
 
     /// fmi3DoStep: (status, eventHandlingNeeded, terminateSimulation, earlyReturn, lastSuccessfulTime).
     pub fn step(&self, t: f64, h: f64) -> (fmi3Status, bool, bool, bool, f64) {
-        let (mut event, mut terminate, mut early, mut last) = (false, false, false, f64::NAN);
-        // SAFETY: the four outputs are valid locals.
-        let status = unsafe {
-            self.lib().fmi3DoStep(
-                self.instance,
-                t,
-                h,
-                false,
-                &mut event,
-                &mut terminate,
-                &mut early,
-                &mut last,
-            )
-        };
-        (status, event, terminate, early, last)
+        // SAFETY: a live instance of ours.
+        let s = unsafe { fmi_import::fmi3::do_step(self.lib(), self.instance, t, h, false) };
+        (
+            s.status,
+            s.event_handling_needed,
+            s.terminate,
+            s.early_return,
+            s.last_successful_time,
+        )
     }
 
     pub fn exit_initialization_mode(&self) -> fmi3Status {

@@ -210,7 +210,19 @@ impl CoSimulation for Strut {
         _log: &L,
         _stop: S,
     ) -> Result<StepEnd, Problem> {
+        let before = self.oscillator.clone();
         self.oscillator.step(target - self.time, target);
+        // Legal but extreme parameters (a mass of 1e-300 kg, a stiffness of 1e300 N/m) overflow the matrix
+        // exponential: the step is discarded and the last valid state kept, as any step the model cannot take.
+        if !self.oscillator.state.iter().all(|x| x.is_finite()) {
+            self.oscillator = before;
+            let p = &self.oscillator.params;
+            return Err(Problem::discard(format!(
+                "the strut's step from t = {} to {target} overflows (m_s = {:?}, k_s = {:?}, c_s = {:?}: the \
+                 oscillator's rates are beyond floating point)",
+                self.time, p.m_s, p.k_s, p.c_s
+            )));
+        }
         self.time = target;
         Ok(StepEnd::Reached)
     }

@@ -74,3 +74,30 @@ fn a_saved_state_goes_on_bit_for_bit_and_one_no_instance_can_hold_is_refused() {
     )
     .is_err());
 }
+
+#[test]
+fn a_step_that_overflows_is_discarded_and_keeps_the_last_valid_state() {
+    // A legal mass of 1e-300 kg: the oscillator's rates overflow the matrix exponential.
+    let mut s = Strut::new();
+    s.set_real(RealVar::m_s.vr(), 1e-300);
+    s.set_real(RealVar::F_y.vr(), 10.0);
+    s.initialize(
+        FmuKind::CoSimulation,
+        &Experiment {
+            start: 0.0,
+            stop: None,
+            tolerance: 1e-9,
+        },
+    )
+    .unwrap();
+    let before = s.oscillator.state;
+    let err = s.do_step(0.01, &NoLog, |_| false).unwrap_err();
+    assert_eq!(err.status, fmi_runtime::Status::Discard);
+    assert!(
+        err.message.contains("overflows") && err.message.contains("m_s = 1e-300"),
+        "{}",
+        err.message
+    );
+    assert_eq!(s.oscillator.state, before);
+    assert_eq!(s.time(), 0.0);
+}

@@ -189,19 +189,10 @@ impl Inst {
         knowns: &[u32],
         seed: &[f64],
     ) -> (fmi2Status, Vec<f64>) {
-        assert_eq!(knowns.len(), seed.len());
         let mut out = vec![0.0; unknowns.len()];
-        // SAFETY: the arrays hold the lengths passed with them.
+        // SAFETY: `c` is this binding's live instance.
         let s = unsafe {
-            self.lib().fmi2GetDirectionalDerivative(
-                self.c,
-                unknowns.as_ptr(),
-                unknowns.len(),
-                knowns.as_ptr(),
-                knowns.len(),
-                seed.as_ptr(),
-                out.as_mut_ptr(),
-            )
+            fmi_import::fmi2::directional(self.lib(), self.c, unknowns, knowns, seed, &mut out)
         };
         (s, out)
     }

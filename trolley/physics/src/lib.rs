@@ -162,6 +162,18 @@ impl Rig {
         }
     }
 
+    /// The rule the parameters break together, if any: the trolley must have an inertia about H (I_b and b not
+    /// both 0, since m_b > 0).
+    pub fn combined_rule(&self) -> Option<String> {
+        let inertia = self.body.inertia_about_h();
+        (inertia <= 0.0).then(|| {
+            format!(
+                "I_b + m_b b^2 = {inertia} (I_b = {}, m_b = {}, b = {}): the trolley must have an inertia about H",
+                self.body.i_b, self.body.m_b, self.body.b
+            )
+        })
+    }
+
     /// Pin `i` relative to H in ground axes, at yaw `theta`.
     pub fn pin(&self, theta: f64, i: usize) -> Vector2<f64> {
         let (sin, cos) = theta.sin_cos();

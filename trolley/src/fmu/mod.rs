@@ -202,6 +202,9 @@ impl Trolley {
                 }
             }
         }
+        if let Some(rule) = self.rig.combined_rule() {
+            return Err(rule);
+        }
         let values = self.state.iter().chain(&self.loads).chain(&self.rates);
         if !values.chain([&self.time]).all(|x| x.is_finite()) {
             return Err("a state, load or rate is not finite".to_owned());
@@ -293,6 +296,9 @@ impl Model for Trolley {
 
     // Co-Simulation only: the runtime refuses to instantiate it for Model Exchange.
     fn initialize(&mut self, _kind: FmuKind, experiment: &Experiment) -> Result<(), Problem> {
+        if let Some(rule) = self.rig.combined_rule() {
+            return Err(Problem::error(rule));
+        }
         self.time = experiment.start;
         // The start must be one the axle can roll in.
         self.rig
@@ -375,6 +381,13 @@ impl CoSimulation for Trolley {
         for k in 0..n {
             let s = k as f64 * dt;
             x = classical_rk4(s, &x, f(s, &x)?, dt, &mut f)?.0;
+        }
+        // Loads or parameters beyond what RK4 can follow (a yaw rate that overflows): discarded, nothing kept.
+        if !x.iter().all(|v| v.is_finite()) {
+            return Err(Problem::discard(format!(
+                "the trolley's step from t = {} to {target} overflows: theta = {:?}, theta_dot = {:?} (loads {:?})",
+                self.time, x[0], x[1], self.loads
+            )));
         }
         self.loads = self.loads_at(h);
         self.rates = [0.0; 6];

@@ -138,3 +138,33 @@ fn the_inputs_are_the_six_loads() {
         .collect();
     assert_eq!(inputs, LOADS);
 }
+
+#[test]
+fn a_trolley_without_inertia_about_h_is_refused_at_initialization_and_in_a_state() {
+    let mut t = Trolley::new();
+    t.set_real(RealVar::I_b.vr(), 0.0);
+    t.set_real(RealVar::b.vr(), 0.0);
+    let experiment = Experiment {
+        start: 0.0,
+        stop: None,
+        tolerance: 1e-9,
+    };
+    let err = t
+        .initialize(FmuKind::CoSimulation, &experiment)
+        .unwrap_err();
+    assert!(err.message.contains("inertia about H"), "{}", err.message);
+    assert!(t.check().unwrap_err().contains("I_b + m_b b^2 = 0"));
+}
+
+#[test]
+fn a_step_that_overflows_is_discarded() {
+    // A torque far beyond any caster's, on a light trolley: the yaw rate overflows within the step.
+    let mut t = Trolley::new();
+    t.rig.body.m_b = 1e-300;
+    t.rig.body.i_b = 1e-300;
+    t.loads[2] = 1e300;
+    let before = saved(&t);
+    let err = t.do_step(0.01, &NoLog, |_| false).unwrap_err();
+    assert_eq!(err.status, fmi_runtime::Status::Discard);
+    assert_eq!(saved(&t), before);
+}
