@@ -476,17 +476,7 @@ fn every_declared_variable_reads_wherever_the_standard_allows_reads() {
                     assert!(value.is_finite(), "{what} = {value}");
                     read += 1;
                 }
-                let mut values = vec![i32::MIN; ints.len()];
-                // SAFETY: both arrays hold ints.len() elements.
-                let status = unsafe {
-                    fmu.lib().fmi3GetInt32(
-                        fmu.instance,
-                        ints.as_ptr(),
-                        ints.len(),
-                        values.as_mut_ptr(),
-                        values.len(),
-                    )
-                };
+                let (status, values) = fmu.try_get_int32(&ints);
                 assert_eq!(
                     status,
                     OK,

@@ -135,24 +135,18 @@ impl Instance {
 
     /// `fmi2SetReal`.
     pub fn set_real(&self, vrs: &[u32], values: &[f64]) -> Result<(), CallError> {
-        assert_eq!(vrs.len(), values.len());
-        // SAFETY: both arrays hold vrs.len() elements.
-        let s = unsafe {
-            self.b()
-                .fmi2SetReal(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        };
-        check("fmi2SetReal", s as u32)
+        // SAFETY: a live instance of this binding.
+        check("fmi2SetReal", unsafe {
+            set_real(self.b(), self.component, vrs, values)
+        })
     }
 
     /// `fmi2GetReal`.
     pub fn get_real(&self, vrs: &[u32], values: &mut [f64]) -> Result<(), CallError> {
-        assert_eq!(vrs.len(), values.len());
-        // SAFETY: both arrays hold vrs.len() elements.
-        let s = unsafe {
-            self.b()
-                .fmi2GetReal(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
-        };
-        check("fmi2GetReal", s as u32)
+        // SAFETY: a live instance of this binding.
+        check("fmi2GetReal", unsafe {
+            get_real(self.b(), self.component, vrs, values)
+        })
     }
 
     /// `fmi2SetRealInputDerivatives` of order 1.
@@ -237,4 +231,34 @@ pub unsafe fn directional(
         )
     };
     s as u32
+}
+
+/// `fmi2SetReal` of `c` with slices, its status as it came.
+///
+/// # Safety
+/// `c` is a live instance of `binding` (or NULL, which the FMU must refuse).
+pub unsafe fn set_real(
+    binding: &Fmi2Binding,
+    c: fmi2Component,
+    vrs: &[u32],
+    values: &[f64],
+) -> u32 {
+    assert_eq!(vrs.len(), values.len());
+    // SAFETY: both arrays hold vrs.len() elements; `c` is the caller's.
+    unsafe { binding.fmi2SetReal(c, vrs.as_ptr(), vrs.len(), values.as_ptr()) as u32 }
+}
+
+/// `fmi2GetReal` of `c` with slices, its status as it came.
+///
+/// # Safety
+/// `c` is a live instance of `binding` (or NULL, which the FMU must refuse).
+pub unsafe fn get_real(
+    binding: &Fmi2Binding,
+    c: fmi2Component,
+    vrs: &[u32],
+    values: &mut [f64],
+) -> u32 {
+    assert_eq!(vrs.len(), values.len());
+    // SAFETY: both arrays hold vrs.len() elements; `c` is the caller's.
+    unsafe { binding.fmi2GetReal(c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) as u32 }
 }

@@ -152,32 +152,18 @@ impl Instance {
 
     /// `fmi3SetFloat64` of scalars.
     pub fn set_float64(&self, vrs: &[u32], values: &[f64]) -> Result<(), CallError> {
-        // SAFETY: both arrays hold their lengths.
-        let s = unsafe {
-            self.b().fmi3SetFloat64(
-                self.instance,
-                vrs.as_ptr(),
-                vrs.len(),
-                values.as_ptr(),
-                values.len(),
-            )
-        };
-        check("fmi3SetFloat64", s as u32)
+        // SAFETY: a live instance of this binding.
+        check("fmi3SetFloat64", unsafe {
+            set_float64(self.b(), self.instance, vrs, values)
+        })
     }
 
     /// `fmi3GetFloat64` of scalars.
     pub fn get_float64(&self, vrs: &[u32], values: &mut [f64]) -> Result<(), CallError> {
-        // SAFETY: both arrays hold their lengths.
-        let s = unsafe {
-            self.b().fmi3GetFloat64(
-                self.instance,
-                vrs.as_ptr(),
-                vrs.len(),
-                values.as_mut_ptr(),
-                values.len(),
-            )
-        };
-        check("fmi3GetFloat64", s as u32)
+        // SAFETY: a live instance of this binding.
+        check("fmi3GetFloat64", unsafe {
+            get_float64(self.b(), self.instance, vrs, values)
+        })
     }
 
     /// `fmi3GetOutputDerivatives` of order 1.
@@ -286,5 +272,71 @@ pub unsafe fn do_step(
         terminate,
         early_return: early,
         last_successful_time: last,
+    }
+}
+
+/// `fmi3SetFloat64` of `instance` with slices (their lengths passed as they are), its status as it came.
+///
+/// # Safety
+/// `instance` is a live instance of `binding`.
+pub unsafe fn set_float64(
+    binding: &Fmi3Binding,
+    instance: fmi3Instance,
+    vrs: &[u32],
+    values: &[f64],
+) -> u32 {
+    // SAFETY: the arrays hold the lengths passed with them; the instance is the caller's.
+    unsafe {
+        binding.fmi3SetFloat64(
+            instance,
+            vrs.as_ptr(),
+            vrs.len(),
+            values.as_ptr(),
+            values.len(),
+        ) as u32
+    }
+}
+
+/// `fmi3GetFloat64` of `instance` with slices (their lengths passed as they are), its status as it came.
+///
+/// # Safety
+/// `instance` is a live instance of `binding`.
+pub unsafe fn get_float64(
+    binding: &Fmi3Binding,
+    instance: fmi3Instance,
+    vrs: &[u32],
+    values: &mut [f64],
+) -> u32 {
+    // SAFETY: the arrays hold the lengths passed with them; the instance is the caller's.
+    unsafe {
+        binding.fmi3GetFloat64(
+            instance,
+            vrs.as_ptr(),
+            vrs.len(),
+            values.as_mut_ptr(),
+            values.len(),
+        ) as u32
+    }
+}
+
+/// `fmi3GetInt32` of `instance` with slices (their lengths passed as they are), its status as it came.
+///
+/// # Safety
+/// `instance` is a live instance of `binding`.
+pub unsafe fn get_int32(
+    binding: &Fmi3Binding,
+    instance: fmi3Instance,
+    vrs: &[u32],
+    values: &mut [i32],
+) -> u32 {
+    // SAFETY: the arrays hold the lengths passed with them; the instance is the caller's.
+    unsafe {
+        binding.fmi3GetInt32(
+            instance,
+            vrs.as_ptr(),
+            vrs.len(),
+            values.as_mut_ptr(),
+            values.len(),
+        ) as u32
     }
 }

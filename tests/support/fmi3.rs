@@ -327,30 +327,23 @@ impl Fmu {
     }
 
     pub fn set(&self, vrs: &[u32], values: &[f64]) -> fmi3Status {
-        // SAFETY: both arrays hold their lengths.
-        unsafe {
-            self.lib().fmi3SetFloat64(
-                self.instance,
-                vrs.as_ptr(),
-                vrs.len(),
-                values.as_ptr(),
-                values.len(),
-            )
-        }
+        // SAFETY: a live instance of ours.
+        unsafe { fmi_import::fmi3::set_float64(self.lib(), self.instance, vrs, values) }
     }
 
     pub fn try_get(&self, vrs: &[u32]) -> (fmi3Status, Vec<f64>) {
         let mut v = vec![f64::NAN; vrs.len()];
-        // SAFETY: both arrays hold vrs.len() elements.
-        let status = unsafe {
-            self.lib().fmi3GetFloat64(
-                self.instance,
-                vrs.as_ptr(),
-                vrs.len(),
-                v.as_mut_ptr(),
-                v.len(),
-            )
-        };
+        // SAFETY: a live instance of ours.
+        let status =
+            unsafe { fmi_import::fmi3::get_float64(self.lib(), self.instance, vrs, &mut v) };
+        (status, v)
+    }
+
+    /// `fmi3GetInt32` of `vrs`: the status and the values (i32::MIN where none was written).
+    pub fn try_get_int32(&self, vrs: &[u32]) -> (fmi3Status, Vec<i32>) {
+        let mut v = vec![i32::MIN; vrs.len()];
+        // SAFETY: a live instance of ours.
+        let status = unsafe { fmi_import::fmi3::get_int32(self.lib(), self.instance, vrs, &mut v) };
         (status, v)
     }
 
@@ -361,12 +354,7 @@ impl Fmu {
     }
 
     pub fn regime(&self) -> i32 {
-        let (vr, mut v) = ([IntegerVar::regime.vr()], [0]);
-        // SAFETY: both arrays hold one element.
-        let status = unsafe {
-            self.lib()
-                .fmi3GetInt32(self.instance, vr.as_ptr(), 1, v.as_mut_ptr(), 1)
-        };
+        let (status, v) = self.try_get_int32(&[IntegerVar::regime.vr()]);
         assert_eq!(status, OK);
         v[0]
     }

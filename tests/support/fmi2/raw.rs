@@ -165,20 +165,14 @@ impl Inst {
     }
 
     pub fn set_real(&self, vr: &[u32], v: &[f64]) -> fmi2Status {
-        // SAFETY: both arrays hold vr.len() elements.
-        unsafe {
-            self.lib()
-                .fmi2SetReal(self.c, vr.as_ptr(), vr.len(), v.as_ptr())
-        }
+        // SAFETY: `c` is this binding's live instance.
+        unsafe { fmi_import::fmi2::set_real(self.lib(), self.c, vr, v) }
     }
 
     pub fn get_real(&self, vr: &[u32]) -> (fmi2Status, Vec<f64>) {
         let mut v = vec![0.0; vr.len()];
-        // SAFETY: both arrays hold vr.len() elements.
-        let s = unsafe {
-            self.lib()
-                .fmi2GetReal(self.c, vr.as_ptr(), vr.len(), v.as_mut_ptr())
-        };
+        // SAFETY: `c` is this binding's live instance.
+        let s = unsafe { fmi_import::fmi2::get_real(self.lib(), self.c, vr, &mut v) };
         (s, v)
     }
 
