@@ -485,6 +485,10 @@ fn every_declared_variable_reads_wherever_the_standard_allows_reads() {
                     fmu.take_log()
                 );
                 assert!(!values.contains(&i32::MIN), "{} {values:?}", a.file);
+                // The caster's one Int32, its tyre region, is -1, 0 or 1.
+                if a.file == caster3().file {
+                    assert!(values.iter().all(|&r| (-1..=1).contains(&r)), "{values:?}");
+                }
                 assert_eq!(
                     support::fmi3::serialize(&fmu),
                     before,
