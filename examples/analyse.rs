@@ -20,7 +20,6 @@ use caster_wheel::signal::oscillation;
 use caster_wheel::stability::{
     hopf_boundary_in_caster_length, is_stable, static_boundary_caster_length,
 };
-use caster_wheel::tyre::Tyre;
 use caster_wheel::variables::RealVar;
 use fmi::fmi2::import::Fmi2Import;
 use nalgebra::Vector3;
@@ -234,7 +233,7 @@ fn main() -> Result<(), String> {
     );
 
     // Tyre characteristics and their second derivatives (Figs. 2–3).
-    let tyre = Tyre::new(&p);
+    let tyre = p.tyre();
     let qs: Vec<f64> = (0..801).map(|i| -0.5 + i as f64 / 800.0).collect();
     let forces: Vec<_> = qs.iter().map(|&q| tyre.evaluate(q)).collect();
     let second: Vec<(f64, f64)> = qs

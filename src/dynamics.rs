@@ -159,7 +159,7 @@ impl Dynamics {
     pub fn new(params: Parameters) -> Dynamics {
         Dynamics {
             params,
-            tyre: Tyre::new(&params),
+            tyre: params.tyre(),
             inertia: params.inertia(),
         }
     }
@@ -345,6 +345,46 @@ impl Dynamics {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Eq. (4) as the caster writes it (the king pin's u and w, the contact point l behind it) against the tyre's
+    /// law for any wheel (its contact centre's velocity v_P = v_J − l Ω e_n, its heading ψ, its yaw rate Ω).
+    #[test]
+    fn the_caster_s_eq_4_is_the_tyre_s_law_for_a_wheel_trailing_its_king_pin() {
+        let d = Dynamics::new(Parameters::default());
+        let p = &d.params;
+        for (k, region) in [
+            Region::SlidingNeg,
+            Region::AdhesionNeg,
+            Region::AdhesionPos,
+            Region::SlidingPos,
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let k = k as f64;
+            let x = State::new(0.3 - 0.2 * k, 1.7 - k, 0.004 * (k - 1.5));
+            let c = Carrier {
+                v: 1.2 + 0.1 * k,
+                v_y: -0.4 + 0.3 * k,
+                a_x: 0.2,
+                a_y: -0.1,
+                theta: 0.1 * k,
+                theta_dot: 0.05,
+            };
+            let (sin, cos) = x[PSI].sin_cos();
+            let wheel = tyre::Wheel {
+                heading: x[PSI],
+                yaw_rate: x[OMEGA],
+                contact_velocity: [c.v + p.l * x[OMEGA] * sin, c.v_y - p.l * x[OMEGA] * cos],
+            };
+            let general = tyre::deformation_rate(x[QL], p.sigma, p.a, &wheel);
+            let caster = d.rhs_carried(region, &c, &x)[QL];
+            assert!(
+                (general - caster).abs() <= 1e-14 * caster.abs().max(1.0),
+                "{general} vs {caster}"
+            );
+        }
+    }
 
     #[test]
     fn sin_and_cos_near_a_base_angle_equal_libm_to_a_few_ulps() {

@@ -8,7 +8,8 @@
 //!
 //! - [`analysis`]: the paper's normal form, Galerkin cycles and periodic orbits with Floquet multipliers.
 //! - [`params`]: the parameters of Table 1, validated once.
-//! - [`tyre`]: F(q_L), M(q_L), the regions and the switching surfaces.
+//! - [`tyre`]: F(q_L), M(q_L), the regions and the switching surfaces, the brush coefficients, eq. (4) for any
+//!   wheel (the workspace's `tyre` crate, shared with the car).
 //! - [`dynamics`]: the right-hand side and its Jacobian.
 //! - [`integrator`]: DOP853 with dense output and event bisection (the workspace's `integrator` crate, shared
 //!   with the other FMUs and the monolithic models of the systems in `systems`).
@@ -32,6 +33,6 @@ pub mod signal;
 pub mod simulation;
 pub mod snapshot;
 pub mod stability;
-pub mod tyre;
+pub use tyre;
 
 pub use fmu::variables;

@@ -2,7 +2,7 @@
 
 use std::fmt;
 
-use crate::tyre::Brush;
+use tyre::Brush;
 
 /// The parameters of eqs. (1), (4), (5) and (6). Construct with [`Parameters::default`] (Table 1; the FMU's
 /// modelDescription.xml declares the same start values, which a test checks) and check with
@@ -258,13 +258,20 @@ impl Parameters {
     /// The deformation at which the whole contact patch slides, q_crit = f2 / (3 f3): where the brush-model
     /// polynomial of eq. (5) reaches its maximum with zero slope.
     pub fn q_crit(&self) -> f64 {
-        self.f2 / (3.0 * self.f3)
+        tyre::q_crit(self.f2, self.f3)
     }
 
     /// The saturated lateral force μF_z = F(q_crit) of eq. (5), so that F is continuous at ±q_crit.
     pub fn mu_fz(&self) -> f64 {
-        let q = self.q_crit();
-        ((self.f3 * q - self.f2) * q + self.f1) * q
+        tyre::mu_fz([self.f1, self.f2, self.f3])
+    }
+
+    /// The tyre characteristic of these coefficients (eqs. 5-6).
+    pub fn tyre(&self) -> tyre::Tyre {
+        tyre::Tyre::new(
+            [self.f1, self.f2, self.f3],
+            [self.m1, self.m2, self.m3, self.m4],
+        )
     }
 
     /// The parameters in Table 1's order (m, J_C, k_t, d_t, a, σ, f1, f2, f3, m1–m4, l, l_C): how they are
@@ -421,6 +428,34 @@ impl Settings {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// With the caster's C = f1 σ and μF_z = F(q_crit) of Table 1, the brush model gives Table 1 back: the force
+    /// coefficients to 2e-5 (Table 1's own rounding), the torque's within 1.4% (the paper's m_i are 1.3% below
+    /// the brush model's a f1/3 …, a constant factor: its pneumatic trail is a little shorter than a/3).
+    #[test]
+    fn with_the_caster_s_stiffness_and_sliding_force_the_brush_model_gives_table_1() {
+        let p = Parameters::default();
+        let b = tyre::Brush {
+            cornering_stiffness: p.f1 * p.sigma,
+            sliding_force: p.mu_fz(),
+            a: p.a,
+            sigma: p.sigma,
+        };
+        let (f, m) = b.coefficients();
+        let rel = |got: f64, want: f64| (got - want).abs() / want;
+        for (got, want) in f.iter().zip([p.f1, p.f2, p.f3]) {
+            assert!(rel(*got, want) < 2e-5, "{got} against {want}");
+        }
+        let ratios: Vec<f64> = m
+            .iter()
+            .zip([p.m1, p.m2, p.m3, p.m4])
+            .map(|(got, want)| got / want)
+            .collect();
+        for r in &ratios {
+            assert!((r - 1.0).abs() < 0.014, "{ratios:?}");
+            assert!((r - ratios[0]).abs() < 2e-3, "{ratios:?}");
+        }
+    }
 
     #[test]
     fn xml_start_values_are_table_1() {

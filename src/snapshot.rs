@@ -6,7 +6,6 @@ pub use fmi_runtime::persist_fields;
 
 use crate::dynamics::{Carrier, Dynamics};
 use crate::params::{Parameters, Settings, TyreInput};
-use crate::tyre::{Region, Surface};
 
 /// The equations are rebuilt from the parameters, which gives the same bits.
 impl Persist for Dynamics {
@@ -15,39 +14,6 @@ impl Persist for Dynamics {
     }
     fn load(r: &mut Reader) -> Result<Dynamics, SnapshotError> {
         Ok(Dynamics::new(Parameters::load(r)?))
-    }
-}
-
-impl Persist for Region {
-    fn save(&self, w: &mut Writer) {
-        w.put_u8(self.code() as i8 as u8);
-    }
-    fn load(r: &mut Reader) -> Result<Region, SnapshotError> {
-        let byte = r.u8("a tyre region")?;
-        Region::from_code(i32::from(byte as i8)).ok_or(SnapshotError::BadValue {
-            what: "a tyre region",
-            value: byte.into(),
-        })
-    }
-}
-
-impl Persist for Surface {
-    fn save(&self, w: &mut Writer) {
-        let index = Surface::ALL
-            .iter()
-            .position(|s| s == self)
-            .expect("every surface is in ALL");
-        w.put_u8(index as u8);
-    }
-    fn load(r: &mut Reader) -> Result<Surface, SnapshotError> {
-        let byte = r.u8("a switching surface")?;
-        Surface::ALL
-            .get(usize::from(byte))
-            .copied()
-            .ok_or(SnapshotError::BadValue {
-                what: "a switching surface",
-                value: byte.into(),
-            })
     }
 }
 
@@ -104,6 +70,7 @@ persist_fields!(Settings {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::tyre::{Region, Surface};
 
     #[test]
     fn values_round_trip_bit_for_bit_and_short_input_is_refused() {

@@ -9,7 +9,7 @@ mod support;
 use caster_wheel::dynamics::{Dynamics, State};
 use caster_wheel::params::Parameters;
 use caster_wheel::simulation::Simulation;
-use caster_wheel::tyre::{Region, Tyre};
+use caster_wheel::tyre::Region;
 use caster_wheel::variables::RealVar;
 use independent::{q_crit, region, tyre, Caster, Crossing, Pin, Reference, TABLE_1};
 
@@ -76,7 +76,7 @@ fn dop853_with_events_agrees_with_an_independent_extrapolated_rk4_over_10_s() {
 fn the_right_hand_side_and_the_tyre_law_equal_the_paper_s_formulas_in_every_region() {
     let p = Parameters::default();
     let dynamics = Dynamics::new(p);
-    let tyre_law = Tyre::new(&p);
+    let tyre_law = p.tyre();
     let qc = q_crit();
     assert_eq!(p.q_crit(), qc);
     for (q, code) in [

@@ -5,7 +5,7 @@
 use crate::dynamics::{Carrier, Dynamics, State, OMEGA, PSI, QL};
 use crate::params::{Parameters, Settings, TyreInput};
 use crate::shimmy::Shimmy;
-use crate::tyre::{Region, Tyre};
+use crate::tyre::Region;
 
 pub use fmi_runtime::{Causality, Variability};
 
@@ -65,7 +65,7 @@ impl ValueSource<'_> {
     /// The value of a Real variable.
     pub fn real(&self, var: RealVar) -> f64 {
         let p = &self.params;
-        let tyre = || Tyre::new(p).forces(self.region, self.state[QL]);
+        let tyre = || p.tyre().forces(self.region, self.state[QL]);
         match var {
             RealVar::m
             | RealVar::J_C

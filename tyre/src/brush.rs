@@ -42,7 +42,6 @@ impl Brush {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::Parameters;
 
     /// The formulas as written (f1 = C/σ, f2 = C²/(3μF_zσ²), f3 = C³/(27μ²F_z²σ³), m1 = aC/(3σ),
     /// m2 = aC²/(3μF_zσ²), m3 = aC³/(9μ²F_z²σ³), m4 = aC⁴/(81μ³F_z³σ⁴)), against the factored form above.
@@ -67,34 +66,6 @@ mod tests {
         let (f, m) = b.coefficients();
         for (got, want) in f.iter().chain(&m).zip(want) {
             assert!((got - want).abs() <= 1e-14 * want, "{got} against {want}");
-        }
-    }
-
-    /// With the caster's C = f1 σ and μF_z = F(q_crit) of Table 1, the brush model gives Table 1 back: the force
-    /// coefficients to 2e-5 (Table 1's own rounding), the torque's within 1.4% (the paper's m_i are 1.3% below
-    /// the brush model's a f1/3 …, a constant factor: its pneumatic trail is a little shorter than a/3).
-    #[test]
-    fn with_the_caster_s_stiffness_and_sliding_force_the_brush_model_gives_table_1() {
-        let p = Parameters::default();
-        let b = Brush {
-            cornering_stiffness: p.f1 * p.sigma,
-            sliding_force: p.mu_fz(),
-            a: p.a,
-            sigma: p.sigma,
-        };
-        let (f, m) = b.coefficients();
-        let rel = |got: f64, want: f64| (got - want).abs() / want;
-        for (got, want) in f.iter().zip([p.f1, p.f2, p.f3]) {
-            assert!(rel(*got, want) < 2e-5, "{got} against {want}");
-        }
-        let ratios: Vec<f64> = m
-            .iter()
-            .zip([p.m1, p.m2, p.m3, p.m4])
-            .map(|(got, want)| got / want)
-            .collect();
-        for r in &ratios {
-            assert!((r - 1.0).abs() < 0.014, "{ratios:?}");
-            assert!((r - ratios[0]).abs() < 2e-3, "{ratios:?}");
         }
     }
 }

@@ -1,11 +1,16 @@
-//! The tyre characteristics: lateral force F(q_L) of eq. (5) and aligning torque M(q_L) of eq. (6), piecewise
-//! polynomials on four regions separated by three switching surfaces.
+//! The paper's tyre, for any wheel: the lateral force F(q_L) of eq. (5) and the aligning torque M(q_L) of eq. (6),
+//! piecewise polynomials on four regions separated by three switching surfaces, their coefficients from the brush
+//! model's physical quantities ([`Brush`]), and the leading edge's deformation rate of eq. (4) written for a wheel
+//! moving in the plane ([`deformation_rate`]). The caster wheel and the car share it; it knows no vehicle and
+//! nothing of FMI (the byte form of its types for FMU states is behind the feature `persist`).
 
 mod brush;
+mod kinematics;
+#[cfg(feature = "persist")]
+mod persist;
 
 pub use brush::Brush;
-
-use crate::params::Parameters;
+pub use kinematics::{deformation_rate, Wheel};
 
 /// One of the four regions of eqs. (5)-(6). The discriminant is the `regime` output of the FMU.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -157,14 +162,26 @@ pub struct Tyre {
     pub mu_fz: f64,
 }
 
+/// q_crit = f2 / (3 f3), m: where F of eq. (5) saturates (F'(q_crit) = 0 with f2² = 3 f1 f3).
+pub fn q_crit(f2: f64, f3: f64) -> f64 {
+    f2 / (3.0 * f3)
+}
+
+/// The saturated lateral force μF_z = F(q_crit) of eq. (5), so that F is continuous at ±q_crit.
+pub fn mu_fz([f1, f2, f3]: [f64; 3]) -> f64 {
+    let q = q_crit(f2, f3);
+    ((f3 * q - f2) * q + f1) * q
+}
+
 impl Tyre {
-    /// The characteristic of a validated parameter set.
-    pub fn new(p: &Parameters) -> Tyre {
+    /// The characteristic of eqs. (5)-(6) with the coefficients f = (f1, f2, f3), m = (m1, m2, m3, m4), checked
+    /// already (positive, q_crit at least 1e-9 m).
+    pub fn new(f: [f64; 3], m: [f64; 4]) -> Tyre {
         Tyre {
-            f: [p.f1, p.f2, p.f3],
-            m: [p.m1, p.m2, p.m3, p.m4],
-            q_crit: p.q_crit(),
-            mu_fz: p.mu_fz(),
+            f,
+            m,
+            q_crit: q_crit(f[1], f[2]),
+            mu_fz: mu_fz(f),
         }
     }
 
@@ -215,8 +232,18 @@ impl Tyre {
 mod tests {
     use super::*;
 
+    /// Table 1's coefficients, typed in from the paper.
+    const F: [f64; 3] = [1502.64, 4181.35, 3878.44];
+    const M: [f64; 4] = [19.78, 165.16, 459.60, 426.30];
+
+    /// Table 1's tyre, with its coefficients by name for the checks.
+    struct Table1 {
+        f2: f64,
+        m2: f64,
+    }
+
     fn tyre() -> Tyre {
-        Tyre::new(&Parameters::default())
+        Tyre::new(F, M)
     }
 
     #[test]
@@ -267,7 +294,7 @@ mod tests {
 
     #[test]
     fn second_derivative_jumps_by_4f2_and_4m2_at_zero() {
-        let p = Parameters::default();
+        let p = Table1 { f2: F[1], m2: M[1] };
         let t = tyre();
         let (fn_, mn) = t.second_derivatives(Region::AdhesionNeg, 0.0);
         let (fp, mp) = t.second_derivatives(Region::AdhesionPos, 0.0);
