@@ -1,0 +1,236 @@
+//! The car of the car-trailer combination, which knows nothing of FMI: the bicycle model at a constant forward
+//! speed u, each axle lumped as one tyre of the paper's kind at its centre (eq. 4 for the wheel's own motion, eqs.
+//! 5–6 with the axle's brush coefficients), the front axle steered by δ, and the trailer's loads at the hitch H.
+//!
+//! Ground axes x forward, y left, yaw counter-clockwise; body axes at the centre of gravity G, x along the car.
+//! The state is (X, Y, φ, v, r, q_f, q_r): G's position, the heading, the lateral velocity and the yaw rate in
+//! body axes, and the two tyres' leading-edge deformations. Newton–Euler in body axes with u constant:
+//!
+//! ```text
+//! m (v' + u r) = F_f cos δ + F_r + F_hy
+//! I r'         = l_f F_f cos δ − l_r F_r + M_f + M_r − l_h F_hy + T_z
+//! ```
+//!
+//! with F_h the trailer's load at H in body axes and T_z its torque; the traction that holds u takes the
+//! longitudinal balance, m (−v r) = X_t − F_f sin δ + F_hx ([`Car::traction`]). Each tyre's q obeys eq. (4) for
+//! its wheel: the front one heads along φ + δ and yaws at r + δ', its centre moving at (u, v + l_f r) in body
+//! axes; the rear one heads along φ, at (u, v − l_r r). H, l_h behind G, moves at (u, v − l_h r) and accelerates
+//! at (−v r + l_h r², v' + u r − l_h r'): what a trailer behind it (the CasterWheel FMU) takes as its carrier.
+
+use tyre::{deformation_rate, Brush, Region, Tyre, Wheel};
+
+/// One axle's tyre by the brush model: cornering stiffness C, sliding force μF_z, contact half-length a and
+/// relaxation length σ.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Axle {
+    pub brush: Brush,
+}
+
+impl Axle {
+    /// An axle of the vehicle of the issue: μ = 1, a = 0.07 m, σ = 0.5 m, with cornering stiffness `c` (N/rad)
+    /// and load `f_z` (N).
+    pub fn with(c: f64, f_z: f64) -> Axle {
+        Axle {
+            brush: Brush {
+                cornering_stiffness: c,
+                sliding_force: f_z,
+                a: 0.07,
+                sigma: 0.5,
+            },
+        }
+    }
+
+    /// The characteristic of eqs. (5)-(6) its brush coefficients give.
+    pub fn tyre(&self) -> Tyre {
+        let (f, m) = self.brush.coefficients();
+        Tyre::new(f, m)
+    }
+}
+
+/// The car's parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CarParameters {
+    /// Mass, kg.
+    pub m: f64,
+    /// Yaw inertia about G, kg m².
+    pub i_z: f64,
+    /// Front axle ahead of G, rear axle behind G, hitch behind G, m.
+    pub l_f: f64,
+    pub l_r: f64,
+    pub l_h: f64,
+    /// Forward speed, m/s.
+    pub u: f64,
+    pub front: Axle,
+    pub rear: Axle,
+}
+
+impl Default for CarParameters {
+    /// The car of the issue: 1730 kg, 3508 kg m², axles 1.289 m ahead and 1.596 m behind G, the hitch 2.7 m
+    /// behind, C = 80,000 N/rad on both axles with F_z = 8,900 N (front) and 9,400 N (rear), at 20 m/s.
+    fn default() -> CarParameters {
+        CarParameters {
+            m: 1730.0,
+            i_z: 3508.0,
+            l_f: 1.289,
+            l_r: 1.596,
+            l_h: 2.7,
+            u: 20.0,
+            front: Axle::with(80_000.0, 8_900.0),
+            rear: Axle::with(80_000.0, 9_400.0),
+        }
+    }
+}
+
+/// (X, Y, φ, v, r, q_f, q_r).
+pub type CarState = [f64; 7];
+
+/// Indices into [`CarState`].
+pub const X: usize = 0;
+pub const Y: usize = 1;
+pub const PHI: usize = 2;
+pub const V: usize = 3;
+pub const R: usize = 4;
+pub const Q_F: usize = 5;
+pub const Q_R: usize = 6;
+
+/// What the car is driven by over a step: the steering angle and its rate, and the trailer's load at the
+/// hitch in ground axes (the CasterWheel FMU's outputs F_x, F_y, T_z).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Drive {
+    pub delta: f64,
+    pub delta_dot: f64,
+    pub f_x: f64,
+    pub f_y: f64,
+    pub t_z: f64,
+}
+
+/// The hitch's motion in ground axes: what a trailer's FMU takes as its carrier inputs (V, V_y, a_x, a_y,
+/// theta, theta_dot).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hitch {
+    pub v: [f64; 2],
+    pub a: [f64; 2],
+    pub theta: f64,
+    pub theta_dot: f64,
+}
+
+/// The car: its parameters and the two axles' characteristics.
+#[derive(Clone, Copy, Debug)]
+pub struct Car {
+    pub params: CarParameters,
+    front: Tyre,
+    rear: Tyre,
+}
+
+/// `b` (body axes) in ground axes at heading `phi`.
+fn to_ground(phi: f64, [x, y]: [f64; 2]) -> [f64; 2] {
+    let (s, c) = phi.sin_cos();
+    [c * x - s * y, s * x + c * y]
+}
+
+/// `g` (ground axes) in body axes at heading `phi`.
+fn to_body(phi: f64, [x, y]: [f64; 2]) -> [f64; 2] {
+    to_ground(-phi, [x, y])
+}
+
+impl Car {
+    /// The car of `params` (validated already: masses, inertia and the tyres' quantities positive).
+    pub fn new(params: CarParameters) -> Car {
+        Car {
+            params,
+            front: params.front.tyre(),
+            rear: params.rear.tyre(),
+        }
+    }
+
+    /// The front and rear tyres' characteristics.
+    pub fn tyres(&self) -> [&Tyre; 2] {
+        [&self.front, &self.rear]
+    }
+
+    /// The regions the two tyres' deformations lie in.
+    pub fn regions(&self, x: &CarState) -> [Region; 2] {
+        [
+            Region::of(x[Q_F], self.front.q_crit),
+            Region::of(x[Q_R], self.rear.q_crit),
+        ]
+    }
+
+    /// The two wheels' motions: the front one steered.
+    fn wheels(&self, x: &CarState, d: &Drive) -> [Wheel; 2] {
+        let p = &self.params;
+        let (phi, v, r) = (x[PHI], x[V], x[R]);
+        [
+            Wheel {
+                heading: phi + d.delta,
+                yaw_rate: r + d.delta_dot,
+                contact_velocity: to_ground(phi, [p.u, v + p.l_f * r]),
+            },
+            Wheel {
+                heading: phi,
+                yaw_rate: r,
+                contact_velocity: to_ground(phi, [p.u, v - p.l_r * r]),
+            },
+        ]
+    }
+
+    /// (v', r') with the tyres' polynomials of `regions`.
+    fn accelerations(&self, regions: [Region; 2], x: &CarState, d: &Drive) -> [f64; 2] {
+        let p = &self.params;
+        let front = self.front.forces(regions[0], x[Q_F]);
+        let rear = self.rear.forces(regions[1], x[Q_R]);
+        let [_, f_hy] = to_body(x[PHI], [d.f_x, d.f_y]);
+        let cos = d.delta.cos();
+        let lateral = front.force * cos + rear.force + f_hy;
+        let yaw = p.l_f * front.force * cos - p.l_r * rear.force + front.torque + rear.torque
+            - p.l_h * f_hy
+            + d.t_z;
+        [lateral / p.m - p.u * x[R], yaw / p.i_z]
+    }
+
+    /// dx/dt with the tyres' polynomials of `regions`.
+    pub fn rhs(&self, regions: [Region; 2], x: &CarState, d: &Drive) -> CarState {
+        let p = &self.params;
+        let [vx, vy] = to_ground(x[PHI], [p.u, x[V]]);
+        let [v_dot, r_dot] = self.accelerations(regions, x, d);
+        let [front, rear] = self.wheels(x, d);
+        let (bf, br) = (&p.front.brush, &p.rear.brush);
+        [
+            vx,
+            vy,
+            x[R],
+            v_dot,
+            r_dot,
+            deformation_rate(x[Q_F], bf.sigma, bf.a, &front),
+            deformation_rate(x[Q_R], br.sigma, br.a, &rear),
+        ]
+    }
+
+    /// The hitch's motion (velocity and acceleration in ground axes, the car's heading and yaw rate), with the
+    /// accelerations of `regions`: what the trailer's carrier inputs are.
+    pub fn hitch(&self, regions: [Region; 2], x: &CarState, d: &Drive) -> Hitch {
+        let p = &self.params;
+        let (phi, v, r) = (x[PHI], x[V], x[R]);
+        let [v_dot, r_dot] = self.accelerations(regions, x, d);
+        Hitch {
+            v: to_ground(phi, [p.u, v - p.l_h * r]),
+            a: to_ground(
+                phi,
+                [-v * r + p.l_h * r * r, v_dot + p.u * r - p.l_h * r_dot],
+            ),
+            theta: phi,
+            theta_dot: r,
+        }
+    }
+
+    /// The traction force along the car's axis that holds u: m (−v r) = X_t − F_f sin δ + F_hx.
+    pub fn traction(&self, regions: [Region; 2], x: &CarState, d: &Drive) -> f64 {
+        let p = &self.params;
+        let front = self.front.forces(regions[0], x[Q_F]);
+        let [f_hx, _] = to_body(x[PHI], [d.f_x, d.f_y]);
+        -p.m * x[V] * x[R] + front.force * d.delta.sin() - f_hx
+    }
+}
+
+#[cfg(test)]
+mod tests;

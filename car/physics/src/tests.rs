@@ -1,0 +1,126 @@
+//! The car against what is derived apart from it: the steady cornering of the same tyre law linearised by hand,
+//! and the hitch's acceleration and the traction against differences of the car's own motion.
+
+use integrator::{solve_piecewise, Tolerances};
+use nalgebra::SVector;
+
+use super::*;
+
+fn car() -> Car {
+    Car::new(CarParameters::default())
+}
+
+/// The car from `x0` under `d` to `t`, DOP853 with each tyre's surfaces located.
+fn run(car: &Car, x0: CarState, d: Drive, t: f64) -> CarState {
+    let tol = Tolerances {
+        rtol: 1e-11,
+        atol: SVector::from([1e-3, 1e-3, 1e-6, 1e-6, 1e-6, 1e-9, 1e-9]),
+    };
+    let out = solve_piecewise(
+        SVector::from(x0),
+        &[t],
+        tol,
+        |x| car.regions(&x.clone().into()),
+        |regions, _t, x| SVector::from(car.rhs(regions, &x.clone().into(), &d)),
+    )
+    .unwrap();
+    out[0].into()
+}
+
+#[test]
+fn a_small_steer_settles_on_the_steady_turn_of_the_tyre_law_linearised_by_hand() {
+    // Steady, small angles: each tyre's q = −σ w / u, with w the lateral velocity of its contact patch's leading
+    // edge relative to the wheel (front: v + (l_f + a) r − u δ; rear: v − (l_r − a) r), F = f1 q, M = −m1 q; and
+    // m u r = F_f + F_r, 0 = l_f F_f − l_r F_r + M_f + M_r. Two linear equations in (v, r).
+    let c = car();
+    let p = c.params;
+    let delta = 1e-4;
+    let (ff, mf) = p.front.brush.coefficients();
+    let (fr, mr) = p.rear.brush.coefficients();
+    let (sf, sr) = (p.front.brush.sigma, p.rear.brush.sigma);
+    let (af, ar) = (p.front.brush.a, p.rear.brush.a);
+    // q_f = kf (u δ − v − (l_f + a) r), q_r = kr (−v + (l_r − a) r) with k = σ/u.
+    let (kf, kr) = (sf / p.u, sr / p.u);
+    // F_f + F_r − m u r = 0 and l_f F_f − l_r F_r − m1f q_f − m1r q_r = 0, as A [v, r] = b.
+    let (gf, gr) = (ff[0] * kf, fr[0] * kr);
+    let (tf, tr) = ((p.l_f * ff[0] - mf[0]) * kf, (-p.l_r * fr[0] - mr[0]) * kr);
+    let a = nalgebra::Matrix2::new(
+        -gf - gr,
+        -gf * (p.l_f + af) + gr * (p.l_r - ar) - p.m * p.u,
+        -tf - tr,
+        -tf * (p.l_f + af) + tr * (p.l_r - ar),
+    );
+    let b = nalgebra::Vector2::new(-gf * p.u * delta, -tf * p.u * delta);
+    let want = a.lu().solve(&b).unwrap();
+    let d = Drive {
+        delta,
+        ..Drive::default()
+    };
+    let x = run(&c, [0.0; 7], d, 30.0);
+    for (k, i) in [(0, V), (1, R)] {
+        let rel = (x[i] - want[k]).abs() / want[k].abs();
+        assert!(rel < 1e-3, "{i}: {} against {}", x[i], want[k]);
+    }
+    // An understeering car: it turns less than the kinematic u δ / (l_f + l_r).
+    assert!(x[R] > 0.0 && x[R] < p.u * delta / (p.l_f + p.l_r));
+}
+
+#[test]
+fn the_hitch_accelerates_at_the_rate_of_change_of_its_velocity_along_the_motion() {
+    // Off the straight line, steered, loaded at the hitch, with each tyre in each of its regions.
+    let c = car();
+    let qc = [c.tyres()[0].q_crit, c.tyres()[1].q_crit];
+    let d = Drive {
+        delta: 0.02,
+        delta_dot: 0.0,
+        f_x: -300.0,
+        f_y: 900.0,
+        t_z: -40.0,
+    };
+    for (q_f, q_r) in [(0.3, -0.6), (-1.4, 0.2), (1.7, -1.5), (-0.5, 1.2)] {
+        let x: CarState = [3.0, -1.0, 0.3, 0.4, -0.2, q_f * qc[0], q_r * qc[1]];
+        let regions = c.regions(&x);
+        let dx = c.rhs(regions, &x, &d);
+        let along = |s: f64| -> CarState { std::array::from_fn(|i| x[i] + s * dx[i]) };
+        let h = 1e-6;
+        let (lo, hi) = (
+            c.hitch(regions, &along(-h), &d),
+            c.hitch(regions, &along(h), &d),
+        );
+        let here = c.hitch(regions, &x, &d);
+        for k in 0..2 {
+            let fd = (hi.v[k] - lo.v[k]) / (2.0 * h);
+            assert!(
+                (fd - here.a[k]).abs() < 1e-6 * here.a[k].abs().max(1.0),
+                "{k}: {fd} vs {}",
+                here.a[k]
+            );
+        }
+        assert_eq!((here.theta, here.theta_dot), (x[PHI], x[R]));
+        // The longitudinal balance: m a_G·e_x = X_t − F_f sin δ + F_hx, with a_G from G's velocity along the motion.
+        let vg = |x: &CarState| to_ground(x[PHI], [c.params.u, x[V]]);
+        let (l, u) = (vg(&along(-h)), vg(&along(h)));
+        let a_g = [(u[0] - l[0]) / (2.0 * h), (u[1] - l[1]) / (2.0 * h)];
+        let [a_long, _] = to_body(x[PHI], a_g);
+        let front = c.tyres()[0].forces(regions[0], x[Q_F]);
+        let [f_hx, _] = to_body(x[PHI], [d.f_x, d.f_y]);
+        let balance = c.traction(regions, &x, &d) - front.force * d.delta.sin() + f_hx;
+        assert!((c.params.m * a_long - balance).abs() < 1e-5 * balance.abs().max(1.0));
+    }
+}
+
+#[test]
+fn unsteered_and_unloaded_the_car_runs_straight_along_its_heading() {
+    let c = car();
+    let x = run(
+        &c,
+        [0.0, 0.0, 0.2, 0.0, 0.0, 0.0, 0.0],
+        Drive::default(),
+        5.0,
+    );
+    assert!(
+        (x[X] - 5.0 * 20.0 * 0.2f64.cos()).abs() < 1e-9
+            && (x[Y] - 100.0 * 0.2f64.sin()).abs() < 1e-9
+    );
+    assert!(x[V].abs() < 1e-12 && x[R].abs() < 1e-12 && x[PHI] == 0.2);
+}
