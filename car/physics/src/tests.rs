@@ -20,8 +20,8 @@ fn run(car: &Car, x0: CarState, d: Drive, t: f64) -> CarState {
         SVector::from(x0),
         &[t],
         tol,
-        |x| car.regions(&x.clone().into()),
-        |regions, _t, x| SVector::from(car.rhs(regions, &x.clone().into(), &d)),
+        |x| car.regions(&(*x).into()),
+        |regions, _t, x| SVector::from(car.rhs(regions, &(*x).into(), &d)),
     )
     .unwrap();
     out[0].into()
