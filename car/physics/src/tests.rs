@@ -124,3 +124,61 @@ fn unsteered_and_unloaded_the_car_runs_straight_along_its_heading() {
     );
     assert!(x[V].abs() < 1e-12 && x[R].abs() < 1e-12 && x[PHI] == 0.2);
 }
+
+#[test]
+fn with_a_short_relaxation_length_the_straight_line_s_modes_are_the_textbook_bicycle_model_s() {
+    // The textbook's linear bicycle model with steady-state tyres F = C α at the axle centres (no relaxation, no
+    // contact length, no aligning torque), written out: its two eigenvalues. The car's linearisation in
+    // (v, r, q_f, q_r) with σ = 1e-4 m and a = 1e-9 m has them as its two slow ones (the tyres' own are at −u/σ).
+    for u in [10.0, 20.0, 40.0] {
+        let mut p = CarParameters {
+            u,
+            ..CarParameters::default()
+        };
+        for axle in [&mut p.front, &mut p.rear] {
+            axle.brush.sigma = 1e-4;
+            axle.brush.a = 1e-9;
+        }
+        let (cf, cr) = (
+            p.front.brush.cornering_stiffness,
+            p.rear.brush.cornering_stiffness,
+        );
+        let textbook = nalgebra::Matrix2::new(
+            -(cf + cr) / (p.m * u),
+            -(p.l_f * cf - p.l_r * cr) / (p.m * u) - u,
+            -(p.l_f * cf - p.l_r * cr) / (p.i_z * u),
+            -(p.l_f * p.l_f * cf + p.l_r * p.l_r * cr) / (p.i_z * u),
+        );
+        let mut want: Vec<_> = textbook.complex_eigenvalues().iter().copied().collect();
+        let c = Car::new(p);
+        let states = [V, R, Q_F, Q_R];
+        let regions = [Region::AdhesionPos; 2];
+        let mut jac = nalgebra::Matrix4::<f64>::zeros();
+        for (j, &sj) in states.iter().enumerate() {
+            let h = 1e-9;
+            let mut plus = [0.0; 7];
+            plus[sj] = h;
+            let minus: CarState = std::array::from_fn(|i| -plus[i]);
+            let (a, b) = (
+                c.rhs(regions, &plus, &Drive::default()),
+                c.rhs(regions, &minus, &Drive::default()),
+            );
+            for (i, &si) in states.iter().enumerate() {
+                jac[(i, j)] = (a[si] - b[si]) / (2.0 * h);
+            }
+        }
+        let mut got: Vec<_> = jac.complex_eigenvalues().iter().copied().collect();
+        got.sort_by(|x, y| y.re.total_cmp(&x.re));
+        got.truncate(2);
+        for w in &want {
+            let nearest = got
+                .iter()
+                .map(|g| (g - w).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(nearest < 2e-3 * w.norm(), "u = {u}: {w} not among {got:?}");
+        }
+        // The straight line is stable at these speeds (an understeering car alone does not snake).
+        want.sort_by(|x, y| y.re.total_cmp(&x.re));
+        assert!(want[0].re < 0.0, "u = {u}: {want:?}");
+    }
+}
