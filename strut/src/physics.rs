@@ -4,6 +4,16 @@
 
 use nalgebra::{Matrix4, Vector4};
 
+/// The largest norm of the system matrix times the step the exact step takes on. nalgebra's exponential picks
+/// its scaling from norms of the matrix's 10th power: beyond about 1e30 they overflow, the number of squarings
+/// becomes 2⁶⁴ and the step never ends (the fuzzer found a strut state that hung there). A step with the
+/// oscillator's rates this far beyond its length is discarded instead.
+pub const MAX_RATES_TIMES_STEP: f64 = 1e25;
+
+/// A step whose matrix exponential cannot be formed: the oscillator's rates times the step overflow.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Overflow;
+
 /// The strut's parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StrutParameters {
@@ -78,21 +88,28 @@ impl Oscillator {
     }
 
     /// Moves the state `h` on, exactly; the force is then held at the value it reached (a rate holds for one
-    /// step). `at` is the time reached, which says how finely two steps can differ and still be the same.
-    pub fn step(&mut self, h: f64, at: f64) {
+    /// step). `at` is the time reached, which says how finely two steps can differ and still be the same. Legal
+    /// but extreme parameters (a mass of 1e-320 kg) can make the rates times the step infinite: then the step's
+    /// matrix exponential cannot be formed, and nothing moves.
+    pub fn step(&mut self, h: f64, at: f64) -> Result<(), Overflow> {
         // Steps between communication points t_k = t_0 + k h differ by the round-off of t; a step that close is
         // the same step (the difference is below what the time itself resolves).
         let same = |step: f64| (step - h).abs() <= 4.0 * f64::EPSILON * at.abs().max(h.abs());
         let propagator = match self.propagator.0 {
             Some((step, p)) if same(step) => p,
             _ => {
-                let p = (self.params.system() * h).exp();
+                let a = self.params.system() * h;
+                if !(a.iter().map(|x| x.abs()).sum::<f64>() <= MAX_RATES_TIMES_STEP) {
+                    return Err(Overflow);
+                }
+                let p = a.exp();
                 self.propagator.0 = Some((h, p));
                 p
             }
         };
         self.state = propagator * self.state;
         self.state[3] = 0.0;
+        Ok(())
     }
 }
 
@@ -131,7 +148,7 @@ mod tests {
             let mut t = 0.0;
             while t < 2.0 {
                 t += h;
-                s.step(h, t);
+                s.step(h, t).unwrap();
                 let want = step_response(&s.params, 100.0, t);
                 assert!(
                     (s.state[0] - want).abs() < 1e-12,
@@ -151,7 +168,7 @@ mod tests {
             propagator: Propagator::default(),
         };
         let mut one = start(0.0);
-        one.step(0.3, 0.3);
+        one.step(0.3, 0.3).unwrap();
         assert_eq!(one.state[2], 30.0, "the force reached 100 N/s × 0.3 s");
         assert_eq!(one.state[3], 0.0, "and is held after the step");
         let mut fine = start(0.0);
@@ -159,7 +176,8 @@ mod tests {
         for k in 0..n {
             fine.state[2] = 100.0 * 0.3 * k as f64 / n as f64;
             fine.state[3] = 100.0;
-            fine.step(0.3 / n as f64, 0.3 * (k + 1) as f64 / n as f64);
+            fine.step(0.3 / n as f64, 0.3 * (k + 1) as f64 / n as f64)
+                .unwrap();
         }
         assert!((one.state[0] - fine.state[0]).abs() < 1e-12 * (1.0 + fine.state[0].abs()));
     }

@@ -211,10 +211,10 @@ impl CoSimulation for Strut {
         _stop: S,
     ) -> Result<StepEnd, Problem> {
         let before = self.oscillator.clone();
-        self.oscillator.step(target - self.time, target);
+        let stepped = self.oscillator.step(target - self.time, target);
         // Legal but extreme parameters (a mass of 1e-300 kg, a stiffness of 1e300 N/m) overflow the matrix
         // exponential: the step is discarded and the last valid state kept, as any step the model cannot take.
-        if !self.oscillator.state.iter().all(|x| x.is_finite()) {
+        if stepped.is_err() || !self.oscillator.state.iter().all(|x| x.is_finite()) {
             self.oscillator = before;
             let p = &self.oscillator.params;
             return Err(Problem::discard(format!(

@@ -77,27 +77,34 @@ fn a_saved_state_goes_on_bit_for_bit_and_one_no_instance_can_hold_is_refused() {
 
 #[test]
 fn a_step_that_overflows_is_discarded_and_keeps_the_last_valid_state() {
-    // A legal mass of 1e-300 kg: the oscillator's rates overflow the matrix exponential.
-    let mut s = Strut::new();
-    s.set_real(RealVar::m_s.vr(), 1e-300);
-    s.set_real(RealVar::F_y.vr(), 10.0);
-    s.initialize(
-        FmuKind::CoSimulation,
-        &Experiment {
-            start: 0.0,
-            stop: None,
-            tolerance: 1e-9,
-        },
-    )
-    .unwrap();
-    let before = s.oscillator.state;
-    let err = s.do_step(0.01, &NoLog, |_| false).unwrap_err();
-    assert_eq!(err.status, fmi_runtime::Status::Discard);
-    assert!(
-        err.message.contains("overflows") && err.message.contains("m_s = 1e-300"),
-        "{}",
-        err.message
-    );
-    assert_eq!(s.oscillator.state, before);
-    assert_eq!(s.time(), 0.0);
+    // Legal masses far below any strut's: at 1e-300 kg the matrix exponential overflows, at 1e-30 kg its power
+    // estimates do (where forming it never ended), at 5e-324 kg the rates themselves are infinite. Each step runs
+    // in a thread of its own, so that a regression fails here instead of hanging the suite.
+    for m_s in [1e-300, 1e-30, 5e-324] {
+        let (done, outcome) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let mut s = Strut::new();
+            s.set_real(RealVar::m_s.vr(), m_s);
+            s.set_real(RealVar::F_y.vr(), 10.0);
+            let experiment = Experiment {
+                start: 0.0,
+                stop: None,
+                tolerance: 1e-9,
+            };
+            s.initialize(FmuKind::CoSimulation, &experiment).unwrap();
+            let before = s.oscillator.state;
+            let err = s.do_step(0.01, &NoLog, |_| false).unwrap_err();
+            let _ = done.send((err, s.oscillator.state == before, s.time()));
+        });
+        let (err, kept, time) = outcome
+            .recv_timeout(std::time::Duration::from_secs(20))
+            .unwrap_or_else(|e| panic!("m_s = {m_s:e}: no Discard within 20 s ({e:?})"));
+        assert_eq!(err.status, fmi_runtime::Status::Discard);
+        assert!(
+            err.message.contains("overflows") && err.message.contains(&format!("m_s = {m_s:?}")),
+            "{}",
+            err.message
+        );
+        assert!(kept && time == 0.0, "m_s = {m_s:e}");
+    }
 }
