@@ -99,7 +99,8 @@ impl Oscillator {
             Some((step, p)) if same(step) => p,
             _ => {
                 let a = self.params.system() * h;
-                if !(a.iter().map(|x| x.abs()).sum::<f64>() <= MAX_RATES_TIMES_STEP) {
+                let norm: f64 = a.iter().map(|x| x.abs()).sum();
+                if !norm.is_finite() || norm > MAX_RATES_TIMES_STEP {
                     return Err(Overflow);
                 }
                 let p = a.exp();
