@@ -64,7 +64,23 @@ impl Strut {
         if !finite {
             return Err("a value is not finite".to_owned());
         }
-        Ok(())
+        self.outputs_finite()
+    }
+
+    /// Whether the outputs computed from the state are finite: a_y = (F_y − c_s V_y − k_s y)/m_s and its rate
+    /// overflow under legal but extreme values (a mass of 1e-310 kg), and no output may read an infinity.
+    fn outputs_finite(&self) -> Result<(), String> {
+        let s = &self.oscillator;
+        let (a, jerk) = (s.acceleration(), s.jerk());
+        if a.is_finite() && jerk.is_finite() {
+            return Ok(());
+        }
+        let p = &s.params;
+        Err(format!(
+            "a_y = (F_y - c_s V_y - k_s y)/m_s = {a:?} and its rate {jerk:?} must be finite (F_y = {:?}, m_s = {:?}, \
+             c_s = {:?}, k_s = {:?})",
+            s.state[2], p.m_s, p.c_s, p.k_s
+        ))
     }
 }
 
@@ -131,12 +147,21 @@ impl Model for Strut {
         })
     }
 
-    fn check_real(&self, vr: u32, value: f64, _state: ModelState) -> Result<(), Problem> {
+    fn check_real(&self, vr: u32, value: f64, state: ModelState) -> Result<(), Problem> {
         let name = RealVar::lookup(vr)?.name();
-        match StrutParameters::rule(name, value) {
-            Some(rule) => Err(Problem::error(format!("{name} = {value} refused: {rule}"))),
-            None => Ok(()),
+        if let Some(rule) = StrutParameters::rule(name, value) {
+            return Err(Problem::error(format!("{name} = {value} refused: {rule}")));
         }
+        // After initialization only the input changes: the outputs it makes must be finite (before, the whole
+        // set is checked at ExitInitializationMode).
+        if state == ModelState::StepComplete {
+            let mut trial = self.clone();
+            trial.set_real(vr, value);
+            trial
+                .outputs_finite()
+                .map_err(|why| Problem::error(format!("{name} = {value:?} refused: {why}")))?;
+        }
+        Ok(())
     }
 
     fn set_real(&mut self, vr: u32, value: f64) {
@@ -159,6 +184,7 @@ impl Model for Strut {
 
     // Co-Simulation only: the runtime refuses to instantiate it for Model Exchange.
     fn initialize(&mut self, _kind: FmuKind, experiment: &Experiment) -> Result<(), Problem> {
+        self.outputs_finite().map_err(Problem::error)?;
         self.time = experiment.start;
         Ok(())
     }
@@ -214,7 +240,9 @@ impl CoSimulation for Strut {
         let stepped = self.oscillator.step(target - self.time, target);
         // Legal but extreme parameters (a mass of 1e-300 kg, a stiffness of 1e300 N/m) overflow the matrix
         // exponential: the step is discarded and the last valid state kept, as any step the model cannot take.
-        if stepped.is_err() || !self.oscillator.state.iter().all(|x| x.is_finite()) {
+        let finite =
+            self.oscillator.state.iter().all(|x| x.is_finite()) && self.outputs_finite().is_ok();
+        if stepped.is_err() || !finite {
             self.oscillator = before;
             let p = &self.oscillator.params;
             return Err(Problem::discard(format!(

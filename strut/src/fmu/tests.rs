@@ -85,7 +85,6 @@ fn a_step_that_overflows_is_discarded_and_keeps_the_last_valid_state() {
         std::thread::spawn(move || {
             let mut s = Strut::new();
             s.set_real(RealVar::m_s.vr(), m_s);
-            s.set_real(RealVar::F_y.vr(), 10.0);
             let experiment = Experiment {
                 start: 0.0,
                 stop: None,
@@ -107,4 +106,41 @@ fn a_step_that_overflows_is_discarded_and_keeps_the_last_valid_state() {
         );
         assert!(kept && time == 0.0, "m_s = {m_s:e}");
     }
+}
+
+#[test]
+fn outputs_that_would_be_infinite_are_refused_at_initialization_after_it_and_in_a_state() {
+    let experiment = Experiment {
+        start: 0.0,
+        stop: None,
+        tolerance: 1e-9,
+    };
+    // A force on a mass of 1e-300 kg: a_y's rate is infinite.
+    let mut s = Strut::new();
+    s.set_real(RealVar::m_s.vr(), 1e-300);
+    s.set_real(RealVar::F_y.vr(), 10.0);
+    let err = s
+        .initialize(FmuKind::CoSimulation, &experiment)
+        .unwrap_err();
+    assert!(
+        err.message.starts_with("a_y = (F_y - c_s V_y - k_s y)/m_s"),
+        "{}",
+        err.message
+    );
+    assert!(s.check().is_err());
+    // After initialization, an input that would make a_y infinite is refused, and the strut keeps its own.
+    let mut s = Strut::new();
+    s.set_real(RealVar::m_s.vr(), 1e-20);
+    s.initialize(FmuKind::CoSimulation, &experiment).unwrap();
+    let err = s
+        .check_real(RealVar::F_y.vr(), 1e300, ModelState::StepComplete)
+        .unwrap_err();
+    assert!(
+        err.message.starts_with("F_y = 1e300 refused: a_y"),
+        "{}",
+        err.message
+    );
+    assert!(s
+        .check_real(RealVar::F_y.vr(), 1.0, ModelState::StepComplete)
+        .is_ok());
 }

@@ -209,6 +209,29 @@ impl Trolley {
         if !values.chain([&self.time]).all(|x| x.is_finite()) {
             return Err("a state, load or rate is not finite".to_owned());
         }
+        self.outputs_finite()
+    }
+
+    /// Whether every output is finite: the pins' accelerations contain θ'', which overflows under legal but
+    /// extreme values (an inertia about H of 1e-320 kg m²), and no output may read an infinity.
+    fn outputs_finite(&self) -> Result<(), String> {
+        for var in RealVar::ALL {
+            if var.causality() != fmi_runtime::Causality::Output {
+                continue;
+            }
+            match self.output(var) {
+                Ok(value) if value.is_finite() => {}
+                Ok(value) => return Err(format!(
+                    "{} = {value:?} must be finite (I_b = {:?}, m_b = {:?}, b = {:?}, loads {:?})",
+                    var.name(),
+                    self.rig.body.i_b,
+                    self.rig.body.m_b,
+                    self.rig.body.b,
+                    self.loads
+                )),
+                Err(problem) => return Err(problem.message),
+            }
+        }
         Ok(())
     }
 }
@@ -300,6 +323,7 @@ impl Model for Trolley {
             return Err(Problem::error(rule));
         }
         self.time = experiment.start;
+        self.outputs_finite().map_err(Problem::error)?;
         // The start must be one the axle can roll in.
         self.rig
             .axle_force(self.time, &self.state)
@@ -389,11 +413,20 @@ impl CoSimulation for Trolley {
                 self.time, x[0], x[1], self.loads
             )));
         }
-        self.loads = self.loads_at(h);
-        self.rates = [0.0; 6];
-        self.state = x;
-        self.time = target;
-        self.substeps += n;
+        let mut reached = self.clone();
+        reached.loads = self.loads_at(h);
+        reached.rates = [0.0; 6];
+        reached.state = x;
+        reached.time = target;
+        reached.substeps += n;
+        // The outputs there must be finite too (the pins' accelerations contain θ''): else discarded likewise.
+        reached.outputs_finite().map_err(|why| {
+            Problem::discard(format!(
+                "the trolley's step from t = {} to {target} overflows: {why}",
+                self.time
+            ))
+        })?;
+        *self = reached;
         Ok(StepEnd::Reached)
     }
 
