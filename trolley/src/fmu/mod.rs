@@ -219,17 +219,15 @@ impl Trolley {
             if var.causality() != fmi_runtime::Causality::Output {
                 continue;
             }
-            match self.output(var) {
-                Ok(value) if value.is_finite() => {}
-                Ok(value) => return Err(format!(
-                    "{} = {value:?} must be finite (I_b = {:?}, m_b = {:?}, b = {:?}, loads {:?})",
+            let value = self.output(var).map_err(|problem| problem.message)?;
+            if !value.is_finite() {
+                let body = &self.rig.body;
+                let (i_b, m_b, b) = (body.i_b, body.m_b, body.b);
+                return Err(format!(
+                    "{} = {value:?} must be finite (I_b = {i_b:?}, m_b = {m_b:?}, b = {b:?}, loads {:?})",
                     var.name(),
-                    self.rig.body.i_b,
-                    self.rig.body.m_b,
-                    self.rig.body.b,
                     self.loads
-                )),
-                Err(problem) => return Err(problem.message),
+                ));
             }
         }
         Ok(())
