@@ -120,9 +120,9 @@ pub trait Model: Sized + Persist {
         Ok(())
     }
 
-    /// Whether [`Model::directional_derivative`] takes, in Initialization Mode, the variables with
-    /// initial="exact" (its parameters) as knowns. Without, the runtime refuses them and the knowns are the inputs
-    /// (and the states, of a model with continuous states).
+    /// Whether a model without continuous states takes, in Initialization Mode, the variables with
+    /// initial="exact" (its parameters) as knowns of [`Model::directional_derivative`]. Without, the runtime
+    /// refuses them and the knowns are the inputs. A model with states checks its references itself.
     const PARAMETER_PARTIALS: bool = false;
 
     /// The directional derivative Σ ∂unknown/∂known · seed, for each unknown. The runtime has checked the

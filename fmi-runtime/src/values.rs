@@ -119,8 +119,8 @@ pub fn check_output(description: &Description, vr: u32) -> Result<&'static Varia
 /// FMI 3.0 §2.2.11): every reference a Real variable; each unknown an output or a calculated parameter, each known
 /// an input, or in Initialization Mode a variable with initial="exact" when the model offers partials with
 /// respect to its parameters (`parameter_partials`). In an FMU with continuous states the states and their
-/// derivatives are knowns and unknowns too: the description does not say which variables they are, so there
-/// any Real is passed on and the model refuses what it does not differentiate.
+/// derivatives are knowns and unknowns too: the description does not say which variables they are, so there the
+/// model checks the references itself (the caster does, naming what it differentiates).
 pub fn check_directional(
     description: &Description,
     state: ModelState,
@@ -128,14 +128,15 @@ pub fn check_directional(
     unknowns: &[u32],
     knowns: &[u32],
 ) -> Result<(), Problem> {
-    let with_states = description.states > 0;
+    if description.states > 0 {
+        return Ok(());
+    }
     let initializing = state == ModelState::InitializationMode;
     for &vr in knowns {
         let var = lookup(description, vr, ValueType::Real)?;
         let exact = var.initial == Some(Initial::Exact);
-        let legal = var.causality == Causality::Input
-            || with_states
-            || (initializing && parameter_partials && exact);
+        let legal =
+            var.causality == Causality::Input || (initializing && parameter_partials && exact);
         if !legal {
             let also = if parameter_partials {
                 ", and in Initialization Mode the variables with initial=\"exact\""
@@ -153,7 +154,7 @@ pub fn check_directional(
         let legal = matches!(
             var.causality,
             Causality::Output | Causality::CalculatedParameter
-        ) || with_states;
+        );
         if !legal {
             return Err(Problem::error(format!(
                 "{} refused as an unknown of a directional derivative: the unknowns are the outputs and the \

@@ -89,37 +89,25 @@ impl Archive {
     /// The library for the platform this process runs on, where the standard puts it (FMI 2.0 §2.5.1.1 and FMI
     /// 3.0 §2.5.1.1).
     pub fn library(&self) -> Result<PathBuf, String> {
-        let (platform, extension) = match (self.description.standard, std::env::consts::OS) {
-            (Standard::Fmi2, "windows") => ("win64", "dll"),
-            (Standard::Fmi2, "macos") => ("darwin64", "dylib"),
-            (Standard::Fmi2, _) => ("linux64", "so"),
-            (Standard::Fmi3, os) => {
-                let arch = std::env::consts::ARCH;
-                let (os, ext) = match os {
-                    "windows" => ("windows", "dll"),
-                    "macos" => ("darwin", "dylib"),
-                    _ => ("linux", "so"),
-                };
-                let so = self.dir.join(format!(
-                    "binaries/{arch}-{os}/{}.{ext}",
-                    self.description.model_identifier
-                ));
-                return if so.exists() {
-                    Ok(so)
-                } else {
-                    Err(format!(
-                        "{} has no binary for {arch}-{os}",
-                        self.path.display()
-                    ))
-                };
-            }
+        let (os, extension) = match std::env::consts::OS {
+            "windows" => ("windows", "dll"),
+            "macos" => ("darwin", "dylib"),
+            _ => ("linux", "so"),
         };
-        // FMI 2.0 names one directory per OS and word size; on aarch64 Linux the tools that ship one put it in
-        // linux64 too (the cross tests rewrite the archives so).
-        let so = self.dir.join(format!(
-            "binaries/{platform}/{}.{extension}",
-            self.description.model_identifier
-        ));
+        let platform = match self.description.standard {
+            // FMI 2.0 names one directory per OS and word size; on aarch64 Linux the tools that ship one put it
+            // in linux64 too (the cross tests rewrite the archives so).
+            Standard::Fmi2 => match os {
+                "windows" => "win64".to_owned(),
+                "darwin" => "darwin64".to_owned(),
+                _ => "linux64".to_owned(),
+            },
+            Standard::Fmi3 => format!("{}-{os}", std::env::consts::ARCH),
+        };
+        let identifier = &self.description.model_identifier;
+        let so = self
+            .dir
+            .join(format!("binaries/{platform}/{identifier}.{extension}"));
         if so.exists() {
             Ok(so)
         } else {

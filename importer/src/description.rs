@@ -328,6 +328,13 @@ impl Description {
             .collect()
     }
 
+    /// The first output of ModelStructure that depends on something, and the first thing it depends on.
+    pub fn fed_through(&self) -> Option<(u32, u32)> {
+        self.outputs
+            .iter()
+            .find_map(|(output, deps)| deps.first().map(|&known| (*output, known)))
+    }
+
     /// What `output` depends on directly (ModelStructure), if it is listed.
     pub fn dependencies(&self, output: u32) -> Option<&[u32]> {
         self.outputs
@@ -413,6 +420,7 @@ mod tests {
         assert_eq!((d.states, d.indicators), (1, 1));
         assert_eq!(d.outputs, vec![(1, vec![1]), (5, vec![])]);
         assert_eq!(d.dependencies(1), Some(&[1][..]));
+        assert_eq!(d.fed_through(), Some((1, 1)));
         assert_eq!(d.variable("x").unwrap().start.as_deref(), Some("0.5"));
         assert_eq!(d.variables.len(), 5);
     }

@@ -1,10 +1,9 @@
 //! One FMU instance of either standard, through the workspace's importer (`fmi-import`): what the master asks of
 //! a Co-Simulation FMU, with FMI 2.0's and FMI 3.0's calls behind one face.
 
-use std::collections::HashMap;
 use std::path::Path;
 
-use fmi_import::{fmi2, fmi3, Archive, CallError, Causality, Standard};
+use fmi_import::{fmi2, fmi3, Archive, CallError, Causality, Description, Standard, ValueType};
 
 use crate::Error;
 
@@ -39,8 +38,7 @@ enum Instance {
 pub struct Slave {
     name: String,
     instance: Instance,
-    variables: HashMap<String, Variable>,
-    feedthrough: HashMap<u32, Vec<u32>>,
+    description: Description,
     capabilities: Capabilities,
 }
 
@@ -59,31 +57,6 @@ impl Slave {
             output_derivative_order: cs.output_derivative_order,
             directional_derivatives: cs.directional_derivatives,
         };
-        let variables = description
-            .variables
-            .iter()
-            .map(|v| {
-                let var = Variable {
-                    vr: v.vr,
-                    causality: v.causality,
-                };
-                (v.name.clone(), var)
-            })
-            .collect();
-        // The direct dependencies of each output on inputs, from ModelStructure.
-        let inputs = description.references(fmi_import::ValueType::Real, Causality::Input);
-        let feedthrough = description
-            .outputs
-            .iter()
-            .map(|(out, deps)| {
-                let fed: Vec<u32> = deps
-                    .iter()
-                    .copied()
-                    .filter(|d| inputs.contains(d))
-                    .collect();
-                (*out, fed)
-            })
-            .collect();
         let instance = match description.standard {
             Standard::Fmi2 => {
                 let fmu = fmi2::Fmu::load(archive).map_err(Error::Config)?;
@@ -100,8 +73,7 @@ impl Slave {
         Ok(Slave {
             name: name.to_owned(),
             instance,
-            variables,
-            feedthrough,
+            description,
             capabilities,
         })
     }
@@ -118,17 +90,26 @@ impl Slave {
 
     /// The variable called `name`.
     pub fn variable(&self, name: &str) -> Result<Variable, Error> {
-        self.variables
-            .get(name)
-            .cloned()
+        self.description
+            .variable(name)
+            .map(|v| Variable {
+                vr: v.vr,
+                causality: v.causality,
+            })
             .ok_or_else(|| Error::Config(format!("{} has no variable called {name:?}", self.name)))
     }
 
-    /// Whether `output` depends directly on `input` (ModelStructure).
+    /// Whether `output` depends directly on the input `input` (ModelStructure).
     pub fn feeds_through(&self, output: u32, input: u32) -> bool {
-        self.feedthrough
-            .get(&output)
-            .is_some_and(|deps| deps.contains(&input))
+        let is_input = self
+            .description
+            .references(ValueType::Real, Causality::Input)
+            .contains(&input);
+        is_input
+            && self
+                .description
+                .dependencies(output)
+                .is_some_and(|deps| deps.contains(&input))
     }
 
     /// Whether the variable is an output.

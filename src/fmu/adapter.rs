@@ -180,7 +180,6 @@ impl Model for CasterWheel {
     const STATE_MAGIC: [u8; 8] = *b"CWSTATE\0";
     const STATE_VERSION: u64 = 8;
     const TOLERANCE_RANGE: (f64, f64) = TOLERANCE_RANGE;
-    const PARAMETER_PARTIALS: bool = true;
 
     fn new() -> CasterWheel {
         CasterWheel {

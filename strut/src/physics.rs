@@ -74,23 +74,39 @@ impl Propagator {
     }
 }
 
+/// y'' and y''' (the force ramping at F') of the oscillator of `p` in `state` (y, y', F, F').
+fn rates(p: &StrutParameters, state: &Vector4<f64>) -> (f64, f64) {
+    let a = (state[2] - p.c_s * state[1] - p.k_s * state[0]) / p.m_s;
+    (a, (state[3] - p.c_s * a - p.k_s * state[1]) / p.m_s)
+}
+
+/// Whether `state` and what the outputs compute from it (y'', y''') are finite: they overflow under legal but
+/// extreme values (a mass of 1e-310 kg).
+fn finite(p: &StrutParameters, state: &Vector4<f64>) -> bool {
+    let (a, jerk) = rates(p, state);
+    state.iter().all(|x| x.is_finite()) && a.is_finite() && jerk.is_finite()
+}
+
 impl Oscillator {
     /// The lateral acceleration y''.
     pub fn acceleration(&self) -> f64 {
-        let p = &self.params;
-        (self.state[2] - p.c_s * self.state[1] - p.k_s * self.state[0]) / p.m_s
+        rates(&self.params, &self.state).0
     }
 
     /// The jerk y''' with the force ramping at F'.
     pub fn jerk(&self) -> f64 {
-        let p = &self.params;
-        (self.state[3] - p.c_s * self.acceleration() - p.k_s * self.state[1]) / p.m_s
+        rates(&self.params, &self.state).1
+    }
+
+    /// Whether the state and the outputs computed from it are finite.
+    pub fn is_finite(&self) -> bool {
+        finite(&self.params, &self.state)
     }
 
     /// Moves the state `h` on, exactly; the force is then held at the value it reached (a rate holds for one
     /// step). `at` is the time reached, which says how finely two steps can differ and still be the same. Legal
-    /// but extreme parameters (a mass of 1e-320 kg) can make the rates times the step infinite: then the step's
-    /// matrix exponential cannot be formed, and nothing moves.
+    /// but extreme parameters (a mass of 1e-320 kg) can make the rates times the step too large for the matrix
+    /// exponential, or the state it reaches not finite ([`Oscillator::is_finite`]): then nothing moves.
     pub fn step(&mut self, h: f64, at: f64) -> Result<(), Overflow> {
         // Steps between communication points t_k = t_0 + k h differ by the round-off of t; a step that close is
         // the same step (the difference is below what the time itself resolves).
@@ -108,8 +124,12 @@ impl Oscillator {
                 p
             }
         };
-        self.state = propagator * self.state;
-        self.state[3] = 0.0;
+        let mut next = propagator * self.state;
+        next[3] = 0.0;
+        if !finite(&self.params, &next) {
+            return Err(Overflow);
+        }
+        self.state = next;
         Ok(())
     }
 }

@@ -12,13 +12,12 @@ use fmi_sys::fmi3::*;
 
 pub const OK: fmi3Status = fmi3Status_fmi3OK;
 
-/// A variable of a description: its name, value reference, type element (`Float64` or `Int32`) and causality.
+/// A variable of a description: its name, value reference and type element (`Float64` or `Int32`).
 #[derive(Clone, Debug)]
 pub struct Declared {
     pub name: String,
     pub vr: u32,
     pub float: bool,
-    pub causality: String,
 }
 
 /// One FMI 3.0 archive of the bundle, opened by the workspace's importer, with what the tests need of it.
@@ -61,18 +60,6 @@ impl Archive3 {
         let fmu = fmi_import::fmi3::Fmu::open(&super::archive(file)).unwrap();
         let md = &fmu.archive.description;
         let cs = md.co_simulation.expect("every archive offers CS");
-        let causality = |c: Causality| {
-            match c {
-                Causality::Parameter => "parameter",
-                Causality::CalculatedParameter => "calculatedParameter",
-                Causality::StructuralParameter => "structuralParameter",
-                Causality::Input => "input",
-                Causality::Output => "output",
-                Causality::Local => "local",
-                Causality::Independent => "independent",
-            }
-            .to_owned()
-        };
         let mut declared: Vec<Declared> = md
             .variables
             .iter()
@@ -81,16 +68,10 @@ impl Archive3 {
                 name: v.name.clone(),
                 vr: v.vr,
                 float: v.value_type == ValueType::Real,
-                causality: causality(v.causality),
             })
             .collect();
         declared.sort_by_key(|v| v.vr);
         let first = |c: Causality| md.references(ValueType::Real, c).first().copied();
-        let (output, deps) = md
-            .outputs
-            .iter()
-            .find(|(_, deps)| !deps.is_empty())
-            .expect("an output that depends on something");
         let discard = DISCARDS
             .iter()
             .find(|(f, _, _)| *f == file)
@@ -104,7 +85,9 @@ impl Archive3 {
             indicators: md.indicators,
             output: first(Causality::Output).expect("a Float64 output"),
             input: first(Causality::Input).expect("a Float64 input"),
-            derivative: (*output, deps[0]),
+            derivative: md
+                .fed_through()
+                .expect("an output that depends on something"),
             discard,
             declared,
             fmu: fmu.clone(),

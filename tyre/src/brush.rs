@@ -21,6 +21,12 @@ pub struct Brush {
 }
 
 impl Brush {
+    /// The characteristic of eqs. (5)-(6) with [`Brush::coefficients`].
+    pub fn tyre(&self) -> crate::Tyre {
+        let (f, m) = self.coefficients();
+        crate::Tyre::new(f, m)
+    }
+
     /// The coefficients (f1, f2, f3) of eq. (5) and (m1, m2, m3, m4) of eq. (6): with θ = C / (3 μF_z σ),
     /// f1 = C/σ, f2 = f1 θ, f3 = f1 θ²/3, m1 = a f1 / 3, m2 = a f1 θ, m3 = a f1 θ², m4 = a f1 θ³ / 3.
     pub fn coefficients(&self) -> ([f64; 3], [f64; 4]) {

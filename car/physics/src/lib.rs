@@ -19,31 +19,14 @@
 
 use tyre::{deformation_rate, Brush, Region, Tyre, Wheel};
 
-/// One axle's tyre by the brush model: cornering stiffness C, sliding force μF_z, contact half-length a and
-/// relaxation length σ.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Axle {
-    pub brush: Brush,
-}
-
-impl Axle {
-    /// An axle of the vehicle of the issue: μ = 1, a = 0.07 m, σ = 0.5 m, with cornering stiffness `c` (N/rad)
-    /// and load `f_z` (N).
-    pub fn with(c: f64, f_z: f64) -> Axle {
-        Axle {
-            brush: Brush {
-                cornering_stiffness: c,
-                sliding_force: f_z,
-                a: 0.07,
-                sigma: 0.5,
-            },
-        }
-    }
-
-    /// The characteristic of eqs. (5)-(6) its brush coefficients give.
-    pub fn tyre(&self) -> Tyre {
-        let (f, m) = self.brush.coefficients();
-        Tyre::new(f, m)
+/// An axle's tyre of the vehicle of the issue by the brush model: μ = 1, a = 0.07 m, σ = 0.5 m, with cornering
+/// stiffness `c` (N/rad) and load `f_z` (N).
+pub fn axle(c: f64, f_z: f64) -> Brush {
+    Brush {
+        cornering_stiffness: c,
+        sliding_force: f_z,
+        a: 0.07,
+        sigma: 0.5,
     }
 }
 
@@ -60,8 +43,9 @@ pub struct CarParameters {
     pub l_h: f64,
     /// Forward speed, m/s.
     pub u: f64,
-    pub front: Axle,
-    pub rear: Axle,
+    /// Each axle's tyre: cornering stiffness C, sliding force μF_z, contact half-length a, relaxation length σ.
+    pub front: Brush,
+    pub rear: Brush,
 }
 
 impl Default for CarParameters {
@@ -75,8 +59,8 @@ impl Default for CarParameters {
             l_r: 1.596,
             l_h: 2.7,
             u: 20.0,
-            front: Axle::with(80_000.0, 8_900.0),
-            rear: Axle::with(80_000.0, 9_400.0),
+            front: axle(80_000.0, 8_900.0),
+            rear: axle(80_000.0, 9_400.0),
         }
     }
 }
@@ -194,7 +178,7 @@ impl Car {
         let [vx, vy] = to_ground(x[PHI], [p.u, x[V]]);
         let [v_dot, r_dot] = self.accelerations(regions, x, d);
         let [front, rear] = self.wheels(x, d);
-        let (bf, br) = (&p.front.brush, &p.rear.brush);
+        let (bf, br) = (&p.front, &p.rear);
         [
             vx,
             vy,

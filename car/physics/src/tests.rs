@@ -35,10 +35,10 @@ fn a_small_steer_settles_on_the_steady_turn_of_the_tyre_law_linearised_by_hand()
     let c = car();
     let p = c.params;
     let delta = 1e-4;
-    let (ff, mf) = p.front.brush.coefficients();
-    let (fr, mr) = p.rear.brush.coefficients();
-    let (sf, sr) = (p.front.brush.sigma, p.rear.brush.sigma);
-    let (af, ar) = (p.front.brush.a, p.rear.brush.a);
+    let (ff, mf) = p.front.coefficients();
+    let (fr, mr) = p.rear.coefficients();
+    let (sf, sr) = (p.front.sigma, p.rear.sigma);
+    let (af, ar) = (p.front.a, p.rear.a);
     // q_f = kf (u δ − v − (l_f + a) r), q_r = kr (−v + (l_r − a) r) with k = σ/u.
     let (kf, kr) = (sf / p.u, sr / p.u);
     // F_f + F_r − m u r = 0 and l_f F_f − l_r F_r − m1f q_f − m1r q_r = 0, as A [v, r] = b.
@@ -136,13 +136,10 @@ fn with_a_short_relaxation_length_the_straight_line_s_modes_are_the_textbook_bic
             ..CarParameters::default()
         };
         for axle in [&mut p.front, &mut p.rear] {
-            axle.brush.sigma = 1e-4;
-            axle.brush.a = 1e-9;
+            axle.sigma = 1e-4;
+            axle.a = 1e-9;
         }
-        let (cf, cr) = (
-            p.front.brush.cornering_stiffness,
-            p.rear.brush.cornering_stiffness,
-        );
+        let (cf, cr) = (p.front.cornering_stiffness, p.rear.cornering_stiffness);
         let textbook = nalgebra::Matrix2::new(
             -(cf + cr) / (p.m * u),
             -(p.l_f * cf - p.l_r * cr) / (p.m * u) - u,

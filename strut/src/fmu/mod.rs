@@ -67,15 +67,13 @@ impl Strut {
         self.outputs_finite()
     }
 
-    /// Whether the outputs computed from the state are finite: a_y = (F_y − c_s V_y − k_s y)/m_s and its rate
-    /// overflow under legal but extreme values (a mass of 1e-310 kg), and no output may read an infinity.
+    /// Whether the outputs are finite ([`Oscillator::is_finite`]): no output may read an infinity.
     fn outputs_finite(&self) -> Result<(), String> {
         let s = &self.oscillator;
-        let (a, jerk) = (s.acceleration(), s.jerk());
-        if a.is_finite() && jerk.is_finite() {
+        if s.is_finite() {
             return Ok(());
         }
-        let p = &s.params;
+        let (a, jerk, p) = (s.acceleration(), s.jerk(), &s.params);
         Err(format!(
             "a_y = (F_y - c_s V_y - k_s y)/m_s = {a:?} and its rate {jerk:?} must be finite (F_y = {:?}, m_s = {:?}, \
              c_s = {:?}, k_s = {:?})",
@@ -154,9 +152,9 @@ impl Model for Strut {
         }
         // After initialization only the input changes: the outputs it makes must be finite (before, the whole
         // set is checked at ExitInitializationMode).
-        if state == ModelState::StepComplete {
+        if state == ModelState::StepComplete && vr == RealVar::F_y.vr() {
             let mut trial = self.clone();
-            trial.set_real(vr, value);
+            trial.oscillator.state[2] = value;
             trial
                 .outputs_finite()
                 .map_err(|why| Problem::error(format!("{name} = {value:?} refused: {why}")))?;
@@ -236,14 +234,9 @@ impl CoSimulation for Strut {
         _log: &L,
         _stop: S,
     ) -> Result<StepEnd, Problem> {
-        let before = self.oscillator.clone();
-        let stepped = self.oscillator.step(target - self.time, target);
         // Legal but extreme parameters (a mass of 1e-300 kg, a stiffness of 1e300 N/m) overflow the matrix
         // exponential: the step is discarded and the last valid state kept, as any step the model cannot take.
-        let finite =
-            self.oscillator.state.iter().all(|x| x.is_finite()) && self.outputs_finite().is_ok();
-        if stepped.is_err() || !finite {
-            self.oscillator = before;
+        if self.oscillator.step(target - self.time, target).is_err() {
             let p = &self.oscillator.params;
             return Err(Problem::discard(format!(
                 "the strut's step from t = {} to {target} overflows (m_s = {:?}, k_s = {:?}, c_s = {:?}: the \

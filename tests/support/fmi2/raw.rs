@@ -52,11 +52,6 @@ impl Archive {
             .iter()
             .find(|v| v.value_type == ValueType::Integer)
             .map(|v| v.vr);
-        let (fed, deps) = md
-            .outputs
-            .iter()
-            .find(|(_, deps)| !deps.is_empty())
-            .expect("an output that depends on something");
         Archive {
             file,
             guid: md.token.clone(),
@@ -66,7 +61,9 @@ impl Archive {
             output: first(Causality::Output).expect("a Real output"),
             input: first(Causality::Input).expect("a Real input"),
             integer,
-            derivative: (*fed, deps[0]),
+            derivative: md
+                .fed_through()
+                .expect("an output that depends on something"),
             reals: md
                 .variables
                 .iter()

@@ -212,25 +212,31 @@ impl Trolley {
         self.outputs_finite()
     }
 
-    /// Whether every output is finite: the pins' accelerations contain θ'', which overflows under legal but
-    /// extreme values (an inertia about H of 1e-320 kg m²), and no output may read an infinity.
+    /// Whether every output is finite: θ'' (with the axle's force in it) and the pins' motion are what can
+    /// overflow under legal but extreme values (an inertia about H of 1e-320 kg m²); the others are the state.
+    /// No output may read an infinity. Computed once each, since a step checks it.
     fn outputs_finite(&self) -> Result<(), String> {
-        for var in RealVar::ALL {
-            if var.causality() != fmi_runtime::Causality::Output {
-                continue;
-            }
-            let value = self.output(var).map_err(|problem| problem.message)?;
-            if !value.is_finite() {
-                let body = &self.rig.body;
-                let (i_b, m_b, b) = (body.i_b, body.m_b, body.b);
-                return Err(format!(
-                    "{} = {value:?} must be finite (I_b = {i_b:?}, m_b = {m_b:?}, b = {b:?}, loads {:?})",
-                    var.name(),
-                    self.loads
-                ));
-            }
+        let axle = self
+            .rig
+            .axle_force(self.time, &self.state)
+            .map_err(|j| j.to_string())?;
+        let pins = [0, 1].map(|i| self.pin_motion(i));
+        let theta_dd = self.yaw_acceleration().map_err(|p| p.message)?;
+        let mut values = vec![axle, theta_dd];
+        for pin in pins {
+            values.extend(pin.map_err(|p| p.message)?.iter().flat_map(|v| [v.x, v.y]));
         }
-        Ok(())
+        if values.iter().all(|v| v.is_finite()) {
+            return Ok(());
+        }
+        let body = &self.rig.body;
+        let (i_b, m_b, b) = (body.i_b, body.m_b, body.b);
+        Err(format!(
+            "the outputs must be finite: F_a = {axle:?}, theta'' = {theta_dd:?}, the pins' motion {:?} \
+             (I_b = {i_b:?}, m_b = {m_b:?}, b = {b:?}, loads {:?})",
+            &values[2..],
+            self.loads
+        ))
     }
 }
 
