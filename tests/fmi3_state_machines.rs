@@ -409,8 +409,9 @@ fn every_state_dependent_export_in_every_state_follows_the_standards_table() {
     }
     assert_eq!(checked, expected);
     // The caster in both interfaces' eleven states, the strut and the trolley in Co-Simulation without Event
-    // Mode (four states, and the trolley's discarded step).
-    assert_eq!(expected, (11 + 4 + 5) * probes().len());
+    // Mode (four states, and the trolley's discarded step), the car in Model Exchange's five and Co-Simulation's
+    // five without Event Mode.
+    assert_eq!(expected, (11 + 4 + 5 + 10) * probes().len());
 }
 
 /// fmusim and OMSimulator read every variable of the description, locals included, by value reference, at
@@ -498,12 +499,13 @@ fn every_declared_variable_reads_wherever_the_standard_allows_reads() {
             }
         }
     }
-    // The caster in 13 states; the strut in 3, the trolley in 4 (Co-Simulation without Event Mode).
+    // The caster in 13 states; the strut in 3, the trolley in 4 (Co-Simulation without Event Mode); the car in
+    // 8 (Model Exchange's four and Co-Simulation's four without Event Mode).
     let floats = |a: &Archive3| a.declared.iter().filter(|v| v.float).count();
     let all = archives3();
     assert_eq!(
         read,
-        13 * floats(&all[0]) + 3 * floats(&all[1]) + 4 * floats(&all[2])
+        13 * floats(&all[0]) + 3 * floats(&all[1]) + 4 * floats(&all[2]) + 8 * floats(&all[3])
     );
 }
 

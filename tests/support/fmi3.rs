@@ -45,13 +45,20 @@ pub struct Archive3 {
 }
 
 /// The archives the bundle writes, the caster wheel's first.
-pub const ARCHIVES3: [&str; 3] = ["fmi3/CasterWheel.fmu", "fmi3/Strut.fmu", "fmi3/Trolley.fmu"];
+pub const ARCHIVES3: [&str; 4] = [
+    "fmi3/CasterWheel.fmu",
+    "fmi3/Strut.fmu",
+    "fmi3/Trolley.fmu",
+    "fmi3/Car.fmu",
+];
 
 /// What fails a step, by archive: the caster's carrier heading backwards with the wheel trailing forwards; a
-/// torque on the trolley's pin that jackknifes it within the step. The strut's exact steps never fail.
-const DISCARDS: [(&str, &str, f64); 2] = [
+/// torque on the trolley's pin that jackknifes it within the step; the car's front wheels steered round until
+/// they would roll backwards. The strut's exact steps never fail.
+const DISCARDS: [(&str, &str, f64); 3] = [
     ("fmi3/CasterWheel.fmu", "V", -1.0),
     ("fmi3/Trolley.fmu", "T_z_1", 1e9),
+    ("fmi3/Car.fmu", "delta", 3.0),
 ];
 
 impl Archive3 {

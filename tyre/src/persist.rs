@@ -1,8 +1,8 @@
-//! The byte form of the tyre's discrete states in an FMU state, on the runtime's encoding.
+//! The byte form of the tyre's discrete states and of its brush parameters in an FMU state, on the runtime's encoding.
 
 use fmi_runtime::persist::{Persist, Reader, SnapshotError, Writer};
 
-use crate::{Region, Surface};
+use crate::{Brush, Region, Surface};
 
 impl Persist for Region {
     fn save(&self, w: &mut Writer) {
@@ -36,3 +36,10 @@ impl Persist for Surface {
             })
     }
 }
+
+fmi_runtime::persist_fields!(Brush {
+    cornering_stiffness,
+    sliding_force,
+    a,
+    sigma
+});

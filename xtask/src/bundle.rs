@@ -26,7 +26,7 @@ pub struct FmuCrate {
 }
 
 /// Every FMU the bundle writes, the caster wheel's first.
-pub const FMUS: [FmuCrate; 3] = [
+pub const FMUS: [FmuCrate; 4] = [
     FmuCrate {
         package: "caster-wheel",
         dir: "",
@@ -43,6 +43,12 @@ pub const FMUS: [FmuCrate; 3] = [
         package: "trolley",
         dir: "trolley",
         library: "trolley",
+        caster_page: false,
+    },
+    FmuCrate {
+        package: "car",
+        dir: "car",
+        library: "car",
         caster_page: false,
     },
 ];

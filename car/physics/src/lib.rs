@@ -17,7 +17,7 @@
 //! axes; the rear one heads along φ, at (u, v − l_r r). H, l_h behind G, moves at (u, v − l_h r) and accelerates
 //! at (−v r + l_h r², v' + u r − l_h r'): what a trailer behind it (the CasterWheel FMU) takes as its carrier.
 
-use tyre::{deformation_rate, Brush, Region, Tyre, Wheel};
+use tyre::{deformation_rate, Brush, Region, Tyre, TyreForces, Wheel};
 
 /// An axle's tyre of the vehicle of the issue by the brush model: μ = 1, a = 0.07 m, σ = 0.5 m, with cornering
 /// stiffness `c` (N/rad) and load `f_z` (N).
@@ -62,6 +62,47 @@ impl Default for CarParameters {
             front: axle(80_000.0, 8_900.0),
             rear: axle(80_000.0, 9_400.0),
         }
+    }
+}
+
+impl CarParameters {
+    /// The rule a single value breaks, by the Car FMU's name of the parameter (FMI's own rule, finiteness, is
+    /// the runtime's): masses, inertia, speed, stiffnesses, sliding forces and relaxation lengths positive,
+    /// the lengths of the car and of its contact patches not negative.
+    pub fn rule(name: &str, value: f64) -> Option<&'static str> {
+        match name {
+            "m" | "I_z" | "u" | "C_alpha_f" | "F_slide_f" | "sigma_f" | "C_alpha_r"
+            | "F_slide_r" | "sigma_r"
+                if value <= 0.0 =>
+            {
+                Some("it must be > 0")
+            }
+            "l_f" | "l_r" | "l_h" | "a_f" | "a_r" if value < 0.0 => Some("it must be >= 0"),
+            _ => None,
+        }
+    }
+
+    /// The rule the parameters break together, if any: each tyre's saturation q_crit = 3 μF_z σ / C (the brush
+    /// model's) at least 1e-9 m, so that its regions can be told apart, and the wheelbase l_f + l_r positive.
+    pub fn combined_rule(&self) -> Option<String> {
+        for (axle, b) in [("front", &self.front), ("rear", &self.rear)] {
+            let q_crit = b.tyre().q_crit;
+            if q_crit.is_nan() || q_crit < 1e-9 {
+                return Some(format!(
+                    "the {axle} tyre's q_crit = 3 F_slide sigma / C_alpha = {q_crit} m (C_alpha = {}, F_slide = {}, \
+                     sigma = {}): it must be at least 1e-9 m",
+                    b.cornering_stiffness, b.sliding_force, b.sigma
+                ));
+            }
+        }
+        (self.l_f + self.l_r <= 0.0).then(|| {
+            format!(
+                "the wheelbase l_f + l_r = {} m (l_f = {}, l_r = {}): it must be > 0",
+                self.l_f + self.l_r,
+                self.l_f,
+                self.l_r
+            )
+        })
     }
 }
 
@@ -158,11 +199,27 @@ impl Car {
         ]
     }
 
+    /// The front and rear tyres' force and torque by the polynomials of `regions`.
+    pub fn tyre_forces(&self, regions: [Region; 2], x: &CarState) -> [TyreForces; 2] {
+        [
+            self.front.forces(regions[0], x[Q_F]),
+            self.rear.forces(regions[1], x[Q_R]),
+        ]
+    }
+
+    /// Each wheel's rolling speed v_P·e_t, m/s: eq. 4 holds only while it is positive (a wheel rolling
+    /// backwards is outside the stretched-string model).
+    pub fn rolling_speeds(&self, x: &CarState, d: &Drive) -> [f64; 2] {
+        self.wheels(x, d).map(|w| {
+            let (sin, cos) = w.heading.sin_cos();
+            w.contact_velocity[0] * cos + w.contact_velocity[1] * sin
+        })
+    }
+
     /// (v', r') with the tyres' polynomials of `regions`.
     fn accelerations(&self, regions: [Region; 2], x: &CarState, d: &Drive) -> [f64; 2] {
         let p = &self.params;
-        let front = self.front.forces(regions[0], x[Q_F]);
-        let rear = self.rear.forces(regions[1], x[Q_R]);
+        let [front, rear] = self.tyre_forces(regions, x);
         let [_, f_hy] = to_body(x[PHI], [d.f_x, d.f_y]);
         let cos = d.delta.cos();
         let lateral = front.force * cos + rear.force + f_hy;
@@ -213,6 +270,43 @@ impl Car {
         let front = self.front.forces(regions[0], x[Q_F]);
         let [f_hx, _] = to_body(x[PHI], [d.f_x, d.f_y]);
         -p.m * x[V] * x[R] + front.force * d.delta.sin() - f_hx
+    }
+}
+
+#[cfg(feature = "persist")]
+mod persist {
+    use fmi_runtime::persist::{Persist, Reader, SnapshotError, Writer};
+    use fmi_runtime::persist_fields;
+
+    use super::{Car, CarParameters, Drive};
+
+    persist_fields!(CarParameters {
+        m,
+        i_z,
+        l_f,
+        l_r,
+        l_h,
+        u,
+        front,
+        rear
+    });
+
+    persist_fields!(Drive {
+        delta,
+        delta_dot,
+        f_x,
+        f_y,
+        t_z
+    });
+
+    /// A car is its parameters: the tyres' characteristics are made from them again.
+    impl Persist for Car {
+        fn save(&self, w: &mut Writer) {
+            self.params.save(w);
+        }
+        fn load(r: &mut Reader) -> Result<Car, SnapshotError> {
+            CarParameters::load(r).map(Car::new)
+        }
     }
 }
 

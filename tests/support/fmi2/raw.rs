@@ -36,7 +36,7 @@ pub struct Archive {
 }
 
 /// The archives the bundle writes, the caster wheel's first.
-pub const ARCHIVES: [&str; 3] = ["CasterWheel.fmu", "Strut.fmu", "Trolley.fmu"];
+pub const ARCHIVES: [&str; 4] = ["CasterWheel.fmu", "Strut.fmu", "Trolley.fmu", "Car.fmu"];
 
 impl Archive {
     fn open(file: &'static str) -> Archive {

@@ -1,0 +1,348 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription
+  fmiVersion="2.0"
+  modelName="Car"
+  guid="{3b9e6c14-8a2f-4d57-b1e0-5f7a9c3d2e68}"
+  description="A car as the bicycle model at a constant forward speed, each axle lumped as one semi-stationary (stretched-string) tyre of the shimmying wheel paper with the brush model's coefficients, steered at the front, loaded at its hitch by a trailer (the CasterWheel FMU)"
+  author="CasterWheel FMU developers"
+  copyright="Copyright (c) 2026 The CasterWheel FMU developers"
+  license="MIT OR Apache-2.0, at your option: documentation/licenses/LICENSE-MIT and LICENSE-APACHE"
+  version="0.1.0"
+  generationTool="car build.rs"
+  variableNamingConvention="flat"
+  numberOfEventIndicators="6">
+
+  <ModelExchange
+    modelIdentifier="Car"
+    completedIntegratorStepNotNeeded="false"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"
+    providesDirectionalDerivative="true"/>
+
+  <CoSimulation
+    modelIdentifier="Car"
+    canHandleVariableCommunicationStepSize="true"
+    canInterpolateInputs="true"
+    maxOutputDerivativeOrder="1"
+    canRunAsynchronuously="false"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"
+    providesDirectionalDerivative="true"/>
+
+  <UnitDefinitions>
+    <Unit name="kg"><BaseUnit kg="1"/></Unit>
+    <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
+    <Unit name="N/rad"><BaseUnit kg="1" m="1" s="-2" rad="-1"/></Unit>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
+    <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="rad/s"><BaseUnit s="-1" rad="1"/></Unit>
+    <Unit name="rad/s2"><BaseUnit s="-2" rad="1"/></Unit>
+  </UnitDefinitions>
+
+  <LogCategories>
+    <Category name="logEvents" description="Located switching-surface crossings of either tyre: time, axle, surface and new tyre region"/>
+    <Category name="logStatusWarning" description="Calls that return fmi2Warning"/>
+    <Category name="logStatusDiscard" description="Steps that return fmi2Discard (the model left its domain)"/>
+    <Category name="logStatusError" description="Calls that return fmi2Error: illegal call sequence, bad value, unknown variable"/>
+    <Category name="logStatusFatal" description="Calls that return fmi2Fatal"/>
+    <Category name="logStatistics" description="What fmi2Instantiate made of its arguments; the integrator's work at fmi2Terminate: right-hand-side evaluations, steps, events"/>
+    <Category name="logAll" description="Every call and its arguments (on only when named: debug logging without names leaves it off)"/>
+  </LogCategories>
+
+  <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="1e-3" tolerance="1e-9"/>
+
+  <ModelVariables>
+    <!-- index 1 -->
+    <ScalarVariable name="m" valueReference="0" causality="parameter" variability="fixed" initial="exact"
+      description="Mass of the car">
+      <Real unit="kg" min="0" start="1730"/>
+    </ScalarVariable>
+    <!-- index 2 -->
+    <ScalarVariable name="I_z" valueReference="1" causality="parameter" variability="fixed" initial="exact"
+      description="Yaw moment of inertia of the car about its centre of gravity G">
+      <Real unit="kg.m2" min="0" start="3508"/>
+    </ScalarVariable>
+    <!-- index 3 -->
+    <ScalarVariable name="l_f" valueReference="2" causality="parameter" variability="fixed" initial="exact"
+      description="Distance of the front axle ahead of G">
+      <Real unit="m" min="0" start="1.289"/>
+    </ScalarVariable>
+    <!-- index 4 -->
+    <ScalarVariable name="l_r" valueReference="3" causality="parameter" variability="fixed" initial="exact"
+      description="Distance of the rear axle behind G">
+      <Real unit="m" min="0" start="1.596"/>
+    </ScalarVariable>
+    <!-- index 5 -->
+    <ScalarVariable name="l_h" valueReference="4" causality="parameter" variability="fixed" initial="exact"
+      description="Distance of the hitch H behind G, on the car's axis">
+      <Real unit="m" min="0" start="2.7"/>
+    </ScalarVariable>
+    <!-- index 6 -->
+    <ScalarVariable name="u" valueReference="5" causality="parameter" variability="fixed" initial="exact"
+      description="Forward speed of the car along its axis, held constant by the traction F_t">
+      <Real unit="m/s" min="0" start="20"/>
+    </ScalarVariable>
+    <!-- index 7 -->
+    <ScalarVariable name="C_alpha_f" valueReference="6" causality="parameter" variability="fixed" initial="exact"
+      description="Cornering stiffness of the front axle's tyre (the brush model's dF/d(slip angle) at 0)">
+      <Real unit="N/rad" min="0" start="80000"/>
+    </ScalarVariable>
+    <!-- index 8 -->
+    <ScalarVariable name="F_slide_f" valueReference="7" causality="parameter" variability="fixed" initial="exact"
+      description="Sliding force mu*F_z of the front axle's tyre">
+      <Real unit="N" min="0" start="8900"/>
+    </ScalarVariable>
+    <!-- index 9 -->
+    <ScalarVariable name="a_f" valueReference="8" causality="parameter" variability="fixed" initial="exact"
+      description="Half-length of the front tyre's contact patch">
+      <Real unit="m" min="0" start="0.07"/>
+    </ScalarVariable>
+    <!-- index 10 -->
+    <ScalarVariable name="sigma_f" valueReference="9" causality="parameter" variability="fixed" initial="exact"
+      description="Relaxation length of the front tyre">
+      <Real unit="m" min="0" start="0.5"/>
+    </ScalarVariable>
+    <!-- index 11 -->
+    <ScalarVariable name="C_alpha_r" valueReference="10" causality="parameter" variability="fixed" initial="exact"
+      description="Cornering stiffness of the rear axle's tyre (the brush model's dF/d(slip angle) at 0)">
+      <Real unit="N/rad" min="0" start="80000"/>
+    </ScalarVariable>
+    <!-- index 12 -->
+    <ScalarVariable name="F_slide_r" valueReference="11" causality="parameter" variability="fixed" initial="exact"
+      description="Sliding force mu*F_z of the rear axle's tyre">
+      <Real unit="N" min="0" start="9400"/>
+    </ScalarVariable>
+    <!-- index 13 -->
+    <ScalarVariable name="a_r" valueReference="12" causality="parameter" variability="fixed" initial="exact"
+      description="Half-length of the rear tyre's contact patch">
+      <Real unit="m" min="0" start="0.07"/>
+    </ScalarVariable>
+    <!-- index 14 -->
+    <ScalarVariable name="sigma_r" valueReference="13" causality="parameter" variability="fixed" initial="exact"
+      description="Relaxation length of the rear tyre">
+      <Real unit="m" min="0" start="0.5"/>
+    </ScalarVariable>
+    <!-- index 15 -->
+    <ScalarVariable name="delta" valueReference="14" causality="input" variability="continuous"
+      description="Steering angle of the front wheels">
+      <Real unit="rad" displayUnit="deg" start="0"/>
+    </ScalarVariable>
+    <!-- index 16 -->
+    <ScalarVariable name="F_x" valueReference="15" causality="input" variability="continuous"
+      description="Force of the trailer on the car at the hitch H, along the ground X axis (the CasterWheel's F_x)">
+      <Real unit="N" start="0"/>
+    </ScalarVariable>
+    <!-- index 17 -->
+    <ScalarVariable name="F_y" valueReference="16" causality="input" variability="continuous"
+      description="Force of the trailer on the car at the hitch H, along the ground Y axis (the CasterWheel's F_y)">
+      <Real unit="N" start="0"/>
+    </ScalarVariable>
+    <!-- index 18 -->
+    <ScalarVariable name="T_z" valueReference="17" causality="input" variability="continuous"
+      description="Torque of the trailer on the car about the hitch H (the CasterWheel's T_z)">
+      <Real unit="N.m" start="0"/>
+    </ScalarVariable>
+    <!-- index 19 -->
+    <ScalarVariable name="X" valueReference="18" causality="output" variability="continuous" initial="exact"
+      description="Position of G along the ground X axis">
+      <Real unit="m" nominal="1" start="0"/>
+    </ScalarVariable>
+    <!-- index 20 -->
+    <ScalarVariable name="Y" valueReference="19" causality="output" variability="continuous" initial="exact"
+      description="Position of G along the ground Y axis">
+      <Real unit="m" nominal="1" start="0"/>
+    </ScalarVariable>
+    <!-- index 21 -->
+    <ScalarVariable name="phi" valueReference="20" causality="output" variability="continuous" initial="exact"
+      description="Heading (yaw angle) of the car">
+      <Real unit="rad" displayUnit="deg" nominal="0.01" start="0"/>
+    </ScalarVariable>
+    <!-- index 22 -->
+    <ScalarVariable name="v" valueReference="21" causality="output" variability="continuous" initial="exact"
+      description="Lateral velocity of G in car axes">
+      <Real unit="m/s" nominal="0.1" start="0"/>
+    </ScalarVariable>
+    <!-- index 23 -->
+    <ScalarVariable name="r" valueReference="22" causality="output" variability="continuous" initial="exact"
+      description="Yaw rate of the car">
+      <Real unit="rad/s" nominal="0.01" start="0"/>
+    </ScalarVariable>
+    <!-- index 24 -->
+    <ScalarVariable name="q_f" valueReference="23" causality="output" variability="continuous" initial="exact"
+      description="Leading-edge lateral deformation of the front tyre (eq. 4)">
+      <Real unit="m" nominal="0.001" start="0"/>
+    </ScalarVariable>
+    <!-- index 25 -->
+    <ScalarVariable name="q_r" valueReference="24" causality="output" variability="continuous" initial="exact"
+      description="Leading-edge lateral deformation of the rear tyre (eq. 4)">
+      <Real unit="m" nominal="0.001" start="0"/>
+    </ScalarVariable>
+    <!-- index 26 -->
+    <ScalarVariable name="der(X)" valueReference="25" causality="local" variability="continuous" initial="calculated"
+      description="Time derivative of X">
+      <Real unit="m/s" derivative="19"/>
+    </ScalarVariable>
+    <!-- index 27 -->
+    <ScalarVariable name="der(Y)" valueReference="26" causality="local" variability="continuous" initial="calculated"
+      description="Time derivative of Y">
+      <Real unit="m/s" derivative="20"/>
+    </ScalarVariable>
+    <!-- index 28 -->
+    <ScalarVariable name="der(phi)" valueReference="27" causality="local" variability="continuous" initial="calculated"
+      description="Time derivative of phi">
+      <Real unit="rad/s" derivative="21"/>
+    </ScalarVariable>
+    <!-- index 29 -->
+    <ScalarVariable name="der(v)" valueReference="28" causality="local" variability="continuous" initial="calculated"
+      description="Time derivative of v">
+      <Real unit="m/s2" derivative="22"/>
+    </ScalarVariable>
+    <!-- index 30 -->
+    <ScalarVariable name="der(r)" valueReference="29" causality="local" variability="continuous" initial="calculated"
+      description="Time derivative of r">
+      <Real unit="rad/s2" derivative="23"/>
+    </ScalarVariable>
+    <!-- index 31 -->
+    <ScalarVariable name="der(q_f)" valueReference="30" causality="local" variability="continuous" initial="calculated"
+      description="Time derivative of q_f">
+      <Real unit="m/s" derivative="24"/>
+    </ScalarVariable>
+    <!-- index 32 -->
+    <ScalarVariable name="der(q_r)" valueReference="31" causality="local" variability="continuous" initial="calculated"
+      description="Time derivative of q_r">
+      <Real unit="m/s" derivative="25"/>
+    </ScalarVariable>
+    <!-- index 33 -->
+    <ScalarVariable name="V" valueReference="32" causality="output" variability="continuous" initial="calculated"
+      description="Velocity of the hitch H along the ground X axis (the trailer's carrier input V)">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 34 -->
+    <ScalarVariable name="V_y" valueReference="33" causality="output" variability="continuous" initial="calculated"
+      description="Velocity of the hitch H along the ground Y axis (the trailer's carrier input V_y)">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 35 -->
+    <ScalarVariable name="a_x" valueReference="34" causality="output" variability="continuous" initial="calculated"
+      description="Acceleration of the hitch H along the ground X axis (the trailer's carrier input a_x)">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 36 -->
+    <ScalarVariable name="a_y" valueReference="35" causality="output" variability="continuous" initial="calculated"
+      description="Acceleration of the hitch H along the ground Y axis (the trailer's carrier input a_y)">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 37 -->
+    <ScalarVariable name="theta" valueReference="36" causality="output" variability="continuous" initial="calculated"
+      description="Heading of the car at the hitch (equals phi; the trailer's carrier input theta)">
+      <Real unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <!-- index 38 -->
+    <ScalarVariable name="theta_dot" valueReference="37" causality="output" variability="continuous" initial="calculated"
+      description="Yaw rate of the car at the hitch (equals r; the trailer's carrier input theta_dot)">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- index 39 -->
+    <ScalarVariable name="F_f" valueReference="38" causality="output" variability="continuous" initial="calculated"
+      description="Lateral force of the front tyre on the car, normal to the front wheels (eq. 5)">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 40 -->
+    <ScalarVariable name="F_r" valueReference="39" causality="output" variability="continuous" initial="calculated"
+      description="Lateral force of the rear tyre on the car (eq. 5)">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 41 -->
+    <ScalarVariable name="M_f" valueReference="40" causality="output" variability="continuous" initial="calculated"
+      description="Aligning torque of the front tyre (eq. 6)">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <!-- index 42 -->
+    <ScalarVariable name="M_r" valueReference="41" causality="output" variability="continuous" initial="calculated"
+      description="Aligning torque of the rear tyre (eq. 6)">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <!-- index 43 -->
+    <ScalarVariable name="F_t" valueReference="42" causality="output" variability="continuous" initial="calculated"
+      description="Traction force along the car's axis that holds the forward speed u">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 44 -->
+    <ScalarVariable name="regime_f" valueReference="43" causality="output" variability="discrete" initial="calculated"
+      description="Tyre region of eqs. (5)-(6) of the front tyre: -2 sliding (q &lt; -q_crit), -1 adhesion (-q_crit &lt;= q &lt; 0), 1 adhesion (0 &lt;= q &lt; q_crit), 2 sliding (q_crit &lt;= q)">
+      <Integer/>
+    </ScalarVariable>
+    <!-- index 45 -->
+    <ScalarVariable name="regime_r" valueReference="44" causality="output" variability="discrete" initial="calculated"
+      description="Tyre region of eqs. (5)-(6) of the rear tyre: -2 sliding (q &lt; -q_crit), -1 adhesion (-q_crit &lt;= q &lt; 0), 1 adhesion (0 &lt;= q &lt; q_crit), 2 sliding (q_crit &lt;= q)">
+      <Integer/>
+    </ScalarVariable>
+  </ModelVariables>
+
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="19" dependencies="19"/>
+      <Unknown index="20" dependencies="20"/>
+      <Unknown index="21" dependencies="21"/>
+      <Unknown index="22" dependencies="22"/>
+      <Unknown index="23" dependencies="23"/>
+      <Unknown index="24" dependencies="24"/>
+      <Unknown index="25" dependencies="25"/>
+      <Unknown index="33" dependencies="21 22 23"/>
+      <Unknown index="34" dependencies="21 22 23"/>
+      <Unknown index="35" dependencies="15 16 17 18 21 22 23 24 25"/>
+      <Unknown index="36" dependencies="15 16 17 18 21 22 23 24 25"/>
+      <Unknown index="37" dependencies="21"/>
+      <Unknown index="38" dependencies="23"/>
+      <Unknown index="39" dependencies="24"/>
+      <Unknown index="40" dependencies="25"/>
+      <Unknown index="41" dependencies="24"/>
+      <Unknown index="42" dependencies="25"/>
+      <Unknown index="43" dependencies="15 16 17 21 22 23 24"/>
+      <Unknown index="44" dependencies=""/>
+      <Unknown index="45" dependencies=""/>
+    </Outputs>
+    <Derivatives>
+      <Unknown index="26" dependencies="21 22"/>
+      <Unknown index="27" dependencies="21 22"/>
+      <Unknown index="28" dependencies="23"/>
+      <Unknown index="29" dependencies="15 16 17 21 23 24 25"/>
+      <Unknown index="30" dependencies="15 16 17 18 21 24 25"/>
+      <Unknown index="31" dependencies="15 22 23 24"/>
+      <Unknown index="32" dependencies="22 23 25"/>
+    </Derivatives>
+    <InitialUnknowns>
+      <Unknown index="26" dependencies="6 21 22"/>
+      <Unknown index="27" dependencies="6 21 22"/>
+      <Unknown index="28" dependencies="23"/>
+      <Unknown index="29" dependencies="1 6 7 8 10 11 12 14 15 16 17 21 23 24 25"/>
+      <Unknown index="30" dependencies="2 3 4 5 7 8 9 10 11 12 13 14 15 16 17 18 21 24 25"/>
+      <Unknown index="31" dependencies="3 6 9 10 15 22 23 24"/>
+      <Unknown index="32" dependencies="4 6 13 14 22 23 25"/>
+      <Unknown index="33" dependencies="5 6 21 22 23"/>
+      <Unknown index="34" dependencies="5 6 21 22 23"/>
+      <Unknown index="35" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 21 22 23 24 25"/>
+      <Unknown index="36" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 21 22 23 24 25"/>
+      <Unknown index="37" dependencies="21"/>
+      <Unknown index="38" dependencies="23"/>
+      <Unknown index="39" dependencies="7 8 10 24"/>
+      <Unknown index="40" dependencies="11 12 14 25"/>
+      <Unknown index="41" dependencies="7 8 9 10 24"/>
+      <Unknown index="42" dependencies="11 12 13 14 25"/>
+      <Unknown index="43" dependencies="1 7 8 10 15 16 17 21 22 23 24"/>
+      <Unknown index="44" dependencies="7 8 10 24"/>
+      <Unknown index="45" dependencies="11 12 14 25"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

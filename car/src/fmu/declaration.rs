@@ -1,0 +1,196 @@
+//! The car's declaration beside modelDescription.xml: what each output, state derivative and initial unknown
+//! depends on, its event indicators (each tyre's three switching surfaces), and its FMI 3.0 interface.
+//! `build.rs` includes this file and hands it to the runtime's codegen, which checks the XML's `<ModelStructure>`
+//! against it and generates the FMI 3.0 description from the two; the tests check it against differences.
+//!
+//! Read off the equations (`car-physics`): the forces of eqs. 5–6 depend on their tyre's q only (a tyre's force
+//! on C_alpha, F_slide and sigma, its torque on a too); each wheel's eq. 4 on the car's v and r, its own q and,
+//! at the front, δ (eq. 4 does not depend on the heading φ: it is written in the wheel's own axes). The trailer's
+//! loads are in ground axes, so whatever takes them takes φ too.
+
+use fmi_runtime::{Declaration, Fmi3, Structure};
+
+/// What the lateral and yaw accelerations depend on between events (the states and the inputs).
+const ACCELERATIONS: &[&str] = &["phi", "v", "r", "q_f", "q_r", "delta", "F_x", "F_y", "T_z"];
+
+/// What every state derivative and output can depend on in Initialization Mode (the hitch's acceleration takes
+/// the yaw and lateral accelerations: every parameter but the ones of no force, the inputs and the states but
+/// the position).
+const EVERYTHING: &[&str] = &[
+    "m",
+    "I_z",
+    "l_f",
+    "l_r",
+    "l_h",
+    "u",
+    "C_alpha_f",
+    "F_slide_f",
+    "a_f",
+    "sigma_f",
+    "C_alpha_r",
+    "F_slide_r",
+    "a_r",
+    "sigma_r",
+    "delta",
+    "F_x",
+    "F_y",
+    "T_z",
+    "phi",
+    "v",
+    "r",
+    "q_f",
+    "q_r",
+];
+
+/// The car's declaration: the hitch's accelerations are fed through from the trailer's loads and the steering
+/// (an algebraic loop with the trailer, whose loads take its carrier's acceleration); six event indicators; an
+/// FMI 3.0 interface whose Co-Simulation steps locate the events inside (no Event Mode).
+pub const DECLARATION: Declaration = Declaration {
+    model_identifier: "Car",
+    structure: Structure {
+        continuous_time: &[
+            ("X", &["X"]),
+            ("Y", &["Y"]),
+            ("phi", &["phi"]),
+            ("v", &["v"]),
+            ("r", &["r"]),
+            ("q_f", &["q_f"]),
+            ("q_r", &["q_r"]),
+            ("der(X)", &["phi", "v"]),
+            ("der(Y)", &["phi", "v"]),
+            ("der(phi)", &["r"]),
+            ("der(v)", &["phi", "r", "q_f", "q_r", "delta", "F_x", "F_y"]),
+            (
+                "der(r)",
+                &["phi", "q_f", "q_r", "delta", "F_x", "F_y", "T_z"],
+            ),
+            ("der(q_f)", &["v", "r", "q_f", "delta"]),
+            ("der(q_r)", &["v", "r", "q_r"]),
+            ("V", &["phi", "v", "r"]),
+            ("V_y", &["phi", "v", "r"]),
+            ("a_x", ACCELERATIONS),
+            ("a_y", ACCELERATIONS),
+            ("theta", &["phi"]),
+            ("theta_dot", &["r"]),
+            ("F_f", &["q_f"]),
+            ("F_r", &["q_r"]),
+            ("M_f", &["q_f"]),
+            ("M_r", &["q_r"]),
+            ("F_t", &["phi", "v", "r", "q_f", "delta", "F_x", "F_y"]),
+            ("regime_f", &[]),
+            ("regime_r", &[]),
+        ],
+        initialization: &[
+            ("der(X)", &["u", "phi", "v"]),
+            ("der(Y)", &["u", "phi", "v"]),
+            ("der(phi)", &["r"]),
+            (
+                "der(v)",
+                &[
+                    "m",
+                    "u",
+                    "C_alpha_f",
+                    "F_slide_f",
+                    "sigma_f",
+                    "C_alpha_r",
+                    "F_slide_r",
+                    "sigma_r",
+                    "delta",
+                    "F_x",
+                    "F_y",
+                    "phi",
+                    "r",
+                    "q_f",
+                    "q_r",
+                ],
+            ),
+            (
+                "der(r)",
+                &[
+                    "I_z",
+                    "l_f",
+                    "l_r",
+                    "l_h",
+                    "C_alpha_f",
+                    "F_slide_f",
+                    "a_f",
+                    "sigma_f",
+                    "C_alpha_r",
+                    "F_slide_r",
+                    "a_r",
+                    "sigma_r",
+                    "delta",
+                    "F_x",
+                    "F_y",
+                    "T_z",
+                    "phi",
+                    "q_f",
+                    "q_r",
+                ],
+            ),
+            (
+                "der(q_f)",
+                &["l_f", "u", "a_f", "sigma_f", "delta", "v", "r", "q_f"],
+            ),
+            ("der(q_r)", &["l_r", "u", "a_r", "sigma_r", "v", "r", "q_r"]),
+            ("V", &["l_h", "u", "phi", "v", "r"]),
+            ("V_y", &["l_h", "u", "phi", "v", "r"]),
+            ("a_x", EVERYTHING),
+            ("a_y", EVERYTHING),
+            ("theta", &["phi"]),
+            ("theta_dot", &["r"]),
+            ("F_f", &["C_alpha_f", "F_slide_f", "sigma_f", "q_f"]),
+            ("F_r", &["C_alpha_r", "F_slide_r", "sigma_r", "q_r"]),
+            ("M_f", &["C_alpha_f", "F_slide_f", "a_f", "sigma_f", "q_f"]),
+            ("M_r", &["C_alpha_r", "F_slide_r", "a_r", "sigma_r", "q_r"]),
+            (
+                "F_t",
+                &[
+                    "m",
+                    "C_alpha_f",
+                    "F_slide_f",
+                    "sigma_f",
+                    "delta",
+                    "F_x",
+                    "F_y",
+                    "phi",
+                    "v",
+                    "r",
+                    "q_f",
+                ],
+            ),
+            ("regime_f", &["C_alpha_f", "F_slide_f", "sigma_f", "q_f"]),
+            ("regime_r", &["C_alpha_r", "F_slide_r", "sigma_r", "q_r"]),
+        ],
+    },
+    event_indicators: &[
+        (
+            "z_q_f",
+            "Event indicator: q_f (the front tyre's surface q = 0)",
+        ),
+        (
+            "z_q_f_minus_q_crit",
+            "Event indicator: q_f - q_crit of the front tyre (full sliding, positive side)",
+        ),
+        (
+            "z_q_f_plus_q_crit",
+            "Event indicator: q_f + q_crit of the front tyre (full sliding, negative side)",
+        ),
+        (
+            "z_q_r",
+            "Event indicator: q_r (the rear tyre's surface q = 0)",
+        ),
+        (
+            "z_q_r_minus_q_crit",
+            "Event indicator: q_r - q_crit of the rear tyre (full sliding, positive side)",
+        ),
+        (
+            "z_q_r_plus_q_crit",
+            "Event indicator: q_r + q_crit of the rear tyre (full sliding, negative side)",
+        ),
+    ],
+    fmi3: Some(Fmi3 {
+        event_mode: false,
+        intermediate_update: false,
+    }),
+};

@@ -1,0 +1,301 @@
+//! The car through its `Model`: Co-Simulation's steps with their located events against a Model Exchange loop
+//! of the test's own (classical RK4, each crossing of an event indicator bisected), the output derivatives
+//! against differences of the step, a restored state, bad values.
+
+use fmi_runtime::{Causality, CoSimulation, ModelExchange, NoLog, Status};
+
+use super::*;
+
+const H: f64 = 0.01;
+
+/// The sine steer of the manoeuvre, strong enough to slide the front tyre: δ(t) = A sin(πt) for
+/// 0 ≤ t ≤ 2 s, sampled at the communication points and linear in between (what a master's input derivative
+/// gives the step).
+const A: f64 = 0.35;
+
+fn steer(t: f64) -> f64 {
+    if t <= 2.0 {
+        A * (std::f64::consts::PI * t).sin()
+    } else {
+        0.0
+    }
+}
+
+fn experiment(tolerance: f64) -> Experiment {
+    Experiment {
+        start: 0.0,
+        stop: None,
+        tolerance,
+    }
+}
+
+fn value(c: &CarFmu, var: RealVar) -> f64 {
+    c.get_real(var.vr(), ModelState::StepComplete).unwrap()
+}
+
+fn saved(c: &CarFmu) -> Vec<u8> {
+    let mut bytes = Vec::new();
+    c.save_state(&mut bytes);
+    bytes
+}
+
+/// The steered run in Co-Simulation, `steps` steps of [`H`], with the regions each step ends in.
+fn co_simulation(steps: usize) -> (CarFmu, Vec<[Region; 2]>) {
+    let mut c = CarFmu::new();
+    c.initialize(FmuKind::CoSimulation, &experiment(1e-11))
+        .unwrap();
+    let mut visited = Vec::new();
+    for k in 0..steps {
+        let t = k as f64 * H;
+        c.set_real(RealVar::delta.vr(), steer(t));
+        c.set_input_derivative(RealVar::delta.vr(), (steer(t + H) - steer(t)) / H);
+        c.do_step(t + H, &NoLog, |_| false).unwrap();
+        visited.push(c.regions);
+    }
+    (c, visited)
+}
+
+/// The same run through Model Exchange, integrated here: RK4 at `dt`, and where an event indicator changes
+/// sign within a step, the step is bisected to 1e-13 s, taken to the crossing and the discrete states
+/// updated there (the importer's event iteration).
+fn model_exchange(steps: usize, dt: f64) -> CarFmu {
+    let mut c = CarFmu::new();
+    c.initialize(FmuKind::ModelExchange, &experiment(1e-9))
+        .unwrap();
+    let state = ModelState::ContinuousTimeMode;
+    let derivative = |c: &mut CarFmu, k: f64, t: f64, x: &[f64; 7]| {
+        let t_k = k * H;
+        let rate = (steer(t_k + H) - steer(t_k)) / H;
+        // What a master's input derivative is in Co-Simulation: δ and δ' set together.
+        c.inputs[0] = steer(t_k) + rate * (t - t_k);
+        c.rates[0] = rate;
+        c.set_time(t).unwrap();
+        c.set_continuous_states(x).unwrap();
+        let mut dx = [0.0; 7];
+        c.derivatives(state, &mut dx).unwrap();
+        dx
+    };
+    // A step within communication interval k (its last stage may be at the interval's end).
+    let rk4 = |c: &mut CarFmu, k: f64, t: f64, x: [f64; 7], h: f64| {
+        let at = |x: &[f64; 7], k: &[f64; 7], s: f64| std::array::from_fn(|i| x[i] + s * k[i]);
+        let k1 = derivative(c, k, t, &x);
+        let k2 = derivative(c, k, t + h / 2.0, &at(&x, &k1, h / 2.0));
+        let k3 = derivative(c, k, t + h / 2.0, &at(&x, &k2, h / 2.0));
+        let k4 = derivative(c, k, t + h, &at(&x, &k3, h));
+        let x: [f64; 7] =
+            std::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+        c.set_time(t + h).unwrap();
+        c.set_continuous_states(&x).unwrap();
+        x
+    };
+    let indicators = |c: &CarFmu| {
+        let mut z = [0.0; 6];
+        c.event_indicators(state, &mut z).unwrap();
+        z.map(|z| z >= 0.0)
+    };
+    let mut x = c.x;
+    // Steps end at each communication point, where δ' jumps (the right-hand side with it).
+    for k in 0..steps {
+        let k = k as f64;
+        let (mut t, end) = (k * H, (k + 1.0) * H);
+        while end - t > 1e-13 {
+            let h = dt.min(end - t);
+            let before = indicators(&c);
+            let mut trial = c.clone();
+            rk4(&mut trial, k, t, x, h);
+            let mut taken = h;
+            if indicators(&trial) == before {
+                c = trial;
+            } else {
+                let (mut lo, mut hi) = (0.0, h);
+                while hi - lo > 1e-13 {
+                    let mid = 0.5 * (lo + hi);
+                    let mut probe = c.clone();
+                    rk4(&mut probe, k, t, x, mid);
+                    if indicators(&probe) == before {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                rk4(&mut c, k, t, x, hi);
+                taken = hi;
+            }
+            assert!(!c.update_discrete_states(&NoLog).unwrap());
+            x = c.x;
+            t += taken;
+        }
+    }
+    c
+}
+
+#[test]
+fn co_simulation_s_located_events_match_a_model_exchange_loop_of_rk4_through_sliding() {
+    let steps = 300;
+    let (cs, visited) = co_simulation(steps);
+    // The steer slides the front tyre both ways and crosses q = 0 on both axles: every surface is met.
+    for code in [-2, -1, 1, 2] {
+        assert!(
+            visited.iter().any(|r| r[0].code() == code),
+            "front regime {code} never reached"
+        );
+    }
+    assert!(cs.events >= 6, "{} events", cs.events);
+    let me = model_exchange(steps, 1e-4);
+    assert_eq!(me.regions, cs.regions);
+    for (k, var) in STATES.iter().enumerate() {
+        // They agree to 3e-11 (RK4 at 2e-4, 1e-4 and 5e-5 s alike: the step's tolerance of 1e-11 is the limit);
+        // the bisected crossings keep RK4's order.
+        let scale = NOMINALS[k].max(cs.x[k].abs());
+        assert!(
+            (me.x[k] - cs.x[k]).abs() < 1e-9 * scale,
+            "{}: Co-Simulation {} vs Model Exchange {}",
+            var.name(),
+            cs.x[k],
+            me.x[k]
+        );
+    }
+}
+
+/// A car steered and loaded at the hitch, with input rates for the next step.
+fn moving() -> CarFmu {
+    let (mut c, _) = co_simulation(50);
+    c.inputs = [0.03, -150.0, 2_000.0, -300.0];
+    c.rates = [0.05, 40.0, -900.0, 120.0];
+    c
+}
+
+#[test]
+fn output_derivatives_are_differences_of_the_step_in_time() {
+    let c = moving();
+    let dt = 1e-5;
+    // Two steps ahead along the same rates: the second-order one-sided difference (−3 y0 + 4 y1 − y2)/(2 dt).
+    let mut one = c.clone();
+    one.do_step(c.time + dt, &NoLog, |_| false).unwrap();
+    let mut two = one.clone();
+    two.rates = c.rates;
+    two.do_step(c.time + 2.0 * dt, &NoLog, |_| false).unwrap();
+    let outputs = RealVar::ALL
+        .into_iter()
+        .filter(|o| o.causality() == Causality::Output);
+    for o in outputs {
+        let rate = c.output_derivative(o.vr()).unwrap();
+        let fd = (-3.0 * value(&c, o) + 4.0 * value(&one, o) - value(&two, o)) / (2.0 * dt);
+        assert!(
+            (fd - rate).abs() < 1e-5 * (1.0 + rate.abs()),
+            "d{}/dt: {rate} vs {fd}",
+            o.name()
+        );
+    }
+    assert!(c.output_derivative(RealVar::u.vr()).is_err());
+}
+
+#[test]
+fn directional_derivatives_are_the_change_of_the_outputs_with_a_load_and_the_steer() {
+    let c = moving();
+    let unknowns: Vec<RealVar> = RealVar::ALL
+        .into_iter()
+        .filter(|o| o.causality() == Causality::Output || index_of(&DERIVATIVES, *o).is_some())
+        .collect();
+    let vrs: Vec<u32> = unknowns.iter().map(|o| o.vr()).collect();
+    for (known, push) in [
+        (RealVar::F_y, 1.0),
+        (RealVar::delta, 1e-6),
+        (RealVar::r, 1e-7),
+    ] {
+        let mut out = vec![0.0; vrs.len()];
+        c.directional_derivative(
+            ModelState::StepComplete,
+            &vrs,
+            &[known.vr()],
+            &[1.0],
+            &mut out,
+        )
+        .unwrap();
+        let (mut up, mut down) = (c.clone(), c.clone());
+        up.set_real(known.vr(), value(&c, known) + push);
+        down.set_real(known.vr(), value(&c, known) - push);
+        for (o, d) in unknowns.iter().zip(out) {
+            let fd = (value(&up, *o) - value(&down, *o)) / (2.0 * push);
+            assert!(
+                (d - fd).abs() < 1e-5 * (1.0 + fd.abs()),
+                "d{}/d{}: {d} vs {fd}",
+                o.name(),
+                known.name()
+            );
+        }
+    }
+    let mut out = [0.0];
+    let refused = c.directional_derivative(
+        ModelState::StepComplete,
+        &[RealVar::V.vr()],
+        &[RealVar::m.vr()],
+        &[1.0],
+        &mut out,
+    );
+    assert!(refused.unwrap_err().message.contains("parameters"));
+}
+
+#[test]
+fn a_state_restores_bit_for_bit_and_goes_on_the_same_and_forged_bytes_are_refused() {
+    let c = moving();
+    let bytes = saved(&c);
+    let restored =
+        CarFmu::load_state(&bytes, FmuKind::CoSimulation, ModelState::StepComplete).unwrap();
+    assert_eq!(saved(&restored), bytes);
+    let (mut a, mut b) = (c.clone(), restored);
+    a.do_step(c.time + 0.5, &NoLog, |_| false).unwrap();
+    b.do_step(c.time + 0.5, &NoLog, |_| false).unwrap();
+    assert_eq!(saved(&a), saved(&b));
+    assert!(CarFmu::load_state(
+        &bytes[..100],
+        FmuKind::CoSimulation,
+        ModelState::StepComplete
+    )
+    .is_err());
+    // The mass is the first number saved: a negative one breaks its rule as fmi2SetReal's would.
+    let mut forged = bytes.clone();
+    forged[..8].copy_from_slice(&(-1.0f64).to_le_bytes());
+    let err =
+        CarFmu::load_state(&forged, FmuKind::CoSimulation, ModelState::StepComplete).unwrap_err();
+    assert!(err.contains("m = -1"), "{err}");
+}
+
+#[test]
+fn bad_values_are_refused_with_their_name_and_a_step_out_of_the_domain_changes_nothing() {
+    let c = moving();
+    let err = c
+        .check_real(RealVar::m.vr(), -1.0, ModelState::StepComplete)
+        .unwrap_err();
+    assert!(err.message.contains("m = -1 refused"), "{}", err.message);
+    assert!(c
+        .check_real(RealVar::sigma_r.vr(), 0.0, ModelState::StepComplete)
+        .is_err());
+    // Steered at 3 rad the front wheel rolls backwards.
+    let mut steered = c.clone();
+    steered.set_real(RealVar::delta.vr(), 3.0);
+    let before = saved(&steered);
+    let err = steered.do_step(c.time + H, &NoLog, |_| false).unwrap_err();
+    assert_eq!(err.status, Status::Discard);
+    assert!(err.message.contains("front wheel"), "{}", err.message);
+    assert_eq!(saved(&steered), before);
+}
+
+#[test]
+fn a_stiff_car_exhausts_the_step_budget_and_is_discarded() {
+    // A relaxation length of a micrometre makes the tyres' modes −u/σ = −2e7/s: DOP853 is explicit.
+    let mut c = CarFmu::new();
+    c.set_real(RealVar::sigma_f.vr(), 1e-6);
+    c.initialize(FmuKind::CoSimulation, &experiment(1e-9))
+        .unwrap();
+    c.set_real(RealVar::delta.vr(), 0.01);
+    let err = c.do_step(0.01, &NoLog, |_| false).unwrap_err();
+    assert!(err.message.contains("stalled"), "{}", err.message);
+    assert_eq!(c.time, 0.0);
+}
+
+#[test]
+fn the_physics_default_car_is_the_description_s_start_values() {
+    // What the monolithic car–trailer model takes as the default car is the FMU's.
+    assert_eq!(CarParameters::default(), CarFmu::new().car.params);
+}
