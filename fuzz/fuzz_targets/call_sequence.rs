@@ -1,5 +1,5 @@
 //! Arbitrary call sequences with arbitrary arguments through both C ABIs, both interfaces, of every FMU (the
-//! caster, the strut, the trolley): every call returns a legal status (never Pending or Fatal), nothing panics or crashes (libFuzzer aborts on a panic, even one the
+//! caster, the strut, the trolley, the car): every call returns a legal status (never Pending or Fatal), nothing panics or crashes (libFuzzer aborts on a panic, even one the
 //! FMU would contain), and a refused call (Error) leaves the instance as its serialized state was.
 #![no_main]
 
@@ -109,7 +109,8 @@ enum Op {
     NewDiscreteStates,
     EnterContinuous,
     SetTime(Num),
-    SetStates([Num; 3]),
+    /// As many as the largest FMU's states (the car's seven); an FMU takes its own number of them.
+    SetStates([Num; 7]),
     Derivatives,
     Indicators,
     CompletedStep,
@@ -189,8 +190,14 @@ unsafe fn run2<M: Target>(fmu: &Fmi2<M>, op: Op, time: &mut f64) -> fmi2Status {
             }
             Op::EnterContinuous => f2::fmi2EnterContinuousTimeMode::<M>(c),
             Op::SetTime(t) => f2::fmi2SetTime::<M>(c, t.get()),
-            Op::SetStates(x) => f2::fmi2SetContinuousStates::<M>(c, x.map(Num::get).as_ptr(), 3),
-            Op::Derivatives => f2::fmi2GetDerivatives::<M>(c, [0.0; 3].as_mut_ptr(), 3),
+            Op::SetStates(x) => {
+                let n = M::DESCRIPTION.states;
+                f2::fmi2SetContinuousStates::<M>(c, x.map(Num::get).as_ptr(), n)
+            }
+            Op::Derivatives => {
+                let n = M::DESCRIPTION.states;
+                f2::fmi2GetDerivatives::<M>(c, vec![0.0; n].as_mut_ptr(), n)
+            }
             Op::Indicators => {
                 let n = M::DESCRIPTION.event_indicators;
                 f2::fmi2GetEventIndicators::<M>(c, vec![0.0; n].as_mut_ptr(), n)
@@ -277,9 +284,13 @@ unsafe fn run3<M: Target>(fmu: &Fmi3<M>, op: Op, time: &mut f64) -> fmi3Status {
                 status
             }
             Op::SetTime(t) => f3::fmi3SetTime::<M>(i, t.get()),
-            Op::SetStates(x) => f3::fmi3SetContinuousStates::<M>(i, x.map(Num::get).as_ptr(), 3),
+            Op::SetStates(x) => {
+                let n = M::DESCRIPTION.states;
+                f3::fmi3SetContinuousStates::<M>(i, x.map(Num::get).as_ptr(), n)
+            }
             Op::Derivatives => {
-                f3::fmi3GetContinuousStateDerivatives::<M>(i, [0.0; 3].as_mut_ptr(), 3)
+                let n = M::DESCRIPTION.states;
+                f3::fmi3GetContinuousStateDerivatives::<M>(i, vec![0.0; n].as_mut_ptr(), n)
             }
             Op::Indicators => {
                 let n = M::DESCRIPTION.event_indicators;
@@ -296,7 +307,7 @@ unsafe fn run3<M: Target>(fmu: &Fmi3<M>, op: Op, time: &mut f64) -> fmi3Status {
 
 #[derive(Arbitrary, Debug)]
 struct Sequence {
-    /// Which FMU: the caster, the strut, the trolley.
+    /// Which FMU: the caster, the strut, the trolley, the car.
     which: u8,
     fmi3: bool,
     model_exchange: bool,

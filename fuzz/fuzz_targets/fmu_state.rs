@@ -1,5 +1,5 @@
 //! fmi2DeSerializeFMUstate and fmi3DeserializeFMUState of every FMU (the first byte chooses: the caster, the
-//! strut, the trolley) on untrusted bytes: raw, and as bodies sealed with a
+//! strut, the trolley, the car) on untrusted bytes: raw, and as bodies sealed with a
 //! matching length and checksum (so that the fuzzer gets past the envelope to the body's parser and the
 //! consistency checks). Whatever the bytes, the call returns a legal status; a refusal leaves the instance as it
 //! was; a state that is accepted restores into an instance that answers the next step with a legal status and

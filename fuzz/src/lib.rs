@@ -1,5 +1,5 @@
 //! What the fuzz targets share: instances of every FMU of the workspace (the caster wheel, the strut, the
-//! trolley) through the runtime's FMI 2.0 and FMI 3.0 functions for its model (called in process, so that
+//! trolley, the car) through the runtime's FMI 2.0 and FMI 3.0 functions for its model (called in process, so that
 //! libFuzzer sees their coverage; the FMU crates are built without their exports, which could not all link into
 //! one binary), their serialized FMU states, and the statuses a function may legally return.
 
@@ -7,6 +7,7 @@ use std::ffi::CString;
 use std::marker::PhantomData;
 use std::ptr::{null, null_mut};
 
+use car::CarFmu;
 use caster_wheel::fmu::CasterWheel;
 use fmi_runtime::fmi2 as f2;
 use fmi_runtime::fmi3 as f3;
@@ -56,11 +57,19 @@ impl Target for Trolley {
     };
 }
 
-/// Runs `$body` with `$m` the model chosen by the byte `$which`: the caster, the strut, the trolley.
+impl Target for CarFmu {
+    const START: (u32, f64) = (car::variables::RealVar::r.vr(), 0.1);
+    const WATCHED: &'static [u32] = {
+        use car::variables::RealVar;
+        &[RealVar::r.vr(), RealVar::q_f.vr(), RealVar::a_y.vr()]
+    };
+}
+
+/// Runs `$body` with `$m` the model chosen by the byte `$which`: the caster, the strut, the trolley, the car.
 #[macro_export]
 macro_rules! for_target {
     ($which:expr, $m:ident => $body:expr) => {
-        match $which % 3 {
+        match $which % 4 {
             0 => {
                 type $m = caster_wheel::fmu::CasterWheel;
                 $body
@@ -69,8 +78,12 @@ macro_rules! for_target {
                 type $m = strut::Strut;
                 $body
             }
-            _ => {
+            2 => {
                 type $m = trolley::Trolley;
+                $body
+            }
+            _ => {
+                type $m = car::CarFmu;
                 $body
             }
         }

@@ -1,6 +1,6 @@
 //! `cargo xtask fuzz [--seconds N]`: coverage-guided fuzzing (cargo-fuzz, libFuzzer with AddressSanitizer, on the
 //! nightly toolchain) of what takes untrusted bytes or call sequences (`fuzz/`), of every FMU (the caster, the
-//! strut, the trolley: the input's first byte or field chooses):
+//! strut, the trolley, the car: the input's first byte or field chooses):
 //!
 //! - `fmu_state`: fmi2DeSerializeFMUstate and fmi3DeserializeFMUState on raw bytes and on bodies sealed with a
 //!   matching checksum;
@@ -111,6 +111,7 @@ fn seeds(target: &str, dir: &Path) -> Result<String, String> {
                 ("caster.xml", ""),
                 ("strut.xml", "strut"),
                 ("trolley.xml", "trolley"),
+                ("car.xml", "car"),
             ] {
                 let xml = root().join(fmu).join("modelDescription.xml");
                 write(
@@ -120,8 +121,8 @@ fn seeds(target: &str, dir: &Path) -> Result<String, String> {
             }
         }
         "fmu_state" => {
-            // The first byte chooses the FMU (the caster, the strut, the trolley), the second is the mode.
-            for which in 0..3u8 {
+            // The first byte chooses the FMU (the caster, the strut, the trolley, the car), the second is the mode.
+            for which in 0..4u8 {
                 for mode in (0..=255u8).step_by(5) {
                     write(
                         &format!("fmu-{which}-mode-{mode:03}"),

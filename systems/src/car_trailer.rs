@@ -1,0 +1,459 @@
+//! The car towing a single-axle trailer, as one monolithic model: the reference of the Car and CasterWheel
+//! co-simulations and the object of the paper's investigation method on a vehicle (docs/car-trailer.md).
+//!
+//! Ground axes x forward, y left, yaw counter-clockwise. The car is the Car FMU's bicycle model
+//! ([`car_physics`]); the trailer is a rigid body pinned at the hitch H, l_h behind the car's centre of gravity
+//! G, its own centre of gravity C l_C behind H and its axle's tyre l behind H: the CasterWheel's equations with
+//! trailer parameters ([`trailer_parameters`]). The state is
+//! z = (X, Y, φ, v, r, q_f, q_r, ψ, Ω, q_t): the car's seven (G, heading, lateral velocity and yaw rate in body
+//! axes, the two axles' deformations), the trailer's yaw ψ and yaw rate Ω (absolute, as the CasterWheel's), and
+//! its tyre's q_L.
+//!
+//! The equations are written twice, independently:
+//! - [`CarTrailer::rhs_newton_euler`]: what the co-simulation computes: the car's own equations loaded at H by
+//!   the trailer ([`Car::rhs`]), the trailer as the CasterWheel's model on H's motion ([`Dynamics::rhs_carried`],
+//!   [`Dynamics::loads`]). H's acceleration contains the car's (v', r'), which the loads contain in turn: the
+//!   loads are affine in themselves through that loop, and the fixed point is solved for;
+//! - [`CarTrailer::rhs_lagrange`]: Lagrange's equations in the ground coordinates (X, Y, φ, ψ) of both bodies,
+//!   with the tyres' and the hitch's generalised forces by virtual work and the constant forward speed
+//!   X' cos φ + Y' sin φ = u as a constraint with its multiplier (the traction); every tyre's eq. (4) by the
+//!   tyre crate's law for any wheel, at the contact centre's velocity from the same coordinates.
+
+pub use car_physics::{Car, CarParameters, Drive, Hitch};
+use caster_wheel::dynamics::{Carrier, Dynamics, State, OMEGA, PSI, QL};
+use caster_wheel::params::Parameters;
+use caster_wheel::tyre::{deformation_rate, Region, Tyre, Wheel};
+use nalgebra::{Complex, DMatrix, SMatrix, SVector, Vector2};
+
+use crate::piecewise::{stability_changes, PiecewiseSystem};
+
+/// The state (X, Y, φ, v, r, q_f, q_r, ψ, Ω, q_t).
+pub type CarTrailerState = SVector<f64, 10>;
+
+/// The trailer's yaw ψ in [`CarTrailerState`] (Ω and q_t follow).
+pub const TRAILER: usize = 7;
+
+/// The trailer of the issue as the CasterWheel's parameters: 2000 kg, 3000 kg m² about C, l_C = 2.8 m, the axle
+/// l = 3.0 m behind H, a free hitch (k_t = d_t = 0), its tyre by the brush model with C = 80,000 N/rad and
+/// μF_z = 18,300 N (μ = 1, a = 0.07 m, σ = 0.5 m, [`car_physics::axle`]).
+pub fn trailer_parameters() -> Parameters {
+    let brush = car_physics::axle(80_000.0, 18_300.0);
+    let ([f1, f2, f3], [m1, m2, m3, m4]) = brush.coefficients();
+    Parameters {
+        m: 2000.0,
+        j_c: 3000.0,
+        k_t: 0.0,
+        d_t: 0.0,
+        a: brush.a,
+        sigma: brush.sigma,
+        f1,
+        f2,
+        f3,
+        m1,
+        m2,
+        m3,
+        m4,
+        l: 3.0,
+        l_c: 2.8,
+    }
+}
+
+/// The steering input δ(t) of a manoeuvre, with its rate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Steer {
+    /// δ = 0.
+    Straight,
+    /// δ = amplitude · sin(π t / duration) for 0 ≤ t ≤ duration, then 0: a single sine steer.
+    SingleSine { amplitude: f64, duration: f64 },
+    /// A smootherstep (6s⁵ − 15s⁴ + 10s³) from 0 to `to` over [start, end], then held.
+    Smootherstep { to: f64, start: f64, end: f64 },
+}
+
+impl Steer {
+    /// (δ, δ') at time `t`.
+    pub fn at(&self, t: f64) -> (f64, f64) {
+        match *self {
+            Steer::Straight => (0.0, 0.0),
+            Steer::SingleSine {
+                amplitude,
+                duration,
+            } => {
+                if (0.0..=duration).contains(&t) {
+                    let w = std::f64::consts::PI / duration;
+                    (amplitude * (w * t).sin(), amplitude * w * (w * t).cos())
+                } else {
+                    (0.0, 0.0)
+                }
+            }
+            Steer::Smootherstep { to, start, end } => {
+                let s = ((t - start) / (end - start)).clamp(0.0, 1.0);
+                let rate = if (0.0..1.0).contains(&s) && s > 0.0 {
+                    30.0 * s * s * (s - 1.0) * (s - 1.0) / (end - start)
+                } else {
+                    0.0
+                };
+                (to * s * s * s * (s * (6.0 * s - 15.0) + 10.0), to * rate)
+            }
+        }
+    }
+}
+
+/// The car and its trailer, steered by `steer`.
+#[derive(Clone, Copy, Debug)]
+pub struct CarTrailer {
+    pub car: Car,
+    pub trailer: Dynamics,
+    pub steer: Steer,
+}
+
+impl CarTrailer {
+    /// The car of the issue (the Car FMU's start values) with the trailer of [`trailer_parameters`] at
+    /// forward speed `u`, unsteered.
+    pub fn at_speed(u: f64) -> CarTrailer {
+        CarTrailer::new(
+            CarParameters {
+                u,
+                ..CarParameters::default()
+            },
+            trailer_parameters(),
+        )
+    }
+
+    /// The combination of a car and a trailer (both validated already).
+    pub fn new(car: CarParameters, trailer: Parameters) -> CarTrailer {
+        CarTrailer {
+            car: Car::new(car),
+            trailer: Dynamics::new(trailer),
+            steer: Steer::Straight,
+        }
+    }
+
+    /// The car's part of z.
+    fn car_state(z: &CarTrailerState) -> [f64; 7] {
+        std::array::from_fn(|k| z[k])
+    }
+
+    /// The trailer's part of z, as the CasterWheel's state (ψ, Ω, q_L).
+    fn trailer_state(z: &CarTrailerState) -> State {
+        State::new(z[TRAILER + PSI], z[TRAILER + OMEGA], z[TRAILER + QL])
+    }
+
+    /// The hitch's motion as the CasterWheel's carrier inputs.
+    pub fn carrier(hitch: &Hitch) -> Carrier {
+        Carrier {
+            v: hitch.v[0],
+            v_y: hitch.v[1],
+            a_x: hitch.a[0],
+            a_y: hitch.a[1],
+            theta: hitch.theta,
+            theta_dot: hitch.theta_dot,
+        }
+    }
+
+    /// The car's drive at time `t` with the trailer's loads [F_x, F_y, T_z] at the hitch.
+    fn drive(&self, t: f64, loads: [f64; 3]) -> Drive {
+        let (delta, delta_dot) = self.steer.at(t);
+        Drive {
+            delta,
+            delta_dot,
+            f_x: loads[0],
+            f_y: loads[1],
+            t_z: loads[2],
+        }
+    }
+
+    /// The trailer's loads on the car at H, and the car's drive that carries them: the fixed point of
+    /// loads → H's acceleration → loads, which is affine (the trailer's loads are affine in H's acceleration,
+    /// H's acceleration in the car's (v', r'), and those in the loads), solved from its values at four loads.
+    pub fn coupled(&self, t: f64, regions: [Region; 3], z: &CarTrailerState) -> (Drive, Carrier) {
+        let x = Self::car_state(z);
+        let xt = Self::trailer_state(z);
+        let car_regions = [regions[0], regions[1]];
+        let image = |loads: [f64; 3]| {
+            let hitch = self.car.hitch(car_regions, &x, &self.drive(t, loads));
+            let l = self.trailer.loads(regions[2], &Self::carrier(&hitch), &xt);
+            SVector::<f64, 3>::from([l.f_x, l.f_y, l.t_z])
+        };
+        let g0 = image([0.0; 3]);
+        // Unit loads of the trailer's scale (kN), so that the differences are well conditioned.
+        let columns: Vec<_> = (0..3)
+            .map(|k| {
+                let mut e = [0.0; 3];
+                e[k] = 1e3;
+                (image(e) - g0) / 1e3
+            })
+            .collect();
+        let jac = SMatrix::<f64, 3, 3>::from_columns(&columns);
+        let loads = (SMatrix::<f64, 3, 3>::identity() - jac)
+            .lu()
+            .solve(&g0)
+            .expect("the hitch's loop of loads is regular for positive masses");
+        let d = self.drive(t, loads.into());
+        let hitch = self.car.hitch(car_regions, &x, &d);
+        (d, Self::carrier(&hitch))
+    }
+
+    /// dz/dt by the composition of the FMUs' own equations (module docs).
+    pub fn rhs_newton_euler(
+        &self,
+        t: f64,
+        regions: [Region; 3],
+        z: &CarTrailerState,
+    ) -> CarTrailerState {
+        let (d, carrier) = self.coupled(t, regions, z);
+        let car = self
+            .car
+            .rhs([regions[0], regions[1]], &Self::car_state(z), &d);
+        let trailer = self
+            .trailer
+            .rhs_carried(regions[2], &carrier, &Self::trailer_state(z));
+        let mut dz = CarTrailerState::zeros();
+        dz.fixed_rows_mut::<7>(0).copy_from_slice(&car);
+        dz.fixed_rows_mut::<3>(TRAILER)
+            .copy_from_slice(trailer.as_slice());
+        dz
+    }
+
+    /// dz/dt by Lagrange's equations in q = (X, Y, φ, ψ) with the constraint of constant forward speed (module
+    /// docs): M(q) q'' + b(q, q') = Q + Aᵀ λ, A q'' = −(A' q'), with A = (cos φ, sin φ, 0, 0).
+    pub fn rhs_lagrange(
+        &self,
+        t: f64,
+        regions: [Region; 3],
+        z: &CarTrailerState,
+    ) -> CarTrailerState {
+        let c = &self.car.params;
+        let p = &self.trailer.params;
+        let (phi, v, r, psi, omega) = (z[2], z[3], z[4], z[TRAILER], z[TRAILER + 1]);
+        let (delta, delta_dot) = self.steer.at(t);
+        let q_dot = SVector::<f64, 4>::from([
+            c.u * phi.cos() - v * phi.sin(),
+            c.u * phi.sin() + v * phi.cos(),
+            r,
+            omega,
+        ]);
+        let (sp, cp) = phi.sin_cos();
+        let (ss, cs) = psi.sin_cos();
+        // Jacobians of points rigid with the car (at `along` ahead of G on its axis) and with the trailer (at
+        // `behind` behind H on its axis), with respect to q.
+        let car_point = |along: f64| {
+            SMatrix::<f64, 2, 4>::new(1.0, 0.0, -along * sp, 0.0, 0.0, 1.0, along * cp, 0.0)
+        };
+        let trailer_point = |behind: f64| {
+            SMatrix::<f64, 2, 4>::new(
+                1.0,
+                0.0,
+                c.l_h * sp,
+                behind * ss,
+                0.0,
+                1.0,
+                -c.l_h * cp,
+                -behind * cs,
+            )
+        };
+        let j_c = trailer_point(p.l_c);
+        // d/dt(J_C) q': the centripetal parts of C's acceleration.
+        let jdot_c = Vector2::new(
+            c.l_h * cp * r * r + p.l_c * cs * omega * omega,
+            c.l_h * sp * r * r + p.l_c * ss * omega * omega,
+        );
+        let mut mass = j_c.transpose() * j_c * p.m;
+        mass[(0, 0)] += c.m;
+        mass[(1, 1)] += c.m;
+        mass[(2, 2)] += c.i_z;
+        mass[(3, 3)] += p.j_c;
+        let bias = j_c.transpose() * jdot_c * p.m;
+        // The tyres: force F e_n at the contact centre, torque M about the vertical, each on its body's angle.
+        let car_tyres = [
+            (&c.front, c.l_f, delta, delta_dot),
+            (&c.rear, -c.l_r, 0.0, 0.0),
+        ];
+        let tyre_front = c.front.tyre();
+        let tyre_rear = c.rear.tyre();
+        let tyre_trailer: Tyre = self.trailer.tyre;
+        let mut forces = SVector::<f64, 4>::zeros();
+        let mut dq = [0.0; 3];
+        for (k, ((brush, along, steer, steer_rate), tyre)) in car_tyres
+            .into_iter()
+            .zip([tyre_front, tyre_rear])
+            .enumerate()
+        {
+            let jp = car_point(along);
+            let heading = phi + steer;
+            let f = tyre.forces(regions[k], z[5 + k]);
+            let normal = Vector2::new(-heading.sin(), heading.cos());
+            forces += jp.transpose() * normal * f.force;
+            forces[2] += f.torque;
+            let wheel = Wheel {
+                heading,
+                yaw_rate: r + steer_rate,
+                contact_velocity: (jp * q_dot).into(),
+            };
+            dq[k] = deformation_rate(z[5 + k], brush.sigma, brush.a, &wheel);
+        }
+        let jt = trailer_point(p.l);
+        let f = tyre_trailer.forces(regions[2], z[TRAILER + 2]);
+        forces += jt.transpose() * Vector2::new(-ss, cs) * f.force;
+        forces[3] += f.torque;
+        let wheel = Wheel {
+            heading: psi,
+            yaw_rate: omega,
+            contact_velocity: (jt * q_dot).into(),
+        };
+        dq[2] = deformation_rate(z[TRAILER + 2], p.sigma, p.a, &wheel);
+        // The hitch's spring and damper act between the bodies' angles.
+        let hitch = -p.k_t * (psi - phi) - p.d_t * (omega - r);
+        forces[3] += hitch;
+        forces[2] -= hitch;
+        // The constraint (v_G · e_x = u) and its derivative: A q'' = −A' q' = −(−sin φ X' + cos φ Y') r = −v r.
+        let mut kkt = SMatrix::<f64, 5, 5>::zeros();
+        kkt.fixed_view_mut::<4, 4>(0, 0).copy_from(&mass);
+        for (k, a) in [cp, sp].into_iter().enumerate() {
+            kkt[(4, k)] = a;
+            kkt[(k, 4)] = a;
+        }
+        let mut rhs = SVector::<f64, 5>::zeros();
+        rhs.fixed_rows_mut::<4>(0).copy_from(&(forces - bias));
+        rhs[4] = -v * r;
+        let sol = kkt
+            .lu()
+            .solve(&rhs)
+            .expect("the constrained mass matrix is regular for positive masses");
+        // v = −X' sin φ + Y' cos φ, so v' = −X'' sin φ + Y'' cos φ − r (X' cos φ + Y' sin φ).
+        let v_dot = -sol[0] * sp + sol[1] * cp - r * c.u;
+        CarTrailerState::from([
+            q_dot[0], q_dot[1], r, v_dot, sol[2], dq[0], dq[1], omega, sol[3], dq[2],
+        ])
+    }
+
+    /// The traction that holds u (the constraint's multiplier, by Newton–Euler: [`Car::traction`]).
+    pub fn traction(&self, t: f64, regions: [Region; 3], z: &CarTrailerState) -> f64 {
+        let (d, _) = self.coupled(t, regions, z);
+        self.car
+            .traction([regions[0], regions[1]], &Self::car_state(z), &d)
+    }
+
+    /// The articulation angle ψ − φ, rad.
+    pub fn articulation(z: &CarTrailerState) -> f64 {
+        z[TRAILER] - z[2]
+    }
+
+    /// The Jacobian of the straight line's linearisation in the relative coordinates
+    /// w = (v, r, q_f, q_r, ψ − φ, Ω, q_t): the model is invariant to a translation and a rotation of both
+    /// bodies together, so X, Y and φ alone add three zero eigenvalues that say nothing of its stability.
+    pub fn relative_linearization(&self) -> SMatrix<f64, 7, 7> {
+        let full = self.linearization();
+        // w's entries as z's: v, r, q_f, q_r, ψ (with φ = 0), Ω, q_t.
+        let index = [3, 4, 5, 6, TRAILER, TRAILER + 1, TRAILER + 2];
+        SMatrix::<f64, 7, 7>::from_fn(|i, j| {
+            let row = full[(index[i], index[j])];
+            // (ψ − φ)' = ψ' − φ'.
+            if i == 4 {
+                row - full[(2, index[j])]
+            } else {
+                row
+            }
+        })
+    }
+
+    /// The eigenvalues of [`CarTrailer::relative_linearization`], by decreasing real part.
+    pub fn eigenvalues(&self) -> Vec<Complex<f64>> {
+        let jac = self.relative_linearization();
+        let mut values: Vec<_> = DMatrix::from_column_slice(7, 7, jac.as_slice())
+            .complex_eigenvalues()
+            .iter()
+            .copied()
+            .collect();
+        values.sort_by(|a, b| b.re.total_cmp(&a.re));
+        values
+    }
+
+    /// The straight line's losses of stability against the forward speed on [from, to] (m/s), each bisected to
+    /// 1e-9 m/s: (speed, unstable above it).
+    pub fn critical_speeds(
+        car: CarParameters,
+        trailer: Parameters,
+        from: f64,
+        to: f64,
+    ) -> Vec<(f64, bool)> {
+        stability_changes(from, to, 118, 1e-9, |u| {
+            !CarTrailer::new(CarParameters { u, ..car }, trailer).is_stable()
+        })
+    }
+}
+
+impl PiecewiseSystem<10> for CarTrailer {
+    type Regions = [Region; 3];
+    const SCALES: [f64; 10] = [1.0, 1.0, 0.01, 0.1, 0.01, 1e-3, 1e-3, 0.01, 0.01, 1e-3];
+
+    fn regions(&self, z: &CarTrailerState) -> [Region; 3] {
+        let [front, rear] = self.car.regions(&Self::car_state(z));
+        [
+            front,
+            rear,
+            Region::of(z[TRAILER + QL], self.trailer.tyre.q_crit),
+        ]
+    }
+
+    fn rhs(&self, t: f64, regions: [Region; 3], z: &CarTrailerState) -> CarTrailerState {
+        self.rhs_newton_euler(t, regions, z)
+    }
+
+    fn straight_regions(&self) -> [Region; 3] {
+        [Region::AdhesionPos; 3]
+    }
+
+    /// The eigenvalue of the relative linearisation ([`CarTrailer::relative_linearization`]) with the largest
+    /// real part.
+    fn leading_eigenvalue(&self) -> Complex<f64> {
+        self.eigenvalues()[0]
+    }
+}
+
+/// The textbook car–trailer model with linear steady-state tyres (no relaxation, no contact length, no aligning
+/// torque): F = C α at each axle centre, written on its own in (v, r, ψ − φ, Ω) from Newton–Euler for both
+/// bodies with the hitch force eliminated, for the σ → 0 limit of the model above.
+pub fn textbook_eigenvalues(
+    car: &CarParameters,
+    trailer: &Parameters,
+    c_t: f64,
+) -> Vec<Complex<f64>> {
+    let (m, iz, a, b, h, u) = (car.m, car.i_z, car.l_f, car.l_r, car.l_h, car.u);
+    let (cf, cr) = (car.front.cornering_stiffness, car.rear.cornering_stiffness);
+    let (mt, jt, e, l) = (trailer.m, trailer.j_c, trailer.l_c, trailer.l);
+    // Linear in w = (v, r, θ, ω) with θ = ψ − φ and ω = θ' (the trailer's yaw rate is r + ω); h = l_h,
+    // e = l_C. Slip angles from the lateral velocities at the axles (the trailer's in its own axes, H's
+    // v − h r less u θ): α_f = −(v + a r)/u, α_r = −(v − b r)/u, α_t = −(v − h r − u θ − l (r + ω))/u. The
+    // trailer's C accelerates laterally at a_Cy = v' − (h + e) r' − e ω' + u r. With F_h the trailer's lateral
+    // force on the car, F_h = F_t − m_t a_Cy eliminates it from
+    //   m (v' + u r) = F_f + F_r + F_h,   I r' = a F_f − b F_r − h F_h,   J_t (r' + ω') = −(l − e) F_t − e F_h,
+    // and θ' = ω: M w' = K w, one row each.
+    let ff = [-cf / u, -cf * a / u, 0.0, 0.0];
+    let fr = [-cr / u, cr * b / u, 0.0, 0.0];
+    let ft = [-c_t / u, c_t * (h + l) / u, c_t, c_t * l / u];
+    let acy = [1.0, -(h + e), 0.0, -e];
+    let acy_rest = [0.0, u, 0.0, 0.0];
+    let mut mm = SMatrix::<f64, 4, 4>::zeros();
+    let mut kk = SMatrix::<f64, 4, 4>::zeros();
+    for j in 0..4 {
+        mm[(0, j)] = m * [1.0, 0.0, 0.0, 0.0][j] + mt * acy[j];
+        kk[(0, j)] = ff[j] + fr[j] + ft[j] - m * [0.0, u, 0.0, 0.0][j] - mt * acy_rest[j];
+        mm[(1, j)] = iz * [0.0, 1.0, 0.0, 0.0][j] - h * mt * acy[j];
+        kk[(1, j)] = a * ff[j] - b * fr[j] - h * ft[j] + h * mt * acy_rest[j];
+        mm[(2, j)] = jt * [0.0, 1.0, 0.0, 1.0][j] - e * mt * acy[j];
+        kk[(2, j)] = -l * ft[j] + e * mt * acy_rest[j];
+    }
+    mm[(3, 2)] = 1.0;
+    kk[(3, 3)] = 1.0;
+    let a_mat = mm.lu().solve(&kk).expect("a regular mass matrix");
+    let mut values: Vec<_> = DMatrix::from_column_slice(4, 4, a_mat.as_slice())
+        .complex_eigenvalues()
+        .iter()
+        .copied()
+        .collect();
+    values.sort_by(|a, b| b.re.total_cmp(&a.re));
+    values
+}
+
+#[cfg(test)]
+mod tests;

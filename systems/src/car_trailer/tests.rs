@@ -1,0 +1,158 @@
+//! The car and trailer against what is derived apart from each part: the two derivations against each other,
+//! the textbook model in the σ → 0 limit, and the linearisation's growth rate against simulation.
+
+use super::*;
+use caster_wheel::tyre::Brush;
+
+/// A state off the straight line with every tyre deformed as `sides` says (+1: in its positive adhesion or
+/// sliding region, by `depth` times its q_crit).
+fn state(sides: [f64; 3], depth: f64, s: &CarTrailer) -> CarTrailerState {
+    let [front, rear] = s.car.tyres();
+    let q = [front.q_crit, rear.q_crit, s.trailer.tyre.q_crit];
+    CarTrailerState::from([
+        3.0,
+        -1.5,
+        0.2,
+        0.4,
+        -0.15,
+        sides[0] * depth * q[0],
+        sides[1] * depth * q[1],
+        0.35,
+        0.25,
+        sides[2] * depth * q[2],
+    ])
+}
+
+#[test]
+fn newton_euler_with_the_hitch_loads_solved_is_lagrange_s_equations_with_the_speed_constraint() {
+    let mut s = CarTrailer::at_speed(20.0);
+    s.trailer.params.k_t = 4_000.0;
+    s.trailer.params.d_t = 1_500.0;
+    s.trailer = Dynamics::new(s.trailer.params);
+    s.steer = Steer::SingleSine {
+        amplitude: 0.05,
+        duration: 2.0,
+    };
+    let mut checked = 0;
+    for depth in [0.3, 1.4] {
+        for sides in [[1.0, 1.0, 1.0], [-1.0, 1.0, -1.0], [1.0, -1.0, -1.0]] {
+            let z = state(sides, depth, &s);
+            let regions = s.regions(&z);
+            let (ne, lagrange) = (
+                s.rhs_newton_euler(0.3, regions, &z),
+                s.rhs_lagrange(0.3, regions, &z),
+            );
+            for k in 0..10 {
+                let scale = 1.0 + ne[k].abs();
+                assert!(
+                    (ne[k] - lagrange[k]).abs() < 1e-9 * scale,
+                    "z'[{k}] in {regions:?}: Newton–Euler {} vs Lagrange {}",
+                    ne[k],
+                    lagrange[k]
+                );
+            }
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 6);
+}
+
+#[test]
+fn with_short_relaxation_lengths_the_slow_modes_are_the_textbook_car_trailer_s() {
+    // σ = 1e-4 m and a = 1e-9 m on every axle: steady-state tyres F = C α, no aligning torque (m1 = aC/(3σ)).
+    let relaxed = |b: &mut Brush| {
+        b.sigma = 1e-4;
+        b.a = 1e-9;
+    };
+    for u in [8.0, 20.0, 35.0] {
+        let mut car = CarParameters {
+            u,
+            ..CarParameters::default()
+        };
+        relaxed(&mut car.front);
+        relaxed(&mut car.rear);
+        let mut brush = car_physics::axle(80_000.0, 18_300.0);
+        relaxed(&mut brush);
+        let ([f1, f2, f3], [m1, m2, m3, m4]) = brush.coefficients();
+        let trailer = Parameters {
+            a: brush.a,
+            sigma: brush.sigma,
+            f1,
+            f2,
+            f3,
+            m1,
+            m2,
+            m3,
+            m4,
+            ..trailer_parameters()
+        };
+        let full = CarTrailer::new(car, trailer).eigenvalues();
+        // The tyres' own three modes are near −u/σ; the four slow ones come first.
+        let textbook = textbook_eigenvalues(&car, &trailer, brush.cornering_stiffness);
+        for (ours, theirs) in full.iter().take(4).zip(&textbook) {
+            assert!(
+                (ours - theirs).norm() < 2e-3 * theirs.norm().max(1.0),
+                "u = {u}: {ours} vs the textbook's {theirs} ({full:?} vs {textbook:?})"
+            );
+        }
+    }
+}
+
+/// The growth rate of the articulation angle's envelope from a small start, by simulation: its peaks'
+/// logarithmic slope over the last of `periods` periods of the leading mode.
+fn simulated_rate(s: &CarTrailer, start: f64, periods: f64) -> f64 {
+    let lead = s.leading_eigenvalue();
+    let period = 2.0 * std::f64::consts::PI / lead.im.abs();
+    let dt = period / 400.0;
+    let n = (periods * 400.0) as usize;
+    let at: Vec<f64> = (1..=n).map(|k| k as f64 * dt).collect();
+    let mut z0 = CarTrailerState::zeros();
+    z0[TRAILER] = start;
+    let run = s.solve(z0, &at, 1e-11).unwrap();
+    let theta: Vec<f64> = run.iter().map(CarTrailer::articulation).collect();
+    let peaks: Vec<(f64, f64)> = (1..n - 1)
+        .filter(|&k| theta[k] > theta[k - 1] && theta[k] >= theta[k + 1] && theta[k] > 0.0)
+        .map(|k| (at[k], theta[k]))
+        .collect();
+    let (&(t0, a0), &(t1, a1)) = (&peaks[peaks.len() - 2], &peaks[peaks.len() - 1]);
+    (a1 / a0).ln() / (t1 - t0)
+}
+
+#[test]
+fn the_straight_line_snakes_above_one_speed_at_the_linearisation_s_rate() {
+    let changes =
+        CarTrailer::critical_speeds(CarParameters::default(), trailer_parameters(), 1.0, 60.0);
+    assert_eq!(changes.len(), 1, "{changes:?}");
+    let (critical, unstable_above) = changes[0];
+    assert!(unstable_above);
+    // A Hopf point: a complex pair crosses.
+    let at = CarTrailer::at_speed(critical).leading_eigenvalue();
+    assert!(at.re.abs() < 1e-6 && at.im.abs() > 1.0, "{at}");
+    // 1e-5 rad starts stay linear (the tyres far from sliding): the peaks grow or decay at the rate of the
+    // leading eigenvalue, on either side of the critical speed.
+    for factor in [0.9, 1.1] {
+        let s = CarTrailer::at_speed(factor * critical);
+        let rate = s.leading_eigenvalue().re;
+        let simulated = simulated_rate(&s, 1e-5, 8.0);
+        assert!(
+            (simulated - rate).abs() < 0.02 * rate.abs(),
+            "at {factor} u_crit: simulated {simulated}/s vs eigenvalue {rate}/s"
+        );
+    }
+}
+
+#[test]
+fn a_hitch_damper_raises_the_snaking_speed() {
+    let free =
+        CarTrailer::critical_speeds(CarParameters::default(), trailer_parameters(), 1.0, 60.0);
+    let damped = CarTrailer::critical_speeds(
+        CarParameters::default(),
+        Parameters {
+            d_t: 500.0,
+            ..trailer_parameters()
+        },
+        1.0,
+        60.0,
+    );
+    assert!(damped[0].0 > free[0].0 + 1.0, "{free:?} {damped:?}");
+}
