@@ -141,6 +141,17 @@ impl Instance {
         })
     }
 
+    /// `fmi2SetInteger`.
+    pub fn set_integer(&self, vrs: &[u32], values: &[i32]) -> Result<(), CallError> {
+        assert_eq!(vrs.len(), values.len());
+        // SAFETY: both arrays hold vrs.len() elements; a live instance.
+        let s = unsafe {
+            self.b()
+                .fmi2SetInteger(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        };
+        check("fmi2SetInteger", s as u32)
+    }
+
     /// `fmi2GetReal`.
     pub fn get_real(&self, vrs: &[u32], values: &mut [f64]) -> Result<(), CallError> {
         // SAFETY: a live instance of this binding.

@@ -158,6 +158,22 @@ impl Instance {
         })
     }
 
+    /// `fmi3SetInt32` of scalars.
+    pub fn set_int32(&self, vrs: &[u32], values: &[i32]) -> Result<(), CallError> {
+        assert_eq!(vrs.len(), values.len());
+        // SAFETY: both arrays hold vrs.len() elements; a live instance.
+        let s = unsafe {
+            self.b().fmi3SetInt32(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+                values.len(),
+            )
+        };
+        check("fmi3SetInt32", s as u32)
+    }
+
     /// `fmi3GetFloat64` of scalars.
     pub fn get_float64(&self, vrs: &[u32], values: &mut [f64]) -> Result<(), CallError> {
         // SAFETY: a live instance of this binding.

@@ -1,5 +1,6 @@
 //! Fixed-step co-simulation of a [`System`]: the exchange at each communication point and the step.
 
+use fmi_import::ValueType;
 use nalgebra::{DMatrix, DVector, Dyn, LU};
 
 use crate::slave::Slave;
@@ -108,8 +109,21 @@ impl Master {
         for sim in &system.simulators {
             let mut slave = Slave::instantiate(&sim.source, &sim.name)?;
             for (name, value) in &sim.initial_values {
-                let vr = slave.variable(name)?.vr;
-                slave.set_reals(&[vr], &[*value])?;
+                let var = slave.variable(name)?;
+                match var.value_type {
+                    ValueType::Integer
+                        if value.fract() == 0.0 && value.abs() <= i32::MAX as f64 =>
+                    {
+                        slave.set_integers(&[var.vr], &[*value as i32])?
+                    }
+                    ValueType::Real => slave.set_reals(&[var.vr], &[*value])?,
+                    _ => {
+                        return Err(Error::Config(format!(
+                            "{}: initial value {name} = {value} does not fit its type ({:?})",
+                            sim.name, var.value_type
+                        )))
+                    }
+                }
             }
             slave.initialize(system.start)?;
             slaves.push(slave);
@@ -154,6 +168,33 @@ impl Master {
     /// The current value of a probed variable.
     pub fn value(&self, probe: Probe) -> Result<f64, Error> {
         self.slaves[probe.slave].get_real(probe.vr)
+    }
+
+    /// Sets an input that no connection feeds (a driver's steer, a test's excitation) for the next step, with
+    /// its rate over that step where the FMU takes input derivatives (FMI 2.0's canInterpolateInputs; otherwise
+    /// the value is held).
+    pub fn set_input(&mut self, probe: Probe, value: f64, rate: f64) -> Result<(), Error> {
+        if self.connections.iter().any(|c| c.to == probe) {
+            return Err(Error::Config(format!(
+                "{}: value reference {} is fed by a connection; only a free input can be set",
+                self.slaves[probe.slave].name(),
+                probe.vr
+            )));
+        }
+        let slave = &mut self.slaves[probe.slave];
+        let var = slave.description_variable(probe.vr);
+        if !var.is_some_and(|v| Slave::is_input(&v)) {
+            return Err(Error::Config(format!(
+                "{}: value reference {} is not an input",
+                slave.name(),
+                probe.vr
+            )));
+        }
+        slave.set_reals(&[probe.vr], &[value])?;
+        if slave.capabilities().interpolate_inputs {
+            slave.set_input_rates(&[probe.vr], &[rate])?;
+        }
+        Ok(())
     }
 
     /// The communication point reached.

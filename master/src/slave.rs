@@ -14,6 +14,18 @@ pub struct Variable {
     pub vr: u32,
     /// Whether it is an input, an output, a parameter…
     pub causality: Causality,
+    /// Real or Integer (or another type, which the master does not set).
+    pub value_type: ValueType,
+}
+
+impl Variable {
+    fn of(v: &fmi_import::Variable) -> Variable {
+        Variable {
+            vr: v.vr,
+            causality: v.causality,
+            value_type: v.value_type,
+        }
+    }
 }
 
 /// What the CoSimulation element declares, as far as the master uses it.
@@ -92,11 +104,17 @@ impl Slave {
     pub fn variable(&self, name: &str) -> Result<Variable, Error> {
         self.description
             .variable(name)
-            .map(|v| Variable {
-                vr: v.vr,
-                causality: v.causality,
-            })
+            .map(Variable::of)
             .ok_or_else(|| Error::Config(format!("{} has no variable called {name:?}", self.name)))
+    }
+
+    /// The Real variable with value reference `vr`, if there is one.
+    pub fn description_variable(&self, vr: u32) -> Option<Variable> {
+        self.description
+            .variables
+            .iter()
+            .find(|v| v.vr == vr && v.value_type == ValueType::Real)
+            .map(Variable::of)
     }
 
     /// Whether `output` depends directly on the input `input` (ModelStructure).
@@ -157,6 +175,15 @@ impl Slave {
         match &self.instance {
             Instance::Fmi2(i) => i.set_real(vrs, values),
             Instance::Fmi3(i) => i.set_float64(vrs, values),
+        }
+        .map_err(|e| self.fail(e))
+    }
+
+    /// Sets Integer (Int32) values.
+    pub fn set_integers(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), Error> {
+        match &self.instance {
+            Instance::Fmi2(i) => i.set_integer(vrs, values),
+            Instance::Fmi3(i) => i.set_int32(vrs, values),
         }
         .map_err(|e| self.fail(e))
     }

@@ -1,5 +1,5 @@
 //! A system of FMUs and their connections, read from an OSP system structure (`OspSystemStructure.xml`, the
-//! format libcosim reads): the simulators with their sources and Real initial values, the variable connections,
+//! format libcosim reads): the simulators with their sources and Real and Integer initial values, the variable connections,
 //! the base step and the start time.
 
 use std::path::{Path, PathBuf};
@@ -17,7 +17,8 @@ pub struct Simulator {
     pub name: String,
     /// The FMU archive.
     pub source: PathBuf,
-    /// Values set before initialization, by variable name.
+    /// Values set before initialization, by variable name (an Integer's exactly, as the master sets it by the
+    /// variable's type).
     pub initial_values: Vec<(String, f64)>,
 }
 
@@ -106,18 +107,23 @@ impl System {
                         initial_values: Vec::new(),
                     }),
                     "InitialValue" => initial_variable = Some(required(&e, "variable")?),
-                    "Real" => {
+                    kind @ ("Real" | "Integer") => {
                         let (Some(var), Some(sim)) =
                             (initial_variable.take(), system.simulators.last_mut())
                         else {
-                            return Err(Error::Config("<Real> outside <InitialValue>".into()));
+                            return Err(Error::Config(format!("<{kind}> outside <InitialValue>")));
                         };
                         let value = number(&required(&e, "value")?, &var)?;
+                        if kind == "Integer" && value.fract() != 0.0 {
+                            return Err(Error::Config(format!(
+                                "initial value of {var}: {value} is not an Integer"
+                            )));
+                        }
                         sim.initial_values.push((var, value));
                     }
-                    "Integer" | "Boolean" | "String" if initial_variable.is_some() => {
+                    "Boolean" | "String" if initial_variable.is_some() => {
                         return Err(Error::Config(format!(
-                            "initial value of {}: only Real initial values are supported",
+                            "initial value of {}: only Real and Integer initial values are supported",
                             initial_variable.unwrap_or_default()
                         )))
                     }
@@ -202,7 +208,9 @@ mod tests {
     <Simulator name="a" source="A.fmu">
       <InitialValues><InitialValue variable="x"><Real value="0.01"/></InitialValue></InitialValues>
     </Simulator>
-    <Simulator name="b" source="sub/B.fmu"/>
+    <Simulator name="b" source="sub/B.fmu">
+      <InitialValues><InitialValue variable="n"><Integer value="1"/></InitialValue></InitialValues>
+    </Simulator>
   </Simulators>
   <Connections>
     <VariableConnection><Variable simulator="a" name="y"/><Variable simulator="b" name="u"/></VariableConnection>
@@ -212,6 +220,10 @@ mod tests {
         assert_eq!((s.start, s.base_step), (0.5, 1e-3));
         assert_eq!(s.simulators[0].initial_values, vec![("x".to_owned(), 0.01)]);
         assert_eq!(s.simulators[1].source, Path::new("/sys/sub/B.fmu"));
+        assert_eq!(s.simulators[1].initial_values, vec![("n".to_owned(), 1.0)]);
+        let half = xml.replace(r#"<Integer value="1"/>"#, r#"<Integer value="1.5"/>"#);
+        let err = System::from_osp(&half, Path::new("/")).unwrap_err();
+        assert!(err.to_string().contains("not an Integer"), "{err}");
         assert_eq!(s.connections.len(), 1);
         assert_eq!(s.connections[0].1.variable, "u");
         let no_step = xml.replace("<BaseStepSize>1e-3</BaseStepSize>", "");

@@ -1,5 +1,6 @@
 //! The coupled systems `cargo xtask bundle` writes beside the FMUs (docs/coupling.md): the caster wheel on its
-//! laterally flexible strut, and the trolley with two casters (two instances of one CasterWheel.fmu), each as an
+//! laterally flexible strut, the trolley with two casters (two instances of one CasterWheel.fmu), and the car
+//! towing a trailer (Car.fmu and CasterWheel.fmu with a trailer's parameters, docs/car-trailer.md), each as an
 //! OSP system structure (libcosim) and as an SSP 1.0 system structure description, in a directory and as an
 //! `.ssp` archive.
 //!
@@ -171,8 +172,92 @@ const TROLLEY_CASTERS: SystemSpec = SystemSpec {
     connections: &TROLLEY_CONNECTIONS,
 };
 
+/// The trailer's six carrier inputs from the car's hitch, and its three loads on the hitch, all name to name.
+const CAR_TRAILER_CONNECTIONS: [Connection; 9] = {
+    const fn link(from: &'static str, to: &'static str, name: &'static str) -> Connection {
+        Connection {
+            from: (from, name),
+            to: (to, name),
+        }
+    }
+    [
+        link("car", "trailer", "V"),
+        link("car", "trailer", "V_y"),
+        link("car", "trailer", "a_x"),
+        link("car", "trailer", "a_y"),
+        link("car", "trailer", "theta"),
+        link("car", "trailer", "theta_dot"),
+        link("trailer", "car", "F_x"),
+        link("trailer", "car", "F_y"),
+        link("trailer", "car", "T_z"),
+    ]
+};
+
+/// The trailer: the CasterWheel FMU with a single-axle trailer's parameters (systems::car_trailer's
+/// `trailer_parameters`, which a test holds these to), its tyre by the brush model. Its start angle is the
+/// CasterWheel's psi = 0.01 rad (an output, which libcosim's SSP import does not set), 0.01 rad of articulation
+/// behind a car at its start values (20 m/s, below the snaking speed).
+const TRAILER_VALUES: [(&str, f64); 11] = [
+    ("m", 2000.0),
+    ("J_C", 3000.0),
+    ("l_C", 2.8),
+    ("l", 3.0),
+    ("k_t", 0.0),
+    ("d_t", 0.0),
+    ("tyre_input", 1.0),
+    ("C_alpha", 80_000.0),
+    ("F_slide", 18_300.0),
+    ("a", 0.07),
+    ("sigma", 0.5),
+];
+
+/// The car towing the trailer.
+const CAR_TRAILER: SystemSpec = SystemSpec {
+    name: "car_trailer",
+    archive: "CarTrailer.ssp",
+    description: "A car (the bicycle model, the paper's tyre on each axle) towing a single-axle trailer, the \
+                  CasterWheel FMU with a trailer's parameters",
+    step: 1e-3,
+    stop: 10.0,
+    components: &[
+        Component {
+            name: "car",
+            dir: "car",
+            fmu: "Car.fmu",
+            initial_values: &[],
+        },
+        Component {
+            name: "trailer",
+            dir: "",
+            fmu: "CasterWheel.fmu",
+            initial_values: &TRAILER_VALUES,
+        },
+    ],
+    connections: &CAR_TRAILER_CONNECTIONS,
+};
+
 /// Every system the bundle writes.
-const SYSTEMS: [&SystemSpec; 2] = [&STRUT_CASTER, &TROLLEY_CASTERS];
+const SYSTEMS: [&SystemSpec; 3] = [&STRUT_CASTER, &TROLLEY_CASTERS, &CAR_TRAILER];
+
+/// A component's initial value as its XML type gives it: the element's name (Real, Integer) and the value's
+/// text.
+fn typed_value(md: &ModelDescription, var: &str, value: f64) -> Result<(String, String), String> {
+    let v = md
+        .variables
+        .iter()
+        .find(|v| v.name == var)
+        .ok_or_else(|| format!("{}: no variable {var}", md.model_name))?;
+    let text = match v.type_name.as_str() {
+        "Integer" if value.fract() == 0.0 => format!("{}", value as i64),
+        "Real" => format!("{value:?}"),
+        other => {
+            return Err(format!(
+                "{var} = {value}: a {other} initial value is not written"
+            ))
+        }
+    };
+    Ok((v.type_name.clone(), text))
+}
 
 fn model_description(c: &Component) -> Result<ModelDescription, String> {
     let path = root().join(c.dir).join("modelDescription.xml");
@@ -181,7 +266,7 @@ fn model_description(c: &Component) -> Result<ModelDescription, String> {
 }
 
 /// The OSP system structure (libcosim's format), with the FMUs beside it.
-fn osp(spec: &SystemSpec) -> String {
+fn osp(spec: &SystemSpec) -> Result<String, String> {
     let mut x = String::new();
     let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
     let _ = writeln!(x, "<!-- {} -->", escape(spec.description));
@@ -198,10 +283,12 @@ fn osp(spec: &SystemSpec) -> String {
         let _ = writeln!(x, r#"    <Simulator name="{}" source="{}">"#, c.name, c.fmu);
         if !c.initial_values.is_empty() {
             let _ = writeln!(x, "      <InitialValues>");
-            for (var, value) in c.initial_values {
+            let md = model_description(c)?;
+            for &(var, value) in c.initial_values {
+                let (kind, text) = typed_value(&md, var, value)?;
                 let _ = writeln!(
                     x,
-                    r#"        <InitialValue variable="{var}"><Real value="{value:?}"/></InitialValue>"#
+                    r#"        <InitialValue variable="{var}"><{kind} value="{text}"/></InitialValue>"#
                 );
             }
             let _ = writeln!(x, "      </InitialValues>");
@@ -219,7 +306,7 @@ fn osp(spec: &SystemSpec) -> String {
     }
     let _ = writeln!(x, "  </Connections>");
     let _ = writeln!(x, "</OspSystemStructure>");
-    x
+    Ok(x)
 }
 
 /// The SSP 1.0 system structure description, with the FMUs under `prefix` (relative to the SSD). Every input
@@ -274,10 +361,11 @@ fn ssd(spec: &SystemSpec, prefix: &str) -> Result<String, String> {
                 r#"              <ssv:ParameterSet version="1.0" name="initialValues">"#
             );
             let _ = writeln!(x, "                <ssv:Parameters>");
-            for (var, value) in c.initial_values {
+            for &(var, value) in c.initial_values {
+                let (kind, text) = typed_value(&md, var, value)?;
                 let _ = writeln!(
                     x,
-                    r#"                  <ssv:Parameter name="{var}"><ssv:Real value="{value:?}"/></ssv:Parameter>"#
+                    r#"                  <ssv:Parameter name="{var}"><ssv:{kind} value="{text}"/></ssv:Parameter>"#
                 );
             }
             let _ = writeln!(x, "                </ssv:Parameters>");
@@ -373,7 +461,7 @@ pub fn write_systems(fmu_dir: &Path) -> Result<(), String> {
             write(&dir.join(c.fmu), &bytes)?;
             archive.push((entry, bytes));
         }
-        write(&dir.join("OspSystemStructure.xml"), osp(spec).as_bytes())?;
+        write(&dir.join("OspSystemStructure.xml"), osp(spec)?.as_bytes())?;
         write(&dir.join("SystemStructure.ssd"), ssd(spec, "")?.as_bytes())?;
         let entries: Vec<(String, &[u8])> = archive
             .iter()
