@@ -23,8 +23,9 @@ pub use car_physics::{Car, CarParameters, Drive, Hitch};
 use caster_wheel::dynamics::{Carrier, Dynamics, State, OMEGA, PSI, QL};
 use caster_wheel::params::Parameters;
 use caster_wheel::tyre::{deformation_rate, Region, Tyre, Wheel};
-use nalgebra::{Complex, DMatrix, SMatrix, SVector, Vector2};
+use nalgebra::{Complex, DMatrix, DVector, SMatrix, SVector, Vector2};
 
+use crate::hopf::NonSmoothHopf;
 use crate::piecewise::{stability_changes, PiecewiseSystem};
 
 /// The state (X, Y, φ, v, r, q_f, q_r, ψ, Ω, q_t).
@@ -32,6 +33,16 @@ pub type CarTrailerState = SVector<f64, 10>;
 
 /// The trailer's yaw ψ in [`CarTrailerState`] (Ω and q_t follow).
 pub const TRAILER: usize = 7;
+
+/// The relative state w = (v, r, q_f, q_r, ψ − φ, Ω, q_t) ([`CarTrailer::relative`]).
+pub type RelativeState = SVector<f64, 7>;
+type RelativeVector = RelativeState;
+
+/// The articulation angle ψ − φ in [`RelativeState`].
+pub const ARTICULATION: usize = 4;
+
+/// The three tyres' deformations q_f, q_r, q_t in [`RelativeState`].
+pub const RELATIVE_DEFORMATIONS: [usize; 3] = [2, 3, 6];
 
 /// The trailer of the issue as the CasterWheel's parameters: 2000 kg, 3000 kg m² about C, l_C = 2.8 m, the axle
 /// l = 3.0 m behind H, a free hitch (k_t = d_t = 0), its tyre by the brush model with C = 80,000 N/rad and
@@ -338,22 +349,85 @@ impl CarTrailer {
         z[TRAILER] - z[2]
     }
 
-    /// The Jacobian of the straight line's linearisation in the relative coordinates
-    /// w = (v, r, q_f, q_r, ψ − φ, Ω, q_t): the model is invariant to a translation and a rotation of both
-    /// bodies together, so X, Y and φ alone add three zero eigenvalues that say nothing of its stability.
+    /// The state with the relative coordinates w = (v, r, q_f, q_r, ψ − φ, Ω, q_t), the car at the origin
+    /// heading along x: the model is invariant to a translation and a rotation of both bodies together, so X, Y
+    /// and φ alone add three zero eigenvalues that say nothing of its stability, and a snaking cycle is periodic
+    /// in w.
+    pub fn from_relative(w: &RelativeState) -> CarTrailerState {
+        CarTrailerState::from([0.0, 0.0, 0.0, w[0], w[1], w[2], w[3], w[4], w[5], w[6]])
+    }
+
+    /// w of a state z.
+    pub fn relative(z: &CarTrailerState) -> RelativeState {
+        RelativeState::from([
+            z[3],
+            z[4],
+            z[5],
+            z[6],
+            z[TRAILER] - z[2],
+            z[TRAILER + 1],
+            z[TRAILER + 2],
+        ])
+    }
+
+    /// dw/dt at w, unsteered.
+    pub fn relative_rhs(&self, regions: [Region; 3], w: &RelativeState) -> RelativeState {
+        let dz = self.rhs_newton_euler(0.0, regions, &Self::from_relative(w));
+        let mut dw = Self::relative(&dz);
+        // (ψ − φ)' = Ω − r.
+        dw[4] = dz[TRAILER] - dz[2];
+        dw
+    }
+
+    /// The Jacobian of dw/dt at the straight line, by central differences of 1e-7 (the same step as
+    /// [`PiecewiseSystem::linearization`]).
     pub fn relative_linearization(&self) -> SMatrix<f64, 7, 7> {
-        let full = self.linearization();
-        // w's entries as z's: v, r, q_f, q_r, ψ (with φ = 0), Ω, q_t.
-        let index = [3, 4, 5, 6, TRAILER, TRAILER + 1, TRAILER + 2];
+        let h = 1e-7;
+        let regions = self.straight_regions();
         SMatrix::<f64, 7, 7>::from_fn(|i, j| {
-            let row = full[(index[i], index[j])];
-            // (ψ − φ)' = ψ' − φ'.
-            if i == 4 {
-                row - full[(2, index[j])]
-            } else {
-                row
-            }
+            let mut e = RelativeState::zeros();
+            e[j] = h;
+            (self.relative_rhs(regions, &e)[i] - self.relative_rhs(regions, &-e)[i]) / (2.0 * h)
         })
+    }
+
+    /// Each tyre's sign-dependent quadratic term in dw/dt at the straight line, sgn(q) q² b: inside the
+    /// adhesion regions F and M have q|q| terms (eqs. 5–6: their second derivatives jump at q = 0), which no
+    /// other part of the model has. b is a quarter of the jump of ∂²(dw/dt)/∂q² across q = 0 (each side's
+    /// polynomial differenced on its own, by central second differences of 1e-3 q_crit), and the tyre's q is
+    /// w's entry [`RELATIVE_DEFORMATIONS`].
+    pub fn kinks(&self) -> [(usize, RelativeVector); 3] {
+        let [front, rear] = self.car.tyres();
+        let q_crit = [front.q_crit, rear.q_crit, self.trailer.tyre.q_crit];
+        std::array::from_fn(|i| {
+            let k = RELATIVE_DEFORMATIONS[i];
+            let h = 1e-3 * q_crit[i];
+            let second = |region: Region| {
+                let mut regions = self.straight_regions();
+                regions[i] = region;
+                let mut e = RelativeState::zeros();
+                e[k] = h;
+                (self.relative_rhs(regions, &e)
+                    - 2.0 * self.relative_rhs(regions, &RelativeState::zeros())
+                    + self.relative_rhs(regions, &-e))
+                    / (h * h)
+            };
+            (
+                k,
+                (second(Region::AdhesionPos) - second(Region::AdhesionNeg)) / 4.0,
+            )
+        })
+    }
+
+    /// The non-smooth Hopf normal form of the straight line at this speed ([`crate::hopf`]).
+    pub fn hopf(&self) -> Result<NonSmoothHopf, String> {
+        let jac = self.relative_linearization();
+        NonSmoothHopf::new(
+            &DMatrix::from_column_slice(7, 7, jac.as_slice()),
+            &self
+                .kinks()
+                .map(|(k, b)| (k, DVector::from_column_slice(b.as_slice()))),
+        )
     }
 
     /// The eigenvalues of [`CarTrailer::relative_linearization`], by decreasing real part.

@@ -8,6 +8,7 @@
 //! - [`car_trailer`]: the car towing a single-axle trailer (Newton–Euler composition of the Car and CasterWheel
 //!   equations against Lagrange's equations with the constant-speed constraint), and the textbook model of its
 //!   σ → 0 limit;
+//! - [`hopf`]: the paper's non-smooth Hopf normal form for any number of states and tyres;
 //! - [`strut_caster`]: the caster on a laterally flexible strut (Lagrange's equations in (y, ψ));
 //! - [`trolley_casters`]: a towed trolley with two casters (Lagrange's equations in (θ, ψ_1, ψ_2) against the
 //!   Newton–Euler composition of the FMUs' equations), and the closed form of its delayed coupling loop.
@@ -16,6 +17,7 @@
 //! and the tug's path from the Trolley FMU's `physics` (its defaults are the FMU's start values).
 
 pub mod car_trailer;
+pub mod hopf;
 pub mod piecewise;
 pub mod strut_caster;
 pub mod trolley_casters;

@@ -2,6 +2,7 @@
 //! the textbook model in the σ → 0 limit, and the linearisation's growth rate against simulation.
 
 use super::*;
+use crate::hopf::NonSmoothHopf;
 use caster_wheel::tyre::Brush;
 
 /// A state off the straight line with every tyre deformed as `sides` says (+1: in its positive adhesion or
@@ -155,4 +156,66 @@ fn a_hitch_damper_raises_the_snaking_speed() {
         60.0,
     );
     assert!(damped[0].0 > free[0].0 + 1.0, "{free:?} {damped:?}");
+}
+
+/// Whether a start on the critical mode with articulation `amplitude` grows (to 3 times that) rather than
+/// decays (to a third) within 400 s at speed `u`; a start so near the unstable cycle that it does neither
+/// grows if its last peak is above its start.
+fn grows(u: f64, hopf: &NonSmoothHopf, amplitude: f64) -> bool {
+    let s = CarTrailer::at_speed(u);
+    let p_theta = hopf.p[ARTICULATION];
+    // w0 = 2 ρ Re(e^{iθ0} p) with θ0 such that the articulation is at its largest, 2ρ|p_θ| = amplitude.
+    let turn = p_theta.conj() / p_theta.norm();
+    let rho = amplitude / (2.0 * p_theta.norm());
+    let w0 = RelativeState::from_fn(|k, _| 2.0 * rho * (turn * hopf.p[k]).re);
+    let mut model = s;
+    model.steer = Steer::Straight;
+    let at: Vec<f64> = (1..=4000).map(|k| k as f64 * 0.1).collect();
+    let run = model
+        .solve(CarTrailer::from_relative(&w0), &at, 1e-10)
+        .unwrap();
+    let mut peak = amplitude;
+    for window in run.chunks(40) {
+        peak = window
+            .iter()
+            .map(|z| CarTrailer::articulation(z).abs())
+            .fold(0.0, f64::max);
+        if peak > 3.0 * amplitude {
+            return true;
+        }
+        if peak < amplitude / 3.0 {
+            return false;
+        }
+    }
+    peak > amplitude
+}
+
+#[test]
+fn the_snaking_hopf_point_is_subcritical_with_the_normal_form_s_unstable_cycle_below_it() {
+    let critical =
+        CarTrailer::critical_speeds(CarParameters::default(), trailer_parameters(), 1.0, 60.0)[0].0;
+    let hopf = CarTrailer::at_speed(critical).hopf().unwrap();
+    assert!((hopf.kappa - hopf.kappa_by_quadrature(100_000)).abs() < 1e-9 * hopf.kappa.abs());
+    assert!(!hopf.is_supercritical(), "kappa = {}", hopf.kappa);
+    // Just below: the straight line is stable, and starts beyond the unstable cycle grow. Its amplitude by
+    // bisection on the start, against ρ = −μ/κ.
+    let u = 0.99 * critical;
+    let mu = CarTrailer::at_speed(u).leading_eigenvalue().re;
+    let predicted = hopf.amplitude(ARTICULATION, mu).unwrap();
+    let (mut lo, mut hi) = (0.3 * predicted, 3.0 * predicted);
+    assert!(!grows(u, &hopf, lo) && grows(u, &hopf, hi));
+    while hi / lo > 1.02 {
+        let mid = (lo * hi).sqrt();
+        if grows(u, &hopf, mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let simulated = (lo * hi).sqrt();
+    eprintln!("at 0.99 u_crit: the unstable cycle's articulation {simulated:.5} rad, the normal form's {predicted:.5}");
+    assert!(
+        (simulated - predicted).abs() < 0.15 * predicted,
+        "{simulated} vs {predicted}"
+    );
 }
