@@ -529,5 +529,7 @@ pub fn textbook_eigenvalues(
     values
 }
 
+pub mod orbits;
+
 #[cfg(test)]
 mod tests;

@@ -219,3 +219,46 @@ fn the_snaking_hopf_point_is_subcritical_with_the_normal_form_s_unstable_cycle_b
         "{simulated} vs {predicted}"
     );
 }
+
+#[test]
+fn the_shot_cycles_are_the_ones_simulation_finds_on_both_sides_of_the_fold() {
+    let critical =
+        CarTrailer::critical_speeds(CarParameters::default(), trailer_parameters(), 1.0, 60.0)[0].0;
+    let template = CarTrailer::at_speed(critical);
+    let branch = orbits::branch(&template, critical, 0.005, 1.02 * critical).unwrap();
+    // A fold below the Hopf point joins the unstable small cycles to the stable large ones.
+    let fold = branch.iter().map(|o| o.u).fold(f64::INFINITY, f64::min);
+    assert!(fold < 0.95 * critical, "the fold at {fold}");
+    let u = 0.99 * critical;
+    let found = orbits::at_speed(&branch, u);
+    assert_eq!(found.len(), 2, "{found:?}");
+    let (small, large) = (found[0], found[1]);
+    assert!(!small.2 && large.2, "{found:?}");
+    // The unstable one is the threshold between decay and growth that bisection on the start found (the test
+    // of the normal form above: 0.00994 rad at 0.99 u_crit, within its 2% bracket).
+    assert!((small.0 - 0.00994).abs() < 0.02 * 0.00994, "{small:?}");
+    // The stable one is where a large start settles: the articulation's last peaks over 300 s, and the period
+    // between them.
+    let model = CarTrailer::at_speed(u);
+    let mut z0 = CarTrailerState::zeros();
+    z0[TRAILER] = 0.3;
+    let at: Vec<f64> = (0..=30_000).map(|k| k as f64 * 0.01).collect();
+    let run = model.solve(z0, &at, 1e-10).unwrap();
+    let theta: Vec<f64> = run.iter().map(CarTrailer::articulation).collect();
+    let peaks: Vec<(f64, f64)> = (1..theta.len() - 1)
+        .filter(|&k| theta[k] > theta[k - 1] && theta[k] >= theta[k + 1] && theta[k] > 0.0)
+        .map(|k| (at[k], theta[k]))
+        .collect();
+    let (&(t0, _), &(t1, a1)) = (&peaks[peaks.len() - 2], &peaks[peaks.len() - 1]);
+    assert!(
+        (a1 - large.0).abs() < 1e-3,
+        "settled at {a1} rad, the branch's {}",
+        large.0
+    );
+    assert!(
+        (t1 - t0 - large.1).abs() < 0.02,
+        "period {} s, the branch's {}",
+        t1 - t0,
+        large.1
+    );
+}
