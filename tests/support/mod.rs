@@ -3,6 +3,7 @@
 //! the FMU through each standard's C ABI; [`system`] runs the caster on its strut in the project's master.
 #![allow(dead_code)]
 
+pub mod car_trailer;
 pub mod fmi2;
 pub mod fmi3;
 pub mod system;

@@ -217,6 +217,8 @@ fn test() -> Result<(), String> {
     // The own master's and the monolithic model's run of the trolley, which test_trolley_casters.py compares
     // libcosim with.
     run(example("trolley").arg(&cosim).arg("--reference"))?;
+    // The same for the car towing its trailer (test_car_trailer.py).
+    run(example("car_trailer").arg(&cosim).arg("--reference"))?;
     let sweep_dir = output_dir("sweep")?;
     let limit_cycles = sweep_dir.join("test-reference.json");
     // The default map's speeds from 0.3 to 1.5 m/s (V = 0.05 + 0.025 k), which test_sweep.py holds to the
@@ -234,12 +236,17 @@ fn test() -> Result<(), String> {
         .env("STRUT_CASTER_SSP", &ssp)
         .env("COSIM_REFERENCE", cosim.join("accuracy.csv"))
         .env("TROLLEY_REFERENCE", cosim.join("trolley-reference.json"))
+        .env(
+            "CAR_TRAILER_REFERENCE",
+            cosim.join("car_trailer-reference.json"),
+        )
         .env("SWEEP_REFERENCE", &limit_cycles))
 }
 
 /// `cargo xtask cosim`: libcosim's runs of the caster on its strut (tests/python/strut_caster.py), then the study
-/// (examples/cosim), which reads them, and the trolley with two casters (examples/trolley, with
-/// analysis/trolley_plots.py's figures), into `target/cosim/`.
+/// (examples/cosim), which reads them, the trolley with two casters (examples/trolley, with
+/// analysis/trolley_plots.py's figures) and the car towing its trailer (examples/car_trailer, with
+/// analysis/car_trailer_plots.py's figures), into `target/cosim/`.
 fn cosim() -> Result<(), String> {
     setup::system(setup::Stage::Demo)?;
     bundle::bundle_all()?;
@@ -261,6 +268,11 @@ fn cosim() -> Result<(), String> {
     run(example("trolley").arg(&out))?;
     run(Command::new(setup::bench_venv()?)
         .arg("analysis/trolley_plots.py")
+        .arg(&out))?;
+    // The car towing its trailer: the stability chart, the snaking cycles, the runs, then their figures.
+    run(example("car_trailer").arg(&out))?;
+    run(Command::new(setup::bench_venv()?)
+        .arg("analysis/car_trailer_plots.py")
         .arg(&out))
 }
 

@@ -279,7 +279,9 @@ pub fn branch(
 pub fn at_speed(branch: &[Orbit], u: f64) -> Vec<(f64, f64, bool)> {
     branch
         .windows(2)
-        .filter(|w| (w[0].u - u) * (w[1].u - u) <= 0.0 && w[0].u != w[1].u)
+        // Half-open, so that a speed at an orbit of the branch is found once on each side of it that is not an
+        // end.
+        .filter(|w| (w[0].u <= u && u < w[1].u) || (w[1].u < u && u <= w[0].u))
         .map(|w| {
             let s = (u - w[0].u) / (w[1].u - w[0].u);
             let nearer = if s < 0.5 { &w[0] } else { &w[1] };

@@ -1,0 +1,104 @@
+"""The bundled car towing its trailer (Car.fmu, and CasterWheel.fmu with a trailer's parameters) as third-party
+tools read it: both archives validate in fmpy; the SSD validates against the SSP 1.0 schema and its archive holds
+each FMU once, with the trailer's parameters (its tyre_input an Integer) bound; libcosim runs the OSP file and the
+SSP archive alike, and its fixed-step master (Jacobi, held values, the loop through the hitch delayed) equals the
+own master doing the same, and the monolithic model within the held scheme's error at 1 ms.
+
+The own master's and the monolithic model's numbers come from `target/cosim/car_trailer-reference.json`, which
+`cargo xtask test` writes with `cargo run --example car_trailer -- --reference` before these tests.
+"""
+
+import json
+import zipfile
+
+from fmpy import read_model_description, simulate_fmu
+from fmpy.ssp.ssd import read_ssd
+from fmpy.validation import validate_fmu
+from libcosimpy.CosimExecution import CosimExecution
+from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+from libcosimpy.CosimObserver import CosimObserver
+
+from packaged import CAR_FMU, CAR_FMU3, CAR_TRAILER_DIR, CAR_TRAILER_REFERENCE, CAR_TRAILER_SSP
+
+NANOS = 1_000_000_000
+COMPARED = [("car", "X"), ("car", "Y"), ("car", "phi"), ("car", "r"), ("trailer", "psi")]
+
+
+def run(execution, t):
+    """COMPARED at `t` in a libcosim execution."""
+    log_output_level(CosimLogLevel.WARNING)
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer)
+    vrs = {
+        name: {v.name: v.valueReference for v in read_model_description(str(CAR_TRAILER_DIR / fmu)).modelVariables}
+        for name, fmu in [("car", "Car.fmu"), ("trailer", "CasterWheel.fmu")]
+    }
+    assert execution.simulate_until(target_time=int(round(t * NANOS)))
+    values = []
+    for instance, variable in COMPARED:
+        index = execution.slave_index_from_instance_name(instance)
+        values.append(observer.last_real_values(slave_index=index, variable_references=[vrs[instance][variable]])[0])
+    return values
+
+
+def test_the_car_validates_and_a_steady_steer_turns_it_at_the_linear_tyres_rate():
+    assert validate_fmu(CAR_FMU) == [] and validate_fmu(CAR_FMU3) == []
+    # Without a trailer, a small steady steer. Each tyre's leading edge slides sideways at w (front:
+    # v + (l_f + a) r - u delta, rear: v - (l_r - a) r); in the steady state eq. 4 gives q = -sigma w / u, and the
+    # linear tyre F = (C / sigma) q, M = -(a C / (3 sigma)) q: F = -C w / u and M = a C w / (3 u). Then
+    # m u r = F_f + F_r and 0 = l_f F_f - l_r F_r + M_f + M_r, two linear equations in (v, r).
+    m, l_f, l_r, c, a, u, delta = 1730.0, 1.289, 1.596, 80000.0, 0.07, 20.0, 1e-4
+    # F and M per unit of v and of r and the constant part, for each axle: w = v + x r + w0.
+    axles = [(l_f + a, -u * delta, l_f), (-(l_r - a), 0.0, -l_r)]
+    rows = [[0.0, -m * u, 0.0], [0.0, 0.0, 0.0]]
+    for x, w0, arm in axles:
+        f = [-c / u, -c * x / u, -c * w0 / u]
+        moment = [a * c / (3 * u), a * c * x / (3 * u), a * c * w0 / (3 * u)]
+        for j in range(3):
+            rows[0][j] += f[j]
+            rows[1][j] += arm * f[j] + moment[j]
+    # rows . (v, r, 1) = 0.
+    det = rows[0][0] * rows[1][1] - rows[0][1] * rows[1][0]
+    v = (-rows[0][2] * rows[1][1] + rows[1][2] * rows[0][1]) / det
+    r = (-rows[0][0] * rows[1][2] + rows[1][0] * rows[0][2]) / det
+    result = simulate_fmu(CAR_FMU, stop_time=8.0, output_interval=0.5, start_values={"delta": delta},
+                          output=["r", "v"])
+    # The tyre's q|q| term is C q / (3 mu F_z sigma) relative: 4e-4 at delta = 1e-4 (2% at 5e-3).
+    assert abs(result["r"][-1] - r) < 1e-3 * abs(r), (result["r"][-1], r)
+    assert abs(result["v"][-1] - v) < 1e-3 * abs(v), (result["v"][-1], v)
+    assert r > 0
+
+
+def test_the_ssd_names_the_car_and_its_trailer_and_binds_the_trailer_s_parameters():
+    ssd = read_ssd(str(CAR_TRAILER_SSP), validate=True)
+    assert [(c.name, c.source) for c in ssd.system.elements] == [
+        ("car", "resources/Car.fmu"),
+        ("trailer", "resources/CasterWheel.fmu"),
+    ]
+    with zipfile.ZipFile(CAR_TRAILER_SSP) as z:
+        assert sorted(z.namelist()) == ["SystemStructure.ssd", "resources/Car.fmu", "resources/CasterWheel.fmu"]
+        ssd_text = z.read("SystemStructure.ssd").decode()
+    assert '<ssv:Parameter name="tyre_input"><ssv:Integer value="1"/>' in ssd_text
+    assert '<ssv:Parameter name="m"><ssv:Real value="2000.0"/>' in ssd_text
+    ends = {(c.startElement, c.startConnector, c.endElement, c.endConnector) for c in ssd.system.connections}
+    for v in ["V", "V_y", "a_x", "a_y", "theta", "theta_dot"]:
+        assert ("car", v, "trailer", v) in ends
+    for v in ["F_x", "F_y", "T_z"]:
+        assert ("trailer", v, "car", v) in ends
+
+
+def test_libcosim_runs_the_osp_file_and_the_ssp_archive_alike_and_as_the_own_master_does():
+    with open(CAR_TRAILER_REFERENCE) as f:
+        reference = json.load(f)
+    t = reference["t"]
+    osp = run(CosimExecution.from_osp_config_file(str(CAR_TRAILER_DIR / "OspSystemStructure.xml")), t)
+    ssp = run(CosimExecution.from_ssp_file(str(CAR_TRAILER_SSP)), t)
+    assert osp == ssp
+    own = reference["own_master_jacobi_held_1ms"]
+    for got, want in zip(osp, own):
+        assert abs(got - want) < 1e-9 * max(1.0, abs(want)), (osp, own)
+    # The held scheme's first-order error at 1 ms: 5.6e-5 rad in the trailer's yaw (tests/car_trailer.rs).
+    for got, want in zip(osp, reference["monolithic"]):
+        assert abs(got - want) < 1e-3 * max(1.0, abs(want)), (osp, reference["monolithic"])
+    # The trailer's start of 0.01 rad moves the car too.
+    assert abs(osp[3]) > 1e-5 and abs(osp[4]) > 1e-4, osp
