@@ -371,7 +371,7 @@ fn orbit_minimum(template: &CarTrailer, o: &Orbit) -> Result<f64, String> {
 /// Long monolithic runs from 0.02 and 0.3 rad at several speeds: the last peaks and the mean yaw rate.
 fn long_runs(out: &Path, u_c: f64) -> Result<(), String> {
     let mut csv = String::from("factor,start,t,peak,phi\n");
-    for factor in [0.9, 0.95, 1.02, 1.05, 1.1] {
+    for factor in [0.9, 0.95, 1.02, 1.05, 1.1, 1.2] {
         for start in [0.02, 0.3] {
             match peaks(factor * u_c, start, 400.0) {
                 Ok(p) => {

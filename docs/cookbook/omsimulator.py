@@ -8,7 +8,7 @@ import shutil
 import subprocess
 import tempfile
 
-from _paths import CASTER_FMU3, TROLLEY_SSP
+from _paths import CAR_TRAILER_SSP, CASTER_FMU3, TROLLEY_SSP
 
 SETTINGS = ["--tolerance=1e-9", "--stepSize=1e-3"]
 
@@ -29,7 +29,7 @@ def run(archive, stop, mode=("--mode=cs",)):
 
 
 def main():
-    for archive in (CASTER_FMU3, TROLLEY_SSP):
+    for archive in (CASTER_FMU3, TROLLEY_SSP, CAR_TRAILER_SSP):
         code, header, rows, errors = run(archive, 3.0)
         print(f"{os.path.basename(archive)}: exit {code}, {len(rows)} rows from t = {rows[0][0]} to {rows[-1][0]}, "
               f"{len(errors)} error lines")

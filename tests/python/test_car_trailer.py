@@ -8,8 +8,12 @@ The own master's and the monolithic model's numbers come from `target/cosim/car_
 `cargo xtask test` writes with `cargo run --example car_trailer -- --reference` before these tests.
 """
 
+import importlib.util
 import json
+import sys
 import zipfile
+
+import pytest
 
 from fmpy import read_model_description, simulate_fmu
 from fmpy.ssp.ssd import read_ssd
@@ -18,7 +22,7 @@ from libcosimpy.CosimExecution import CosimExecution
 from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
 from libcosimpy.CosimObserver import CosimObserver
 
-from packaged import CAR_FMU, CAR_FMU3, CAR_TRAILER_DIR, CAR_TRAILER_REFERENCE, CAR_TRAILER_SSP
+from packaged import CAR_FMU, CAR_FMU3, CAR_TRAILER_DIR, CAR_TRAILER_REFERENCE, CAR_TRAILER_SSP, ROOT
 
 NANOS = 1_000_000_000
 COMPARED = [("car", "X"), ("car", "Y"), ("car", "phi"), ("car", "r"), ("trailer", "psi")]
@@ -102,3 +106,29 @@ def test_libcosim_runs_the_osp_file_and_the_ssp_archive_alike_and_as_the_own_mas
         assert abs(got - want) < 1e-3 * max(1.0, abs(want)), (osp, reference["monolithic"])
     # The trailer's start of 0.01 rad moves the car too.
     assert abs(osp[3]) > 1e-5 and abs(osp[4]) > 1e-4, osp
+
+
+def omsimulator():
+    """docs/cookbook/omsimulator.py, the recipe that runs OMSimulator."""
+    cookbook = ROOT / "docs" / "cookbook"
+    sys.path.insert(0, str(cookbook))
+    spec = importlib.util.spec_from_file_location("omsimulator", cookbook / "omsimulator.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.skipif(omsimulator().program() is None,
+                    reason="OMSimulator is not installed (set $OMSIMULATOR or put it on PATH); it is in no registry")
+def test_omsimulator_runs_the_ssp_to_the_monolithic_model_within_the_held_scheme_s_error():
+    oms = omsimulator()
+    with open(CAR_TRAILER_REFERENCE) as f:
+        reference = json.load(f)
+    code, header, rows, errors = oms.run(str(CAR_TRAILER_SSP), reference["t"])
+    assert code == 0 and errors == [], errors[:5]
+    last = rows[-1]
+    got = [last[header.index(f"car_trailer.car_trailer.{i}.{v}")] for i, v in COMPARED]
+    # OMSimulator solves the loop through the hitch and holds the inputs: first order, as the own master held
+    # (measured 4e-5 in r and psi at 3 s).
+    for g, want in zip(got, reference["monolithic"]):
+        assert abs(g - want) < 1e-3 * max(1.0, abs(want)), (got, reference["monolithic"])

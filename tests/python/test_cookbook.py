@@ -82,9 +82,10 @@ OMSIMULATOR = recipe("omsimulator")
 
 @pytest.mark.skipif(OMSIMULATOR.program() is None,
                     reason="OMSimulator is not installed (set $OMSIMULATOR or put it on PATH); it is in no registry")
-@pytest.mark.parametrize("archive", ["fmi3", "ssp"])
+@pytest.mark.parametrize("archive", ["fmi3", "ssp", "car_trailer"])
 def test_omsimulator_records_every_step_from_t_0_with_no_error(archive):
-    path = OMSIMULATOR.CASTER_FMU3 if archive == "fmi3" else OMSIMULATOR.TROLLEY_SSP
+    path = {"fmi3": OMSIMULATOR.CASTER_FMU3, "ssp": OMSIMULATOR.TROLLEY_SSP,
+            "car_trailer": OMSIMULATOR.CAR_TRAILER_SSP}[archive]
     code, header, rows, errors = OMSIMULATOR.run(path, 3.0)
     assert code == 0 and errors == [], errors[:5]
     times = np.array([row[0] for row in rows])
