@@ -262,4 +262,3 @@ fn the_shot_cycles_are_the_ones_simulation_finds_on_both_sides_of_the_fold() {
         large.1
     );
 }
-
