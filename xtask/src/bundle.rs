@@ -4,7 +4,8 @@
 //! (§2.5) in `target/fmu/fmi3/`: the description its build generated (the runtime's codegen writes it from the
 //! FMI 2.0 one and the FMU's declaration into the build's `OUT_DIR`), the same library under
 //! `binaries/x86_64-linux/`. With `--platforms` the archives also carry the libraries of the other platforms of
-//! `cross.rs` (`win64`, `aarch64-linux`). Then the coupled systems of `systems.rs` beside them.
+//! `cross.rs` (`win64`, `aarch64-linux`, `aarch64-darwin`, `x86_64-darwin`; FMI 2.0's one `darwin64` folder holds a
+//! universal library of both macOS slices). Then the coupled systems of `systems.rs` beside them.
 
 use std::io::Write as _;
 use std::path::PathBuf;
@@ -73,7 +74,10 @@ pub fn bundle_for(platforms: &[Platform]) -> Result<Vec<PathBuf>, String> {
         build.args(["--package", fmu.package]);
     }
     let out_dirs = build_script_out_dirs(&mut build)?;
-    let packages: Vec<&str> = FMUS.iter().map(|f| f.package).collect();
+    let packages: Vec<(&str, String)> = FMUS
+        .iter()
+        .map(|f| Ok((f.package, description(f)?.model_identifier)))
+        .collect::<Result<_, String>>()?;
     for platform in platforms.iter().filter(|p| p.target.is_some()) {
         setup::system(setup::Stage::Cross)?;
         let started = std::time::Instant::now();
@@ -132,14 +136,50 @@ fn fmi3_description(package: &str, out_dirs: &[PathBuf]) -> Result<String, Strin
     std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))
 }
 
+/// The FMU's modelDescription.xml, as text.
+fn xml(fmu: &FmuCrate) -> Result<String, String> {
+    let path = root().join(fmu.dir).join("modelDescription.xml");
+    std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// What the documentation and the builds read of the FMU's modelDescription.xml.
+fn description(fmu: &FmuCrate) -> Result<docs::ModelDescription, String> {
+    docs::ModelDescription::parse(&xml(fmu)?)
+}
+
+/// One library of an archive: its binaries/ folder, its extension, its bytes.
+type Library = (&'static str, &'static str, Vec<u8>);
+
+/// Each binaries/ folder of an archive with its library: a folder two platforms share (FMI 2.0's darwin64) holds
+/// one universal library of both.
+fn by_folder(
+    binaries: &[(Platform, Vec<u8>)],
+    folder: fn(&Platform) -> &'static str,
+) -> Result<Vec<Library>, String> {
+    let mut out: Vec<(&'static str, &'static str, Vec<&[u8]>)> = Vec::new();
+    for (p, bytes) in binaries {
+        match out.iter_mut().find(|(f, _, _)| *f == folder(p)) {
+            Some((_, _, slices)) => slices.push(bytes),
+            None => out.push((folder(p), p.extension(), vec![bytes])),
+        }
+    }
+    out.into_iter()
+        .map(|(f, ext, slices)| {
+            let bytes = match slices.as_slice() {
+                [one] => one.to_vec(),
+                _ => cross::universal(&slices)?,
+            };
+            Ok((f, ext, bytes))
+        })
+        .collect()
+}
+
 fn package(
     fmu: &FmuCrate,
     platforms: &[Platform],
     out_dirs: &[PathBuf],
 ) -> Result<PathBuf, String> {
-    let xml_path = root().join(fmu.dir).join("modelDescription.xml");
-    let xml =
-        std::fs::read_to_string(&xml_path).map_err(|e| format!("{}: {e}", xml_path.display()))?;
+    let xml = xml(fmu)?;
     let description = docs::ModelDescription::parse(&xml)?;
     let binaries: Vec<(Platform, Vec<u8>)> = platforms
         .iter()
@@ -196,11 +236,11 @@ fn package(
             .map(|(n, b)| (format!("documentation/{n}"), b))
             .collect();
     let archive = |xml: &str, folder: fn(&Platform) -> &'static str, dir: PathBuf| {
+        let libraries = by_folder(&binaries, folder)?;
         let mut entries: Vec<(String, &[u8])> =
             vec![("modelDescription.xml".to_owned(), xml.as_bytes())];
-        for (p, bytes) in &binaries {
-            let name = format!("binaries/{}/{id}.{}", folder(p), p.extension());
-            entries.push((name, bytes.as_slice()));
+        for (f, ext, bytes) in &libraries {
+            entries.push((format!("binaries/{f}/{id}.{ext}"), bytes.as_slice()));
         }
         entries.extend(documentation.iter().cloned());
         write_fmu(&dir, id, &entries)

@@ -27,6 +27,7 @@ mod bundle;
 mod cross;
 mod docs;
 mod fuzz;
+mod macho;
 mod platforms;
 mod setup;
 mod systems;
@@ -433,12 +434,27 @@ fn analyse() -> Result<(), String> {
         .arg(&out))
 }
 
-/// `cargo xtask platforms`: the archives for every platform, and only the tests of the platforms (part of
-/// `cargo xtask test`).
-fn test_platforms() -> Result<(), String> {
+/// `cargo xtask platforms [--platforms all|NAME,...]`: the archives for the platforms (all of them by default),
+/// and only the tests of the platforms (part of `cargo xtask test`).
+fn test_platforms(args: &[String]) -> Result<(), String> {
+    let chosen = match args {
+        [] => cross::ALL.to_vec(),
+        [flag, list] if flag == "--platforms" => cross::parse(list)?,
+        _ => {
+            return Err(format!(
+                "usage: cargo xtask platforms [--platforms all|{}]",
+                platform_names()
+            ))
+        }
+    };
     setup::system(setup::Stage::Cross)?;
-    let fmu = bundle::bundle_for(&cross::ALL)?.remove(0);
-    platforms::test(&cross::ALL, &fmu)
+    let fmu = bundle::bundle_for(&chosen)?.remove(0);
+    platforms::test(&chosen, &fmu)
+}
+
+/// The platforms' names, comma-separated, for the usage lines.
+fn platform_names() -> String {
+    cross::ALL.map(|p| p.name).join(",")
 }
 
 /// `cargo xtask bundle [--platforms all|NAME,...]`.
@@ -446,9 +462,10 @@ fn bundle_command(args: &[String]) -> Result<Vec<PathBuf>, String> {
     match args {
         [] => bundle::bundle_all(),
         [flag, list] if flag == "--platforms" => bundle::bundle_for(&cross::parse(list)?),
-        _ => Err(
-            "usage: cargo xtask bundle [--platforms all|linux64,win64,aarch64-linux]".to_owned(),
-        ),
+        _ => Err(format!(
+            "usage: cargo xtask bundle [--platforms all|{}]",
+            platform_names()
+        )),
     }
 }
 
@@ -467,7 +484,7 @@ fn main() -> ExitCode {
         "cosim" => cosim(),
         "sweep" => sweep(&std::env::args().skip(2).collect::<Vec<_>>()),
         "fuzz" => fuzz::fuzz(&std::env::args().skip(2).collect::<Vec<_>>()),
-        "platforms" => test_platforms(),
+        "platforms" => test_platforms(&std::env::args().skip(2).collect::<Vec<_>>()),
         "analyse" => analyse(),
         "setup" if std::env::args().nth(2).as_deref() == Some("--check") => {
             if setup::check() {

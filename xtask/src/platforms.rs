@@ -6,12 +6,16 @@
 //!   archive by the path the standard gives and runs the 40 s default experiment; each platform's events and
 //!   states are compared with the x86_64 Linux run;
 //! - the native harness's C-ABI, Co-Simulation, Model Exchange, FMU-state and FMI 3.0 tests, built for each
-//!   target with the same std as the libraries and run under wine and qemu as cargo's runners.
+//!   target with the same std as the libraries and run under wine and qemu as cargo's runners;
+//! - macOS, which nothing here runs, read from every archive (`macho.rs`): each library's architecture, minimum
+//!   OS, install name, dependencies, strip, exports (against the Linux library's) and code signature, page by
+//!   page; FMI 2.0's darwin64 is one universal library whose slices are FMI 3.0's two.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use crate::cross::{self, Platform, LINUX64, WIN64};
+use crate::macho;
 use crate::{root, run};
 
 /// The DLLs a Windows FMU may import: Windows' own, present on every Windows 10 and later.
@@ -354,9 +358,135 @@ pub fn test(platforms: &[Platform], fmu: &Path) -> Result<(), String> {
         check_imports()?;
         wine_prefix()?;
     }
-    c_importers(platforms, fmu, guid)?;
-    for platform in &platforms[1..] {
+    let running: Vec<Platform> = platforms
+        .iter()
+        .copied()
+        .filter(Platform::runs_here)
+        .collect();
+    c_importers(&running, fmu, guid)?;
+    for platform in &running[1..] {
         harness(platform, fmu)?;
     }
+    if platforms.iter().any(Platform::darwin) {
+        check_darwin(fmu)?;
+    }
+    Ok(())
+}
+
+/// The names the Linux library of `archive` exports (binutils' nm, its dynamic symbol table).
+fn linux_exports(
+    archive: &mut zip::ZipArchive<std::fs::File>,
+    id: &str,
+) -> Result<Vec<String>, String> {
+    let so = cross::cross_dir().join(format!("{id}-linux.so"));
+    let bytes = entry(archive, &format!("binaries/linux64/{id}.so"))
+        .or_else(|_| entry(archive, &format!("binaries/x86_64-linux/{id}.so")))?;
+    std::fs::write(&so, bytes).map_err(|e| format!("{}: {e}", so.display()))?;
+    let out = Command::new("nm")
+        .args(["-D", "--defined-only", "--format=just-symbols"])
+        .arg(&so)
+        .output()
+        .map_err(|e| format!("nm: {e}"))?;
+    let mut names: Vec<String> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(str::to_owned)
+        .collect();
+    names.sort();
+    Ok(names)
+}
+
+fn entry(archive: &mut zip::ZipArchive<std::fs::File>, name: &str) -> Result<Vec<u8>, String> {
+    let mut f = archive.by_name(name).map_err(|e| format!("{name}: {e}"))?;
+    let mut bytes = Vec::new();
+    std::io::Read::read_to_end(&mut f, &mut bytes).map_err(|e| format!("{name}: {e}"))?;
+    Ok(bytes)
+}
+
+/// Every archive's macOS libraries, against [`macho::check`]; FMI 2.0's darwin64 holds FMI 3.0's two slices (the
+/// same in everything the check reads, the signatures' pages included). A tampered copy of each arm64 slice must fail the signature check.
+fn check_darwin(caster: &Path) -> Result<(), String> {
+    let dir = caster.parent().ok_or("the archive has no folder")?;
+    let mut checked = 0;
+    for fmu in std::fs::read_dir(dir)
+        .map_err(|e| format!("{}: {e}", dir.display()))?
+        .flatten()
+    {
+        let path = fmu.path();
+        if path.extension().is_none_or(|x| x != "fmu") {
+            continue;
+        }
+        let id = path
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .ok_or("a bad name")?
+            .to_owned();
+        let fmi3 = dir.join("fmi3").join(format!("{id}.fmu"));
+        let open = |p: &Path| {
+            std::fs::File::open(p)
+                .map_err(|e| format!("{}: {e}", p.display()))
+                .and_then(|f| zip::ZipArchive::new(f).map_err(|e| format!("{}: {e}", p.display())))
+        };
+        let (mut two, mut three) = (open(&path)?, open(&fmi3)?);
+        let exports = linux_exports(&mut two, &id)?;
+        let mut slices = Vec::new();
+        for (platform, cpu) in [
+            (cross::AARCH64_DARWIN, macho::CPU_ARM64),
+            (cross::X86_64_DARWIN, macho::CPU_X86_64),
+        ] {
+            let name = format!("binaries/{}/{id}.dylib", platform.fmi3);
+            let bytes = entry(&mut three, &name)?;
+            let d = macho::read_thin(&bytes).map_err(|e| format!("{name}: {e}"))?;
+            let os = platform.minimum_macos().expect("macOS");
+            macho::check(&format!("{id} {name}"), &d, cpu, &id, os, &exports)?;
+            if cpu == macho::CPU_ARM64 {
+                let forged = macho::read_thin(&macho::tampered(&bytes));
+                if forged
+                    .as_ref()
+                    .is_ok_and(|f| macho::check("", f, cpu, &id, os, &exports).is_ok())
+                {
+                    return Err(format!(
+                        "{id}: a tampered {name} passes the signature check"
+                    ));
+                }
+            }
+            let signature = d.signature.as_ref().map_or("unsigned".to_owned(), |s| {
+                format!(
+                    "ad-hoc signature {:?} with {}/{} pages matching",
+                    s.identifier, s.matching, s.pages
+                )
+            });
+            eprintln!(
+                "xtask: {id} {name}: {}, macOS {}+, install name {}, loads {:?}, {} exports ({} of them zig's), \
+                 {signature}",
+                if cpu == macho::CPU_ARM64 { "arm64" } else { "x86_64" },
+                d.minimum_os,
+                d.install_name,
+                d.dependencies,
+                d.exports.len(),
+                macho::LINKER_EXPORTS.len(),
+            );
+            slices.push((cpu, d));
+        }
+        let fat = entry(&mut two, &format!("binaries/darwin64/{id}.dylib"))?;
+        let universal = macho::read(&fat).map_err(|e| format!("{id} darwin64: {e}"))?;
+        let mut got: Vec<(u32, &macho::Dylib)> = universal.iter().map(|d| (d.cpu, d)).collect();
+        got.sort_by_key(|(c, _)| *c);
+        let mut want: Vec<(u32, &macho::Dylib)> = slices.iter().map(|(c, d)| (*c, d)).collect();
+        want.sort_by_key(|(c, _)| *c);
+        if got != want {
+            return Err(format!(
+                "{id}: FMI 2.0's darwin64 holds {:?}, not the two FMI 3.0 slices",
+                got.iter().map(|(c, _)| c).collect::<Vec<_>>()
+            ));
+        }
+        checked += 1;
+    }
+    if checked < 4 {
+        return Err(format!(
+            "only {checked} archives with macOS libraries in {}",
+            dir.display()
+        ));
+    }
+    eprintln!("xtask: the macOS libraries of {checked} archives checked (both standards, both architectures)");
     Ok(())
 }

@@ -67,7 +67,7 @@ const DEBIAN_CARGO_RECENT: &str =
     "/usr/bin/cargo --version | awk '{ split($2, v, \".\"); ok = v[1] > 1 || v[2] >= 89 } END { exit !ok }'";
 
 /// Everything the project installs with apt, in one place.
-const REQUIREMENTS: [Requirement; 14] = [
+const REQUIREMENTS: [Requirement; 15] = [
     Requirement {
         package: "libclang-dev",
         purpose: "libclang, which fmi-sys's bindgen loads to read the FMI headers",
@@ -129,6 +129,12 @@ const REQUIREMENTS: [Requirement; 14] = [
         purpose: "clang's own headers (stddef.h), which bindgen needs to read the FMI headers for Windows",
         stage: Stage::Cross,
         proof: Proof::Command(&["sh", "-c", "ls /usr/lib/llvm-*/lib/clang/*/include/stddef.h"]),
+    },
+    Requirement {
+        package: "llvm-14",
+        purpose: "llvm-lipo-14, which joins the two macOS slices into FMI 2.0's one universal darwin64 library",
+        stage: Stage::Cross,
+        proof: Proof::Program(crate::cross::LIPO),
     },
     Requirement {
         package: "wine64",
@@ -367,13 +373,15 @@ pub fn check() -> bool {
             r.proof()
         );
     }
-    let venv = venv_ready(&venv_python(), &requirements_check(PYTHON_REQUIREMENTS));
-    all &= venv;
-    println!(
-        "{:8} {:18} Test: {PYTHON_REQUIREMENTS} (proof: each installed at its pin in .venv)",
-        if venv { "present" } else { "absent" },
-        ".venv",
-    );
+    for (file, stage) in [(PYTHON_REQUIREMENTS, "Test"), (MACOS_REQUIREMENTS, "Cross")] {
+        let venv = venv_ready(&venv_python(), &requirements_check(file));
+        all &= venv;
+        println!(
+            "{:8} {:18} {stage}: {file} (proof: each installed at its pin in .venv)",
+            if venv { "present" } else { "absent" },
+            ".venv",
+        );
+    }
     all
 }
 
@@ -412,6 +420,51 @@ pub fn python_venv() -> Result<PathBuf, String> {
         pip_install(&python, PYTHON_REQUIREMENTS)?;
     }
     Ok(python)
+}
+
+/// zig and cargo-zigbuild (PyPI, into `.venv` from [`MACOS_REQUIREMENTS`]), which link the macOS libraries.
+pub struct Zig {
+    /// The zig program, and its `lib/` (the macOS C headers, clang's own headers, libSystem.tbd).
+    pub zig: PathBuf,
+    pub lib: PathBuf,
+    pub cargo_zigbuild: PathBuf,
+}
+
+/// The pinned zig (`ziglang`) and `cargo-zigbuild` the macOS builds were checked with.
+const MACOS_REQUIREMENTS: &str = "requirements-macos.txt";
+
+/// [`Zig`], installed into the project's venv on first use.
+pub fn zig() -> Result<Zig, String> {
+    let python = python_venv()?;
+    if !venv_ready(&python, &requirements_check(MACOS_REQUIREMENTS)) {
+        pip_install(&python, MACOS_REQUIREMENTS)?;
+    }
+    let out = Command::new(&python)
+        .args([
+            "-c",
+            "import ziglang, os; print(os.path.dirname(ziglang.__file__))",
+        ])
+        .output()
+        .map_err(|e| format!("{}: {e}", python.display()))?;
+    let dir = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
+    let zig = Zig {
+        zig: dir.join("zig"),
+        lib: dir.join("lib"),
+        cargo_zigbuild: python.with_file_name("cargo-zigbuild"),
+    };
+    for file in [
+        &zig.zig,
+        &zig.lib.join("libc/darwin/libSystem.tbd"),
+        &zig.cargo_zigbuild,
+    ] {
+        if !file.exists() {
+            return Err(format!(
+                "{} is missing after installing {MACOS_REQUIREMENTS}",
+                file.display()
+            ));
+        }
+    }
+    Ok(zig)
 }
 
 /// The venv of [`python_venv`] with the benchmark's and the analysis's packages too.
