@@ -14,7 +14,7 @@ use zip::write::SimpleFileOptions;
 use zip::CompressionMethod;
 
 use crate::cross::{self, Platform, LINUX64};
-use crate::{cargo, docs, output_dir, root, setup, systems};
+use crate::{cargo, docs, macho, output_dir, root, setup, systems};
 
 /// One FMU of the workspace: its package, the folder of its modelDescription.xml, its library's crate name, and
 /// whether its documentation page is the caster wheel's (with the analysis figures) or the generic one.
@@ -187,6 +187,11 @@ fn package(
             let library = p.release_dir().join(p.library_file(fmu.library));
             let bytes =
                 std::fs::read(&library).map_err(|e| format!("{}: {e}", library.display()))?;
+            if p.darwin() {
+                let finished = macho::finish(&bytes, &description.model_identifier)
+                    .map_err(|e| format!("{}: {e}", library.display()))?;
+                return Ok((*p, finished));
+            }
             Ok((*p, bytes))
         })
         .collect::<Result<_, String>>()?;

@@ -28,6 +28,7 @@ const LC_DYLD_EXPORTS_TRIE: u32 = 0x33 | LC_REQ_DYLD;
 const CSMAGIC_EMBEDDED_SIGNATURE: u32 = 0xfade_0cc0;
 const CSMAGIC_CODEDIRECTORY: u32 = 0xfade_0c02;
 const CS_ADHOC: u32 = 0x2;
+const CS_LINKER_SIGNED: u32 = 0x2_0000;
 const CS_HASHTYPE_SHA256: u8 = 2;
 
 /// The CPU types of the two slices.
@@ -108,8 +109,17 @@ fn version(v: u32) -> String {
     format!("{}.{}.{}", v >> 16, (v >> 8) & 0xff, v & 0xff)
 }
 
-/// The names in the export trie at `trie` (every terminal node's path).
+/// The names in the export trie at `trie` (every terminal node's path), without the leading underscore.
 fn exports(trie: &[u8]) -> Result<Vec<String>, String> {
+    Ok(trie_entries(trie)?
+        .into_iter()
+        .map(|(name, _)| name.strip_prefix('_').unwrap_or(&name).to_owned())
+        .collect())
+}
+
+/// Every terminal node of the export trie: its full symbol name and its terminal information (flags and
+/// address, as the bytes they are), sorted by name.
+fn trie_entries(trie: &[u8]) -> Result<Vec<(String, Vec<u8>)>, String> {
     let mut out = Vec::new();
     let mut stack = vec![(0usize, String::new())];
     let mut visited = 0;
@@ -121,7 +131,8 @@ fn exports(trie: &[u8]) -> Result<Vec<String>, String> {
         let mut at = node;
         let terminal = uleb(trie, &mut at)? as usize;
         if terminal > 0 {
-            out.push(prefix.strip_prefix('_').unwrap_or(&prefix).to_owned());
+            let info = trie.get(at..at + terminal).ok_or("a truncated terminal")?;
+            out.push((prefix.clone(), info.to_vec()));
         }
         at += terminal;
         let children = *trie.get(at).ok_or("a truncated trie node")?;
@@ -134,6 +145,272 @@ fn exports(trie: &[u8]) -> Result<Vec<String>, String> {
         }
     }
     out.sort();
+    Ok(out)
+}
+
+/// A node of an export trie being written: its terminal information, and its edges (distinct first bytes).
+struct Node {
+    terminal: Option<Vec<u8>>,
+    edges: Vec<(Vec<u8>, Node)>,
+}
+
+/// A name (or what is left of it below a node) and its terminal information.
+type Entry = (Vec<u8>, Vec<u8>);
+
+/// The radix trie of `entries` (suffix, terminal information): at each node the suffixes grouped by their first
+/// byte, each group's edge its longest common prefix, so that no edge is a prefix of another (dyld follows the
+/// first edge that is a prefix of what is left of the name).
+fn radix(entries: Vec<Entry>) -> Node {
+    let mut node = Node {
+        terminal: None,
+        edges: Vec::new(),
+    };
+    let mut groups: Vec<(u8, Vec<Entry>)> = Vec::new();
+    for (suffix, info) in entries {
+        match suffix.first() {
+            None => node.terminal = Some(info),
+            Some(&c) => match groups.iter_mut().find(|(g, _)| *g == c) {
+                Some((_, members)) => members.push((suffix, info)),
+                None => groups.push((c, vec![(suffix, info)])),
+            },
+        }
+    }
+    for (_, members) in groups {
+        let first = &members[0].0;
+        let common = (1..=first.len())
+            .take_while(|&n| {
+                members
+                    .iter()
+                    .all(|(s, _)| s.len() >= n && s[..n] == first[..n])
+            })
+            .last()
+            .unwrap_or(1);
+        let edge = first[..common].to_vec();
+        let rest = members
+            .into_iter()
+            .map(|(s, i)| (s[common..].to_vec(), i))
+            .collect();
+        node.edges.push((edge, radix(rest)));
+    }
+    node
+}
+
+fn push_uleb(out: &mut Vec<u8>, mut v: u64) {
+    loop {
+        let byte = (v & 0x7f) as u8;
+        v >>= 7;
+        if v == 0 {
+            out.push(byte);
+            return;
+        }
+        out.push(byte | 0x80);
+    }
+}
+
+/// The trie's bytes: the nodes in depth-first order, each child's offset a ULEB128 whose length depends on the
+/// offsets, so laid out again until the offsets stay put (as Apple's linker does).
+fn serialize(root: &Node) -> Vec<u8> {
+    fn flatten<'a>(n: &'a Node, out: &mut Vec<&'a Node>) {
+        out.push(n);
+        for (_, child) in &n.edges {
+            flatten(child, out);
+        }
+    }
+    let mut nodes = Vec::new();
+    flatten(root, &mut nodes);
+    let index = |n: &Node| {
+        nodes
+            .iter()
+            .position(|m| std::ptr::eq(*m, n))
+            .expect("a node of the trie")
+    };
+    let mut offsets = vec![0u64; nodes.len()];
+    loop {
+        let mut bytes = Vec::new();
+        let mut next = vec![0u64; nodes.len()];
+        for (i, n) in nodes.iter().enumerate() {
+            next[i] = bytes.len() as u64;
+            match &n.terminal {
+                Some(info) => {
+                    push_uleb(&mut bytes, info.len() as u64);
+                    bytes.extend(info);
+                }
+                None => bytes.push(0),
+            }
+            bytes.push(n.edges.len() as u8);
+            for (edge, child) in &n.edges {
+                bytes.extend(edge);
+                bytes.push(0);
+                push_uleb(&mut bytes, offsets[index(child)]);
+            }
+        }
+        if next == offsets {
+            return bytes;
+        }
+        offsets = next;
+    }
+}
+
+/// The load commands of a thin file: (command, its offset in the file, its size).
+fn load_commands(file: &[u8]) -> Result<Vec<(u32, usize, usize)>, String> {
+    if u32_le(file, 0)? != MH_MAGIC_64 {
+        return Err("not a 64-bit Mach-O file".to_owned());
+    }
+    let mut out = Vec::new();
+    let mut at = 32;
+    for _ in 0..u32_le(file, 16)? {
+        let (cmd, size) = (u32_le(file, at)?, u32_le(file, at + 4)? as usize);
+        out.push((cmd, at, size));
+        at += size.max(8);
+    }
+    Ok(out)
+}
+
+fn put_u32(file: &mut [u8], at: usize, v: u32) {
+    file[at..at + 4].copy_from_slice(&v.to_le_bytes());
+}
+
+fn put_u64(file: &mut [u8], at: usize, v: u64) {
+    file[at..at + 8].copy_from_slice(&v.to_le_bytes());
+}
+
+fn u64_le(b: &[u8], at: usize) -> Result<u64, String> {
+    b.get(at..at + 8)
+        .map(|s| u64::from_le_bytes(s.try_into().expect("8 bytes")))
+        .ok_or_else(|| format!("truncated at byte {at}"))
+}
+
+/// The thin dylib `file` with the names `drop` (C names, as [`Dylib::exports`] gives them) taken out of its
+/// export trie, which is written again in place (it only shrinks; the rest of its space zeroed).
+pub fn drop_exports(file: &[u8], drop: &[&str]) -> Result<Vec<u8>, String> {
+    let mut out = file.to_vec();
+    let (off, len) = load_commands(file)?
+        .into_iter()
+        .find_map(|(cmd, at, _)| match cmd {
+            LC_DYLD_EXPORTS_TRIE => Some((u32_le(file, at + 8), u32_le(file, at + 12))),
+            c if c == LC_DYLD_INFO || c == (LC_DYLD_INFO | LC_REQ_DYLD) => {
+                Some((u32_le(file, at + 40), u32_le(file, at + 44)))
+            }
+            _ => None,
+        })
+        .ok_or("no export trie")?;
+    let (off, len) = (off? as usize, len? as usize);
+    let region = file
+        .get(off..off + len)
+        .ok_or("the export trie past the end")?;
+    let kept: Vec<Entry> = trie_entries(region)?
+        .into_iter()
+        .filter(|(name, _)| !drop.iter().any(|d| name.strip_prefix('_') == Some(d)))
+        .map(|(name, info)| (name.into_bytes(), info))
+        .collect();
+    let bytes = serialize(&radix(kept));
+    if bytes.len() > len {
+        return Err(format!(
+            "the new export trie ({} bytes) outgrows the old ({len})",
+            bytes.len()
+        ));
+    }
+    out[off..off + len].fill(0);
+    out[off..off + bytes.len()].copy_from_slice(&bytes);
+    Ok(out)
+}
+
+/// The thin dylib `file` signed ad hoc, as Apple's and zig's linkers sign (a CodeDirectory alone, flagged ad hoc
+/// and linker-signed, pages of 2^`page_log2` bytes): an existing signature is replaced, or a LC_CODE_SIGNATURE is
+/// added in the header's padding and the signature appended at the end of __LINKEDIT.
+pub fn sign_adhoc(file: &[u8], identifier: &str, page_log2: u8) -> Result<Vec<u8>, String> {
+    let commands = load_commands(file)?;
+    let segment = |name: &str| {
+        commands.iter().copied().find(|&(cmd, at, _)| {
+            cmd == LC_SEGMENT_64
+                && c_string(&file[at + 8..at + 24], 0).ok().as_deref() == Some(name)
+        })
+    };
+    let (_, linkedit, _) = segment("__LINKEDIT").ok_or("no __LINKEDIT segment")?;
+    let (_, text, _) = segment("__TEXT").ok_or("no __TEXT segment")?;
+    let mut out = file.to_vec();
+    let signature_command = match commands
+        .iter()
+        .find(|(cmd, _, _)| *cmd == LC_CODE_SIGNATURE)
+    {
+        Some(&(_, at, _)) => {
+            let dataoff = u32_le(file, at + 8)? as usize;
+            out.truncate(dataoff);
+            at
+        }
+        None => {
+            let end = 32 + u32_le(file, 20)? as usize;
+            let first_section = commands
+                .iter()
+                .filter(|(cmd, _, _)| *cmd == LC_SEGMENT_64)
+                .flat_map(|&(_, at, _)| {
+                    let n = u32_le(file, at + 64).unwrap_or(0) as usize;
+                    (0..n).map(move |s| u32_le(file, at + 72 + 80 * s + 48).unwrap_or(0) as usize)
+                })
+                .filter(|&o| o > 0)
+                .min()
+                .unwrap_or(usize::MAX);
+            if end + 16 > first_section {
+                return Err("no room in the header for LC_CODE_SIGNATURE".to_owned());
+            }
+            put_u32(&mut out, end, LC_CODE_SIGNATURE);
+            put_u32(&mut out, end + 4, 16);
+            put_u32(&mut out, 16, u32_le(file, 16)? + 1);
+            put_u32(&mut out, 20, u32_le(file, 20)? + 16);
+            out.resize(out.len().next_multiple_of(16), 0);
+            end
+        }
+    };
+    let dataoff = out.len();
+    let page = 1usize << page_log2;
+    let slots = dataoff.div_ceil(page);
+    let ident = identifier.as_bytes();
+    let (ident_offset, hash_offset) = (88, 88 + ident.len() + 1);
+    let cd_len = hash_offset + 32 * slots;
+    let blob_len = 20 + cd_len;
+    let datasize = blob_len.next_multiple_of(16);
+    put_u32(&mut out, signature_command + 8, dataoff as u32);
+    put_u32(&mut out, signature_command + 12, datasize as u32);
+    let linkedit_fileoff = u64_le(&out, linkedit + 40)?;
+    let filesize = (dataoff + datasize) as u64 - linkedit_fileoff;
+    put_u64(&mut out, linkedit + 48, filesize);
+    put_u64(&mut out, linkedit + 32, filesize.next_multiple_of(0x4000));
+    let text_filesize = u64_le(&out, text + 48)?;
+    // The code pages hashed are the file before the signature, with the header as it is now.
+    let hashes: Vec<u8> = (0..slots)
+        .flat_map(|i| Sha256::digest(&out[i * page..((i + 1) * page).min(dataoff)]).to_vec())
+        .collect();
+    let be = |v: u32| v.to_be_bytes();
+    let mut blob = Vec::with_capacity(datasize);
+    blob.extend(be(CSMAGIC_EMBEDDED_SIGNATURE));
+    blob.extend(be(blob_len as u32));
+    blob.extend(be(1));
+    blob.extend(be(0)); // CSSLOT_CODEDIRECTORY
+    blob.extend(be(20));
+    blob.extend(be(CSMAGIC_CODEDIRECTORY));
+    blob.extend(be(cd_len as u32));
+    blob.extend(be(0x20400));
+    blob.extend(be(CS_ADHOC | CS_LINKER_SIGNED));
+    blob.extend(be(hash_offset as u32));
+    blob.extend(be(ident_offset as u32));
+    blob.extend(be(0)); // no special slots
+    blob.extend(be(slots as u32));
+    blob.extend(be(dataoff as u32));
+    blob.extend([32, CS_HASHTYPE_SHA256, 0, page_log2]);
+    blob.extend(be(0)); // spare2
+    blob.extend(be(0)); // scatterOffset
+    blob.extend(be(0)); // teamOffset
+    blob.extend(be(0)); // spare3
+    blob.extend(0u64.to_be_bytes()); // codeLimit64
+    blob.extend(0u64.to_be_bytes()); // execSegBase
+    blob.extend(text_filesize.to_be_bytes()); // execSegLimit
+    blob.extend(0u64.to_be_bytes()); // execSegFlags
+    debug_assert_eq!(blob.len(), 20 + ident_offset);
+    blob.extend(ident);
+    blob.push(0);
+    blob.extend(hashes);
+    blob.resize(datasize, 0);
+    out.extend(blob);
     Ok(out)
 }
 
@@ -308,7 +585,7 @@ pub fn read(file: &[u8]) -> Result<Vec<Dylib>, String> {
 
 /// Symbols zig's linker and its compiler runtime export from every dylib besides the library's own: the
 /// dylib's header and `__dso_handle` (the linker's), and the OS-version checks of compiler-rt that Rust's std
-/// calls. ld64 would keep them private; zig's linker does not.
+/// calls. Apple's linker keeps them private; [`finish`] takes them out of the export trie.
 pub const LINKER_EXPORTS: [&str; 4] = [
     "__dso_handle",
     "__isOSVersionAtLeast",
@@ -316,12 +593,21 @@ pub const LINKER_EXPORTS: [&str; 4] = [
     "_mh_dylib_header",
 ];
 
+/// A library as zig linked it made what the archives ship: [`LINKER_EXPORTS`] out of its export trie, then
+/// signed ad hoc again ([`sign_adhoc`]: zig signs arm64 but cannot sign x86_64, having no `-adhoc_codesign`), with
+/// the pages Apple's linker uses (16 KiB on arm64, 4 KiB on x86_64) and the library's model identifier as the
+/// signature's identifier.
+pub fn finish(file: &[u8], identifier: &str) -> Result<Vec<u8>, String> {
+    let page_log2 = match u32_le(file, 4)? {
+        CPU_ARM64 => 14,
+        _ => 12,
+    };
+    sign_adhoc(&drop_exports(file, &LINKER_EXPORTS)?, identifier, page_log2)
+}
+
 /// What one macOS library of an archive must be: `cpu`'s slice, of install name `<id>.dylib`, loading only
-/// libSystem, stripped, for `minimum_os`, and exporting what the Linux library exports (`linux_exports`) and
-/// nothing more than [`LINKER_EXPORTS`]. An arm64 slice must be ad-hoc signed with every page's hash right: macOS
-/// on Apple silicon runs no unsigned native code. zig's linker signs arm64 and cannot sign x86_64 (it has no
-/// `-adhoc_codesign`); x86_64 code needs no signature on Intel Macs nor under Rosetta, so an x86_64 slice may
-/// have none, and one it has must be right.
+/// libSystem, stripped, for `minimum_os`, exporting exactly what the Linux library exports (`linux_exports`), and
+/// ad-hoc signed with every page's hash right (macOS on Apple silicon runs no unsigned native code).
 pub fn check(
     what: &str,
     d: &Dylib,
@@ -350,15 +636,10 @@ pub fn check(
         ));
     }
     match &d.signature {
-        Some(s) if s.adhoc && s.pages > 0 && s.matching == s.pages => {}
-        None if cpu == CPU_X86_64 => {}
+        Some(s) if s.adhoc && s.pages > 0 && s.matching == s.pages && s.identifier == id => {}
         other => return fail(format!("signature {other:?}")),
     }
-    let own: Vec<&String> = d
-        .exports
-        .iter()
-        .filter(|e| !LINKER_EXPORTS.contains(&e.as_str()))
-        .collect();
+    let own: Vec<&String> = d.exports.iter().collect();
     let linux: Vec<&String> = linux_exports.iter().collect();
     if own != linux {
         let extra: Vec<&&String> = own.iter().filter(|e| !linux.contains(e)).take(5).collect();
@@ -409,5 +690,35 @@ mod tests {
         let mut at = 0;
         assert_eq!(uleb(&[0xe5, 0x8e, 0x26], &mut at).unwrap(), 624_485);
         assert!(read(b"\x7fELF\x02\x01\x01\0\0\0\0\0\0\0\0\0").is_err());
+    }
+
+    #[test]
+    fn a_written_trie_reads_back_with_names_that_prefix_one_another() {
+        // Names that are prefixes of others, as the FMI functions are (fmi2GetReal, fmi2GetRealOutputDerivatives):
+        // no edge may be a prefix of another at the same node.
+        let names = [
+            "_fmi2GetReal",
+            "_fmi2GetRealOutputDerivatives",
+            "_fmi2Reset",
+            "_fmi3GetFloat64",
+            "_x",
+        ];
+        let entries: Vec<Entry> = names
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (n.as_bytes().to_vec(), vec![0, 0x80 + i as u8, 0x01]))
+            .collect();
+        let root = radix(entries.clone());
+        for (i, (a, _)) in root.edges.iter().enumerate() {
+            for (b, _) in &root.edges[i + 1..] {
+                assert_ne!(a[0], b[0], "two edges start alike");
+            }
+        }
+        let back = trie_entries(&serialize(&root)).unwrap();
+        let want: Vec<(String, Vec<u8>)> = entries
+            .into_iter()
+            .map(|(n, i)| (String::from_utf8(n).unwrap(), i))
+            .collect();
+        assert_eq!(back, want);
     }
 }

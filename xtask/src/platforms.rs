@@ -402,8 +402,31 @@ fn entry(archive: &mut zip::ZipArchive<std::fs::File>, name: &str) -> Result<Vec
     Ok(bytes)
 }
 
+/// The names in a macOS library's export trie as LLVM's objdump reads them (package llvm-14): a second reader of
+/// the trie that [`macho::finish`] writes again.
+fn objdump_exports(bytes: &[u8], name: &str) -> Result<Vec<String>, String> {
+    let path = cross::cross_dir().join(name.replace('/', "_"));
+    std::fs::write(&path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+    let out = Command::new("llvm-objdump-14")
+        .args(["--macho", "--exports-trie"])
+        .arg(&path)
+        .output()
+        .map_err(|e| format!("llvm-objdump-14: {e}"))?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    let mut names: Vec<String> = text
+        .lines()
+        .skip_while(|l| !l.starts_with("Exports trie:"))
+        .skip(1)
+        .filter_map(|l| l.split_whitespace().nth(1))
+        .map(|n| n.strip_prefix('_').unwrap_or(n).to_owned())
+        .collect();
+    names.sort();
+    Ok(names)
+}
+
 /// Every archive's macOS libraries, against [`macho::check`]; FMI 2.0's darwin64 holds FMI 3.0's two slices (the
-/// same in everything the check reads, the signatures' pages included). A tampered copy of each arm64 slice must fail the signature check.
+/// same in everything the check reads, the signatures' pages included). A tampered copy of each
+/// slice must fail the signature check.
 fn check_darwin(caster: &Path) -> Result<(), String> {
     let dir = caster.parent().ok_or("the archive has no folder")?;
     let mut checked = 0;
@@ -438,6 +461,11 @@ fn check_darwin(caster: &Path) -> Result<(), String> {
             let d = macho::read_thin(&bytes).map_err(|e| format!("{name}: {e}"))?;
             let os = platform.minimum_macos().expect("macOS");
             macho::check(&format!("{id} {name}"), &d, cpu, &id, os, &exports)?;
+            if objdump_exports(&bytes, &format!("{id}-{}.dylib", platform.fmi3))? != d.exports {
+                return Err(format!(
+                    "{id} {name}: llvm-objdump reads another export trie than macho.rs"
+                ));
+            }
             if cpu == macho::CPU_ARM64 {
                 let forged = macho::read_thin(&macho::tampered(&bytes));
                 if forged
@@ -456,14 +484,13 @@ fn check_darwin(caster: &Path) -> Result<(), String> {
                 )
             });
             eprintln!(
-                "xtask: {id} {name}: {}, macOS {}+, install name {}, loads {:?}, {} exports ({} of them zig's), \
-                 {signature}",
+                "xtask: {id} {name}: {}, macOS {}+, install name {}, loads {:?}, {} exports (the Linux \
+                 library's), {signature}",
                 if cpu == macho::CPU_ARM64 { "arm64" } else { "x86_64" },
                 d.minimum_os,
                 d.install_name,
                 d.dependencies,
                 d.exports.len(),
-                macho::LINKER_EXPORTS.len(),
             );
             slices.push((cpu, d));
         }
