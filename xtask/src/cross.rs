@@ -11,7 +11,8 @@
 //! strips Apple targets with `rust-objcopy`, which Debian does not ship) but by the linker (`-S -x`); Rust's
 //! minimum macOS (`MACOSX_DEPLOYMENT_TARGET`; zig's default is its newest); the install name set per library; and
 //! `-Zdefault-visibility=hidden`, since zig's linker exports every global symbol (it ignores the exported-symbols
-//! list rustc passes) where the Linux and Windows libraries export only the FMI functions.
+//! list rustc passes) where the Linux and Windows libraries export only the FMI functions. The bundle then takes the
+//! linker's own four symbols out of the export trie and signs each library ad hoc (`macho::finish`).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
