@@ -176,7 +176,8 @@ pub fn index_html(md: &ModelDescription, figures: &[&str]) -> String {
 <p>FMI 2.0 and FMI 3.0, Co-Simulation and Model Exchange (six event indicators; directional derivatives, and in
 FMI 3.0 adjoint derivatives; in Co-Simulation output derivatives of order 1, and in FMI 2.0 input derivatives of
 order 1; FMU states, serializable), <code>modelIdentifier</code> <code>{id}</code>, GUID and instantiation token
-<code>{guid}</code>. One archive serves Linux x86_64, Windows x86_64 and Linux aarch64.</p>
+<code>{guid}</code>. One archive serves Linux x86_64, Windows x86_64, Linux aarch64 and macOS (arm64 and x86_64,
+built and checked here, not yet run on a Mac).</p>
 
 <h2>The model</h2>
 <p>From <em>Nonlinear analysis of a shimmying wheel with contact-force characteristics featuring higher-order
