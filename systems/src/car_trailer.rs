@@ -233,6 +233,22 @@ impl CarTrailer {
         regions: [Region; 3],
         z: &CarTrailerState,
     ) -> CarTrailerState {
+        self.lagrange(t, regions, z).0
+    }
+
+    /// The constraint's multiplier λ of [`CarTrailer::rhs_lagrange`]: the force along the car's axis at G that
+    /// holds u, the traction.
+    pub fn traction_lagrange(&self, t: f64, regions: [Region; 3], z: &CarTrailerState) -> f64 {
+        self.lagrange(t, regions, z).1
+    }
+
+    /// dz/dt and λ by Lagrange's equations.
+    fn lagrange(
+        &self,
+        t: f64,
+        regions: [Region; 3],
+        z: &CarTrailerState,
+    ) -> (CarTrailerState, f64) {
         let c = &self.car.params;
         let p = &self.trailer.params;
         let (phi, v, r, psi, omega) = (z[2], z[3], z[4], z[TRAILER], z[TRAILER + 1]);
@@ -332,9 +348,11 @@ impl CarTrailer {
             .expect("the constrained mass matrix is regular for positive masses");
         // v = −X' sin φ + Y' cos φ, so v' = −X'' sin φ + Y'' cos φ − r (X' cos φ + Y' sin φ).
         let v_dot = -sol[0] * sp + sol[1] * cp - r * c.u;
-        CarTrailerState::from([
+        let dz = CarTrailerState::from([
             q_dot[0], q_dot[1], r, v_dot, sol[2], dq[0], dq[1], omega, sol[3], dq[2],
-        ])
+        ]);
+        // The system solved is M q'' + Aᵀ sol[4] = Q − b: the constraint's force is −sol[4] along e(φ).
+        (dz, -sol[4])
     }
 
     /// The traction that holds u (the constraint's multiplier, by Newton–Euler: [`Car::traction`]).

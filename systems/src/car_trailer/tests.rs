@@ -52,6 +52,16 @@ fn newton_euler_with_the_hitch_loads_solved_is_lagrange_s_equations_with_the_spe
                     lagrange[k]
                 );
             }
+            // The traction: the Car's longitudinal balance with the solved hitch load, against the constraint's
+            // multiplier.
+            let (ne_t, lagrange_t) = (
+                s.traction(0.3, regions, &z),
+                s.traction_lagrange(0.3, regions, &z),
+            );
+            assert!(
+                (ne_t - lagrange_t).abs() < 1e-9 * (1.0 + ne_t.abs()),
+                "traction in {regions:?}: Newton–Euler {ne_t} vs Lagrange {lagrange_t}"
+            );
             checked += 1;
         }
     }
