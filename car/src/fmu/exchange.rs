@@ -6,12 +6,12 @@
 use fmi_runtime::logger::Category;
 use fmi_runtime::{Log, ModelExchange, ModelState, Problem};
 
-use super::{describe_change, initialized, CarFmu, NOMINALS, STATES};
+use super::{describe_change, initialized, outside_domain, CarFmu, NOMINALS, STATES};
 
 impl CarFmu {
     /// Logs and reports a state outside the model's domain (terminateSimulation for the importer).
     fn check_domain<L: Log>(&self, log: &L) -> bool {
-        match self.outside_domain(&self.x, &self.drive_at(0.0)) {
+        match outside_domain(&self.car, &self.x, &self.drive_at(0.0)) {
             Some(why) => {
                 log.log(
                     Category::Warning,

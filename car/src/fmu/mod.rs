@@ -18,12 +18,14 @@ pub mod variables {
     include!(concat!(env!("OUT_DIR"), "/variables.rs"));
 }
 
+use std::cell::OnceCell;
+
 use fmi_runtime::{persist_fields, Description, Experiment, FmuKind, Model, ModelState, Problem};
 use integrator::{Dop853, Tolerances};
 use nalgebra::SVector;
-use tyre::{Region, Surface};
+use tyre::{Region, Surface, TyreForces};
 
-use crate::physics::{Car, CarParameters, CarState, Drive};
+use crate::physics::{Car, CarParameters, CarState, Drive, Hitch};
 use variables::{IntegerVar, RealVar, DEFAULT_START_TIME, DESCRIPTION};
 
 /// The typical size of each state (X, Y, φ, v, r, q_f, q_r), the XML's nominals: the Co-Simulation step's
@@ -126,14 +128,7 @@ fn initialized(state: ModelState) -> bool {
 impl CarFmu {
     /// The drive `s` after the communication point, the inputs along their rates.
     fn drive_at(&self, s: f64) -> Drive {
-        let u = |k: usize| self.inputs[k] + self.rates[k] * s;
-        Drive {
-            delta: u(0),
-            delta_dot: self.rates[0],
-            f_x: u(1),
-            f_y: u(2),
-            t_z: u(3),
-        }
+        drive(&self.inputs, &self.rates, s)
     }
 
     /// The regions the values are computed with: before initialization the ones the start state lies in.
@@ -148,64 +143,15 @@ impl CarFmu {
     /// The value of a Real output, state or state derivative at (x, drive) with `regions`; the inputs and
     /// parameters are read by [`Model::get_real`] directly.
     fn computed(&self, var: RealVar, regions: [Region; 2], x: &CarState, d: &Drive) -> Option<f64> {
-        if let Some(k) = index_of(&STATES, var) {
-            return Some(x[k]);
-        }
-        if let Some(k) = index_of(&DERIVATIVES, var) {
-            return Some(self.car.rhs(regions, x, d)[k]);
-        }
-        let forces = || self.car.tyre_forces(regions, x);
-        let hitch = || self.car.hitch(regions, x, d);
-        Some(match var {
-            RealVar::V => hitch().v[0],
-            RealVar::V_y => hitch().v[1],
-            RealVar::a_x => hitch().a[0],
-            RealVar::a_y => hitch().a[1],
-            RealVar::theta => hitch().theta,
-            RealVar::theta_dot => hitch().theta_dot,
-            RealVar::F_f => forces()[0].force,
-            RealVar::F_r => forces()[1].force,
-            RealVar::M_f => forces()[0].torque,
-            RealVar::M_r => forces()[1].torque,
-            RealVar::F_t => self.car.traction(regions, x, d),
-            _ => return None,
-        })
-    }
-
-    /// Why the car at (x, drive) is outside its model, if it is: a state that is not finite, a tyre deformed
-    /// beyond [`DEFORMATION_LIMIT`] relaxation lengths, a wheel that would roll backwards.
-    fn outside_domain(&self, x: &CarState, d: &Drive) -> Option<String> {
-        if let Some(k) = x.iter().position(|v| !v.is_finite()) {
-            return Some(format!("{} = {} is not finite", STATES[k].name(), x[k]));
-        }
-        let p = &self.car.params;
-        for (k, sigma, name) in [(5, p.front.sigma, "q_f"), (6, p.rear.sigma, "q_r")] {
-            if x[k].abs() > DEFORMATION_LIMIT * sigma {
-                return Some(format!(
-                    "{name} = {} m is beyond the tyre model's domain (|q| <= {DEFORMATION_LIMIT} sigma = {} m, \
-                     where eq. 4 heads for its finite-time blow-up)",
-                    x[k],
-                    DEFORMATION_LIMIT * sigma
-                ));
-            }
-        }
-        let rolling = self.car.rolling_speeds(x, d);
-        for (speed, axle) in rolling.iter().zip(["front", "rear"]) {
-            if speed.is_nan() || *speed <= 0.0 {
-                return Some(format!(
-                    "the {axle} wheel's rolling speed is {speed} m/s (u = {}, v = {}, r = {}, delta = {}): it would \
-                     roll backwards, outside the stretched-string tyre model",
-                    p.u, x[3], x[4], d.delta
-                ));
-            }
-        }
-        None
+        At::new(&self.car, regions, x, d).value(var)
     }
 
     /// Whether every output at (x, drive) is finite (the hitch's accelerations take the loads over the mass).
     fn outputs_finite(&self, regions: [Region; 2], x: &CarState, d: &Drive) -> Result<(), String> {
+        // One point: each part (the derivatives, the tyres, the hitch) computed once for every output.
+        let at = At::new(&self.car, regions, x, d);
         for var in RealVar::ALL {
-            if let Some(value) = self.computed(var, regions, x, d) {
+            if let Some(value) = at.value(var) {
                 if !value.is_finite() {
                     return Err(format!(
                         "{} = {value} is not finite (m = {}, I_z = {}, inputs {:?})",
@@ -270,7 +216,7 @@ impl CarFmu {
         }
         let d = self.drive_at(0.0);
         if initialized(state) {
-            if let Some(why) = self.outside_domain(&self.x, &d) {
+            if let Some(why) = outside_domain(&self.car, &self.x, &d) {
                 return Err(why);
             }
         }
@@ -314,6 +260,101 @@ impl CarFmu {
         };
         (at(h) - at(-h)) / (2.0 * h)
     }
+}
+
+/// The drive `s` after a communication point where the inputs are `inputs`, changing at `rates`.
+fn drive(inputs: &[f64; 4], rates: &[f64; 4], s: f64) -> Drive {
+    let u = |k: usize| inputs[k] + rates[k] * s;
+    Drive {
+        delta: u(0),
+        delta_dot: rates[0],
+        f_x: u(1),
+        f_y: u(2),
+        t_z: u(3),
+    }
+}
+
+/// The car's outputs, states and state derivatives at one point, each part (the derivatives, the tyres' forces,
+/// the hitch's motion) computed when a value first needs it: one read computes one part, a check of every
+/// output each part once.
+struct At<'a> {
+    car: &'a Car,
+    regions: [Region; 2],
+    x: &'a CarState,
+    d: &'a Drive,
+    dx: OnceCell<CarState>,
+    forces: OnceCell<[TyreForces; 2]>,
+    hitch: OnceCell<Hitch>,
+}
+
+impl<'a> At<'a> {
+    fn new(car: &'a Car, regions: [Region; 2], x: &'a CarState, d: &'a Drive) -> At<'a> {
+        At {
+            car,
+            regions,
+            x,
+            d,
+            dx: OnceCell::new(),
+            forces: OnceCell::new(),
+            hitch: OnceCell::new(),
+        }
+    }
+
+    fn value(&self, var: RealVar) -> Option<f64> {
+        if let Some(k) = index_of(&STATES, var) {
+            return Some(self.x[k]);
+        }
+        let (car, regions, x, d) = (self.car, self.regions, self.x, self.d);
+        if let Some(k) = index_of(&DERIVATIVES, var) {
+            return Some(self.dx.get_or_init(|| car.rhs(regions, x, d))[k]);
+        }
+        let forces = || self.forces.get_or_init(|| car.tyre_forces(regions, x));
+        let hitch = || self.hitch.get_or_init(|| car.hitch(regions, x, d));
+        Some(match var {
+            RealVar::V => hitch().v[0],
+            RealVar::V_y => hitch().v[1],
+            RealVar::a_x => hitch().a[0],
+            RealVar::a_y => hitch().a[1],
+            RealVar::theta => hitch().theta,
+            RealVar::theta_dot => hitch().theta_dot,
+            RealVar::F_f => forces()[0].force,
+            RealVar::F_r => forces()[1].force,
+            RealVar::M_f => forces()[0].torque,
+            RealVar::M_r => forces()[1].torque,
+            RealVar::F_t => car.traction(regions, x, d),
+            _ => return None,
+        })
+    }
+}
+
+/// Why `car` at (x, drive) is outside its model, if it is: a state that is not finite, a tyre deformed beyond
+/// [`DEFORMATION_LIMIT`] relaxation lengths, a wheel that would roll backwards.
+fn outside_domain(car: &Car, x: &CarState, d: &Drive) -> Option<String> {
+    if let Some(k) = x.iter().position(|v| !v.is_finite()) {
+        return Some(format!("{} = {} is not finite", STATES[k].name(), x[k]));
+    }
+    let p = &car.params;
+    for (k, sigma, name) in [(5, p.front.sigma, "q_f"), (6, p.rear.sigma, "q_r")] {
+        if x[k].abs() > DEFORMATION_LIMIT * sigma {
+            return Some(format!(
+                "{name} = {} m is beyond the tyre model's domain (|q| <= {DEFORMATION_LIMIT} sigma = {} m, \
+                 where eq. 4 heads for its finite-time blow-up)",
+                x[k],
+                DEFORMATION_LIMIT * sigma
+            ));
+        }
+    }
+    let rolling = car.rolling_speeds(x, d);
+    for (speed, axle) in rolling.iter().zip(["front", "rear"]) {
+        if speed.is_nan() || *speed <= 0.0 {
+            return Some(format!(
+                "the {axle} wheel's rolling speed is {speed} m/s (u = {}, v = {}, r = {}, delta = {}): it would \
+                 roll backwards, outside the stretched-string tyre model",
+                p.u, x[3], x[4], d.delta
+            ));
+        }
+    }
+    None
 }
 
 /// The scale a known's difference is taken at (its nominal, or the size of its values), so that the central
@@ -425,7 +466,7 @@ impl Model for CarFmu {
             return Err(Problem::error(rule));
         }
         let d = self.drive_at(0.0);
-        if let Some(why) = self.outside_domain(&self.x, &d) {
+        if let Some(why) = outside_domain(&self.car, &self.x, &d) {
             return Err(Problem::error(format!("the start is refused: {why}")));
         }
         let regions = self.car.regions(&self.x);

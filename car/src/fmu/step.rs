@@ -8,7 +8,9 @@ use integrator::first_change;
 use nalgebra::SVector;
 
 use super::variables::RealVar;
-use super::{describe_change, index_of, CarFmu, DERIVATIVES, INPUTS, STATES};
+use super::{
+    describe_change, drive, index_of, outside_domain, CarFmu, DERIVATIVES, INPUTS, STATES,
+};
 
 /// The most internal steps a step may take per simulated second (and 100 more): beyond, the step is
 /// discarded as stalled, as the caster's step budget stops a run whose parameters make it stiff.
@@ -23,9 +25,11 @@ impl CarFmu {
     fn advance<L: Log>(&mut self, target: f64, log: &L) -> Result<(), Problem> {
         let t0 = self.time;
         let budget = (MAX_STEPS_PER_SECOND * (target - t0)).ceil() + 100.0;
-        let this = self.clone();
+        // What the integration reads of the instance, copied so that its integrator can be borrowed mutably.
+        let (car, inputs, rates) = (self.car, self.inputs, self.rates);
+        let drive_at = |t: f64| drive(&inputs, &rates, t - t0);
         let rhs = |regions, t: f64, y: &SVector<f64, 7>| {
-            SVector::from(this.car.rhs(regions, &(*y).into(), &this.drive_at(t - t0)))
+            SVector::from(car.rhs(regions, &(*y).into(), &drive_at(t)))
         };
         let mut regions = self.regions;
         let rk = self
@@ -53,7 +57,7 @@ impl CarFmu {
                 )));
             }
             let dense = *rk.dense().expect("a step was accepted");
-            let piece_of = |y: &SVector<f64, 7>| this.car.regions(&(*y).into());
+            let piece_of = |y: &SVector<f64, 7>| car.regions(&(*y).into());
             if let Some(t_hit) = first_change(&dense, target, regions, piece_of) {
                 let y = dense.eval(t_hit);
                 let now = piece_of(&y);
@@ -75,7 +79,7 @@ impl CarFmu {
                 rk.restart(target, y, rhs(regions, target, &y));
             }
             let x: [f64; 7] = (*rk.y()).into();
-            if let Some(why) = this.outside_domain(&x, &this.drive_at(rk.t() - t0)) {
+            if let Some(why) = outside_domain(&car, &x, &drive_at(rk.t())) {
                 return Err(Problem::discard(format!(
                     "the car's step from t = {t0} to {target} is discarded at t = {}: {why}",
                     rk.t()
