@@ -571,14 +571,7 @@ fn cost(out: &Path) -> Result<(), String> {
         for sim in &system.simulators {
             let mut s = Slave::instantiate(&sim.source, &sim.name).map_err(|e| e.to_string())?;
             for (name, value) in &sim.initial_values {
-                let var = s.variable(name).map_err(|e| e.to_string())?;
-                if var.value_type == fmi_import::ValueType::Integer {
-                    s.set_integers(&[var.vr], &[*value as i32])
-                        .map_err(|e| e.to_string())?;
-                } else {
-                    s.set_reals(&[var.vr], &[*value])
-                        .map_err(|e| e.to_string())?;
-                }
+                s.set_initial(name, *value).map_err(|e| e.to_string())?;
             }
             s.initialize(0.0).map_err(|e| e.to_string())?;
             slaves.push(s);

@@ -1,6 +1,5 @@
 //! Fixed-step co-simulation of a [`System`]: the exchange at each communication point and the step.
 
-use fmi_import::ValueType;
 use nalgebra::{DMatrix, DVector, Dyn, LU};
 
 use crate::slave::Slave;
@@ -109,21 +108,7 @@ impl Master {
         for sim in &system.simulators {
             let mut slave = Slave::instantiate(&sim.source, &sim.name)?;
             for (name, value) in &sim.initial_values {
-                let var = slave.variable(name)?;
-                match var.value_type {
-                    ValueType::Integer
-                        if value.fract() == 0.0 && value.abs() <= i32::MAX as f64 =>
-                    {
-                        slave.set_integers(&[var.vr], &[*value as i32])?
-                    }
-                    ValueType::Real => slave.set_reals(&[var.vr], &[*value])?,
-                    _ => {
-                        return Err(Error::Config(format!(
-                            "{}: initial value {name} = {value} does not fit its type ({:?})",
-                            sim.name, var.value_type
-                        )))
-                    }
-                }
+                slave.set_initial(name, *value)?;
             }
             slave.initialize(system.start)?;
             slaves.push(slave);

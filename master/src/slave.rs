@@ -188,6 +188,22 @@ impl Slave {
         .map_err(|e| self.fail(e))
     }
 
+    /// Sets the variable `name` before initialization by its type: a Real, or an Integer given as an integral
+    /// number (what an OSP file's initial values are).
+    pub fn set_initial(&mut self, name: &str, value: f64) -> Result<(), Error> {
+        let var = self.variable(name)?;
+        match var.value_type {
+            ValueType::Integer if value.fract() == 0.0 && value.abs() <= i32::MAX as f64 => {
+                self.set_integers(&[var.vr], &[value as i32])
+            }
+            ValueType::Real => self.set_reals(&[var.vr], &[value]),
+            _ => Err(Error::Config(format!(
+                "{}: initial value {name} = {value} does not fit its type ({:?})",
+                self.name, var.value_type
+            ))),
+        }
+    }
+
     /// Reads Real (Float64) values.
     pub fn get_reals(&self, vrs: &[u32], values: &mut [f64]) -> Result<(), Error> {
         match &self.instance {

@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 
 use fmi_master::{Algorithm, Error, Master, Options, System};
-use systems::car_trailer::{CarParameters, CarTrailer, CarTrailerState, Steer, TRAILER};
+use systems::car_trailer::{CarTrailer, CarTrailerState, Steer, TRAILER};
 use systems::PiecewiseSystem;
 
 /// The trailer's start angle in the bundled system (the CasterWheel's start value of psi), rad.
@@ -137,13 +137,7 @@ pub fn cosimulate(
 pub fn model(run: Run) -> CarTrailer {
     CarTrailer {
         steer: run.steer,
-        ..CarTrailer::new(
-            CarParameters {
-                u: run.u,
-                ..CarParameters::default()
-            },
-            systems::car_trailer::trailer_parameters(),
-        )
+        ..CarTrailer::at_speed(run.u)
     }
 }
 

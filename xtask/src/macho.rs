@@ -266,6 +266,26 @@ fn load_commands(file: &[u8]) -> Result<Vec<(u32, usize, usize)>, String> {
     Ok(out)
 }
 
+/// Where the export trie is (offset, length), checked to lie inside the file: LC_DYLD_EXPORTS_TRIE's, or the
+/// older LC_DYLD_INFO(_ONLY)'s (a file has one of them).
+fn export_trie(file: &[u8]) -> Result<(usize, usize), String> {
+    let (off, len) = load_commands(file)?
+        .into_iter()
+        .find_map(|(cmd, at, _)| match cmd {
+            LC_DYLD_EXPORTS_TRIE => Some((u32_le(file, at + 8), u32_le(file, at + 12))),
+            c if c == LC_DYLD_INFO || c == (LC_DYLD_INFO | LC_REQ_DYLD) => {
+                Some((u32_le(file, at + 40), u32_le(file, at + 44)))
+            }
+            _ => None,
+        })
+        .ok_or("no export trie")?;
+    let (off, len) = (off? as usize, len? as usize);
+    if file.len() < off + len {
+        return Err("the export trie past the end".to_owned());
+    }
+    Ok((off, len))
+}
+
 fn put_u32(file: &mut [u8], at: usize, v: u32) {
     file[at..at + 4].copy_from_slice(&v.to_le_bytes());
 }
@@ -284,20 +304,8 @@ fn u64_le(b: &[u8], at: usize) -> Result<u64, String> {
 /// export trie, which is written again in place (it only shrinks; the rest of its space zeroed).
 pub fn drop_exports(file: &[u8], drop: &[&str]) -> Result<Vec<u8>, String> {
     let mut out = file.to_vec();
-    let (off, len) = load_commands(file)?
-        .into_iter()
-        .find_map(|(cmd, at, _)| match cmd {
-            LC_DYLD_EXPORTS_TRIE => Some((u32_le(file, at + 8), u32_le(file, at + 12))),
-            c if c == LC_DYLD_INFO || c == (LC_DYLD_INFO | LC_REQ_DYLD) => {
-                Some((u32_le(file, at + 40), u32_le(file, at + 44)))
-            }
-            _ => None,
-        })
-        .ok_or("no export trie")?;
-    let (off, len) = (off? as usize, len? as usize);
-    let region = file
-        .get(off..off + len)
-        .ok_or("the export trie past the end")?;
+    let (off, len) = export_trie(file)?;
+    let region = &file[off..off + len];
     let kept: Vec<Entry> = trie_entries(region)?
         .into_iter()
         .filter(|(name, _)| !drop.iter().any(|d| name.strip_prefix('_') == Some(d)))
@@ -483,10 +491,7 @@ pub fn read_thin(file: &[u8]) -> Result<Dylib, String> {
         debug_sections: 0,
         signature: None,
     };
-    let commands = u32_le(file, 16)? as usize;
-    let mut at = 32;
-    for _ in 0..commands {
-        let (cmd, size) = (u32_le(file, at)?, u32_le(file, at + 4)? as usize);
+    for (cmd, at, size) in load_commands(file)? {
         if size < 8 {
             return Err(format!("a load command of {size} bytes"));
         }
@@ -497,16 +502,6 @@ pub fn read_thin(file: &[u8]) -> Result<Dylib, String> {
                 .push(c_string(file, at + u32_le(file, at + 8)? as usize)?),
             LC_BUILD_VERSION => d.minimum_os = version(u32_le(file, at + 12)?),
             LC_VERSION_MIN_MACOSX => d.minimum_os = version(u32_le(file, at + 8)?),
-            LC_DYLD_EXPORTS_TRIE => {
-                let (off, len) = (
-                    u32_le(file, at + 8)? as usize,
-                    u32_le(file, at + 12)? as usize,
-                );
-                d.exports = exports(
-                    file.get(off..off + len)
-                        .ok_or("the export trie past the end")?,
-                )?;
-            }
             LC_SYMTAB => {
                 let (symoff, nsyms) = (
                     u32_le(file, at + 8)? as usize,
@@ -535,26 +530,9 @@ pub fn read_thin(file: &[u8]) -> Result<Dylib, String> {
             }
             _ => {}
         }
-        at += size;
     }
-    // The older LC_DYLD_INFO(_ONLY) holds the trie where LC_DYLD_EXPORTS_TRIE is absent.
-    if d.exports.is_empty() {
-        let mut at = 32;
-        for _ in 0..commands {
-            let (cmd, size) = (u32_le(file, at)?, u32_le(file, at + 4)? as usize);
-            if cmd == LC_DYLD_INFO || cmd == (LC_DYLD_INFO | LC_REQ_DYLD) {
-                let (off, len) = (
-                    u32_le(file, at + 40)? as usize,
-                    u32_le(file, at + 44)? as usize,
-                );
-                d.exports = exports(
-                    file.get(off..off + len)
-                        .ok_or("the export trie past the end")?,
-                )?;
-            }
-            at += size;
-        }
-    }
+    let (off, len) = export_trie(file)?;
+    d.exports = exports(&file[off..off + len])?;
     Ok(d)
 }
 

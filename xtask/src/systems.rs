@@ -193,8 +193,9 @@ const CAR_TRAILER_CONNECTIONS: [Connection; 9] = {
     ]
 };
 
-/// The trailer: the CasterWheel FMU with a single-axle trailer's parameters (systems::car_trailer's
-/// `trailer_parameters`, which a test holds these to), its tyre by the brush model. Its start angle is the
+/// The trailer: the CasterWheel FMU with a single-axle trailer's parameters, its tyre by the brush model. They
+/// are systems::car_trailer's `trailer_parameters` (which xtask cannot link): tests/car_trailer.rs runs this system
+/// against the monolithic model of those, and a difference would stop its errors converging. Its start angle is the
 /// CasterWheel's psi = 0.01 rad (an output, which libcosim's SSP import does not set), 0.01 rad of articulation
 /// behind a car at its start values (20 m/s, below the snaking speed).
 const TRAILER_VALUES: [(&str, f64); 11] = [
