@@ -36,6 +36,14 @@ use systems::car_trailer::{
 };
 use systems::PiecewiseSystem;
 
+/// The default car at forward speed `u`.
+fn car_at(u: f64) -> CarParameters {
+    CarParameters {
+        u,
+        ..CarParameters::default()
+    }
+}
+
 fn write(out: &Path, name: &str, text: &str) -> Result<(), String> {
     let path = out.join(name);
     std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -65,10 +73,7 @@ fn stability(out: &Path) -> Result<f64, String> {
         for (k, ev) in CarTrailer::at_speed(u).eigenvalues().iter().enumerate() {
             let _ = writeln!(csv, "full,{u},{k},{:e},{:e}", ev.re, ev.im);
         }
-        let car = CarParameters {
-            u,
-            ..CarParameters::default()
-        };
+        let car = car_at(u);
         for (k, ev) in textbook_eigenvalues(&car, &trailer_parameters(), 80_000.0)
             .iter()
             .enumerate()
@@ -91,17 +96,11 @@ fn stability(out: &Path) -> Result<f64, String> {
         &at.eigenvalues()[2..]
     );
     let textbook = systems::stability_changes(1.0, 60.0, 118, 1e-9, |u| {
-        let car = CarParameters {
-            u,
-            ..CarParameters::default()
-        };
+        let car = car_at(u);
         textbook_eigenvalues(&car, &trailer_parameters(), 80_000.0)[0].re > 0.0
     });
     let textbook_lead = textbook.first().map(|&(u, _)| {
-        let car = CarParameters {
-            u,
-            ..CarParameters::default()
-        };
+        let car = car_at(u);
         (
             u,
             textbook_eigenvalues(&car, &trailer_parameters(), 80_000.0)[0]
@@ -168,20 +167,14 @@ fn charts(out: &Path) -> Result<(), String> {
         let mut csv = format!("{chart},u,re,im\n");
         for &value in &values {
             for &u in &speeds {
-                let car = CarParameters {
-                    u,
-                    ..CarParameters::default()
-                };
+                let car = car_at(u);
                 let lead = CarTrailer::new(car, trailer(value)).leading_eigenvalue();
                 let _ = writeln!(csv, "{value},{u},{:e},{:e}", lead.re, lead.im.abs());
             }
             for (u, up) in
                 CarTrailer::critical_speeds(CarParameters::default(), trailer(value), 1.0, 60.0)
             {
-                let car = CarParameters {
-                    u,
-                    ..CarParameters::default()
-                };
+                let car = car_at(u);
                 let omega = CarTrailer::new(car, trailer(value))
                     .leading_eigenvalue()
                     .im
