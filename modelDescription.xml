@@ -152,7 +152,7 @@
     </ScalarVariable>
     <!-- index 17 -->
     <ScalarVariable name="psi" valueReference="16" causality="output" variability="continuous" initial="exact"
-      description="Yaw angle of the caster (state); settable before initialization as initial condition">
+      description="Yaw angle of the caster from the ground X axis, counter-clockwise seen from above (x forward, y left, z up); state, settable before initialization as initial condition (default 0.01 rad: set 0 to start straight)">
       <Real unit="rad" nominal="0.1" displayUnit="deg" start="0.01"/>
     </ScalarVariable>
     <!-- index 18 -->
@@ -162,17 +162,17 @@
     </ScalarVariable>
     <!-- index 19 -->
     <ScalarVariable name="qL" valueReference="18" causality="output" variability="continuous" initial="exact"
-      description="Lateral tyre deformation at the leading edge of the contact patch (state, eq. 4); settable before initialization">
+      description="Lateral tyre deformation at the leading edge of the contact patch, positive to the left of the wheel plane (along e_n; state, eq. 4); settable before initialization">
       <Real unit="m" nominal="0.01" start="0"/>
     </ScalarVariable>
     <!-- index 20 -->
     <ScalarVariable name="F" valueReference="19" causality="output" variability="continuous" initial="calculated"
-      description="Lateral tyre force F(qL), eq. (5)">
+      description="Lateral tyre force F(qL) on the wheel along its left normal e_n, eq. (5): positive with qL">
       <Real unit="N"/>
     </ScalarVariable>
     <!-- index 21 -->
     <ScalarVariable name="M" valueReference="20" causality="output" variability="continuous" initial="calculated"
-      description="Aligning torque M(qL), eq. (6)">
+      description="Aligning torque M(qL) on the wheel, counter-clockwise, eq. (6): opposite in sign to F (the force acts behind the contact centre)">
       <Real unit="N.m"/>
     </ScalarVariable>
     <!-- index 22 -->
@@ -212,7 +212,7 @@
     </ScalarVariable>
     <!-- index 29 -->
     <ScalarVariable name="V_y" valueReference="28" causality="input" variability="continuous"
-      description="Velocity of the king pin J along the ground Y axis">
+      description="Velocity of the king pin J along the ground Y axis (positive to the left of X)">
       <Real unit="m/s" start="0"/>
     </ScalarVariable>
     <!-- index 30 -->
@@ -227,12 +227,12 @@
     </ScalarVariable>
     <!-- index 32 -->
     <ScalarVariable name="theta" valueReference="31" causality="input" variability="continuous"
-      description="Yaw angle of the carrier from X; the king-pin spring k_t and damper d_t act on psi - theta">
+      description="Yaw angle of the carrier from X, counter-clockwise (a car's heading phi); the king-pin spring k_t and damper d_t act on the articulation psi - theta">
       <Real unit="rad" displayUnit="deg" start="0"/>
     </ScalarVariable>
     <!-- index 33 -->
     <ScalarVariable name="theta_dot" valueReference="32" causality="input" variability="continuous"
-      description="Yaw rate of the carrier">
+      description="Yaw rate of the carrier, counter-clockwise">
       <Real unit="rad/s" start="0"/>
     </ScalarVariable>
     <!-- index 34 -->
@@ -247,17 +247,17 @@
     </ScalarVariable>
     <!-- index 36 -->
     <ScalarVariable name="T_z" valueReference="35" causality="output" variability="continuous" initial="calculated"
-      description="Torque of the caster on the carrier about the king pin: k_t (psi - theta) + d_t (Omega - theta_dot)">
+      description="Torque of the caster on the carrier about the king pin, counter-clockwise: k_t (psi - theta) + d_t (Omega - theta_dot)">
       <Real unit="N.m"/>
     </ScalarVariable>
     <!-- index 37 -->
     <ScalarVariable name="psi_rel" valueReference="36" causality="output" variability="continuous" initial="calculated"
-      description="Yaw of the caster relative to the carrier, psi - theta">
+      description="Articulation: yaw of the caster relative to the carrier, psi - theta, counter-clockwise (behind a car turning left, a trailer's is negative)">
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <!-- index 38 -->
     <ScalarVariable name="psi_max" valueReference="37" causality="output" variability="discrete" initial="calculated"
-      description="Shimmy monitor: the latest maximum of psi (where Omega turns negative), located on the integrator's dense output; 0 before the first (t_psi_max then shows the start time)">
+      description="Shimmy monitor: the latest maximum of the articulation psi - theta (where Omega - theta_dot turns negative; psi itself on a carrier that does not yaw), located on the integrator's dense output; 0 before the first (t_psi_max then shows the start time)">
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <!-- index 39 -->
@@ -267,7 +267,7 @@
     </ScalarVariable>
     <!-- index 40 -->
     <ScalarVariable name="psi_min" valueReference="39" causality="output" variability="discrete" initial="calculated"
-      description="Shimmy monitor: the latest minimum of psi (where Omega turns positive); 0 before the first (t_psi_min then shows the start time)">
+      description="Shimmy monitor: the latest minimum of psi - theta (where Omega - theta_dot turns positive); 0 before the first (t_psi_min then shows the start time)">
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <!-- index 41 -->
@@ -277,7 +277,7 @@
     </ScalarVariable>
     <!-- index 42 -->
     <ScalarVariable name="shimmy_amplitude" valueReference="41" causality="output" variability="discrete" initial="calculated"
-      description="Shimmy monitor: max |psi| over the last complete period, between the last two upward crossings of qL = 0; 0 before the first period completes (shimmy_periods = 0)">
+      description="Shimmy monitor: max |psi - theta| over the last complete period, between the last two upward crossings of qL = 0; 0 before the first period completes (shimmy_periods = 0)">
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <!-- index 43 -->

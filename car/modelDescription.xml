@@ -91,7 +91,7 @@
     <!-- index 6 -->
     <ScalarVariable name="u" valueReference="5" causality="parameter" variability="fixed" initial="exact"
       description="Forward speed of the car along its axis, held constant by the traction F_t">
-      <Real unit="m/s" min="0" start="20"/>
+      <Real unit="m/s" min="0.001" start="20"/>
     </ScalarVariable>
     <!-- index 7 -->
     <ScalarVariable name="C_alpha_f" valueReference="6" causality="parameter" variability="fixed" initial="exact"
@@ -135,7 +135,7 @@
     </ScalarVariable>
     <!-- index 15 -->
     <ScalarVariable name="delta" valueReference="14" causality="input" variability="continuous"
-      description="Steering angle of the front wheels">
+      description="Steering angle of the front wheels, counter-clockwise from the car's axis: positive steers left (the car yaws counter-clockwise, r > 0)">
       <Real unit="rad" displayUnit="deg" start="0"/>
     </ScalarVariable>
     <!-- index 16 -->
@@ -150,7 +150,7 @@
     </ScalarVariable>
     <!-- index 18 -->
     <ScalarVariable name="T_z" valueReference="17" causality="input" variability="continuous"
-      description="Torque of the trailer on the car about the hitch H (the CasterWheel's T_z)">
+      description="Torque of the trailer on the car about the hitch H, counter-clockwise (the CasterWheel's T_z)">
       <Real unit="N.m" start="0"/>
     </ScalarVariable>
     <!-- index 19 -->
@@ -160,32 +160,32 @@
     </ScalarVariable>
     <!-- index 20 -->
     <ScalarVariable name="Y" valueReference="19" causality="output" variability="continuous" initial="exact"
-      description="Position of G along the ground Y axis">
+      description="Position of G along the ground Y axis (positive to the left of X)">
       <Real unit="m" nominal="1" start="0"/>
     </ScalarVariable>
     <!-- index 21 -->
     <ScalarVariable name="phi" valueReference="20" causality="output" variability="continuous" initial="exact"
-      description="Heading (yaw angle) of the car">
+      description="Heading (yaw angle) of the car from the ground X axis, counter-clockwise seen from above (x forward, y left, z up)">
       <Real unit="rad" displayUnit="deg" nominal="0.01" start="0"/>
     </ScalarVariable>
     <!-- index 22 -->
     <ScalarVariable name="v" valueReference="21" causality="output" variability="continuous" initial="exact"
-      description="Lateral velocity of G in car axes">
+      description="Lateral velocity of G in car axes, positive to the left">
       <Real unit="m/s" nominal="0.1" start="0"/>
     </ScalarVariable>
     <!-- index 23 -->
     <ScalarVariable name="r" valueReference="22" causality="output" variability="continuous" initial="exact"
-      description="Yaw rate of the car">
+      description="Yaw rate of the car, counter-clockwise (positive in a left turn)">
       <Real unit="rad/s" nominal="0.01" start="0"/>
     </ScalarVariable>
     <!-- index 24 -->
     <ScalarVariable name="q_f" valueReference="23" causality="output" variability="continuous" initial="exact"
-      description="Leading-edge lateral deformation of the front tyre (eq. 4)">
+      description="Leading-edge lateral deformation of the front tyre, positive to the left of the wheel plane (eq. 4)">
       <Real unit="m" nominal="0.001" start="0"/>
     </ScalarVariable>
     <!-- index 25 -->
     <ScalarVariable name="q_r" valueReference="24" causality="output" variability="continuous" initial="exact"
-      description="Leading-edge lateral deformation of the rear tyre (eq. 4)">
+      description="Leading-edge lateral deformation of the rear tyre, positive to the left of the wheel plane (eq. 4)">
       <Real unit="m" nominal="0.001" start="0"/>
     </ScalarVariable>
     <!-- index 26 -->
@@ -245,32 +245,32 @@
     </ScalarVariable>
     <!-- index 37 -->
     <ScalarVariable name="theta" valueReference="36" causality="output" variability="continuous" initial="calculated"
-      description="Heading of the car at the hitch (equals phi; the trailer's carrier input theta)">
+      description="Heading of the car at the hitch, counter-clockwise (equals phi; the trailer's carrier input theta)">
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <!-- index 38 -->
     <ScalarVariable name="theta_dot" valueReference="37" causality="output" variability="continuous" initial="calculated"
-      description="Yaw rate of the car at the hitch (equals r; the trailer's carrier input theta_dot)">
+      description="Yaw rate of the car at the hitch, counter-clockwise (equals r; the trailer's carrier input theta_dot)">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 39 -->
     <ScalarVariable name="F_f" valueReference="38" causality="output" variability="continuous" initial="calculated"
-      description="Lateral force of the front tyre on the car, normal to the front wheels (eq. 5)">
+      description="Lateral force of the front tyre on the car, along the front wheels' left normal (eq. 5): positive with q_f">
       <Real unit="N"/>
     </ScalarVariable>
     <!-- index 40 -->
     <ScalarVariable name="F_r" valueReference="39" causality="output" variability="continuous" initial="calculated"
-      description="Lateral force of the rear tyre on the car (eq. 5)">
+      description="Lateral force of the rear tyre on the car, positive to the left (eq. 5)">
       <Real unit="N"/>
     </ScalarVariable>
     <!-- index 41 -->
     <ScalarVariable name="M_f" valueReference="40" causality="output" variability="continuous" initial="calculated"
-      description="Aligning torque of the front tyre (eq. 6)">
+      description="Aligning torque of the front tyre, counter-clockwise (eq. 6): opposite in sign to F_f">
       <Real unit="N.m"/>
     </ScalarVariable>
     <!-- index 42 -->
     <ScalarVariable name="M_r" valueReference="41" causality="output" variability="continuous" initial="calculated"
-      description="Aligning torque of the rear tyre (eq. 6)">
+      description="Aligning torque of the rear tyre, counter-clockwise (eq. 6): opposite in sign to F_r">
       <Real unit="N.m"/>
     </ScalarVariable>
     <!-- index 43 -->

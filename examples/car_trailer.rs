@@ -3,7 +3,8 @@
 //!
 //! Usage: `car_trailer OUT_DIR [--reference]` (after `cargo xtask bundle`). Writes into OUT_DIR:
 //! - car_trailer-reference.json: the car's X, Y, φ, r and the trailer's ψ at 3 s from the monolithic model and
-//!   from the own master (Jacobi, held, the loop delayed, 1 ms) for the bundled system;
+//!   from the own master (each scheme at 1 ms) for the bundled system, and the snaking speed and frequency of
+//!   the default car with the default trailer and with the caravan of docs/vehicle-engineers.md;
 //!
 //! and unless `--reference`:
 //! - car_trailer_stability.csv: the straight line's seven eigenvalues against u (1–60 m/s), and the same for the
@@ -27,6 +28,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
+use caster_wheel::params::Parameters;
 use fmi_master::{Algorithm, Master, Options, Slave};
 use support::car_trailer::{cosimulate, monolithic, orders, Run, ORDER_STEPS, SCHEMES};
 use systems::car_trailer::orbits::{self, Fixed, Orbit};
@@ -51,16 +53,64 @@ fn write(out: &Path, name: &str, text: &str) -> Result<(), String> {
     Ok(())
 }
 
+/// The caravan of docs/vehicle-engineers.md (the Python package's `CARAVAN`): 1500 kg, 4000 kg m², the axle
+/// 4.0 m and G 3.7 m behind the hitch, C = 70,000 N/rad, muF_z = 14,000 N, the brush's a and sigma of the
+/// default trailer.
+fn caravan() -> Parameters {
+    let default = trailer_parameters();
+    let brush = tyre::Brush {
+        cornering_stiffness: 70_000.0,
+        sliding_force: 14_000.0,
+        a: default.a,
+        sigma: default.sigma,
+    };
+    let ([f1, f2, f3], [m1, m2, m3, m4]) = brush.coefficients();
+    Parameters {
+        m: 1500.0,
+        j_c: 4000.0,
+        l: 4.0,
+        l_c: 3.7,
+        f1,
+        f2,
+        f3,
+        m1,
+        m2,
+        m3,
+        m4,
+        ..default
+    }
+}
+
+/// The snaking speed of the default car with `trailer` and the snaking mode's frequency there, rad/s.
+fn snaking(trailer: Parameters) -> Result<(f64, f64), String> {
+    let changes = CarTrailer::critical_speeds(CarParameters::default(), trailer, 1.0, 60.0);
+    let u = changes.first().ok_or("no loss of stability on 1-60 m/s")?.0;
+    let lead = CarTrailer::new(car_at(u), trailer).leading_eigenvalue();
+    Ok((u, lead.im.abs()))
+}
+
 fn reference(out: &Path) -> Result<(), String> {
     let t_end = 3.0;
     let mono = monolithic(Run::BUNDLED, &[t_end])[0];
-    let held = SCHEMES[0].1;
     let steps = (t_end / 1e-3).round() as usize;
-    let own = cosimulate(Run::BUNDLED, held, 1e-3, t_end, steps).map_err(|e| e.to_string())?;
-    let own = own.last().ok_or("no run")?.1;
+    let mut schemes = Vec::new();
+    for (name, options, _) in SCHEMES {
+        let own =
+            cosimulate(Run::BUNDLED, options, 1e-3, t_end, steps).map_err(|e| e.to_string())?;
+        let own = own.last().ok_or("no run")?.1;
+        schemes.push(format!("\"{name}\": {own:?}"));
+    }
+    let held = schemes[0]
+        .split_once(": ")
+        .map_or("", |(_, v)| v)
+        .to_owned();
+    let (u_default, w_default) = snaking(trailer_parameters())?;
+    let (u_caravan, w_caravan) = snaking(caravan())?;
     let json = format!(
         "{{\"t\": {t_end}, \"names\": [\"X\", \"Y\", \"phi\", \"r\", \"psi\"], \"monolithic\": {mono:?}, \
-         \"own_master_jacobi_held_1ms\": {own:?}}}\n"
+         \"own_master_jacobi_held_1ms\": {held}, \"own_master_1ms\": {{{}}}, \
+         \"snaking\": {{\"default\": [{u_default:?}, {w_default:?}], \"caravan\": [{u_caravan:?}, {w_caravan:?}]}}}}\n",
+        schemes.join(", ")
     );
     write(out, "car_trailer-reference.json", &json)
 }

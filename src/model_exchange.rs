@@ -19,13 +19,15 @@ const DOMAIN_LIMIT_REACHED: f64 = 1e-6;
 /// The number of event indicators: the three switching surfaces, the domain limit, the rolling speed and Ω.
 pub const INDICATORS: usize = 6;
 
-/// The indicator whose zeros are the extrema of ψ: Ω, a monitor's (it changes no state, `crate::shimmy`).
+/// The indicator whose zeros are the extrema of the articulation ψ − θ: Ω − θ̇, a monitor's (it changes no state,
+/// `crate::shimmy`).
 pub const OMEGA_INDICATOR: usize = 5;
 
 /// The event indicators in `region` at `state`: q_L, q_L − q_crit and q_L + q_crit (a sign change of one is a region change), and
 /// limit − |q_L|, which reaches 0 where the state leaves the model's domain (the blow-up of eq. 4), and the
-/// rolling speed u = v_J·e_t, which reaches 0 where the wheel would roll backwards (docs/coupling.md), and Ω,
-/// whose zeros are the extrema of ψ that the shimmy monitors report (an event there changes no state).
+/// rolling speed u = v_J·e_t, which reaches 0 where the wheel would roll backwards (docs/coupling.md), and Ω − θ̇,
+/// whose zeros are the extrema of the articulation ψ − θ that the shimmy monitors report (an event there changes
+/// no state).
 ///
 /// None is ever exactly 0. On a switching surface the indicator takes [`BOUNDARY_OFFSET`] with the sign of the
 /// side the active region lies on, so that importers that test `z * z_prev < 0` see the first crossing from
@@ -64,12 +66,13 @@ pub fn event_indicators(
     z
 }
 
-/// Ω, and where it is exactly 0 the side it is heading to: the sign of dΩ/dt, or where that is 0 too (the
-/// default start: ψ = 0.01, Ω = 0, q_L = 0, where the tyre has no force yet) of d²Ω/dt² = (∂f/∂x · f)_Ω. An
-/// importer then sees no extremum where the motion starts, as Co-Simulation sees none. At an equilibrium, where
-/// all are 0, the positive side.
+/// Ω − θ̇, the articulation's rate, and where it is exactly 0 the side it is heading to: the sign of dΩ/dt, or
+/// where that is 0 too (the default start: ψ = 0.01, Ω = 0, q_L = 0, where the tyre has no force yet) of
+/// d²Ω/dt² = (∂f/∂x · f)_Ω (Model Exchange has no rate of θ̇: a carrier's yaw acceleration is taken as 0 there).
+/// An importer then sees no extremum where the motion starts, as Co-Simulation sees none. At an equilibrium,
+/// where all are 0, the positive side.
 fn omega_indicator(dynamics: &Dynamics, region: Region, carrier: &Carrier, state: &State) -> f64 {
-    let omega = state[OMEGA];
+    let omega = state[OMEGA] - carrier.theta_dot;
     if omega != 0.0 {
         return omega;
     }
@@ -136,7 +139,7 @@ impl ContinuousModel {
         if positive != self.omega_positive {
             self.monitor.note(Mark::Extremum {
                 time: self.time,
-                psi: self.state[PSI],
+                psi: self.state[PSI] - self.carrier.theta,
                 maximum: self.omega_positive,
             });
             self.omega_positive = positive;
@@ -178,7 +181,7 @@ impl ContinuousModel {
             // The section of the monitors' periods: q_L = 0 crossed upwards.
             self.monitor.note(Mark::Section {
                 time: self.time,
-                psi: self.state[PSI],
+                psi: self.state[PSI] - self.carrier.theta,
             });
         }
         (new != old).then(|| {
@@ -263,6 +266,32 @@ mod tests {
         // Two crossings the importer did not see leave q_L on the same side: nothing to change.
         m.state[QL] = -2e-3;
         assert_eq!(m.update_region(), None);
+    }
+
+    /// On a carrier that yaws, an extremum is one of the articulation ψ − θ: Ω − θ̇ changes sign, and the
+    /// monitor notes ψ − θ there.
+    #[test]
+    fn on_a_yawing_carrier_the_extrema_are_the_articulation_s() {
+        let carrier = Carrier {
+            theta: 0.3,
+            theta_dot: 0.2,
+            ..Carrier::towed(1.0)
+        };
+        let mut m = ContinuousModel::new(
+            Parameters::default(),
+            carrier,
+            State::new(0.35, 0.21, 0.0),
+            0.0,
+        );
+        assert!((m.event_indicators()[OMEGA_INDICATOR] - 0.01).abs() < 1e-12);
+        // Ω fell to 0.19 rad/s: still turning counter-clockwise, but less than its carrier, a maximum of ψ − θ.
+        (m.time, m.state[OMEGA], m.state[PSI]) = (0.5, 0.19, 0.36);
+        assert!(m.event_indicators()[OMEGA_INDICATOR] < 0.0);
+        m.observe();
+        let (time, angle) = m.shimmy().max.expect("a maximum");
+        assert_eq!(time, 0.5);
+        assert!((angle - 0.06).abs() < 1e-12, "{angle}");
+        assert!(m.shimmy().min.is_none());
     }
 
     #[test]

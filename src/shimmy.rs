@@ -1,11 +1,13 @@
-//! The shimmy as it happens: each extremum of ψ (where Ω changes sign), located on the integrator's dense output,
-//! and the periods between upward crossings of the section q_L = 0 (a switching surface, which the run locates
-//! anyway), with max|ψ| over each period and its change from the period before. These are monitors, not switching
+//! The shimmy as it happens: each extremum of the articulation ψ − θ, the caster's yaw relative to its carrier
+//! (where Ω − θ̇ changes sign), located on the integrator's dense output, and the periods between upward crossings
+//! of the section q_L = 0 (a switching surface, which the run locates anyway), with max|ψ − θ| over each period and
+//! its change from the period before. On the paper's fixed carrier θ = 0 and the articulation is ψ; on a carrier
+//! that yaws (a trailer behind a car that turns or snakes) the shimmy is the motion relative to it. These are monitors, not switching
 //! surfaces: locating them restarts nothing, so the run's steps and results are the same with them as without
 //! (docs/model.md, "Shimmy monitors"). In Model Exchange the importer's events on Ω feed the same monitor
 //! (`crate::model_exchange::ContinuousModel::observe`).
 
-use crate::dynamics::{OMEGA, PSI};
+use crate::dynamics::{Carrier, OMEGA, PSI};
 use crate::integrator::{bisect, Interpolant};
 use crate::snapshot::{persist_fields, Persist, Reader, SnapshotError, Writer};
 
@@ -15,16 +17,16 @@ pub const EXTREMUM_TIME_TOLERANCE: f64 = 1e-12;
 /// What the monitor hears of, at its time.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Mark {
-    /// ψ has an extremum: a maximum where Ω goes from positive to negative.
+    /// ψ − θ has an extremum: a maximum where Ω − θ̇ goes from positive to negative.
     Extremum {
         /// Time, s.
         time: f64,
-        /// ψ there, rad.
+        /// ψ − θ there, rad.
         psi: f64,
         /// Whether it is a maximum.
         maximum: bool,
     },
-    /// q_L crosses 0 upwards (into the positive adhesion region), where ψ is `psi`.
+    /// q_L crosses 0 upwards (into the positive adhesion region), where ψ − θ is `psi`.
     Section {
         /// Time, s.
         time: f64,
@@ -45,13 +47,13 @@ impl Mark {
 /// kind so far, or fewer than one (for `growth` two) complete periods.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Shimmy {
-    /// The latest maximum of ψ: (time, ψ).
+    /// The latest maximum of the articulation ψ − θ: (time, ψ − θ).
     pub max: Option<(f64, f64)>,
-    /// The latest minimum of ψ: (time, ψ).
+    /// The latest minimum of ψ − θ: (time, ψ − θ).
     pub min: Option<(f64, f64)>,
     /// The last complete period, from one upward crossing of q_L = 0 to the next, s.
     pub period: Option<f64>,
-    /// max|ψ| over that period, rad.
+    /// max|ψ − θ| over that period, rad.
     pub amplitude: Option<f64>,
     /// The amplitude over the period before's, minus 1.
     pub growth: Option<f64>,
@@ -71,6 +73,42 @@ impl Shimmy {
     };
 }
 
+/// The carrier's yaw over a step, which the articulation ψ − θ is measured from: θ and θ̇ as the inputs were set
+/// at `at`, advanced at their rates where the master gave them (held otherwise, as the step's right-hand side
+/// holds them).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CarrierYaw {
+    theta: f64,
+    theta_dot: f64,
+    theta_rate: f64,
+    theta_dot_rate: f64,
+    at: f64,
+}
+
+impl CarrierYaw {
+    /// The yaw of `carrier` set at `at`, changing at the rates in `rate`.
+    pub fn new(carrier: &Carrier, rate: Option<&Carrier>, at: f64) -> CarrierYaw {
+        let (theta_rate, theta_dot_rate) = rate.map_or((0.0, 0.0), |r| (r.theta, r.theta_dot));
+        CarrierYaw {
+            theta: carrier.theta,
+            theta_dot: carrier.theta_dot,
+            theta_rate,
+            theta_dot_rate,
+            at,
+        }
+    }
+
+    /// θ at `t`, rad.
+    pub fn theta(&self, t: f64) -> f64 {
+        self.theta + self.theta_rate * (t - self.at)
+    }
+
+    /// θ̇ at `t`, rad/s.
+    pub fn theta_dot(&self, t: f64) -> f64 {
+        self.theta_dot + self.theta_dot_rate * (t - self.at)
+    }
+}
+
 /// The monitor. Marks are noted as the integrator finds them, possibly ahead of the communication time, and take
 /// effect in time order once the communication time reaches them: the outputs at a time do not depend on how the
 /// run was cut into communication steps.
@@ -79,7 +117,7 @@ pub struct Monitor {
     shown: Shimmy,
     /// The last upward crossing of q_L = 0.
     section: Option<f64>,
-    /// max|ψ| since then.
+    /// max|ψ − θ| since then.
     running: f64,
     /// Marks past the communication time, in the order found.
     pending: Vec<Mark>,
@@ -113,19 +151,26 @@ impl Monitor {
         self.pending.push(mark);
     }
 
-    /// Notes the extrema of ψ on `dense` over [`from`, `to`]: the sign of Ω at `samples` + 1 evenly spaced points,
-    /// each change bisected to [`EXTREMUM_TIME_TOLERANCE`].
-    pub fn scan<D: Interpolant<3>>(&mut self, dense: &D, from: f64, to: f64, samples: usize) {
+    /// Notes the extrema of ψ − θ on `dense` over [`from`, `to`], with the carrier's yaw from `yaw`: the sign of
+    /// Ω − θ̇ at `samples` + 1 evenly spaced points, each change bisected to [`EXTREMUM_TIME_TOLERANCE`].
+    pub fn scan<D: Interpolant<3>>(
+        &mut self,
+        dense: &D,
+        yaw: &CarrierYaw,
+        (from, to): (f64, f64),
+        samples: usize,
+    ) {
         let samples = samples.max(1);
         let at = |k: usize| from + (to - from) * k as f64 / samples as f64;
-        let mut before = dense.eval_component(from, OMEGA);
+        let rate = |t: f64| dense.eval_component(t, OMEGA) - yaw.theta_dot(t);
+        let mut before = rate(from);
         for k in 1..=samples {
             let t = if k == samples { to } else { at(k) };
-            let omega = dense.eval_component(t, OMEGA);
+            let omega = rate(t);
             let maximum = before > 0.0 && omega <= 0.0;
             if maximum || (before < 0.0 && omega >= 0.0) {
                 let (t_in, t_out) = bisect(at(k - 1), t, EXTREMUM_TIME_TOLERANCE, |s| {
-                    let w = dense.eval_component(s, OMEGA);
+                    let w = rate(s);
                     if maximum {
                         w <= 0.0
                     } else {
@@ -133,11 +178,22 @@ impl Monitor {
                     }
                 });
                 let time = 0.5 * (t_in + t_out);
-                let psi = dense.eval_component(time, PSI);
+                let psi = dense.eval_component(time, PSI) - yaw.theta(time);
                 self.note(Mark::Extremum { time, psi, maximum });
             }
             before = omega;
         }
+    }
+
+    /// Drops the marks past `time`: the integrator goes back there with new inputs, and the trajectory they lay
+    /// on is no longer the run's.
+    pub fn forget_after(&mut self, time: f64) {
+        self.pending.retain(|m| m.time() <= time);
+        self.next_due = self
+            .pending
+            .iter()
+            .map(Mark::time)
+            .fold(f64::INFINITY, f64::min);
     }
 
     /// Applies the marks up to `time`, in time order.

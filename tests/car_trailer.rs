@@ -48,3 +48,64 @@ fn the_car_and_trailer_converge_to_the_monolithic_model_at_each_scheme_s_order()
         }
     }
 }
+
+/// Behind the car the trailer's carrier yaws with the snaking: the CasterWheel's shimmy monitors follow the
+/// articulation psi - theta (psi_rel), not the trailer's heading. At 1.1 u_crit from 0.3 rad, after 60 s on the
+/// large snaking, the monitors' amplitude is the largest |psi_rel| of the 1 ms samples between the last two upward
+/// crossings of the trailer tyre's q_L = 0, and the latest maximum is the samples' largest psi_rel near it. The
+/// trailer's own heading is far from it: on the asymmetric snaking the whole combination turns (measured: max
+/// |psi| 3.48 rad over that period, against 0.377 rad of articulation).
+#[test]
+fn the_trailer_s_shimmy_monitors_follow_the_articulation_on_the_snaking_car() {
+    use fmi_master::{Algorithm, Master, Options};
+    use systems::car_trailer::{trailer_parameters, CarParameters, CarTrailer};
+    let u_crit =
+        CarTrailer::critical_speeds(CarParameters::default(), trailer_parameters(), 1.0, 60.0)[0].0;
+    let run = Run {
+        u: 1.1 * u_crit,
+        psi_0: 0.3,
+        ..Run::BUNDLED
+    };
+    let options = Options {
+        algorithm: Algorithm::Jacobi,
+        extrapolate: true,
+        solve_loops: true,
+    };
+    let mut master = Master::new(&support::car_trailer::system(run), options).unwrap();
+    let probe = |name: &str| master.probe("trailer", name).unwrap();
+    let (psi, psi_rel, ql) = (probe("psi"), probe("psi_rel"), probe("qL"));
+    let monitors = ["shimmy_amplitude", "psi_max", "t_psi_max"].map(probe);
+    let h = 1e-3;
+    let mut samples = Vec::new();
+    for k in 1..=60_000 {
+        master.advance_to(k as f64 * h).unwrap();
+        let read = |p| master.value(p).unwrap();
+        samples.push((k as f64 * h, read(psi_rel), read(ql), read(psi)));
+    }
+    let [amplitude, psi_max, t_max] = monitors.map(|p| master.value(p).unwrap());
+    let ups: Vec<usize> = (1..samples.len())
+        .filter(|&i| samples[i - 1].2 < 0.0 && samples[i].2 >= 0.0)
+        .collect();
+    let last = &samples[ups[ups.len() - 2]..ups[ups.len() - 1]];
+    let largest = last.iter().map(|s| s.1.abs()).fold(0.0, f64::max);
+    let heading = last.iter().map(|s| s.3.abs()).fold(0.0, f64::max);
+    eprintln!(
+        "1.1 u_crit: shimmy_amplitude {amplitude}, max |psi_rel| {largest}, max |psi| {heading} over the last period"
+    );
+    assert!(largest > 0.3, "on the large snaking: {largest}");
+    // The 1 ms samples miss the peak by at most (2 pi / 2.5 s)^2 0.4 rad (0.5 ms)^2 / 2 = 3e-7 rad.
+    assert!(
+        (amplitude - largest).abs() < 1e-5,
+        "{amplitude} against {largest}"
+    );
+    assert!(
+        (heading - largest).abs() > 0.1,
+        "{heading} against {largest}"
+    );
+    let near = samples
+        .iter()
+        .filter(|s| (s.0 - t_max).abs() < 2e-3)
+        .map(|s| s.1)
+        .fold(f64::MIN, f64::max);
+    assert!((psi_max - near).abs() < 1e-5, "{psi_max} against {near}");
+}

@@ -58,19 +58,22 @@ fn quartic_extremum(t: &[f64], p: &[f64], i: usize, h: f64) -> (f64, f64) {
     (t[i] + s * h, value(s))
 }
 
+/// The cubic through four samples, at `x`.
+fn cubic_at(t: &[f64], y: &[f64], x: f64) -> f64 {
+    (0..4)
+        .map(|j| {
+            let l: f64 = (0..4)
+                .filter(|&k| k != j)
+                .map(|k| (x - t[k]) / (t[j] - t[k]))
+                .product();
+            y[j] * l
+        })
+        .sum()
+}
+
 /// The root between the middle two of four samples, of the cubic through them (bisection).
 fn cubic_root(t: &[f64], y: &[f64]) -> f64 {
-    let value = |x: f64| -> f64 {
-        (0..4)
-            .map(|j| {
-                let l: f64 = (0..4)
-                    .filter(|&k| k != j)
-                    .map(|k| (x - t[k]) / (t[j] - t[k]))
-                    .product();
-                y[j] * l
-            })
-            .sum()
-    };
+    let value = |x: f64| cubic_at(t, y, x);
     let (mut a, mut b) = (t[1], t[2]);
     for _ in 0..80 {
         let m = 0.5 * (a + b);
@@ -83,22 +86,30 @@ fn cubic_root(t: &[f64], y: &[f64]) -> f64 {
     0.5 * (a + b)
 }
 
-/// Runs 20 s at 1 ms communication steps on the carrier `carrier` and holds every monitor the run shows to the
-/// same quantities computed from the samples alone: each extremum from a quartic through five samples, each
-/// period from the upward crossings of qL = 0 by a cubic through four, and for every complete period its max|psi|
-/// from the fitted extrema and its change from the period before. Returns the fitted extrema.
-fn holds_to_the_samples(label: &str, carrier: Carrier) -> Vec<(f64, f64)> {
-    let mut sim = run(carrier.v);
-    sim.set_carrier(carrier, Carrier::default());
+/// Runs 20 s at 1 ms communication steps on the carrier `carrier(t)` (the inputs and their rates set at each
+/// communication point t) and holds every monitor the run shows to the same quantities computed from the samples
+/// alone of the articulation psi - theta: each extremum from a quartic through five samples, each period from the
+/// upward crossings of qL = 0 by a cubic through four, and for every complete period its max|psi - theta| from
+/// the fitted extrema and the period's ends, and its change from the period before. Returns the fitted extrema.
+fn holds_to_the_samples(
+    label: &str,
+    carrier: impl Fn(f64) -> (Carrier, Carrier),
+) -> Vec<(f64, f64)> {
+    let mut sim = run(carrier(0.0).0.v);
+    let (c0, r0) = carrier(0.0);
+    sim.set_carrier(c0, r0);
     let h = 1e-3;
-    let (mut times, mut psi, mut ql) = (vec![0.0], vec![0.01], vec![0.0]);
+    let (mut times, mut psi, mut ql) = (vec![0.0], vec![0.01 - c0.theta], vec![0.0]);
     let mut shown: Vec<Shimmy> = vec![*sim.shimmy()];
     for k in 1..=20_000 {
-        sim.advance_to(k as f64 * h, |_| false).unwrap();
-        times.push(k as f64 * h);
-        psi.push(sim.state()[0]);
+        let t = k as f64 * h;
+        sim.advance_to(t, |_| false).unwrap();
+        let (c, r) = carrier(t);
+        times.push(t);
+        psi.push(sim.state()[0] - c.theta);
         ql.push(sim.state()[2]);
         shown.push(*sim.shimmy());
+        sim.set_carrier(c, r);
     }
     let mut extrema = Vec::new();
     for i in 2..psi.len() - 3 {
@@ -125,19 +136,21 @@ fn holds_to_the_samples(label: &str, carrier: Carrier) -> Vec<(f64, f64)> {
         .filter(|&i| ql[i - 1] < 0.0 && ql[i] >= 0.0)
         .map(|i| (i, cubic_root(&times[i - 2..i + 2], &ql[i - 2..i + 2])))
         .collect();
-    let amplitude = |from: f64, to: f64| {
+    // |psi - theta| at a crossing, by the cubic through the four samples around it.
+    let end = |i: usize, t: f64| cubic_at(&times[i - 2..i + 2], &psi[i - 2..i + 2], t).abs();
+    let amplitude = |(i_from, from): (usize, f64), (i_to, to): (usize, f64)| {
         extrema
             .iter()
             .filter(|(t, _)| *t > from && *t < to)
             .map(|(_, p)| p.abs())
-            .fold(0.0, f64::max)
+            .fold(end(i_from, from).max(end(i_to, to)), f64::max)
     };
     // Every complete period, as shown two samples after the crossing that completes it.
     let mut before: Option<f64> = None;
     for (k, pair) in crossings.windows(2).enumerate() {
-        let [(_, from), (i, to)] = [pair[0], pair[1]];
+        let [(i_from, from), (i, to)] = [pair[0], pair[1]];
         let Some(s) = shown.get(i + 2) else { break };
-        let last = amplitude(from, to);
+        let last = amplitude((i_from, from), (i, to));
         assert_eq!(s.periods, k as u64 + 1, "{label}");
         assert!(
             (s.period.unwrap() - (to - from)).abs() < 1e-7,
@@ -169,7 +182,9 @@ fn holds_to_the_samples(label: &str, carrier: Carrier) -> Vec<(f64, f64)> {
 #[test]
 fn each_extremum_and_period_is_what_the_1_ms_samples_give_on_a_growing_shimmy() {
     for v in [0.5, 1.0, 1.5] {
-        let extrema = holds_to_the_samples(&format!("V = {v}"), Carrier::towed(v));
+        let extrema = holds_to_the_samples(&format!("V = {v}"), |_| {
+            (Carrier::towed(v), Carrier::default())
+        });
         // The oscillation grows from psi = 0.01: its extrema differ in size.
         let first = extrema[1].1.abs();
         let last = extrema[extrema.len() - 1].1.abs();
@@ -186,7 +201,8 @@ fn about_an_offset_the_amplitude_is_the_largest_angle_of_the_period() {
             v_y,
             ..Carrier::towed(1.0)
         };
-        let extrema = holds_to_the_samples(&format!("V_y = {v_y}"), carrier);
+        let extrema =
+            holds_to_the_samples(&format!("V_y = {v_y}"), |_| (carrier, Carrier::default()));
         let tail = &extrema[extrema.len() - 4..];
         let (max, min) = tail.iter().fold((f64::MIN, f64::MAX), |(hi, lo), &(_, p)| {
             (hi.max(p), lo.min(p))
@@ -197,6 +213,41 @@ fn about_an_offset_the_amplitude_is_the_largest_angle_of_the_period() {
             "V_y = {v_y}: extrema {max} and {min}"
         );
     }
+}
+
+/// On a carrier that turns on a circle (J at 1 m/s along its heading theta = 0.2 t, with the centripetal
+/// acceleration), the caster follows the heading and shimmies about it: the monitors follow the articulation
+/// psi - theta. Psi itself grows by 4 rad over the run and, while the shimmy is small (Omega - theta_dot of a few
+/// hundredths of a rad/s against theta_dot = 0.2), has no extrema at all.
+#[test]
+fn on_a_turning_carrier_the_monitors_follow_the_articulation() {
+    let (speed, rate) = (1.0, 0.2);
+    let extrema = holds_to_the_samples("a carrier turning at 0.2 rad/s", |t| {
+        let theta = rate * t;
+        let (sin, cos) = theta.sin_cos();
+        let (a_x, a_y) = (-speed * rate * sin, speed * rate * cos);
+        let carrier = Carrier {
+            v: speed * cos,
+            v_y: speed * sin,
+            a_x,
+            a_y,
+            theta,
+            theta_dot: rate,
+        };
+        // The rates: d(V)/dt = a_x, d(V_y)/dt = a_y, the acceleration's turn, theta_dot, no yaw acceleration.
+        let rates = Carrier {
+            v: a_x,
+            v_y: a_y,
+            a_x: -rate * a_y,
+            a_y: rate * a_x,
+            theta: rate,
+            theta_dot: 0.0,
+        };
+        (carrier, rates)
+    });
+    let first = extrema[1].1.abs();
+    let last = extrema[extrema.len() - 1].1.abs();
+    assert!(last > 3.0 * first && last < 1.0, "{first} -> {last}");
 }
 
 #[test]
@@ -370,4 +421,31 @@ fn through_the_c_abi_the_monitors_are_the_model_s_at_any_step_and_across_an_fmu_
     let (a, pa) = read(&inst);
     let (b, pb) = read(&restored);
     assert_eq!((bits(&a), pa), (bits(&b), pb));
+}
+
+/// An input that changes while the integrator is ahead of the communication time sends it back there: the marks
+/// it had found ahead lay on the old inputs' trajectory and are forgotten, or the new trajectory's would count
+/// each period twice. The speed changed by 1e-12 relative at every communication point leaves the monitors as
+/// they are without the changes, to the integrator's tolerance.
+#[test]
+fn marks_found_ahead_of_an_input_change_are_forgotten() {
+    let steady = {
+        let mut sim = run(1.0);
+        sim.advance_to(40.0, |_| false).unwrap();
+        *sim.shimmy()
+    };
+    let mut sim = run(1.0);
+    let h = 0.05;
+    for k in 1..=800 {
+        sim.advance_to(k as f64 * h, |_| false).unwrap();
+        sim.set_speed(1.0 + 1e-12 * f64::from(k % 2));
+    }
+    let changed = *sim.shimmy();
+    assert_eq!(
+        changed.periods, steady.periods,
+        "{changed:?} against {steady:?}"
+    );
+    let (a, b) = (changed.amplitude.unwrap(), steady.amplitude.unwrap());
+    assert!((a - b).abs() < 1e-7, "{a} against {b}");
+    assert!((changed.period.unwrap() - steady.period.unwrap()).abs() < 1e-7);
 }

@@ -193,7 +193,7 @@ pub const EVENT_INDICATORS: &[(&str, &str)] = &[
     ),
     (
         "z_Omega",
-        "Event indicator: Omega (an extremum of psi, for the shimmy monitors; changes no state)",
+        "Event indicator: Omega - theta_dot (an extremum of psi - theta, for the shimmy monitors; changes no state)",
     ),
 ];
 

@@ -50,12 +50,14 @@ impl Simulation {
         let event = self.find_event(dense, samples);
         // The step's solution holds up to the event, where the integrator restarts.
         let end = event.map_or(dense.t_end(), |e| e.time);
-        self.monitor.scan(dense, dense.t_start(), end, samples);
+        let yaw = self.carrier_yaw();
+        self.monitor
+            .scan(dense, &yaw, (dense.t_start(), end), samples);
         if let Some(event) = event {
             if event.surface == Surface::Zero && event.to == Region::AdhesionPos {
                 self.monitor.note(Mark::Section {
                     time: event.time,
-                    psi: event.state[PSI],
+                    psi: event.state[PSI] - yaw.theta(event.time),
                 });
             }
             self.active_region = event.to;

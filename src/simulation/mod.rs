@@ -16,7 +16,7 @@ use nalgebra::Vector3;
 use crate::dynamics::{Carrier, Dynamics, NearAngle, State, PSI, QL};
 use crate::integrator::{bisect, Dop853, Interpolant, Stats, StepError, Tolerances};
 use crate::params::Parameters;
-use crate::shimmy::{Monitor, Shimmy};
+use crate::shimmy::{CarrierYaw, Monitor, Shimmy};
 use crate::tyre::{Region, Surface};
 
 /// Events are located to this many seconds (the bracket width of the bisection).
@@ -280,6 +280,8 @@ impl Simulation {
             self.domain_exit = None;
             self.deferred = None;
             self.active_region = self.state_region;
+            // So do the monitors' marks the old inputs' trajectory had ahead: the new one finds its own.
+            self.monitor.forget_after(self.time);
         }
         let near = NearAngle::new(self.state[PSI]);
         // At ψ0 itself `near` gives libm's sin and cos.
@@ -302,6 +304,11 @@ impl Simulation {
         };
         self.integrator.restart(self.time, self.state, f);
         near
+    }
+
+    /// The carrier's yaw over the current step, for the shimmy monitors' articulation ψ − θ.
+    fn carrier_yaw(&self) -> CarrierYaw {
+        CarrierYaw::new(&self.carrier, self.rate.as_ref(), self.inputs_at)
     }
 
     /// The carrier's motion at time `t`.
@@ -393,8 +400,9 @@ impl Simulation {
                     self.dense_region = self.active_region;
                     if !self.leaves_domain(&dense, samples) {
                         self.disarmed = disarmed;
+                        let yaw = self.carrier_yaw();
                         self.monitor
-                            .scan(&dense, dense.t_start(), dense.t_end(), samples);
+                            .scan(&dense, &yaw, (dense.t_start(), dense.t_end()), samples);
                     }
                     continue;
                 }

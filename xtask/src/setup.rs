@@ -179,6 +179,16 @@ fn requirements(text: &str) -> Vec<(String, Option<String>)> {
         .map(|l| l.split('#').next().unwrap_or("").trim())
         .filter(|l| !l.is_empty())
         .map(|l| {
+            // The project's own package, installed editable from its folder, is the distribution the folder names.
+            if let Some(path) = l.strip_prefix("-e ") {
+                let name = path
+                    .trim()
+                    .trim_end_matches('/')
+                    .rsplit('/')
+                    .next()
+                    .unwrap_or(path);
+                return (name.to_owned(), None);
+            }
             let (spec, pin) = match l.split_once("==") {
                 Some((spec, pin)) => (spec, Some(pin.trim().to_owned())),
                 None => (l, None),
@@ -490,6 +500,12 @@ mod tests {
         let ours =
             requirements(&std::fs::read_to_string(crate::root().join("requirements.txt")).unwrap());
         assert!(ours.contains(&("fmpy".to_owned(), Some("0.3.32".to_owned()))));
+        // The project's Python package, editable from its folder, checked by its distribution's name.
+        assert!(ours.contains(&("casterwheel".to_owned(), None)));
+        assert_eq!(
+            requirements("-e ./python/casterwheel/\n"),
+            [("casterwheel".to_owned(), None)]
+        );
     }
 
     #[test]

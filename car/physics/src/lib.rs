@@ -30,6 +30,10 @@ pub fn axle(c: f64, f_z: f64) -> Brush {
     }
 }
 
+/// The least forward speed the car runs at, m/s (modelDescription.xml's `min` of `u`): eq. 4 describes a tyre
+/// rolling forwards, and at rest its relaxation stops.
+pub const MIN_SPEED: f64 = 1e-3;
+
 /// The car's parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CarParameters {
@@ -67,11 +71,14 @@ impl Default for CarParameters {
 
 impl CarParameters {
     /// The rule a single value breaks, by the Car FMU's name of the parameter (FMI's own rule, finiteness, is
-    /// the runtime's): masses, inertia, speed, stiffnesses, sliding forces and relaxation lengths positive,
-    /// the lengths of the car and of its contact patches not negative.
+    /// the runtime's): masses, inertia, stiffnesses, sliding forces and relaxation lengths positive, the speed at
+    /// least [`MIN_SPEED`], the lengths of the car and of its contact patches not negative.
     pub fn rule(name: &str, value: f64) -> Option<&'static str> {
         match name {
-            "m" | "I_z" | "u" | "C_alpha_f" | "F_slide_f" | "sigma_f" | "C_alpha_r"
+            "u" if value < MIN_SPEED => Some(
+                "it must be at least 0.001 m/s: the tyres' eq. 4 is written for wheels that roll forwards",
+            ),
+            "m" | "I_z" | "C_alpha_f" | "F_slide_f" | "sigma_f" | "C_alpha_r"
             | "F_slide_r" | "sigma_r"
                 if value <= 0.0 =>
             {

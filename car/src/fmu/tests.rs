@@ -271,6 +271,21 @@ fn bad_values_are_refused_with_their_name_and_a_step_out_of_the_domain_changes_n
     assert!(c
         .check_real(RealVar::sigma_r.vr(), 0.0, ModelState::StepComplete)
         .is_err());
+    // A car at rest has no rolling tyres: u below the description's min is refused, the min itself taken.
+    let min = car_physics::MIN_SPEED;
+    for u in [0.0, 0.5 * min, -20.0] {
+        let err = c
+            .check_real(RealVar::u.vr(), u, ModelState::Instantiated)
+            .unwrap_err();
+        assert!(
+            err.message.contains("u = ") && err.message.contains("roll forwards"),
+            "{}",
+            err.message
+        );
+    }
+    assert!(c
+        .check_real(RealVar::u.vr(), min, ModelState::Instantiated)
+        .is_ok());
     // Steered at 3 rad the front wheel rolls backwards.
     let mut steered = c.clone();
     steered.set_real(RealVar::delta.vr(), 3.0);

@@ -1,0 +1,118 @@
+"""One FMI 2.0 FMU in fmpy, as the master and the linearisation see it: its variables by name, which outputs feed
+through from which inputs (ModelStructure), its capabilities, and the calls they make, in Co-Simulation or
+Model Exchange."""
+
+from __future__ import annotations
+
+import atexit
+import shutil
+
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Model, FMU2Slave
+
+
+#: Each archive unpacked once per process (a linearisation instantiates the same FMU at every speed).
+_UNPACKED = {}
+
+
+def _unpacked(path: str) -> str:
+    if path not in _UNPACKED:
+        _UNPACKED[path] = extract(path)
+        atexit.register(shutil.rmtree, _UNPACKED[path], True)
+    return _UNPACKED[path]
+
+
+class FmuError(RuntimeError):
+    """An FMU refused a call (fmpy raises its own FMICallException; this names the instance and the call)."""
+
+
+class Fmu:
+    """An instance of the FMU `path` called `name`, Co-Simulation (`kind` "cs") or Model Exchange ("me")."""
+
+    def __init__(self, path, name: str, kind: str = "cs"):
+        self.path, self.name, self.kind = str(path), name, kind
+        self.md = read_model_description(self.path)
+        if self.md.fmiVersion != "2.0":
+            raise FmuError(f"{name}: {self.path} is FMI {self.md.fmiVersion}; the package couples FMI 2.0 archives "
+                           "(each of the project's archives has an FMI 2.0 twin in target/fmu/)")
+        interface = self.md.coSimulation if kind == "cs" else self.md.modelExchange
+        if interface is None:
+            raise FmuError(f"{name}: {self.path} has no {'Co-Simulation' if kind == 'cs' else 'Model Exchange'} "
+                           "interface")
+        self.variables = {v.name: v for v in self.md.modelVariables}
+        self.by_vr = {v.valueReference: v for v in self.md.modelVariables if v.type == "Real"}
+        self.feedthrough = {
+            u.variable.valueReference: {d.valueReference for d in u.dependencies if d.causality == "input"}
+            for u in self.md.outputs
+        }
+        self.interpolates = kind == "cs" and bool(interface.canInterpolateInputs)
+        self.output_derivatives = kind == "cs" and (interface.maxOutputDerivativeOrder or 0) >= 1
+        self.directional = bool(interface.providesDirectionalDerivative)
+        self.folder = _unpacked(self.path)
+        cls = FMU2Slave if kind == "cs" else FMU2Model
+        self.fmu = cls(guid=self.md.guid, unzipDirectory=self.folder, modelIdentifier=interface.modelIdentifier,
+                       instanceName=name)
+        self.fmu.instantiate()
+        self.states = [d.variable.derivative.valueReference for d in self.md.derivatives] if kind == "me" else []
+        self.derivatives = [d.variable.valueReference for d in self.md.derivatives] if kind == "me" else []
+
+    def variable(self, name: str):
+        try:
+            return self.variables[name]
+        except KeyError:
+            raise KeyError(f"{self.name} has no variable called {name!r}") from None
+
+    def call(self, what: str, *args):
+        try:
+            return getattr(self.fmu, what)(*args)
+        except Exception as e:  # fmpy's FMICallException, or a ctypes error
+            raise FmuError(f"{self.name}: {what} failed: {e}") from e
+
+    def set_initial(self, name: str, value) -> None:
+        """Sets a parameter or start value by the type its description gives it."""
+        v = self.variable(name)
+        if v.type == "Integer":
+            if int(value) != value:
+                raise FmuError(f"{self.name}: {name} is an Integer; {value!r} is not")
+            self.call("setInteger", [v.valueReference], [int(value)])
+        elif v.type == "Boolean":
+            self.call("setBoolean", [v.valueReference], [bool(value)])
+        elif v.type == "Real":
+            self.call("setReal", [v.valueReference], [float(value)])
+        else:
+            raise FmuError(f"{self.name}: initial value {name} = {value!r} does not fit its type ({v.type})")
+
+    def initialize(self, start: float) -> None:
+        self.call("setupExperiment", None, start)
+        self.call("enterInitializationMode")
+        self.call("exitInitializationMode")
+        if self.kind == "me":
+            while self.call("newDiscreteStates")[0]:
+                pass
+            self.call("enterContinuousTimeMode")
+
+    def get(self, vrs) -> list:
+        return self.call("getReal", list(vrs))
+
+    def set(self, vrs, values) -> None:
+        self.call("setReal", list(vrs), [float(v) for v in values])
+
+    def set_rates(self, vrs, rates) -> None:
+        self.call("setRealInputDerivatives", list(vrs), [1] * len(vrs), [float(r) for r in rates])
+
+    def output_rates(self, vrs) -> list:
+        return self.call("getRealOutputDerivatives", list(vrs), [1] * len(vrs))
+
+    def partial(self, unknown: int, known: int) -> float:
+        return self.call("getDirectionalDerivative", [unknown], [known], [1.0])[0]
+
+    def jacobian(self, unknowns, knowns):
+        """d(unknowns)/d(knowns), a column per known, from the directional derivatives."""
+        return [self.call("getDirectionalDerivative", list(unknowns), [k], [1.0]) for k in knowns]
+
+    def do_step(self, t: float, h: float) -> None:
+        self.call("doStep", t, h)
+
+    def free(self) -> None:
+        self.fmu.terminate()
+        self.fmu.freeInstance()

@@ -1,0 +1,177 @@
+"""The straight line's stability of a coupled system, from its Model Exchange FMUs: the paper's method (the
+linearisation and its eigenvalues against a parameter) for the car and trailer, or any pair that exchanges
+signals through algebraic loops.
+
+Each FMU i linearised at its operating point by its directional derivatives gives x_i' = A_i x_i + B_i u_i and
+y_i = C_i x_i + D_i u_i. The connections say u = y (each input its source's output), so the loop through the
+direct feedthrough solves to u = (I - D)^-1 C x and the coupled system is x' = (A + B (I - D)^-1 C) x. States
+on which nothing depends (the car's X and Y: a zero column) are dropped, and eigenvalues of modulus below
+`NEUTRAL` (the whole combination turned: a heading that nothing restores) are left out of the stability
+verdict.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .fmu import Fmu
+from .system import Simulator, System
+
+#: Eigenvalues of modulus below this (1/s) are the neutral modes of a translation or rotation of the whole.
+NEUTRAL = 1e-7
+
+
+@dataclass
+class Linearisation:
+    """The coupled system's state matrix at one operating point."""
+
+    names: list
+    matrix: np.ndarray
+
+    def eigen(self):
+        """(eigenvalues, eigenvectors) of the states that matter, the neutral modes left out, by decreasing real
+        part."""
+        values, vectors = np.linalg.eig(self.matrix)
+        keep = np.abs(values) >= NEUTRAL
+        values, vectors = values[keep], vectors[:, keep]
+        order = np.argsort(-values.real, kind="stable")
+        return values[order], vectors[:, order]
+
+    def leading(self):
+        """The eigenvalue of largest real part (of a complex pair, the one with Im >= 0) and its eigenvector."""
+        values, vectors = self.eigen()
+        k = 0
+        if values[0].imag < 0 and len(values) > 1 and abs(values[1] - values[0].conjugate()) < 1e-9 * abs(values[0]):
+            k = 1
+        return values[k], vectors[:, k]
+
+
+def linearise(system: System, overrides: dict | None = None) -> Linearisation:
+    """The state matrix of `system` (its FMUs in Model Exchange, with their initial values and `overrides`,
+    {simulator: {name: value}}) at its start state, the loop solved. The start state must be the equilibrium to
+    study (for the car and trailer, `STRAIGHT`): a linearisation elsewhere is of no motion."""
+    fmus = []
+    try:
+        for sim in system.simulators:
+            fmu = Fmu(sim.source, sim.name, "me")
+            fmus.append(fmu)
+            values = dict(sim.initial_values)
+            values.update((overrides or {}).get(sim.name, {}))
+            for name, value in values.items():
+                fmu.set_initial(name, value)
+            fmu.initialize(system.start)
+        return _linearise(system, fmus)
+    finally:
+        for fmu in fmus:
+            fmu.free()
+
+
+def _linearise(system, fmus) -> Linearisation:
+    index = {f.name: i for i, f in enumerate(fmus)}
+    connections = []
+    for (sa, va), (sb, vb) in system.connections:
+        a, b = fmus[index[sa]].variable(va), fmus[index[sb]].variable(vb)
+        if a.causality == "output" and b.causality == "input":
+            connections.append(((index[sa], a.valueReference), (index[sb], b.valueReference)))
+        elif b.causality == "output" and a.causality == "input":
+            connections.append(((index[sb], b.valueReference), (index[sa], a.valueReference)))
+        else:
+            raise ValueError(f"{sa}.{va} and {sb}.{vb}: a connection joins an output to an input")
+    n_u = len(connections)
+    offsets = np.cumsum([0] + [len(f.states) for f in fmus])
+    n_x = offsets[-1]
+    A, B = np.zeros((n_x, n_x)), np.zeros((n_x, n_u))
+    C, D = np.zeros((n_u, n_x)), np.zeros((n_u, n_u))
+    # The operating point: the loop solved by Newton on the connection values, from the outputs as they are.
+    y = np.array([fmus[f].get([vr])[0] for (f, vr), _ in connections])
+    for _ in range(20):
+        for k, (_, (f, vr)) in enumerate(connections):
+            fmus[f].set([vr], [y[k]])
+        for c, ((f, out), _) in enumerate(connections):
+            for k, (_, (g, inp)) in enumerate(connections):
+                D[c, k] = fmus[f].partial(out, inp) if f == g else 0.0
+        residual = np.array([fmus[f].get([vr])[0] for (f, vr), _ in connections]) - y
+        y = y + np.linalg.solve(np.eye(n_u) - D, residual)
+        if np.all(np.abs(residual) <= 1e-12 * np.maximum(1.0, np.abs(y))):
+            break
+    for i, fmu in enumerate(fmus):
+        rows = slice(offsets[i], offsets[i + 1])
+        for j, state in enumerate(fmu.states):
+            A[rows, offsets[i] + j] = fmu.jacobian(fmu.derivatives, [state])[0]
+            for c, ((f, out), _) in enumerate(connections):
+                if f == i:
+                    C[c, offsets[i] + j] = fmu.partial(out, state)
+        for k, (_, (g, inp)) in enumerate(connections):
+            if g == i and fmu.derivatives:
+                B[rows, k] = fmu.jacobian(fmu.derivatives, [inp])[0]
+    full = A + B @ np.linalg.solve(np.eye(n_u) - D, C)
+    names = [f"{fmu.name}.{fmu.by_vr[s].name}" for fmu in fmus for s in fmu.states]
+    moving = [k for k in range(n_x) if np.any(full[:, k] != 0.0)]
+    return Linearisation([names[k] for k in moving], full[np.ix_(moving, moving)])
+
+
+def growth(system: System, parameter, value: float) -> float:
+    """The largest real part of the straight line's eigenvalues (1/s) with `parameter` ((simulator, name)) at
+    `value`."""
+    simulator, name = parameter
+    return linearise(system, {simulator: {name: value}}).eigen()[0][0].real
+
+
+def critical_values(system: System, parameter, lo: float, hi: float, intervals: int = 118, tol: float = 1e-9):
+    """Where the straight line's stability changes with `parameter` on [lo, hi]: a scan of `intervals`
+    intervals, each change bisected to `tol`. Returns [(value, unstable above it)]."""
+    grid = np.linspace(lo, hi, intervals + 1)
+    unstable = [growth(system, parameter, v) > 0.0 for v in grid]
+    changes = []
+    for a, b, ua, ub in zip(grid[:-1], grid[1:], unstable[:-1], unstable[1:]):
+        if ua == ub:
+            continue
+        while b - a > tol:
+            mid = 0.5 * (a + b)
+            if (growth(system, parameter, mid) > 0.0) == ua:
+                a = mid
+            else:
+                b = mid
+        changes.append((0.5 * (a + b), ub))
+    return changes
+
+
+@dataclass
+class Snaking:
+    """The straight line's oscillatory loss of stability: speed, the mode's angular frequency and its shape per
+    unit of the articulation (each state's magnitude and phase, degrees, against it)."""
+
+    speed: float
+    omega: float
+    shape: dict
+
+    @property
+    def frequency(self) -> float:
+        return self.omega / (2 * np.pi)
+
+
+#: The car and trailer's straight line: the trailer in line with the car, at rest relative to it, its tyre
+#: undeformed (the car's states start at 0 already).
+STRAIGHT = {"trailer": {"psi": 0.0, "Omega": 0.0, "qL": 0.0}}
+
+
+def snaking(system: System, speed=("car", "u"), lo: float = 1.0, hi: float = 60.0,
+            articulation=("trailer.psi", "car.phi"), straight=None) -> Snaking | None:
+    """The snaking speed of a car-trailer system (the first loss of stability on [lo, hi] m/s), its frequency and
+    mode shape, or None where it stays stable. The linearisation is taken at `straight` (initial values that
+    replace the system's: `STRAIGHT` by default), whatever start the system's own runs have."""
+    straight = STRAIGHT if straight is None else straight
+    system = System([Simulator(s.name, s.source, {**s.initial_values, **straight.get(s.name, {})})
+                     for s in system.simulators], system.connections, system.start, system.step)
+    changes = [c for c in critical_values(system, speed, lo, hi) if c[1]]
+    if not changes:
+        return None
+    u = changes[0][0]
+    lin = linearise(system, {speed[0]: {speed[1]: u}})
+    value, vector = lin.leading()
+    trailer, car = (lin.names.index(n) for n in articulation)
+    reference = vector[trailer] - vector[car]
+    shape = {n: (abs(v / reference), float(np.degrees(np.angle(v / reference)))) for n, v in zip(lin.names, vector)}
+    return Snaking(u, abs(value.imag), shape)
