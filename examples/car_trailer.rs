@@ -64,21 +64,14 @@ fn caravan() -> Parameters {
         a: default.a,
         sigma: default.sigma,
     };
-    let ([f1, f2, f3], [m1, m2, m3, m4]) = brush.coefficients();
     Parameters {
         m: 1500.0,
         j_c: 4000.0,
         l: 4.0,
         l_c: 3.7,
-        f1,
-        f2,
-        f3,
-        m1,
-        m2,
-        m3,
-        m4,
         ..default
     }
+    .with_brush(&brush)
 }
 
 /// The snaking speed of the default car with `trailer` and the snaking mode's frequency there, rad/s.
@@ -100,16 +93,18 @@ fn reference(out: &Path) -> Result<(), String> {
         let own = own.last().ok_or("no run")?.1;
         schemes.push(format!("\"{name}\": {own:?}"));
     }
-    let held = schemes[0]
-        .split_once(": ")
-        .map_or("", |(_, v)| v)
-        .to_owned();
     let (u_default, w_default) = snaking(trailer_parameters())?;
     let (u_caravan, w_caravan) = snaking(caravan())?;
+    // The caravan by the CasterWheel's names, for the Python package's test to hold its caravan.ssv to.
+    let c = caravan();
+    let caravan_set = format!(
+        "{{\"m\": {:?}, \"J_C\": {:?}, \"l\": {:?}, \"l_C\": {:?}, \"a\": {:?}, \"sigma\": {:?}, \"f1\": {:?}, \"f2\": {:?}}}",
+        c.m, c.j_c, c.l, c.l_c, c.a, c.sigma, c.f1, c.f2
+    );
     let json = format!(
         "{{\"t\": {t_end}, \"names\": [\"X\", \"Y\", \"phi\", \"r\", \"psi\"], \"monolithic\": {mono:?}, \
-         \"own_master_jacobi_held_1ms\": {held}, \"own_master_1ms\": {{{}}}, \
-         \"snaking\": {{\"default\": [{u_default:?}, {w_default:?}], \"caravan\": [{u_caravan:?}, {w_caravan:?}]}}}}\n",
+         \"own_master_1ms\": {{{}}}, \"snaking\": {{\"default\": [{u_default:?}, {w_default:?}], \
+         \"caravan\": [{u_caravan:?}, {w_caravan:?}]}}, \"caravan\": {caravan_set}}}\n",
         schemes.join(", ")
     );
     write(out, "car_trailer-reference.json", &json)

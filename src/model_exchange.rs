@@ -139,7 +139,7 @@ impl ContinuousModel {
         if positive != self.omega_positive {
             self.monitor.note(Mark::Extremum {
                 time: self.time,
-                psi: self.state[PSI] - self.carrier.theta,
+                angle: self.state[PSI] - self.carrier.theta,
                 maximum: self.omega_positive,
             });
             self.omega_positive = positive;
@@ -181,7 +181,7 @@ impl ContinuousModel {
             // The section of the monitors' periods: q_L = 0 crossed upwards.
             self.monitor.note(Mark::Section {
                 time: self.time,
-                psi: self.state[PSI] - self.carrier.theta,
+                angle: self.state[PSI] - self.carrier.theta,
             });
         }
         (new != old).then(|| {

@@ -250,6 +250,24 @@ impl Parameters {
         Ok(())
     }
 
+    /// These parameters with the tyre of `brush`: its a and σ, and f1–m4 from its coefficients (eqs. 5–6 with the
+    /// brush model's, docs/model.md "The brush parameterisation").
+    pub fn with_brush(self, brush: &Brush) -> Parameters {
+        let ([f1, f2, f3], [m1, m2, m3, m4]) = brush.coefficients();
+        Parameters {
+            a: brush.a,
+            sigma: brush.sigma,
+            f1,
+            f2,
+            f3,
+            m1,
+            m2,
+            m3,
+            m4,
+            ..self
+        }
+    }
+
     /// The moment of inertia about the king pin J = J_C + m l_C² of eq. (1).
     pub fn inertia(&self) -> f64 {
         self.j_c + self.m * self.l_c * self.l_c
@@ -364,19 +382,7 @@ impl Settings {
     pub fn resolved(&self) -> Parameters {
         match self.tyre_input {
             TyreInput::Coefficients => self.params,
-            TyreInput::Brush => {
-                let ([f1, f2, f3], [m1, m2, m3, m4]) = self.brush().coefficients();
-                Parameters {
-                    f1,
-                    f2,
-                    f3,
-                    m1,
-                    m2,
-                    m3,
-                    m4,
-                    ..self.params
-                }
-            }
+            TyreInput::Brush => self.params.with_brush(&self.brush()),
         }
     }
 

@@ -22,16 +22,16 @@ pub enum Mark {
         /// Time, s.
         time: f64,
         /// ψ − θ there, rad.
-        psi: f64,
+        angle: f64,
         /// Whether it is a maximum.
         maximum: bool,
     },
-    /// q_L crosses 0 upwards (into the positive adhesion region), where ψ − θ is `psi`.
+    /// q_L crosses 0 upwards (into the positive adhesion region), where ψ − θ is `angle`.
     Section {
         /// Time, s.
         time: f64,
         /// ψ there, rad.
-        psi: f64,
+        angle: f64,
     },
 }
 
@@ -178,8 +178,12 @@ impl Monitor {
                     }
                 });
                 let time = 0.5 * (t_in + t_out);
-                let psi = dense.eval_component(time, PSI) - yaw.theta(time);
-                self.note(Mark::Extremum { time, psi, maximum });
+                let angle = dense.eval_component(time, PSI) - yaw.theta(time);
+                self.note(Mark::Extremum {
+                    time,
+                    angle,
+                    maximum,
+                });
             }
             before = omega;
         }
@@ -189,11 +193,15 @@ impl Monitor {
     /// on is no longer the run's.
     pub fn forget_after(&mut self, time: f64) {
         self.pending.retain(|m| m.time() <= time);
-        self.next_due = self
-            .pending
+        self.next_due = self.earliest_pending();
+    }
+
+    /// The earliest time of the pending marks (infinity when there are none), what `next_due` holds.
+    fn earliest_pending(&self) -> f64 {
+        self.pending
             .iter()
             .map(Mark::time)
-            .fold(f64::INFINITY, f64::min);
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// Applies the marks up to `time`, in time order.
@@ -220,16 +228,20 @@ impl Monitor {
 
     fn apply(&mut self, mark: Mark) {
         match mark {
-            Mark::Extremum { time, psi, maximum } => {
+            Mark::Extremum {
+                time,
+                angle,
+                maximum,
+            } => {
                 if maximum {
-                    self.shown.max = Some((time, psi));
+                    self.shown.max = Some((time, angle));
                 } else {
-                    self.shown.min = Some((time, psi));
+                    self.shown.min = Some((time, angle));
                 }
-                self.running = self.running.max(psi.abs());
+                self.running = self.running.max(angle.abs());
             }
-            Mark::Section { time, psi } => {
-                self.running = self.running.max(psi.abs());
+            Mark::Section { time, angle } => {
+                self.running = self.running.max(angle.abs());
                 if let Some(start) = self.section {
                     let amplitude = self.running;
                     self.shown.growth = self.shown.amplitude.map(|before| amplitude / before - 1.0);
@@ -238,7 +250,7 @@ impl Monitor {
                     self.shown.periods += 1;
                 }
                 self.section = Some(time);
-                self.running = psi.abs();
+                self.running = angle.abs();
             }
         }
     }
@@ -255,14 +267,9 @@ impl Monitor {
             .chain(self.section)
             .chain([self.running])
             .chain(self.pending.iter().map(Mark::time));
-        let earliest = self
-            .pending
-            .iter()
-            .map(Mark::time)
-            .fold(f64::INFINITY, f64::min);
         if values.into_iter().all(f64::is_finite)
             && self.pending.len() <= MAX_PENDING
-            && self.next_due.to_bits() == earliest.to_bits()
+            && self.next_due.to_bits() == self.earliest_pending().to_bits()
         {
             Ok(())
         } else {
@@ -278,28 +285,32 @@ const MAX_PENDING: usize = 64;
 impl Persist for Mark {
     fn save(&self, w: &mut Writer) {
         match *self {
-            Mark::Extremum { time, psi, maximum } => {
+            Mark::Extremum {
+                time,
+                angle,
+                maximum,
+            } => {
                 w.put_u8(if maximum { 1 } else { 0 });
                 time.save(w);
-                psi.save(w);
+                angle.save(w);
             }
-            Mark::Section { time, psi } => {
+            Mark::Section { time, angle } => {
                 w.put_u8(2);
                 time.save(w);
-                psi.save(w);
+                angle.save(w);
             }
         }
     }
     fn load(r: &mut Reader) -> Result<Mark, SnapshotError> {
         let tag = r.u8("a monitor mark's kind")?;
-        let (time, psi) = (f64::load(r)?, f64::load(r)?);
+        let (time, angle) = (f64::load(r)?, f64::load(r)?);
         match tag {
             0 | 1 => Ok(Mark::Extremum {
                 time,
-                psi,
+                angle,
                 maximum: tag == 1,
             }),
-            2 => Ok(Mark::Section { time, psi }),
+            2 => Ok(Mark::Section { time, angle }),
             other => Err(SnapshotError::BadValue {
                 what: "a monitor mark's kind",
                 value: u64::from(other),

@@ -57,7 +57,7 @@ impl Simulation {
             if event.surface == Surface::Zero && event.to == Region::AdhesionPos {
                 self.monitor.note(Mark::Section {
                     time: event.time,
-                    psi: event.state[PSI] - yaw.theta(event.time),
+                    angle: event.state[PSI] - yaw.theta(event.time),
                 });
             }
             self.active_region = event.to;

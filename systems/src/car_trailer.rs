@@ -48,25 +48,16 @@ pub const RELATIVE_DEFORMATIONS: [usize; 3] = [2, 3, 6];
 /// l = 3.0 m behind H, a free hitch (k_t = d_t = 0), its tyre by the brush model with C = 80,000 N/rad and
 /// μF_z = 18,300 N (μ = 1, a = 0.07 m, σ = 0.5 m, [`car_physics::axle`]).
 pub fn trailer_parameters() -> Parameters {
-    let brush = car_physics::axle(80_000.0, 18_300.0);
-    let ([f1, f2, f3], [m1, m2, m3, m4]) = brush.coefficients();
     Parameters {
         m: 2000.0,
         j_c: 3000.0,
         k_t: 0.0,
         d_t: 0.0,
-        a: brush.a,
-        sigma: brush.sigma,
-        f1,
-        f2,
-        f3,
-        m1,
-        m2,
-        m3,
-        m4,
         l: 3.0,
         l_c: 2.8,
+        ..Parameters::default()
     }
+    .with_brush(&car_physics::axle(80_000.0, 18_300.0))
 }
 
 /// The steering input δ(t) of a manoeuvre, with its rate.

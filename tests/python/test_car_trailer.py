@@ -98,7 +98,7 @@ def test_libcosim_runs_the_osp_file_and_the_ssp_archive_alike_and_as_the_own_mas
     osp = run(CosimExecution.from_osp_config_file(str(CAR_TRAILER_DIR / "OspSystemStructure.xml")), t)
     ssp = run(CosimExecution.from_ssp_file(str(CAR_TRAILER_SSP)), t)
     assert osp == ssp
-    own = reference["own_master_jacobi_held_1ms"]
+    own = reference["own_master_1ms"]["Jacobi, held, loop delayed"]
     for got, want in zip(osp, own):
         assert abs(got - want) < 1e-9 * max(1.0, abs(want)), (osp, own)
     # The held scheme's first-order error at 1 ms: 5.6e-5 rad in the trailer's yaw (tests/car_trailer.rs).

@@ -77,6 +77,16 @@ def test_extrapolated_with_the_loop_solved_it_converges_to_the_monolithic_model_
     assert max(abs(held[2] - mono[2]), abs(held[4] - mono[4])) > 30 * errors[2]
 
 
+def test_the_shipped_caravan_is_the_one_the_monolithic_reference_computed():
+    rust = reference()["caravan"]
+    for name in ("m", "J_C", "l", "l_C", "a", "sigma"):
+        assert CARAVAN[name] == rust[name], name
+    # The brush coefficients f1 = C / sigma and f2 = C^2 / (3 muF_z sigma^2) tie C_alpha and F_slide.
+    c, f_slide, sigma = CARAVAN["C_alpha"], CARAVAN["F_slide"], CARAVAN["sigma"]
+    assert c / sigma == pytest.approx(rust["f1"], rel=1e-14)
+    assert c * c / (3 * f_slide * sigma * sigma) == pytest.approx(rust["f2"], rel=1e-14)
+
+
 @pytest.mark.parametrize("which", ["default", "caravan"])
 def test_the_snaking_speed_from_the_model_exchange_fmus_is_the_monolithic_model_s(which):
     trailer = TRAILER if which == "default" else CARAVAN
@@ -133,3 +143,30 @@ def test_the_command_line_gives_the_caravan_s_snaking_speed_and_refuses_a_caster
     assert abs(speed - reference()["snaking"]["caravan"][0]) < 1e-4, done.stdout
     bad = snaking_command("--trailer.a", "0.04", "--trailer.sigma", "0.12")
     assert bad.returncode == 2 and "caster wheel's own" in bad.stderr
+
+
+def test_on_the_large_snaking_the_delayed_loop_diverges_and_the_solved_one_runs_on():
+    """The bistable case (0.95 u_crit, the trailer from 0.2 rad, where the large snaking is stable): with the loop
+    through the hitch delayed the trailer's loads blow up and its wheel rolls backwards at 13.35 s, as libcosim's
+    did; with the loop solved the run goes on onto the large cycle (300 s in docs/vehicle-engineers.md)."""
+    u_crit = reference()["snaking"]["default"][0]
+
+    def run(name, t_end):
+        system = osp()
+        system.set_initial("car", "u", 0.95 * u_crit)
+        system.set_initial("trailer", "psi", 0.2)
+        with Master(system, SCHEMES[name]) as master:
+            f_y = master.probe("trailer", "F_y")
+            peak = 0.0
+            try:
+                for k in range(int(round(t_end / 1e-3))):
+                    master.advance_to((k + 1) * 1e-3)
+                    peak = max(peak, abs(master.value(f_y)))
+            except Exception as e:
+                return master.time, peak, str(e)
+            return master.time, peak, None
+
+    t, peak, error = run("Jacobi, held, loop delayed", 14.0)
+    assert 13.0 < t < 14.0 and "discard" in error and peak > 1e6, (t, peak, error)
+    t, peak, error = run("Jacobi, extrapolated, loop solved", 20.0)
+    assert error is None and t == pytest.approx(20.0) and peak < 5e3, (t, peak, error)

@@ -31,7 +31,7 @@ def _values(pairs, prefix):
     for key, value in pairs:
         if key.startswith(prefix + "."):
             name = key[len(prefix) + 1:]
-            out[name] = int(value) if name == "tyre_input" else float(value)
+            out[name] = float(value)
     return out
 
 
@@ -79,7 +79,7 @@ def run(args, pairs) -> int:
     system = System.from_ssp(args.system) if args.system.endswith((".ssp", ".ssd")) else System.from_osp(args.system)
     for key, value in pairs:
         simulator, _, name = key.partition(".")
-        system.set_initial(simulator, name, int(value) if name == "tyre_input" else float(value))
+        system.set_initial(simulator, name, float(value))
     h = args.step or system.step or 1e-3
     with Master(system, SCHEMES[args.scheme]) as master:
         probes = [(p, master.probe(*p.split(".", 1))) for p in args.print]

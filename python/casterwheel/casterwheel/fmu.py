@@ -22,6 +22,24 @@ def _unpacked(path: str) -> str:
     return _UNPACKED[path]
 
 
+def connect(fmus, a, b):
+    """((from FMU index, vr), (to FMU index, vr)) of the connection `a`–`b` ((simulator, variable) each, written
+    either way round) among `fmus`: from the output to the input."""
+    index = {f.name: i for i, f in enumerate(fmus)}
+    ends = []
+    for simulator, variable in (a, b):
+        if simulator not in index:
+            raise KeyError(f"no simulator called {simulator!r}")
+        v = fmus[index[simulator]].variable(variable)
+        ends.append(((index[simulator], v.valueReference), v.causality))
+    (pa, ca), (pb, cb) = ends
+    if ca == "output" and cb == "input":
+        return pa, pb
+    if cb == "output" and ca == "input":
+        return pb, pa
+    raise ValueError(f"{a[0]}.{a[1]} and {b[0]}.{b[1]}: a connection joins an output to an input")
+
+
 class FmuError(RuntimeError):
     """An FMU refused a call (fmpy raises its own FMICallException; this names the instance and the call)."""
 
@@ -47,7 +65,7 @@ class Fmu:
         }
         self.interpolates = kind == "cs" and bool(interface.canInterpolateInputs)
         self.output_derivatives = kind == "cs" and (interface.maxOutputDerivativeOrder or 0) >= 1
-        self.directional = bool(interface.providesDirectionalDerivative)
+        self.has_directional = bool(interface.providesDirectionalDerivative)
         self.folder = _unpacked(self.path)
         cls = FMU2Slave if kind == "cs" else FMU2Model
         self.fmu = cls(guid=self.md.guid, unzipDirectory=self.folder, modelIdentifier=interface.modelIdentifier,
@@ -103,12 +121,9 @@ class Fmu:
     def output_rates(self, vrs) -> list:
         return self.call("getRealOutputDerivatives", list(vrs), [1] * len(vrs))
 
-    def partial(self, unknown: int, known: int) -> float:
-        return self.call("getDirectionalDerivative", [unknown], [known], [1.0])[0]
-
-    def jacobian(self, unknowns, knowns):
-        """d(unknowns)/d(knowns), a column per known, from the directional derivatives."""
-        return [self.call("getDirectionalDerivative", list(unknowns), [k], [1.0]) for k in knowns]
+    def directional(self, unknowns, known: int) -> list:
+        """d(unknowns)/d(known), one column of the Jacobian, in one call."""
+        return self.call("getDirectionalDerivative", list(unknowns), [known], [1.0])
 
     def do_step(self, t: float, h: float) -> None:
         self.call("doStep", t, h)

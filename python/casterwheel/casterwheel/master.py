@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .fmu import Fmu
+from .fmu import Fmu, connect
 from .system import System
 
 
@@ -64,11 +64,12 @@ class Master:
                     fmu.set_initial(name, value)
                 fmu.initialize(system.start)
             self.index = {f.name: i for i, f in enumerate(self.fmus)}
-            self.connections = [self._connect(a, b) for a, b in system.connections]
+            self.connections = [connect(self.fmus, a, b) for a, b in system.connections]
             self.order = [self.index[n] for n in order] if order else list(range(len(self.fmus)))
             if sorted(self.order) != list(range(len(self.fmus))):
                 raise ValueError(f"the order {order} must name every simulator once")
             self.loops = self._loops()
+            self.loop_columns = self._loop_columns()
         except Exception:
             self.free()
             raise
@@ -77,22 +78,6 @@ class Master:
         self.sources = self._ends(0)
         self.targets = self._ends(1)
 
-    def _connect(self, a, b):
-        """((from FMU, vr), (to FMU, vr)) of a connection written either way round."""
-        ends = []
-        for simulator, variable in (a, b):
-            if simulator not in self.index:
-                raise KeyError(f"no simulator called {simulator!r}")
-            fmu = self.index[simulator]
-            v = self.fmus[fmu].variable(variable)
-            ends.append(((fmu, v.valueReference), v.causality))
-        (pa, ca), (pb, cb) = ends
-        if ca == "output" and cb == "input":
-            return pa, pb
-        if cb == "output" and ca == "input":
-            return pb, pa
-        raise ValueError(f"{a[0]}.{a[1]} and {b[0]}.{b[1]}: a connection joins an output to an input")
-
     def _loops(self):
         """(c, k): connection c's source feeds through from connection k's target (the same FMU's input)."""
         loops = []
@@ -100,11 +85,20 @@ class Master:
             for k, (_, sink) in enumerate(self.connections):
                 fmu = self.fmus[source[0]]
                 if source[0] == sink[0] and sink[1] in fmu.feedthrough.get(source[1], ()):
-                    if (self.scheme.solve_loops or self.scheme.extrapolate) and not fmu.directional:
+                    if (self.scheme.solve_loops or self.scheme.extrapolate) and not fmu.has_directional:
                         raise ValueError(f"{fmu.name}: an output feeds through from a connected input, and the "
                                          "FMU provides no directional derivatives to solve the loop or its rates")
                     loops.append((c, k))
         return loops
+
+    def _loop_columns(self):
+        """The loops by the input they go through: [(FMU, input vr, connection k, [(connection c, output vr)])],
+        so that each column of D takes one directional-derivative call."""
+        columns = {}
+        for c, k in self.loops:
+            (fmu, out), (_, inp) = self.connections[c][0], self.connections[k][1]
+            columns.setdefault((fmu, inp, k), []).append((c, out))
+        return [(fmu, inp, k, rows) for (fmu, inp, k), rows in columns.items()]
 
     def _ends(self, side):
         """The connections' ends on each FMU: {fmu: ([vr], [connection])}, one call per FMU at each exchange."""
@@ -153,9 +147,10 @@ class Master:
     def _loop_matrix(self):
         """I - D, with D[c, k] = d(source of c)/d(target of k) from the FMUs' directional derivatives."""
         m = np.eye(len(self.connections))
-        for c, k in self.loops:
-            (fmu, out), (_, inp) = self.connections[c][0], self.connections[k][1]
-            m[c, k] -= self.fmus[fmu].partial(out, inp)
+        for fmu, inp, k, rows in self.loop_columns:
+            column = self.fmus[fmu].directional([out for _, out in rows], inp)
+            for (c, _), d in zip(rows, column):
+                m[c, k] -= d
         return m
 
     def exchange(self):

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .fmu import Fmu
+from .fmu import Fmu, connect
 from .system import Simulator, System
 
 #: Eigenvalues of modulus below this (1/s) are the neutral modes of a translation or rotation of the whole.
@@ -42,9 +42,8 @@ class Linearisation:
     def leading(self):
         """The eigenvalue of largest real part (of a complex pair, the one with Im >= 0) and its eigenvector."""
         values, vectors = self.eigen()
-        k = 0
-        if values[0].imag < 0 and len(values) > 1 and abs(values[1] - values[0].conjugate()) < 1e-9 * abs(values[0]):
-            k = 1
+        # Sorted by real part, a pair's two members are neighbours in either order.
+        k = 1 if values[0].imag < 0 and len(values) > 1 else 0
         return values[k], vectors[:, k]
 
 
@@ -69,47 +68,47 @@ def linearise(system: System, overrides: dict | None = None) -> Linearisation:
 
 
 def _linearise(system, fmus) -> Linearisation:
-    index = {f.name: i for i, f in enumerate(fmus)}
-    connections = []
-    for (sa, va), (sb, vb) in system.connections:
-        a, b = fmus[index[sa]].variable(va), fmus[index[sb]].variable(vb)
-        if a.causality == "output" and b.causality == "input":
-            connections.append(((index[sa], a.valueReference), (index[sb], b.valueReference)))
-        elif b.causality == "output" and a.causality == "input":
-            connections.append(((index[sb], b.valueReference), (index[sa], a.valueReference)))
-        else:
-            raise ValueError(f"{sa}.{va} and {sb}.{vb}: a connection joins an output to an input")
+    connections = [connect(fmus, a, b) for a, b in system.connections]
     n_u = len(connections)
     offsets = np.cumsum([0] + [len(f.states) for f in fmus])
     n_x = offsets[-1]
-    A, B = np.zeros((n_x, n_x)), np.zeros((n_x, n_u))
-    C, D = np.zeros((n_u, n_x)), np.zeros((n_u, n_u))
-    # The operating point: the loop solved by Newton on the connection values, from the outputs as they are.
+    # The operating point: the loop solved by Newton on the connection values, from the outputs as they are (one
+    # step is exact for outputs affine in the inputs; repeated while the residual is not at rounding).
     y = np.array([fmus[f].get([vr])[0] for (f, vr), _ in connections])
     for _ in range(20):
         for k, (_, (f, vr)) in enumerate(connections):
             fmus[f].set([vr], [y[k]])
-        for c, ((f, out), _) in enumerate(connections):
-            for k, (_, (g, inp)) in enumerate(connections):
-                D[c, k] = fmus[f].partial(out, inp) if f == g else 0.0
         residual = np.array([fmus[f].get([vr])[0] for (f, vr), _ in connections]) - y
-        y = y + np.linalg.solve(np.eye(n_u) - D, residual)
         if np.all(np.abs(residual) <= 1e-12 * np.maximum(1.0, np.abs(y))):
             break
-    for i, fmu in enumerate(fmus):
-        rows = slice(offsets[i], offsets[i + 1])
-        for j, state in enumerate(fmu.states):
-            A[rows, offsets[i] + j] = fmu.jacobian(fmu.derivatives, [state])[0]
-            for c, ((f, out), _) in enumerate(connections):
-                if f == i:
-                    C[c, offsets[i] + j] = fmu.partial(out, state)
-        for k, (_, (g, inp)) in enumerate(connections):
-            if g == i and fmu.derivatives:
-                B[rows, k] = fmu.jacobian(fmu.derivatives, [inp])[0]
+        D = _jacobians(fmus, connections, offsets)[3]
+        y = y + np.linalg.solve(np.eye(n_u) - D, residual)
+    A, B, C, D = _jacobians(fmus, connections, offsets)
     full = A + B @ np.linalg.solve(np.eye(n_u) - D, C)
     names = [f"{fmu.name}.{fmu.by_vr[s].name}" for fmu in fmus for s in fmu.states]
     moving = [k for k in range(n_x) if np.any(full[:, k] != 0.0)]
     return Linearisation([names[k] for k in moving], full[np.ix_(moving, moving)])
+
+
+def _jacobians(fmus, connections, offsets):
+    """A, B, C, D of the FMUs as they are set: one directional derivative per known (each state, each connected
+    input), which is a column of that FMU's [A B; C D]."""
+    n_x, n_u = offsets[-1], len(connections)
+    A, B = np.zeros((n_x, n_x)), np.zeros((n_x, n_u))
+    C, D = np.zeros((n_u, n_x)), np.zeros((n_u, n_u))
+    for i, fmu in enumerate(fmus):
+        rows = slice(offsets[i], offsets[i + 1])
+        sources = [c for c, ((f, _), _) in enumerate(connections) if f == i]
+        unknowns = fmu.derivatives + [connections[c][0][1] for c in sources]
+        n = len(fmu.derivatives)
+        for j, state in enumerate(fmu.states):
+            column = fmu.directional(unknowns, state)
+            A[rows, offsets[i] + j], C[sources, offsets[i] + j] = column[:n], column[n:]
+        for k, (_, (g, inp)) in enumerate(connections):
+            if g == i:
+                column = fmu.directional(unknowns, inp)
+                B[rows, k], D[sources, k] = column[:n], column[n:]
+    return A, B, C, D
 
 
 def growth(system: System, parameter, value: float) -> float:

@@ -3,7 +3,9 @@ SSP archive (or its SSD) or from Python. Nothing here loads an FMU; `casterwheel
 
 from __future__ import annotations
 
+import atexit
 import os
+import shutil
 import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
@@ -75,6 +77,7 @@ class System:
         path = Path(path)
         if path.suffix == ".ssp":
             folder = Path(tempfile.mkdtemp(prefix="casterwheel-ssp-"))
+            atexit.register(shutil.rmtree, folder, True)
             with zipfile.ZipFile(path) as z:
                 z.extractall(folder)
             ssd = folder / "SystemStructure.ssd"

@@ -84,19 +84,7 @@ fn with_short_relaxation_lengths_the_slow_modes_are_the_textbook_car_trailer_s()
         relaxed(&mut car.rear);
         let mut brush = car_physics::axle(80_000.0, 18_300.0);
         relaxed(&mut brush);
-        let ([f1, f2, f3], [m1, m2, m3, m4]) = brush.coefficients();
-        let trailer = Parameters {
-            a: brush.a,
-            sigma: brush.sigma,
-            f1,
-            f2,
-            f3,
-            m1,
-            m2,
-            m3,
-            m4,
-            ..trailer_parameters()
-        };
+        let trailer = trailer_parameters().with_brush(&brush);
         let full = CarTrailer::new(car, trailer).eigenvalues();
         // The tyres' own three modes are near −u/σ; the four slow ones come first.
         let textbook = textbook_eigenvalues(&car, &trailer, brush.cornering_stiffness);
