@@ -307,8 +307,8 @@
     </ScalarVariable>
     <!-- index 48 -->
     <ScalarVariable name="tyre_input" valueReference="47" causality="parameter" variability="fixed" initial="exact"
-      description="How the tyre is given: 0 by the coefficients f1-f3, m1-m4 of eqs. (5)-(6); 1 by the brush model's C_alpha, F_slide, a and sigma (which then replace f1-m4)">
-      <Integer min="0" max="1" start="0"/>
+      description="How the tyre is given: 0 by the coefficients f1-f3, m1-m4 of eqs. (5)-(6); 1 by the brush model's C_alpha, F_slide, a and sigma (which then replace f1-m4); 2 the brush tyre with contact memory, a rigid carcass whose patch sticks and slides (C_alpha, F_slide, a, patch_cells; sigma and qL unused; Co-Simulation only: docs/memory.md)">
+      <Integer min="0" max="2" start="0"/>
     </ScalarVariable>
     <!-- index 49 -->
     <ScalarVariable name="V_hopf_lower" valueReference="48" causality="calculatedParameter" variability="fixed" initial="calculated"
@@ -350,6 +350,16 @@
       description="dF_y/da_y: -m (1 - kappa cos^2 psi)">
       <Real unit="kg"/>
     </ScalarVariable>
+    <!-- index 57 -->
+    <ScalarVariable name="patch_cells" valueReference="56" causality="parameter" variability="fixed" initial="exact"
+      description="The memory tyre's resolution (tyre_input = 2): cells along the contact patch, a bristle laid every 2a/patch_cells of rolling; the cost per simulated second grows as its square (docs/memory.md, Resolution)">
+      <Integer min="2" max="2000" start="40"/>
+    </ScalarVariable>
+    <!-- index 58 -->
+    <ScalarVariable name="sliding_fraction" valueReference="57" causality="output" variability="continuous" initial="calculated"
+      description="The part of the contact patch's length that slides: with tyre_input = 2 the patch's own; with 0 and 1 that of the steady brush patch at the slip qL/sigma, min(|qL|/q_crit, 1)">
+      <Real unit="1"/>
+    </ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -379,6 +389,7 @@
       <Unknown index="54" dependencies="17"/>
       <Unknown index="55" dependencies="17"/>
       <Unknown index="56" dependencies="17"/>
+      <Unknown index="58" dependencies="19"/>
     </Outputs>
     <Derivatives>
       <Unknown index="26" dependencies="18"/>
@@ -415,6 +426,7 @@
       <Unknown index="54" dependencies="1 2 15 17"/>
       <Unknown index="55" dependencies="1 2 15 17"/>
       <Unknown index="56" dependencies="1 2 15 17"/>
+      <Unknown index="58" dependencies="6 8 9 19 46 47 48"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

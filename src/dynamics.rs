@@ -222,11 +222,27 @@ impl Dynamics {
     /// The loads on the carrier at J (docs/coupling.md): the force F e_n − m a_C, with a_C the acceleration of
     /// the centre of gravity, and the torque of the king-pin spring and damper.
     pub fn loads(&self, region: Region, c: &Carrier, x: &State) -> Loads {
+        let force = self.tyre.forces(region, x[QL]).force;
+        let omega_dot = self.rhs_carried(region, c, x)[OMEGA];
+        self.loads_with_force(c, x, force, omega_dot)
+    }
+
+    /// dx/dt with the tyre's force and torque given, for a tyre without the relaxation state (the contact
+    /// memory's, `tyre::memory`, whose patch is its state): eq. (1) as in [`Dynamics::yaw_acceleration`], and
+    /// q_L' = 0.
+    pub fn rhs_with_forces(&self, c: &Carrier, x: &State, t: &TyreForces) -> State {
+        State::new(
+            x[OMEGA],
+            self.yaw_acceleration(c, x, t, x[PSI].sin_cos()),
+            0.0,
+        )
+    }
+
+    /// [`Dynamics::loads`] with the tyre's lateral force and the yaw acceleration given.
+    pub fn loads_with_force(&self, c: &Carrier, x: &State, force: f64, omega_dot: f64) -> Loads {
         let p = &self.params;
         let (psi, omega) = (x[PSI], x[OMEGA]);
         let (sin, cos) = psi.sin_cos();
-        let force = self.tyre.forces(region, x[QL]).force;
-        let omega_dot = self.rhs_carried(region, c, x)[OMEGA];
         // a_C = a_J − l_C Ω̇ e_n + l_C Ω² e_t, with e_t = (cos ψ, sin ψ) and e_n = (−sin ψ, cos ψ).
         let a_cx = c.a_x + p.l_c * omega_dot * sin + p.l_c * omega * omega * cos;
         let a_cy = c.a_y - p.l_c * omega_dot * cos + p.l_c * omega * omega * sin;

@@ -15,6 +15,8 @@
 //!   with the other FMUs and the monolithic models of the systems in `systems`).
 //! - [`model_exchange`]: the continuous state and the region as a discrete state, for importers' solvers.
 //! - [`simulation`]: time stepping across the switching surfaces (what `fmi2DoStep` calls).
+//! - [`memory_simulation`]: time stepping with the brush tyre with contact memory (`tyre_input` = 2).
+//! - [`memory_stability`]: that tyre's linearisation, a distributed delay, and its critical speeds.
 //! - [`shimmy`]: the shimmy monitors: extrema, periods and amplitudes located on the dense output.
 //! - [`signal`]: amplitude and frequency of a simulated shimmy.
 //! - [`snapshot`]: the byte encoding of FMU states.
@@ -26,6 +28,7 @@ pub mod analysis;
 pub mod dynamics;
 pub mod fmu;
 pub use integrator;
+pub mod memory_simulation;
 pub mod memory_stability;
 pub mod model_exchange;
 pub mod params;

@@ -151,6 +151,20 @@ pub fn hopf_points(
     out
 }
 
+/// The towing speeds [`critical_speeds`] searches, m/s: a slow walk to a fast run.
+pub const CRITICAL_SPEED_RANGE: (f64, f64) = (0.01, 100.0);
+
+/// The straight line's critical speeds with the memory tyre (the FMU's `V_hopf_lower` and `V_hopf_upper` at
+/// `tyre_input` = 2): the lowest speed in [`CRITICAL_SPEED_RANGE`] where it loses stability as V grows and the
+/// highest where it regains it ([`hopf_points`] on 120 log-spaced intervals), 0 where there is none.
+pub fn critical_speeds(p: &Parameters, tyre: &MemoryTyre) -> (f64, f64) {
+    let (lo, hi) = CRITICAL_SPEED_RANGE;
+    let points = hopf_points(p, tyre, lo, hi, 120);
+    let onset = points.iter().find(|h| h.2).map_or(0.0, |h| h.0);
+    let end = points.iter().rev().find(|h| !h.2).map_or(0.0, |h| h.0);
+    (onset, end)
+}
+
 /// The root of D nearest `guess` by Newton's method (the derivative by a central difference), to 1e-12
 /// relative; None where it does not converge in 50 steps.
 pub fn root_near(
@@ -252,6 +266,6 @@ pub(crate) fn rk4_step(
 }
 
 #[cfg(test)]
-mod eulerian;
+pub(crate) mod eulerian;
 #[cfg(test)]
 mod tests;

@@ -321,6 +321,13 @@ impl Parameters {
 /// The names of the coefficients of eqs. (5)-(6), which the brush model replaces.
 const COEFFICIENTS: [&str; 7] = ["f1", "f2", "f3", "m1", "m2", "m3", "m4"];
 
+/// The memory tyre's default resolution (docs/memory.md, "Resolution").
+pub const DEFAULT_PATCH_CELLS: u32 = 40;
+
+/// The range of `patch_cells`: fewer than 2 cells cannot hold the patch's shape, more than 2000 cost more than
+/// any accuracy needs (the cost grows as the square of the cells).
+pub const PATCH_CELLS_RANGE: (u32, u32) = (2, 2000);
+
 /// How the tyre's coefficients are given: the FMU's Integer parameter `tyre_input`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TyreInput {
@@ -328,6 +335,9 @@ pub enum TyreInput {
     Coefficients = 0,
     /// From the brush model's cornering stiffness, sliding force, a and σ ([`Brush`]); f1–m4 are then unused.
     Brush = 1,
+    /// The brush tyre with contact memory (`tyre::memory`, docs/memory.md): C_alpha, F_slide and a, resolved in
+    /// `patch_cells` cells; a rigid carcass, so σ and f1–m4 are unused. Co-Simulation only.
+    Memory = 2,
 }
 
 impl TyreInput {
@@ -336,6 +346,7 @@ impl TyreInput {
         match code {
             0 => Some(TyreInput::Coefficients),
             1 => Some(TyreInput::Brush),
+            2 => Some(TyreInput::Memory),
             _ => None,
         }
     }
@@ -353,6 +364,8 @@ pub struct Settings {
     pub c_alpha: f64,
     /// The brush model's sliding force μF_z, N.
     pub f_slide: f64,
+    /// The memory tyre's resolution: cells along the patch ([`TyreInput::Memory`]).
+    pub patch_cells: u32,
 }
 
 impl Default for Settings {
@@ -363,6 +376,7 @@ impl Default for Settings {
             tyre_input: TyreInput::Coefficients,
             c_alpha: 180.3,
             f_slide: 180.0,
+            patch_cells: DEFAULT_PATCH_CELLS,
         }
     }
 }
@@ -382,8 +396,13 @@ impl Settings {
     pub fn resolved(&self) -> Parameters {
         match self.tyre_input {
             TyreInput::Coefficients => self.params,
-            TyreInput::Brush => self.params.with_brush(&self.brush()),
+            TyreInput::Brush | TyreInput::Memory => self.params.with_brush(&self.brush()),
         }
+    }
+
+    /// The memory tyre these settings give ([`TyreInput::Memory`]).
+    pub fn memory_brush(&self) -> tyre::memory::MemoryBrush {
+        tyre::memory::MemoryBrush::new(&self.brush(), self.patch_cells as usize)
     }
 
     /// The rules on single values ([`Parameters::check_each`]; C and μF_z positive and finite).
@@ -396,6 +415,14 @@ impl Settings {
             if value <= 0.0 {
                 return Err(ParameterError::single(name, value, "it must be > 0"));
             }
+        }
+        let (lo, hi) = PATCH_CELLS_RANGE;
+        if !(lo..=hi).contains(&self.patch_cells) {
+            return Err(ParameterError::single(
+                "patch_cells",
+                self.patch_cells.into(),
+                "it must lie in 2..=2000",
+            ));
         }
         Ok(())
     }
@@ -413,7 +440,7 @@ impl Settings {
         self.check_each()?;
         let p = self.resolved();
         p.validate().map_err(|e| match self.tyre_input {
-            TyreInput::Brush if e.involved.iter().any(|(n, _)| COEFFICIENTS.contains(n)) => {
+            TyreInput::Brush | TyreInput::Memory if e.involved.iter().any(|(n, _)| COEFFICIENTS.contains(n)) => {
                 ParameterError {
                     involved: vec![
                         ("C_alpha", self.c_alpha),

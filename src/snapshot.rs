@@ -64,7 +64,8 @@ persist_fields!(Settings {
     params,
     tyre_input,
     c_alpha,
-    f_slide
+    f_slide,
+    patch_cells
 });
 
 #[cfg(test)]

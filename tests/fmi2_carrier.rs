@@ -58,9 +58,7 @@ fn set_input_derivatives(inst: &Inst, vars: &[RealVar], rates: &[f64]) {
 }
 
 fn output_derivative(inst: &Inst, var: RealVar) -> f64 {
-    let (vr, order, mut value) = (var.vr(), 1, f64::NAN);
-    // SAFETY: one element each.
-    let status = unsafe { lib().fmi2GetRealOutputDerivatives(inst.c, &vr, 1, &order, &mut value) };
+    let (status, value) = inst.output_derivative(var.vr());
     assert_eq!(status, OK, "{:?}", inst.log());
     value
 }

@@ -486,9 +486,11 @@ fn every_declared_variable_reads_wherever_the_standard_allows_reads() {
                     fmu.take_log()
                 );
                 assert!(!values.contains(&i32::MIN), "{} {values:?}", a.file);
-                // The caster's one Int32, its tyre region, is -1, 0 or 1.
+                // The caster's tyre region is one of its codes (0 before initialization).
                 if a.file == caster3().file {
-                    assert!(values.iter().all(|&r| (-1..=1).contains(&r)), "{values:?}");
+                    let regime = caster_wheel::variables::IntegerVar::regime.vr();
+                    let at = ints.iter().position(|&vr| vr == regime).expect("regime");
+                    assert!((-2..=2).contains(&values[at]), "{values:?}");
                 }
                 assert_eq!(
                     support::fmi3::serialize(&fmu),

@@ -235,6 +235,20 @@ impl Persist for u32 {
     }
 }
 
+/// As a u64 (a count), refused where it does not fit the platform's usize.
+impl Persist for usize {
+    fn save(&self, w: &mut Writer) {
+        w.put_u64(*self as u64);
+    }
+    fn load(r: &mut Reader) -> Result<usize, SnapshotError> {
+        let value = r.u64("a count")?;
+        usize::try_from(value).map_err(|_| SnapshotError::BadValue {
+            what: "a count",
+            value,
+        })
+    }
+}
+
 /// The longest list a state holds: more is a forged length, refused before anything is allocated for it.
 const MAX_LIST: u64 = 1 << 16;
 

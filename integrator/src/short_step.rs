@@ -137,17 +137,31 @@ impl<const N: usize> Taken<N> {
     ) -> Taken<N> {
         let scale = tol.atol + y.abs().sup(&y_new.abs()) * tol.rtol;
         let error = (err.component_div(&scale).norm_squared() / N as f64).sqrt();
-        let dy = y_new - y;
-        let bspl = f0 * h - dy;
+        let mut dense = ShortDense::hermite((t, h), (y, &y_new), (&f0, &f1));
+        dense.r[4] = correction;
         Taken {
             y: y_new,
             f: f1,
-            dense: ShortDense {
-                t_old: t,
-                h,
-                r: [*y, dy, bspl, dy - f1 * h - bspl, correction],
-            },
+            dense,
             error,
+        }
+    }
+}
+
+impl<const N: usize> ShortDense<N> {
+    /// The cubic Hermite interpolant on [t, t + h] through y0 and y1 with slopes f0 and f1 (the dense output of a
+    /// one-step method that gives f at both ends).
+    pub fn hermite(
+        (t, h): (f64, f64),
+        (y0, y1): (&SVector<f64, N>, &SVector<f64, N>),
+        (f0, f1): (&SVector<f64, N>, &SVector<f64, N>),
+    ) -> ShortDense<N> {
+        let dy = y1 - y0;
+        let bspl = f0 * h - dy;
+        ShortDense {
+            t_old: t,
+            h,
+            r: [*y0, dy, bspl, dy - f1 * h - bspl, SVector::zeros()],
         }
     }
 }

@@ -6,10 +6,11 @@
 use fmi_runtime::{Causality, Description, Experiment, FmuKind, Model, ModelState, Problem};
 
 use super::variables::{
-    input_index, parameter_mut, start_carrier, start_state, state_index, IntegerVar, RealVar,
-    ValueSource, DEFAULT_START_TIME, DESCRIPTION,
+    input_index, parameter_mut, start_carrier, start_state, state_index, IntegerVar, MemoryContact,
+    RealVar, ValueSource, DEFAULT_START_TIME, DESCRIPTION,
 };
 use crate::dynamics::{Carrier, Dynamics, State, QL};
+use crate::memory_simulation::MemorySimulation;
 use crate::model_exchange::ContinuousModel;
 use crate::params::{Settings, TyreInput};
 use crate::shimmy::Shimmy;
@@ -59,6 +60,8 @@ pub struct CasterWheel {
 pub(super) enum Phase {
     Setup,
     CoSimulation(Simulation),
+    /// Co-Simulation with the memory tyre (`tyre_input` = 2).
+    Memory(MemorySimulation),
     ModelExchange(ContinuousModel),
 }
 
@@ -73,6 +76,20 @@ impl Phase {
     pub(super) fn simulation_mut(&mut self) -> Option<&mut Simulation> {
         match self {
             Phase::CoSimulation(sim) => Some(sim),
+            _ => None,
+        }
+    }
+
+    pub(super) fn memory(&self) -> Option<&MemorySimulation> {
+        match self {
+            Phase::Memory(sim) => Some(sim),
+            _ => None,
+        }
+    }
+
+    pub(super) fn memory_mut(&mut self) -> Option<&mut MemorySimulation> {
+        match self {
+            Phase::Memory(sim) => Some(sim),
             _ => None,
         }
     }
@@ -135,6 +152,22 @@ impl CasterWheel {
                 region: me.region(),
                 shimmy: me.shimmy(),
                 start: self.start,
+                memory: None,
+            };
+        }
+        if let Some(sim) = self.phase.memory() {
+            return ValueSource {
+                settings: &self.setup.settings,
+                params: sim.dynamics().params,
+                carrier: sim.carrier(),
+                state: sim.state(),
+                region: Region::AdhesionPos,
+                shimmy: sim.shimmy(),
+                start: self.start,
+                memory: Some(MemoryContact {
+                    loads: sim.contact(),
+                    run: Some(sim),
+                }),
             };
         }
         match self.phase.simulation() {
@@ -146,6 +179,7 @@ impl CasterWheel {
                 region: sim.region(),
                 shimmy: sim.shimmy(),
                 start: self.start,
+                memory: None,
             },
             None => {
                 let s = &self.setup;
@@ -158,6 +192,8 @@ impl CasterWheel {
                     region: Region::of(s.x0[QL], params.q_crit()),
                     shimmy: &Shimmy::NONE,
                     start: self.start,
+                    memory: (s.settings.tyre_input == TyreInput::Memory)
+                        .then(MemoryContact::undeformed),
                 }
             }
         }
@@ -175,10 +211,47 @@ impl CasterWheel {
     }
 }
 
+impl CasterWheel {
+    /// Initialization with the memory tyre: Co-Simulation only, from q_L = 0 (it has none), the patch undeformed.
+    fn initialize_memory(
+        &mut self,
+        kind: FmuKind,
+        settings: &Settings,
+        (x0, carrier): (State, Carrier),
+        start: f64,
+    ) -> Result<(), Problem> {
+        if kind == FmuKind::ModelExchange {
+            return Err(Problem::error(
+                "tyre_input = 2 refused in Model Exchange: the memory tyre's state is its contact patch, bristles \
+                 laid at the leading edge and dropped at the trailing edge as the wheel rolls, which no fixed \
+                 vector of continuous states holds with its sliding exact; use the Co-Simulation interface \
+                 (docs/memory.md)",
+            ));
+        }
+        if x0[QL] != 0.0 {
+            return Err(Problem::error(format!(
+                "qL = {} refused: with tyre_input = 2 there is no leading-edge deformation qL (the patch starts \
+                 undeformed); leave it at 0",
+                x0[QL]
+            )));
+        }
+        let params = settings.resolved();
+        let sim = MemorySimulation::new(
+            params,
+            settings.memory_brush(),
+            (carrier, self.rate),
+            x0,
+            start,
+        );
+        self.phase = Phase::Memory(sim);
+        Ok(())
+    }
+}
+
 impl Model for CasterWheel {
     const DESCRIPTION: Description = DESCRIPTION;
     const STATE_MAGIC: [u8; 8] = *b"CWSTATE\0";
-    const STATE_VERSION: u64 = 8;
+    const STATE_VERSION: u64 = 9;
     const TOLERANCE_RANGE: (f64, f64) = TOLERANCE_RANGE;
 
     fn new() -> CasterWheel {
@@ -238,6 +311,10 @@ impl Model for CasterWheel {
                 if let Some(me) = self.phase.exchange_mut() {
                     me.carrier = me.carrier.with_input(i, value);
                 }
+                if let Some(sim) = self.phase.memory_mut() {
+                    let rate = sim.carrier_rate();
+                    sim.set_carrier(sim.carrier().with_input(i, value), rate);
+                }
             }
             _ => {
                 if let Some(index) = state_index(var) {
@@ -247,14 +324,22 @@ impl Model for CasterWheel {
         }
     }
 
-    /// `tyre_input` takes 0 or 1; the runtime refuses the computed Integers and a fixed parameter after
-    /// initialization.
+    /// `tyre_input` takes 0, 1 or 2 and `patch_cells` 2 to 2000; the runtime refuses the computed Integers and a
+    /// fixed parameter after initialization.
     fn check_integer(&self, vr: u32, value: i32, _state: ModelState) -> Result<(), Problem> {
+        let (lo, hi) = crate::params::PATCH_CELLS_RANGE;
         match IntegerVar::from_vr(vr) {
             Some(IntegerVar::tyre_input) if TyreInput::from_code(value).is_none() => {
                 Err(Problem::error(format!(
-                    "tyre_input = {value} refused: it must be 0 (the coefficients f1-m4) or 1 (the brush model's \
-                     C_alpha, F_slide, a and sigma)"
+                    "tyre_input = {value} refused: it must be 0 (the coefficients f1-m4), 1 (the brush model's \
+                     C_alpha, F_slide, a and sigma) or 2 (the brush tyre with contact memory)"
+                )))
+            }
+            Some(IntegerVar::patch_cells)
+                if !u32::try_from(value).is_ok_and(|n| (lo..=hi).contains(&n)) =>
+            {
+                Err(Problem::error(format!(
+                    "patch_cells = {value} refused: the memory tyre's patch takes {lo} to {hi} cells"
                 )))
             }
             _ => Ok(()),
@@ -262,10 +347,19 @@ impl Model for CasterWheel {
     }
 
     fn set_integer(&mut self, vr: u32, value: i32) {
-        if let (Some(IntegerVar::tyre_input), Some(input)) =
-            (IntegerVar::from_vr(vr), TyreInput::from_code(value))
-        {
-            self.setup.settings.tyre_input = input;
+        let settings = &mut self.setup.settings;
+        match IntegerVar::from_vr(vr) {
+            Some(IntegerVar::tyre_input) => {
+                if let Some(input) = TyreInput::from_code(value) {
+                    settings.tyre_input = input;
+                }
+            }
+            Some(IntegerVar::patch_cells) => {
+                if let Ok(cells) = u32::try_from(value) {
+                    settings.patch_cells = cells;
+                }
+            }
+            _ => {}
         }
     }
 
@@ -289,6 +383,9 @@ impl Model for CasterWheel {
             )));
         }
         self.start = experiment.start;
+        if settings.tyre_input == TyreInput::Memory {
+            return self.initialize_memory(kind, &settings, (x0, carrier), experiment.start);
+        }
         match kind {
             FmuKind::CoSimulation => {
                 let mut sim = Simulation::new(
@@ -317,6 +414,7 @@ impl Model for CasterWheel {
     fn time(&self) -> f64 {
         match &self.phase {
             Phase::CoSimulation(sim) => sim.time(),
+            Phase::Memory(sim) => sim.time(),
             Phase::ModelExchange(me) => me.time,
             Phase::Setup => self.start,
         }
@@ -326,14 +424,22 @@ impl Model for CasterWheel {
         const _: () = assert!(DESCRIPTION.event_indicators == crate::model_exchange::INDICATORS);
         // Co-Simulation evaluates them too: FMI 3.0 declares them as local variables, which importers read
         // at every communication point (fmusim, OMSimulator).
-        let values = match self.phase.simulation() {
-            Some(sim) => crate::model_exchange::event_indicators(
+        // The memory tyre crosses no switching surface: its indicators are those of the polynomial at q_L = 0,
+        // constant but for the rolling speed and the extrema.
+        let values = match (self.phase.simulation(), self.phase.memory()) {
+            (Some(sim), _) => crate::model_exchange::event_indicators(
                 sim.dynamics(),
                 sim.region(),
                 &sim.carrier(),
                 sim.state(),
             ),
-            None => self.continuous(state)?.event_indicators(),
+            (None, Some(sim)) => crate::model_exchange::event_indicators(
+                sim.dynamics(),
+                Region::AdhesionPos,
+                &sim.carrier(),
+                sim.state(),
+            ),
+            (None, None) => self.continuous(state)?.event_indicators(),
         };
         z.copy_from_slice(&values);
         Ok(())
@@ -368,6 +474,13 @@ impl Model for CasterWheel {
                 s.accepted,
                 s.rejected,
                 sim.event_count()
+            )
+        } else if let Some(sim) = self.phase.memory() {
+            format!(
+                "statistics at t = {} s: {} RK4 steps of the memory tyre ({} cells)",
+                sim.time(),
+                sim.steps(),
+                sim.brush().cells
             )
         } else if let Some(me) = self.phase.exchange() {
             format!(

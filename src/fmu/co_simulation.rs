@@ -7,6 +7,7 @@ use fmi_runtime::{CoSimulation, Log, Problem, StepEnd};
 use super::adapter::{real_var, CasterWheel};
 use super::derivatives::sensitivity;
 use super::variables::*;
+use crate::memory_simulation::MemorySimulation;
 use crate::simulation::{Event, Simulation};
 
 /// The message of a located event, under logEvents.
@@ -28,12 +29,14 @@ impl CoSimulation for CasterWheel {
         let Some(i) = RealVar::from_vr(vr).and_then(input_index) else {
             return;
         };
-        match self.phase.simulation_mut() {
-            Some(sim) => {
-                let (carrier, rate) = (sim.carrier(), sim.carrier_rate().with_input(i, value));
-                sim.set_carrier(carrier, rate);
-            }
-            None => self.rate = self.rate.with_input(i, value),
+        if let Some(sim) = self.phase.simulation_mut() {
+            let (carrier, rate) = (sim.carrier(), sim.carrier_rate().with_input(i, value));
+            sim.set_carrier(carrier, rate);
+        } else if let Some(sim) = self.phase.memory_mut() {
+            let (carrier, rate) = (sim.carrier(), sim.carrier_rate().with_input(i, value));
+            sim.set_carrier(carrier, rate);
+        } else {
+            self.rate = self.rate.with_input(i, value);
         }
     }
 
@@ -41,6 +44,9 @@ impl CoSimulation for CasterWheel {
     /// times the state derivative plus times the input rates.
     fn output_derivative(&self, vr: u32) -> Result<f64, Problem> {
         let var = real_var(vr)?;
+        if let Some(sim) = self.phase.memory() {
+            return memory_output_derivative(sim, &self.values(), var);
+        }
         let sim = self
             .phase
             .simulation()
@@ -69,6 +75,15 @@ impl CoSimulation for CasterWheel {
         if super::adapter::PANIC_NEXT.with(|p| p.replace(false)) {
             panic!("provoked by a test");
         }
+        if let Some(sim) = self.phase.memory_mut() {
+            // No events: nothing is located, and a step is never cut short.
+            let result = sim.advance_to(target);
+            sim.hold_carrier();
+            return match result {
+                Ok(()) => Ok(StepEnd::Reached),
+                Err(e) => Err(Problem::discard(e.to_string())),
+            };
+        }
         let Some(sim) = self.phase.simulation_mut() else {
             return Err(Problem::error(
                 "no simulation although the state is stepComplete (internal error)",
@@ -96,4 +111,40 @@ impl CoSimulation for CasterWheel {
             .simulation_mut()
             .is_some_and(Simulation::complete_event)
     }
+}
+
+/// The time step of the memory tyre's output derivatives, s.
+const MEMORY_DERIVATIVE_STEP: f64 = 1e-6;
+
+/// d/dt of an output with the memory tyre, by the three-point forward difference (second order) along the motion:
+/// the state and the inputs on their tangents, the patch's loads at the poses ahead (its loads depend on the
+/// pin's path, which no state holds). Forward: the patch lays its bristles ahead, not behind.
+fn memory_output_derivative(
+    sim: &MemorySimulation,
+    src: &ValueSource,
+    var: RealVar,
+) -> Result<f64, Problem> {
+    if sensitivity(src, var).is_none() {
+        return Err(Problem::error(format!(
+            "{}: no output derivative",
+            var.name()
+        )));
+    }
+    let (x_dot, rate) = (sim.rhs(), sim.carrier_rate());
+    let h = MEMORY_DERIVATIVE_STEP;
+    let at = |k: f64| {
+        let x = src.state + x_dot * (k * h);
+        let contact = MemoryContact {
+            loads: sim.contact_ahead(k * h, &x),
+            ..src.memory.expect("the memory tyre's values")
+        };
+        ValueSource {
+            state: &x,
+            carrier: src.carrier.advanced(&rate, k * h),
+            memory: Some(contact),
+            ..*src
+        }
+        .real(var)
+    };
+    Ok((-3.0 * at(0.0) + 4.0 * at(1.0) - at(2.0)) / (2.0 * h))
 }

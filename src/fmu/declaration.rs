@@ -56,6 +56,9 @@ pub const CONTINUOUS_TIME: &[(&str, &[&str])] = &[
     ("dFx_da_y", &["psi"]),
     ("dFy_da_x", &["psi"]),
     ("dFy_da_y", &["psi"]),
+    // With tyre_input 0 and 1 the steady brush patch's at the slip qL/sigma (min(|qL|/q_crit, 1)). The memory
+    // tyre (2) is Co-Simulation only: its F, M and sliding_fraction depend on psi through the patch, its state.
+    ("sliding_fraction", &["qL"]),
 ];
 
 /// What each initial unknown depends on in Initialization Mode, where the knowns are the input, the parameters
@@ -92,18 +95,7 @@ pub const INITIALIZATION: &[(&str, &[&str])] = &[
         ],
     ),
     ("alpha", &["sigma", "qL"]),
-    (
-        "regime",
-        &[
-            "f2",
-            "f3",
-            "qL",
-            "sigma",
-            "C_alpha",
-            "F_slide",
-            "tyre_input",
-        ],
-    ),
+    ("regime", SLIDING),
     (
         "q_crit",
         &["f2", "f3", "sigma", "C_alpha", "F_slide", "tyre_input"],
@@ -138,6 +130,19 @@ pub const INITIALIZATION: &[(&str, &[&str])] = &[
     ("dFx_da_y", EFFECTIVE_MASS),
     ("dFy_da_x", EFFECTIVE_MASS),
     ("dFy_da_y", EFFECTIVE_MASS),
+    ("sliding_fraction", SLIDING),
+];
+
+/// What the regions, and the steady patch's sliding part, depend on in Initialization Mode: q_L against
+/// q_crit = f2/(3 f3), or the brush model's.
+const SLIDING: &[&str] = &[
+    "f2",
+    "f3",
+    "qL",
+    "sigma",
+    "C_alpha",
+    "F_slide",
+    "tyre_input",
 ];
 
 /// What the effective mass at the pin depends on: the mass, its inertia about the pin and the yaw.

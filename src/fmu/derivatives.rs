@@ -7,6 +7,7 @@ use fmi_runtime::{ModelState, Problem};
 use super::adapter::{resolve, CasterWheel};
 use super::variables::*;
 use crate::dynamics::{Dynamics, PSI, QL};
+use crate::memory_simulation::MemorySimulation;
 
 /// The position of a known of the continuous-time directional derivatives among (ψ, Ω, q_L, V, V_y, a_x, a_y, θ,
 /// θ̇).
@@ -52,6 +53,13 @@ pub(super) fn sensitivity(src: &ValueSource, u: RealVar) -> Option<[f64; 9]> {
             row[..3].copy_from_slice(&states[i]);
             row[3..].copy_from_slice(&inputs[i]);
         }
+        RealVar::sliding_fraction => {
+            let (q, q_crit) = (x[QL], src.params.q_crit());
+            // min(|q_L|/q_crit, 1): flat beyond q_crit, and 0 at q_L = 0 as a central difference has it.
+            if q != 0.0 && q.abs() < q_crit {
+                row = on_ql(q.signum() / q_crit);
+            }
+        }
         RealVar::loads_a_x => row[3 + 2] = 1.0,
         RealVar::loads_a_y => row[3 + 3] = 1.0,
         RealVar::dFx_da_x | RealVar::dFx_da_y | RealVar::dFy_da_x | RealVar::dFy_da_y => {
@@ -74,6 +82,45 @@ pub(super) fn sensitivity(src: &ValueSource, u: RealVar) -> Option<[f64; 9]> {
         _ => return None,
     }
     Some(row)
+}
+
+/// ∂(unknown)/∂(ψ, Ω, q_L, V, V_y, a_x, a_y, θ, θ̇) with the memory tyre, by central differences: its loads
+/// depend on ψ through the patch (the trial loads at the perturbed pose, [`MemorySimulation::contact_at`]), on
+/// no input at the instant, and there is no q_L (its column is 0).
+fn memory_sensitivity(sim: &MemorySimulation, src: &ValueSource, u: RealVar) -> [f64; 9] {
+    let mut row = [0.0; 9];
+    for (j, entry) in row.iter_mut().enumerate() {
+        if j == QL {
+            continue;
+        }
+        let base = if j < 3 {
+            src.state[j]
+        } else {
+            src.carrier.as_array()[j - 3]
+        };
+        let h = 1e-6 * base.abs().max(1e-2);
+        let at = |value: f64| {
+            let (mut x, mut carrier) = (*src.state, src.carrier);
+            if j < 3 {
+                x[j] = value;
+            } else {
+                carrier = carrier.with_input(j - 3, value);
+            }
+            let contact = MemoryContact {
+                loads: sim.contact_at(&x),
+                ..src.memory.expect("the memory tyre's values")
+            };
+            ValueSource {
+                state: &x,
+                carrier,
+                memory: Some(contact),
+                ..*src
+            }
+            .real(u)
+        };
+        *entry = (at(base + h) - at(base - h)) / (2.0 * h);
+    }
+    row
 }
 
 impl CasterWheel {
@@ -123,8 +170,13 @@ impl CasterWheel {
             };
             (at(p0 + h) - at(p0 - h)) / (2.0 * h)
         };
+        let memory = self.phase.memory();
         for (u, out) in unknowns.zip(dv_unknown.iter_mut()) {
-            let row = sensitivity(&src, u).ok_or_else(|| {
+            let row = sensitivity(&src, u).map(|row| match memory {
+                Some(sim) => memory_sensitivity(sim, &src, u),
+                None => row,
+            });
+            let row = row.ok_or_else(|| {
                 Problem::error(format!(
                     "{} refused as an unknown: directional derivatives are provided for the outputs, the \
                      state derivatives and the calculated parameters",

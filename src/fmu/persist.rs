@@ -28,7 +28,7 @@ impl CasterWheel {
         }
         // Only the interface's own model, present exactly after initialization (in the error state either way).
         let models = (
-            self.phase.simulation().is_some(),
+            self.phase.simulation().is_some() || self.phase.memory().is_some(),
             self.phase.exchange().is_some(),
         );
         let initialized = match state {
@@ -47,6 +47,21 @@ impl CasterWheel {
         }
         if let Some(sim) = self.phase.simulation() {
             sim.check_restored()?;
+        }
+        // The run is the tyre's that the settings choose, resolved as they set it.
+        let memory_chosen = settings.tyre_input == crate::params::TyreInput::Memory;
+        if let Some(sim) = self.phase.memory() {
+            sim.check_restored()?;
+            if !memory_chosen || *sim.brush() != settings.memory_brush() {
+                return Err(
+                    "the memory tyre's run does not belong to the settings (tyre_input, C_alpha, F_slide, a, \
+                     patch_cells)"
+                        .to_owned(),
+                );
+            }
+        }
+        if memory_chosen && self.phase.simulation().is_some() {
+            return Err("tyre_input = 2 with the other tyres' simulation".to_owned());
         }
         if let Some(me) = self.phase.exchange() {
             me.check_restored()?;
@@ -68,21 +83,23 @@ persist_fields!(CasterWheel {
     derivative_calls
 });
 
-/// As the two models' options, one of which at most is there.
+/// As the three models' options, one of which at most is there.
 impl Persist for Phase {
     fn save(&self, w: &mut Writer) {
-        // The model of each interface as an optional value (none before initialization), without copying it.
+        // Each model as an optional value (none before initialization), without copying it.
         save_optional(self.simulation(), w);
+        save_optional(self.memory(), w);
         save_optional(self.exchange(), w);
     }
 
     fn load(r: &mut Reader) -> Result<Phase, SnapshotError> {
-        match (Option::load(r)?, Option::load(r)?) {
-            (None, None) => Ok(Phase::Setup),
-            (Some(sim), None) => Ok(Phase::CoSimulation(sim)),
-            (None, Some(me)) => Ok(Phase::ModelExchange(me)),
-            (Some(_), Some(_)) => Err(SnapshotError::BadValue {
-                what: "the models of both interfaces",
+        match (Option::load(r)?, Option::load(r)?, Option::load(r)?) {
+            (None, None, None) => Ok(Phase::Setup),
+            (Some(sim), None, None) => Ok(Phase::CoSimulation(sim)),
+            (None, Some(sim), None) => Ok(Phase::Memory(sim)),
+            (None, None, Some(me)) => Ok(Phase::ModelExchange(me)),
+            _ => Err(SnapshotError::BadValue {
+                what: "more than one model",
                 value: 2,
             }),
         }

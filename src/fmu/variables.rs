@@ -3,6 +3,7 @@
 //! the model does not know is a compile error here.
 
 use crate::dynamics::{Carrier, Dynamics, State, OMEGA, PSI, QL};
+use crate::memory_simulation::forces;
 use crate::params::{Parameters, Settings, TyreInput};
 use crate::shimmy::Shimmy;
 use crate::tyre::Region;
@@ -59,13 +60,41 @@ pub struct ValueSource<'a> {
     pub shimmy: &'a Shimmy,
     /// The experiment's start time, which the monitors' times show before they are defined.
     pub start: f64,
+    /// With the memory tyre (`tyre_input` = 2), its patch's loads at this state, and the straight line's critical
+    /// speeds with it.
+    pub memory: Option<MemoryContact<'a>>,
+}
+
+/// What the memory tyre's outputs are read from: its patch's loads at the state, and its critical speeds.
+#[derive(Clone, Copy, Debug)]
+pub struct MemoryContact<'a> {
+    pub loads: tyre::memory::PatchLoads,
+    /// The run, which computes the critical speeds once; before one, each read computes them.
+    pub run: Option<&'a crate::memory_simulation::MemorySimulation>,
+}
+
+impl MemoryContact<'_> {
+    /// Before initialization: the undeformed patch.
+    pub fn undeformed() -> MemoryContact<'static> {
+        MemoryContact {
+            loads: tyre::memory::PatchLoads {
+                force: 0.0,
+                torque: 0.0,
+                sliding_fraction: 0.0,
+            },
+            run: None,
+        }
+    }
 }
 
 impl ValueSource<'_> {
     /// The value of a Real variable.
     pub fn real(&self, var: RealVar) -> f64 {
         let p = &self.params;
-        let tyre = || p.tyre().forces(self.region, self.state[QL]);
+        let tyre = || match &self.memory {
+            Some(m) => forces(&m.loads),
+            None => p.tyre().forces(self.region, self.state[QL]),
+        };
         match var {
             RealVar::m
             | RealVar::J_C
@@ -102,15 +131,28 @@ impl ValueSource<'_> {
             RealVar::qL => self.state[QL],
             RealVar::F => tyre().force,
             RealVar::M => tyre().torque,
-            RealVar::alpha => (self.state[QL] / p.sigma).atan(),
+            RealVar::alpha => match self.memory {
+                // The contact centre's slip: its lateral speed w + l Omega over its rolling speed.
+                Some(_) => {
+                    let (sin, cos) = self.state[PSI].sin_cos();
+                    let c = &self.carrier;
+                    let w = c.v * sin - c.v_y * cos + p.l * self.state[OMEGA];
+                    (w / (c.v * cos + c.v_y * sin)).atan()
+                }
+                None => (self.state[QL] / p.sigma).atan(),
+            },
+            RealVar::sliding_fraction => match &self.memory {
+                Some(m) => m.loads.sliding_fraction,
+                None => (self.state[QL].abs() / p.q_crit()).min(1.0),
+            },
             RealVar::q_crit => p.q_crit(),
             // The brush model's F(q_crit) is its sliding force exactly; the polynomial would give it rounded.
             RealVar::muFz => match self.settings.tyre_input {
                 TyreInput::Coefficients => p.mu_fz(),
-                TyreInput::Brush => self.settings.f_slide,
+                TyreInput::Brush | TyreInput::Memory => self.settings.f_slide,
             },
-            RealVar::V_hopf_lower => crate::stability::critical_speeds(p).0,
-            RealVar::V_hopf_upper => crate::stability::critical_speeds(p).1,
+            RealVar::V_hopf_lower => self.critical_speeds().0,
+            RealVar::V_hopf_upper => self.critical_speeds().1,
             // Not defined yet: 0, with the start time for the times. Importers drop or refuse NaN (OMSimulator
             // drops every result row with one), so a value not defined yet is finite and told apart otherwise: an
             // extremum lies after the start time, and shimmy_periods counts the periods (docs/model.md).
@@ -129,22 +171,72 @@ impl ValueSource<'_> {
             }
             RealVar::der_psi | RealVar::der_Omega | RealVar::der_qL => {
                 let index = derivative_index(var).expect("a derivative variable");
-                Dynamics::new(*p).rhs_carried(self.region, &self.carrier, self.state)[index]
+                self.rhs()[index]
             }
+        }
+    }
+
+    /// dx/dt at the state.
+    pub fn rhs(&self) -> State {
+        let d = Dynamics::new(self.params);
+        match &self.memory {
+            Some(m) => d.rhs_with_forces(&self.carrier, self.state, &forces(&m.loads)),
+            None => d.rhs_carried(self.region, &self.carrier, self.state),
+        }
+    }
+
+    /// The straight line's critical speeds (`V_hopf_lower`, `V_hopf_upper`) with the tyre in use.
+    fn critical_speeds(&self) -> (f64, f64) {
+        match &self.memory {
+            Some(MemoryContact { run: Some(run), .. }) => run.critical_speeds(),
+            Some(MemoryContact { run: None, .. }) => {
+                let tyre = crate::memory_stability::MemoryTyre {
+                    cornering_stiffness: self.settings.c_alpha,
+                    a: self.params.a,
+                };
+                crate::memory_stability::critical_speeds(&self.params, &tyre)
+            }
+            None => crate::stability::critical_speeds(&self.params),
         }
     }
 
     /// The loads on the carrier at the king pin.
     pub fn loads(&self) -> crate::dynamics::Loads {
-        Dynamics::new(self.params).loads(self.region, &self.carrier, self.state)
+        let d = Dynamics::new(self.params);
+        match &self.memory {
+            Some(m) => {
+                let omega_dot = self.rhs()[OMEGA];
+                d.loads_with_force(&self.carrier, self.state, m.loads.force, omega_dot)
+            }
+            None => d.loads(self.region, &self.carrier, self.state),
+        }
+    }
+
+    /// The `regime` of the memory tyre: the sign of F, 2 where the whole patch slides (as the other tyres' 2 is
+    /// full sliding), 1 otherwise.
+    fn memory_regime(loads: &tyre::memory::PatchLoads) -> i32 {
+        let level = if loads.sliding_fraction >= 1.0 - 1e-12 {
+            2
+        } else {
+            1
+        };
+        if loads.force < 0.0 {
+            -level
+        } else {
+            level
+        }
     }
 
     /// The value of an Integer variable.
     pub fn integer(&self, var: IntegerVar) -> i32 {
         match var {
-            IntegerVar::regime => self.region.code(),
+            IntegerVar::regime => match &self.memory {
+                Some(m) => Self::memory_regime(&m.loads),
+                None => self.region.code(),
+            },
             IntegerVar::shimmy_periods => i32::try_from(self.shimmy.periods).unwrap_or(i32::MAX),
             IntegerVar::tyre_input => self.settings.tyre_input as i32,
+            IntegerVar::patch_cells => i32::try_from(self.settings.patch_cells).unwrap_or(i32::MAX),
         }
     }
 }
@@ -246,6 +338,7 @@ mod tests {
                 region: Region::AdhesionPos,
                 shimmy: &Shimmy::NONE,
                 start: 0.0,
+                memory: None,
             };
             assert_eq!(src.real(v), 1.0 + i as f64, "{v:?}");
         }

@@ -220,3 +220,23 @@ fn the_grid_patch_and_the_tracked_bristles_agree_through_sliding() {
     }
     assert!(apart[3] < 1e-4, "{apart:?}");
 }
+
+#[test]
+fn the_fmu_s_critical_speeds_are_the_first_onset_and_the_last_end_of_the_bands() {
+    // d_t = 0.1: one band, 0.1285–0.1758 m/s; Table 1: none.
+    let (mut p, t) = caster();
+    assert_eq!(critical_speeds(&p, &t), (0.0, 0.0));
+    p.d_t = 0.1;
+    let points = hopf_points(&p, &t, 0.05, 10.0, 200);
+    assert_eq!(points.len(), 2, "{points:?}");
+    let (lower, upper) = critical_speeds(&p, &t);
+    assert!(
+        (lower - points[0].0).abs() < 1e-8 && points[0].2,
+        "{lower} {points:?}"
+    );
+    assert!(
+        (upper - points[1].0).abs() < 1e-8 && !points[1].2,
+        "{upper} {points:?}"
+    );
+    assert!((0.12..0.13).contains(&lower) && (0.17..0.18).contains(&upper));
+}

@@ -61,6 +61,12 @@ impl MemoryBrush {
         }
     }
 
+    /// The most bristles a patch holds: one a cell, the one past the trailing edge, and those a yawing wheel
+    /// crowds in (a bristle moves along the patch at −v_P·e_t + q ψ', not at the rolling speed).
+    pub fn max_bristles(&self) -> usize {
+        4 * self.cells + 8
+    }
+
     /// The rolled distance between two bristles, m.
     pub fn spacing(&self) -> f64 {
         2.0 * self.a / self.cells as f64
@@ -125,6 +131,51 @@ impl Patch {
         let tips = (1..=brush.cells + 1)
             .map(|j| pose.ground(brush.a - j as f64 * h, 0.0))
             .collect();
+        Patch { tips, pose }
+    }
+
+    /// Whether a patch (restored from bytes) is one that [`Patch::undeformed`] and [`Patch::advance`] make for
+    /// `brush`: a finite pose and tips, at most the bristles a patch holds, every one inside the patch within its
+    /// deformation limit, and the last one at or past the trailing edge. Names what is not.
+    pub fn check(&self, brush: &MemoryBrush) -> Result<(), String> {
+        let Pose { p, heading } = self.pose;
+        if !(p.iter().chain(&[heading]).all(|v| v.is_finite())) {
+            return Err("the patch's pose is not finite".to_owned());
+        }
+        if self.tips.len() < 2 || self.tips.len() > brush.max_bristles() {
+            return Err(format!(
+                "the patch holds {} bristles, where {} cells hold from 2 to {}",
+                self.tips.len(),
+                brush.cells,
+                brush.max_bristles()
+            ));
+        }
+        for (i, &g) in self.tips.iter().enumerate() {
+            let (x, q) = self.pose.local(g);
+            if !(x.is_finite() && q.is_finite()) {
+                return Err(format!("bristle {i} of the patch is not finite"));
+            }
+            let last = i + 1 == self.tips.len();
+            let inside = x <= brush.a * (1.0 + 1e-9) && (last || x > -brush.a);
+            if !inside || (last && x > -brush.a) {
+                return Err(format!(
+                    "bristle {i} of the patch lies at x = {x} m, where the patch is [-{a}, {a}] and only its last \
+                     bristle lies past the trailing edge",
+                    a = brush.a
+                ));
+            }
+            if q.abs() > brush.q_max(x) * (1.0 + 1e-9) + 1e-15 && x > -brush.a {
+                return Err(format!(
+                    "bristle {i} of the patch is deformed by q = {q} m at x = {x} m, beyond its limit {} m",
+                    brush.q_max(x)
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The patch of these tips (newest first) at `pose`, as bytes restore one: unchecked ([`Patch::check`]).
+    pub fn from_tips(tips: Vec<[f64; 2]>, pose: Pose) -> Patch {
         Patch { tips, pose }
     }
 

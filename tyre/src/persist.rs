@@ -2,6 +2,7 @@
 
 use fmi_runtime::persist::{Persist, Reader, SnapshotError, Writer};
 
+use crate::memory::{MemoryBrush, Patch, PatchLoads, Pose};
 use crate::{Brush, Region, Surface};
 
 impl Persist for Region {
@@ -42,4 +43,27 @@ fmi_runtime::persist_fields!(Brush {
     sliding_force,
     a,
     sigma
+});
+
+fmi_runtime::persist_fields!(MemoryBrush {
+    k,
+    a,
+    q_peak,
+    cells
+});
+fmi_runtime::persist_fields!(Pose { p, heading });
+impl Persist for Patch {
+    fn save(&self, w: &mut Writer) {
+        self.tips().to_vec().save(w);
+        self.pose().save(w);
+    }
+    fn load(r: &mut Reader) -> Result<Patch, SnapshotError> {
+        let tips = Vec::load(r)?;
+        Ok(Patch::from_tips(tips, Pose::load(r)?))
+    }
+}
+fmi_runtime::persist_fields!(PatchLoads {
+    force,
+    torque,
+    sliding_fraction
 });

@@ -172,6 +172,7 @@ fn memcheck() -> Result<(), String> {
         "fmi2_model_structure",
         "shimmy_monitors",
         "conformance",
+        "memory_tyre",
     ]
     .map(|t| format!("--test={t}"));
     run(cargo()
@@ -341,6 +342,7 @@ fn bench() -> Result<(), String> {
     let (rust, py) = (out.join("rust.json"), out.join("python.json"));
     run_example("bench_inputs", &fmu, &out.join("inputs.json"), &[])?;
     run_example("bench_fmi3", &fmu, &out.join("fmi3.json"), &[])?;
+    run_example("bench_memory", &fmu, &out.join("memory.json"), &[])?;
     count_input_instructions(&fmu, &out)?;
     run_example("bench", &fmu, &rust, &[])?;
     run(Command::new(&python)

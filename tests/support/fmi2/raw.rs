@@ -173,6 +173,26 @@ impl Inst {
         (s, v)
     }
 
+    pub fn set_integer(&self, vr: &[u32], v: &[i32]) -> fmi2Status {
+        assert_eq!(vr.len(), v.len());
+        // SAFETY: `c` is live; both arrays hold vr.len() elements.
+        unsafe {
+            self.lib()
+                .fmi2SetInteger(self.c, vr.as_ptr(), vr.len(), v.as_ptr())
+        }
+    }
+
+    /// `fmi2GetRealOutputDerivatives` of one variable, first order.
+    pub fn output_derivative(&self, vr: u32) -> (fmi2Status, f64) {
+        let (order, mut value) = (1, f64::NAN);
+        // SAFETY: `c` is live; one element each.
+        let s = unsafe {
+            self.lib()
+                .fmi2GetRealOutputDerivatives(self.c, &vr, 1, &order, &mut value)
+        };
+        (s, value)
+    }
+
     /// `fmi2GetDirectionalDerivative` of `unknowns` along `seed` over `knowns`.
     pub fn directional(
         &self,

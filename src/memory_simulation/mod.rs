@@ -1,0 +1,334 @@
+//! The caster wheel in time with the brush tyre with contact memory (`tyre_input` = 2, docs/memory.md): what
+//! `fmi2DoStep` and `fmi3DoStep` call for that tyre.
+//!
+//! The state is the yaw (ψ, Ω), the king pin's ground position J (the integral of the carrier's velocity
+//! inputs, from J = 0 at the start) and the contact patch ([`Patch`]): the bristles' tips on the ground. The
+//! patch's loads are a continuous function of the wheel's pose P = J − l e_t, ψ ([`Patch::loads`]: committing a
+//! pose does not change them), so the yaw is integrated by classical RK4 with the patch's trial loads at the
+//! stages, and the pose committed at the end of each step. The step is a quarter of the time the wheel takes to
+//! roll a cell (2a/N), shorter where the yaw's own time scale asks for it, and the communication interval is cut
+//! into equal steps no longer than that: the method is of order 2 in the cells and the step together
+//! (tyre::memory's tests; docs/memory.md, "Resolution").
+//!
+//! No switching surface is crossed: where a sliding zone opens or closes the right-hand side is continuous, with
+//! a kink (the patch's piecewise shape is its state), so there are no events to locate and the steps are not cut
+//! there. The shimmy monitors are fed as the other tyres': the extrema of ψ − θ located on each step's cubic
+//! Hermite interpolant, and the periods between upward crossings of F = 0 (where the other tyres use q_L = 0,
+//! the same section: F has the sign of q_L there).
+
+use tyre::memory::{MemoryBrush, Patch, PatchLoads, Pose};
+
+use crate::dynamics::{Carrier, Dynamics, State, OMEGA, PSI};
+use crate::integrator::short_step::{classical_rk4, ShortDense};
+use crate::integrator::Interpolant;
+use crate::params::Parameters;
+use crate::shimmy::{CarrierYaw, Mark, Monitor, Shimmy};
+use crate::simulation::{SimError, StepBudget};
+use crate::tyre::TyreForces;
+
+mod persist;
+
+/// RK4 steps per cell of rolling: the step is a quarter of the time the wheel takes to roll 2a/N.
+pub const STEPS_PER_CELL: f64 = 4.0;
+
+/// The step is at most this fraction of the yaw's fastest time scale 1/ω (ω² = (C (|l| + a) + |k_t|)/J, the
+/// patch's static stiffness about the pin): at low speeds a cell takes long to roll, and the step is kept where
+/// RK4 is accurate for the yaw itself.
+pub const STEP_IN_YAW_TIME: f64 = 0.05;
+
+/// The patch's loads as the other tyres' forces, for the yaw equation (their slopes in q_L are zero: this tyre
+/// has no q_L).
+pub fn forces(loads: &PatchLoads) -> TyreForces {
+    TyreForces {
+        force: loads.force,
+        torque: loads.torque,
+        dforce: 0.0,
+        dtorque: 0.0,
+    }
+}
+
+/// The caster wheel with the memory tyre in time. The outputs are at [`MemorySimulation::time`], where the patch
+/// was last committed.
+#[derive(Clone, Debug)]
+pub struct MemorySimulation {
+    dynamics: Dynamics,
+    brush: MemoryBrush,
+    /// The carrier's motion at `inputs_at`, and how fast each input changes (zero: held).
+    carrier: Carrier,
+    rate: Carrier,
+    inputs_at: f64,
+    time: f64,
+    /// (ψ, Ω, 0): the yaw, in the state vector of the other tyres (q_L stays 0).
+    state: State,
+    /// The king pin's ground position, m.
+    pin: [f64; 2],
+    patch: Patch,
+    /// The patch's loads at the communication time (at its committed pose).
+    now: PatchLoads,
+    monitor: Monitor,
+    budget: StepBudget,
+    /// RK4 steps taken.
+    steps: u64,
+    /// The straight line's critical speeds of this tyre (`V_hopf_lower`, `V_hopf_upper`), computed when first
+    /// asked for (tens of milliseconds: a sweep that does not read them does not pay).
+    hopf: Hopf,
+}
+
+impl MemorySimulation {
+    /// A run at `t0` from the yaw of `x0` (its q_L must be 0: this tyre has none) on `carrier`, changing at
+    /// `rate`, for parameters that passed [`Parameters::validate`], with the patch undeformed: as if the wheel
+    /// had rolled along its heading before the start.
+    pub fn new(
+        params: Parameters,
+        brush: MemoryBrush,
+        (carrier, rate): (Carrier, Carrier),
+        x0: State,
+        t0: f64,
+    ) -> MemorySimulation {
+        let dynamics = Dynamics::new(params);
+        let state = State::new(x0[PSI], x0[OMEGA], 0.0);
+        let pin = [0.0, 0.0];
+        let pose = pose_at(&params, pin, state[PSI]);
+        let patch = Patch::undeformed(&brush, pose);
+        let now = patch.loads(&brush, pose);
+        MemorySimulation {
+            dynamics,
+            brush,
+            carrier,
+            rate,
+            inputs_at: t0,
+            time: t0,
+            state,
+            pin,
+            patch,
+            now,
+            monitor: Monitor::default(),
+            budget: StepBudget::new(t0),
+            steps: 0,
+            hopf: Hopf::default(),
+        }
+    }
+
+    /// The yaw equation's parameters.
+    pub fn dynamics(&self) -> &Dynamics {
+        &self.dynamics
+    }
+
+    /// The tyre.
+    pub fn brush(&self) -> &MemoryBrush {
+        &self.brush
+    }
+
+    /// The patch at the communication time.
+    pub fn patch(&self) -> &Patch {
+        &self.patch
+    }
+
+    /// Communication time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// (ψ, Ω, 0) at the communication time.
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// The carrier's motion at the communication time.
+    pub fn carrier(&self) -> Carrier {
+        self.carrier_at(self.time)
+    }
+
+    /// The rates the inputs change at (zero while they are held).
+    pub fn carrier_rate(&self) -> Carrier {
+        self.rate
+    }
+
+    /// Changes the inputs from the communication time on: `carrier` there, changing at `rate`.
+    pub fn set_carrier(&mut self, carrier: Carrier, rate: Carrier) {
+        (self.carrier, self.rate, self.inputs_at) = (carrier, rate, self.time);
+    }
+
+    /// Holds the inputs from the communication time on at the values they have reached.
+    pub fn hold_carrier(&mut self) {
+        if self.rate != Carrier::default() {
+            self.set_carrier(self.carrier(), Carrier::default());
+        }
+    }
+
+    /// The shimmy monitors at the communication time.
+    pub fn shimmy(&self) -> &Shimmy {
+        self.monitor.shimmy()
+    }
+
+    /// RK4 steps so far.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The straight line's critical speeds with this tyre: (`V_hopf_lower`, `V_hopf_upper`).
+    pub fn critical_speeds(&self) -> (f64, f64) {
+        *self.hopf.0.get_or_init(|| {
+            let tyre = crate::memory_stability::MemoryTyre {
+                cornering_stiffness: 2.0 * self.brush.k * self.brush.a * self.brush.a,
+                a: self.brush.a,
+            };
+            crate::memory_stability::critical_speeds(&self.dynamics.params, &tyre)
+        })
+    }
+
+    /// The patch's loads at the communication time.
+    pub fn contact(&self) -> PatchLoads {
+        self.now
+    }
+
+    /// The patch's loads at the yaw of `x` with the king pin where it is now (the trial loads: the patch as
+    /// committing that pose would leave it). For derivatives with respect to the state.
+    pub fn contact_at(&self, x: &State) -> PatchLoads {
+        self.patch.loads(
+            &self.brush,
+            pose_at(&self.dynamics.params, self.pin, x[PSI]),
+        )
+    }
+
+    /// The patch's loads `dt` ahead of the communication time along the motion: the pin moved on by the
+    /// carrier's velocity and the yaw by `x` (the state there). For derivatives in time.
+    pub fn contact_ahead(&self, dt: f64, x: &State) -> PatchLoads {
+        let pin = self.pin_after(self.time, dt);
+        self.patch
+            .loads(&self.brush, pose_at(&self.dynamics.params, pin, x[PSI]))
+    }
+
+    /// dx/dt at the communication time.
+    pub fn rhs(&self) -> State {
+        self.dynamics
+            .rhs_with_forces(&self.carrier(), &self.state, &forces(&self.contact()))
+    }
+
+    /// The loads on the carrier at the communication time.
+    pub fn loads(&self) -> crate::dynamics::Loads {
+        let c = self.carrier();
+        let contact = self.contact();
+        let omega_dot = self
+            .dynamics
+            .rhs_with_forces(&c, &self.state, &forces(&contact))[OMEGA];
+        self.dynamics
+            .loads_with_force(&c, &self.state, contact.force, omega_dot)
+    }
+
+    /// The carrier's motion at time `t`.
+    fn carrier_at(&self, t: f64) -> Carrier {
+        self.carrier.advanced(&self.rate, t - self.inputs_at)
+    }
+
+    /// The king pin `dt` after time `t` (≥ the inputs' time), the velocity inputs integrated exactly over their
+    /// linear change.
+    fn pin_after(&self, t: f64, dt: f64) -> [f64; 2] {
+        let c = self.carrier_at(t);
+        let r = &self.rate;
+        [
+            self.pin[0] + (c.v + 0.5 * r.v * dt) * dt,
+            self.pin[1] + (c.v_y + 0.5 * r.v_y * dt) * dt,
+        ]
+    }
+
+    /// The step the resolution asks for at the communication time: a quarter of a cell's rolling time at the
+    /// rolling speed `u`, at most [`STEP_IN_YAW_TIME`] of the yaw's time scale.
+    fn natural_step(&self, u: f64) -> f64 {
+        let p = &self.dynamics.params;
+        let c = 2.0 * self.brush.k * self.brush.a * self.brush.a;
+        let stiffness = c * (p.l.abs() + self.brush.a) + p.k_t.abs();
+        let omega = (stiffness / p.inertia()).sqrt() + p.d_t.abs() / p.inertia();
+        (self.brush.spacing() / (STEPS_PER_CELL * u)).min(STEP_IN_YAW_TIME / omega)
+    }
+
+    /// Integrates to `target` (≥ the communication time) and makes it the communication time. On error the
+    /// communication time, the state and the patch are the last valid ones.
+    pub fn advance_to(&mut self, target: f64) -> Result<(), SimError> {
+        while self.time < target {
+            let u = self.carrier().rolling_speed(self.state[PSI]);
+            // NaN too: nothing rolls at an undefined speed.
+            if u.is_nan() || u <= 0.0 {
+                return Err(SimError::RollingBackwards {
+                    time: self.time,
+                    state: self.state,
+                    u,
+                });
+            }
+            // Equal steps to the target, each no longer than the resolution's.
+            let left = target - self.time;
+            let n = (left / self.natural_step(u)).ceil().max(1.0);
+            let h = if n > 1e9 {
+                self.natural_step(u)
+            } else {
+                left / n
+            };
+            if !self.budget.take(self.time) {
+                return Err(SimError::Stalled { time: self.time, h });
+            }
+            self.step(h)?;
+        }
+        self.monitor.advance(self.time);
+        Ok(())
+    }
+
+    /// One RK4 step of h, the pose committed at its end; the monitors fed from its Hermite interpolant.
+    fn step(&mut self, h: f64) -> Result<(), SimError> {
+        let (t, x) = (self.time, self.state);
+        let rhs = |s: f64, y: &State| -> Result<State, SimError> {
+            let pose = pose_at(&self.dynamics.params, self.pin_after(t, s - t), y[PSI]);
+            let loads = self.patch.loads(&self.brush, pose);
+            let f = self
+                .dynamics
+                .rhs_with_forces(&self.carrier_at(s), y, &forces(&loads));
+            if f.iter().all(|v| v.is_finite()) {
+                Ok(f)
+            } else {
+                Err(SimError::Stalled { time: t, h })
+            }
+        };
+        let f0 = self
+            .dynamics
+            .rhs_with_forces(&self.carrier_at(t), &x, &forces(&self.now));
+        let (x1, _) = classical_rk4(t, &x, f0, h, &mut { rhs })?;
+        let x1 = State::new(x1[PSI], x1[OMEGA], 0.0);
+        if !x1.iter().all(|v| v.is_finite()) {
+            return Err(SimError::Stalled { time: t, h });
+        }
+        let pin = self.pin_after(t, h);
+        let pose = pose_at(&self.dynamics.params, pin, x1[PSI]);
+        self.patch.advance(&self.brush, pose);
+        let force0 = self.now.force;
+        self.now = self.patch.loads(&self.brush, pose);
+        let yaw = CarrierYaw::new(&self.carrier, Some(&self.rate), self.inputs_at);
+        (self.pin, self.time, self.state) = (pin, t + h, x1);
+        self.steps += 1;
+        let f1 = self.rhs();
+        let dense = ShortDense::hermite((t, h), (&x, &x1), (&f0, &f1));
+        self.monitor.scan(&dense, &yaw, (t, t + h), 1);
+        let force1 = self.now.force;
+        if force0 < 0.0 && force1 >= 0.0 {
+            // The section F = 0 upwards, F linear over the step.
+            let time = t + h * force0 / (force0 - force1);
+            let angle = dense.eval_component(time, PSI) - yaw.theta(time);
+            self.monitor.note(Mark::Section { time, angle });
+        }
+        Ok(())
+    }
+}
+
+/// The critical speeds once computed.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Hopf(std::cell::OnceCell<(f64, f64)>);
+
+/// The wheel's pose with the king pin at `pin` and the yaw `psi`: the contact centre P = J − l e_t.
+fn pose_at(p: &Parameters, pin: [f64; 2], psi: f64) -> Pose {
+    let (sin, cos) = psi.sin_cos();
+    Pose {
+        p: [pin[0] - p.l * cos, pin[1] - p.l * sin],
+        heading: psi,
+    }
+}
+
+#[cfg(test)]
+mod tests;
