@@ -33,15 +33,22 @@ fn settings() -> Settings {
     s
 }
 
-/// A Co-Simulation instance of the case, initialized.
-fn instance() -> InstanceCS {
+/// A Co-Simulation instance of the case, initialized; from `psi0` where given.
+fn instance_from(psi0: Option<f64>) -> InstanceCS {
+    let mut reals = REALS.to_vec();
+    reals.extend(psi0.map(|p| (RealVar::psi, p)));
+    instance_with(&reals)
+}
+
+/// A Co-Simulation instance with the memory tyre at `CELLS` and these Reals, initialized.
+fn instance_with(reals: &[(RealVar, f64)]) -> InstanceCS {
     let name = support::unique_name("memory");
     let mut inst = support::fmi2::packaged()
         .instantiate_cs(&name, false, false)
         .unwrap();
-    inst.setup_experiment(None, 0.0, Some(10.0)).unwrap();
+    inst.setup_experiment(None, 0.0, Some(100.0)).unwrap();
     inst.enter_initialization_mode().unwrap();
-    let (vrs, values): (Vec<u32>, Vec<f64>) = REALS.iter().map(|(v, x)| (v.vr(), *x)).unzip();
+    let (vrs, values): (Vec<u32>, Vec<f64>) = reals.iter().map(|(v, x)| (v.vr(), *x)).unzip();
     inst.set_real(&vrs, &values).unwrap();
     inst.set_integer(
         &[IntegerVar::tyre_input.vr(), IntegerVar::patch_cells.vr()],
@@ -52,9 +59,15 @@ fn instance() -> InstanceCS {
     inst
 }
 
+fn instance() -> InstanceCS {
+    instance_from(None)
+}
+
 fn step(inst: &mut InstanceCS, from: usize, to: usize) {
     for k in from..to {
-        inst.do_step(k as f64 * H, H, true).unwrap();
+        if let Err(e) = inst.do_step(k as f64 * H, H, true) {
+            panic!("fmi2DoStep at {}: {e}", k as f64 * H);
+        }
     }
 }
 
@@ -189,5 +202,97 @@ fn the_derivatives_agree_with_the_closed_forms() {
     assert!(
         (f_rate - ahead).abs() < 1e-2 * ahead.abs().max(1.0),
         "dF/dt {f_rate} against {ahead}"
+    );
+}
+
+#[test]
+fn the_shimmy_monitors_see_the_memory_tyre_s_shimmy() {
+    // Towed at 0.15 m/s in the memory tyre's band (d_t = 0.1) from 0.05 rad the shimmy grows. The monitors' period
+    // is the time between the last two upward crossings of F = 0, each where F, linear over the step, is 0: from
+    // the recorded F (a step is one communication step here) to rounding. And it is the shimmy's: the time between
+    // the last two maxima of the recorded psi (parabolas through the samples) to 2%.
+    let mut inst = instance_from(Some(0.05));
+    let (mut psi, mut maxima, mut crossings) = (Vec::new(), Vec::new(), Vec::new());
+    let mut force = real(&mut inst, RealVar::F);
+    for k in 0..8000 {
+        step(&mut inst, k, k + 1);
+        psi.push(real(&mut inst, RealVar::psi));
+        let now = real(&mut inst, RealVar::F);
+        if force < 0.0 && now >= 0.0 {
+            crossings.push(k as f64 * H + H * force / (force - now));
+        }
+        force = now;
+        let n = psi.len();
+        if n >= 3 && psi[n - 2] > psi[n - 3] && psi[n - 2] >= psi[n - 1] {
+            let (a, b, c) = (psi[n - 3], psi[n - 2], psi[n - 1]);
+            let offset = 0.5 * (a - c) / (a - 2.0 * b + c);
+            maxima.push((n as f64 - 1.0 + offset) * H);
+        }
+    }
+    let mut periods = [0];
+    inst.get_integer(&[IntegerVar::shimmy_periods.vr()], &mut periods)
+        .unwrap();
+    assert_eq!(periods[0] as usize, crossings.len() - 1, "{crossings:?}");
+    let period = real(&mut inst, RealVar::shimmy_period);
+    let last = crossings[crossings.len() - 1] - crossings[crossings.len() - 2];
+    assert!((period - last).abs() < 1e-9, "{period} against {last}");
+    let from_maxima = maxima[maxima.len() - 1] - maxima[maxima.len() - 2];
+    assert!(
+        (period - from_maxima).abs() < 0.02 * from_maxima,
+        "{period} against {from_maxima} ({maxima:?})"
+    );
+}
+
+#[test]
+fn the_slip_angle_is_the_one_the_patch_s_steady_force_follows() {
+    // A carrier circling at 1 m/s on a 10 m radius: the caster settles to a steady turn, the patch's force holding
+    // its mass on the circle. In a steady turn a sticking bristle laid at x = a has dq/dx = −tan(alpha) + Omega x/u
+    // (the wheel turns under it), so q = (a − x) tan(alpha) − Omega (a² − x²)/(2u) and F = C (tan(alpha) − a Omega/(3u)):
+    // the brush's force with turn slip, at the contact centre's slip alpha (nearly nothing slides): to 0.1%.
+    let (u, w) = (1.0, 0.1);
+    let circling = |t: f64| {
+        let (s, c) = (w * t).sin_cos();
+        [u * c, u * s, -u * w * s, u * w * c, w * t, w]
+    };
+    let inputs = [
+        RealVar::V,
+        RealVar::V_y,
+        RealVar::a_x,
+        RealVar::a_y,
+        RealVar::theta,
+        RealVar::theta_dot,
+    ]
+    .map(RealVar::vr);
+    let start: Vec<(RealVar, f64)> = [RealVar::V, RealVar::V_y, RealVar::a_x, RealVar::a_y]
+        .into_iter()
+        .zip(circling(0.5 * H))
+        .chain([
+            (RealVar::theta_dot, w),
+            (RealVar::psi, 0.0),
+            (RealVar::d_t, 0.61),
+            (RealVar::F_slide, 180.0),
+        ])
+        .collect();
+    let mut inst = instance_with(&start);
+    for k in 0..20_000 {
+        step(&mut inst, k, k + 1);
+        // Held over each step at its midpoint's values: the pin's chords then follow the circle to second order.
+        inst.set_real(&inputs, &circling((k as f64 + 1.5) * H))
+            .unwrap();
+    }
+    // The slip at the end, with the velocity there (not the last step's midpoint's, which it was held at).
+    inst.set_real(&inputs, &circling(20_000.0 * H)).unwrap();
+    let (f, alpha) = (real(&mut inst, RealVar::F), real(&mut inst, RealVar::alpha));
+    let (omega, relative) = (
+        real(&mut inst, RealVar::Omega),
+        real(&mut inst, RealVar::psi_rel),
+    );
+    let s = Settings::default();
+    let rolling = u * relative.cos();
+    let steady = s.c_alpha * (alpha.tan() - s.params.a * omega / (3.0 * rolling));
+    assert!(f.abs() > 0.1 && (omega - w).abs() < 1e-6, "{f} {omega}");
+    assert!(
+        (f - steady).abs() < 1e-3 * f.abs(),
+        "F = {f} against the steady brush's {steady} at alpha = {alpha}"
     );
 }

@@ -112,7 +112,7 @@ fn grid_on_circle(
     x[PSI]
 }
 
-/// The FMU's run on the circling carrier, its inputs set at every 1 ms communication point with their rates (as
+/// The FMU's run on the circling carrier, its inputs set at every 5 ms communication point with their rates (as
 /// a master with input derivatives gives them): (ψ at `t_end`, the most of the patch that slid).
 fn run_on_circle(
     p: &Parameters,
@@ -134,9 +134,10 @@ fn run_on_circle(
         0.0,
     );
     let mut sliding = 0.0_f64;
-    let steps = (t_end / 1e-3).round() as usize;
+    let dt = 5e-3;
+    let steps = (t_end / dt).round() as usize;
     for i in 1..=steps {
-        let t = i as f64 * 1e-3;
+        let t = i as f64 * dt;
         sim.advance_to(t).unwrap();
         sim.set_carrier(circling(u, w, t).1, rate(t));
         sliding = sliding.max(sim.contact().sliding_fraction);
@@ -149,7 +150,7 @@ fn on_a_turning_carrier_the_run_converges_to_the_grid_patch_through_sliding() {
     // A caster circling at 0.3 m/s on a 1 m radius from 0.3 rad off its carrier, with a third of the sliding
     // force (up to 18% of the patch slides). The FMU's run (tracked bristles, the pin integrated from the inputs)
     // at 20–160 cells against the grid patch on the exact path (Richardson of 320 and 640 intervals, its order
-    // 1): measured apart 6.7e-5, 1.8e-5, 5.1e-6, 2.1e-6 rad of ψ(0.5 s) = 0.0527 (order 1.9, 1.8, then the
+    // 1): measured (inputs set every 5 ms) apart 7.2e-5, 1.9e-5, 5.3e-6, 2.2e-6 rad of ψ(0.5 s) = 0.0527 (order 1.9, 1.8, then the
     // grid's own error).
     let (p, b) = caster(60.0, 0.1);
     let (motion, psi0, t_end) = ((0.3, 0.3), 0.3, 0.5);
@@ -168,10 +169,12 @@ fn on_a_turning_carrier_the_run_converges_to_the_grid_patch_through_sliding() {
     }
     eprintln!("circling: grid psi {grid}, apart {apart:?}, sliding up to {sliding}");
     assert!(sliding > 0.03, "{sliding}");
-    for w in apart.windows(2) {
-        assert!(w[1] < 0.7 * w[0], "{apart:?}");
-    }
-    assert!(apart[2] < 1e-3 * psi0, "{apart:?}");
+    // Second order down to 80 cells (0.26 and 0.28 a halving measured), then the grid's own error shows.
+    assert!(
+        apart[1] < 0.35 * apart[0] && apart[2] < 0.35 * apart[1],
+        "{apart:?}"
+    );
+    assert!(apart[3] < apart[2] && apart[2] < 1e-5, "{apart:?}");
 }
 
 #[test]
