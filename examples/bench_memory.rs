@@ -5,7 +5,8 @@
 //! at towing speeds where the patch is long in time (2a/V of 0.08 to 0.8 s); and the error–cost study of
 //! `patch_cells` at 0.15 m/s, in the band: the largest |ψ − ψ_ref| over the run against the rlib's run at 640 cells.
 //!
-//! Usage: `bench_memory <CasterWheel.fmu> <out.json> [repeats]`.
+//! Usage: `bench_memory <CasterWheel.fmu> <out.json> [repeats]`, or `bench_memory <CasterWheel.fmu> --profile
+//! [cells] [V]` for one run under callgrind.
 
 #[path = "../tests/support/mod.rs"]
 mod support;
@@ -106,16 +107,25 @@ fn main() {
         std::process::exit(2);
     };
     std::env::set_var("CASTER_WHEEL_FMU", fmu);
-    let repeats: usize = args.get(3).and_then(|r| r.parse().ok()).unwrap_or(3);
+    // `--profile CELLS V`: one run of the memory tyre, for callgrind.
+    if out == "--profile" {
+        let cells = args.get(3).and_then(|c| c.parse().ok()).unwrap_or(40);
+        let v = args.get(4).and_then(|v| v.parse().ok()).unwrap_or(0.15);
+        fmu_run(2, cells, v);
+        return;
+    }
+    let repeats: usize = args.get(3).and_then(|r| r.parse().ok()).unwrap_or(5);
     let cells = Settings::default().patch_cells as i32;
+    let speeds = [0.15, 0.2, 0.5, 1.0];
+    // The references first (seconds of work): the timed runs after them find the clock as warm as each other.
+    let references: Vec<Vec<f64>> = speeds.iter().map(|&v| rlib_run(640, v)).collect();
     let mut json = String::from("{\n  \"speeds\": [\n");
     println!("memory tyre ({cells} cells) against the semi-stationary brush tyre, 10 s at 1 ms, median of {repeats}:");
     println!("  V m/s | memory s | x real time | brush s | memory/brush | max |psi - psi_640| rad");
-    let speeds = [0.15, 0.2, 0.5, 1.0];
     for (i, &v) in speeds.iter().enumerate() {
         let (psi, memory) = timed(repeats, || fmu_run(2, cells, v));
         let (_, brush) = timed(repeats, || fmu_run(1, cells, v));
-        let error = worst(&psi, &rlib_run(640, v));
+        let error = worst(&psi, &references[i]);
         println!(
             "  {v:5} | {memory:8.4} | {:11.0} | {brush:7.4} | {:12.1} | {error:.2e}",
             STOP / memory,
@@ -130,11 +140,11 @@ fn main() {
     }
     json.push_str("  ],\n  \"cells\": [\n");
     println!("patch_cells at 0.15 m/s: error against 640 cells, cost");
-    let reference = rlib_run(640, 0.15);
+    let reference = &references[0];
     let counts = [10, 20, 40, 80, 160];
     for (i, &n) in counts.iter().enumerate() {
         let (psi, wall) = timed(repeats, || fmu_run(2, n, 0.15));
-        let error = worst(&psi, &reference);
+        let error = worst(&psi, reference);
         println!(
             "  {n:4} cells: max |psi - psi_640| {error:.2e} rad, {wall:.4} s ({:.0}x real time)",
             STOP / wall

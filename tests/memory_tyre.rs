@@ -208,9 +208,10 @@ fn the_derivatives_agree_with_the_closed_forms() {
 #[test]
 fn the_shimmy_monitors_see_the_memory_tyre_s_shimmy() {
     // Towed at 0.15 m/s in the memory tyre's band (d_t = 0.1) from 0.05 rad the shimmy grows. The monitors' period
-    // is the time between the last two upward crossings of F = 0, each where F, linear over the step, is 0: from
-    // the recorded F (a step is one communication step here) to rounding. And it is the shimmy's: the time between
-    // the last two maxima of the recorded psi (parabolas through the samples) to 2%.
+    // is the time between the last two upward crossings of F = 0, each where F, linear over the internal step
+    // (4.7 ms), is 0: against the crossings of the recorded F, linear over each 1 ms, to 1e-5 s (the two
+    // interpolations' difference). And it is the shimmy's: the time between the last two maxima of the recorded
+    // psi (parabolas through the samples) to 2%.
     let mut inst = instance_from(Some(0.05));
     let (mut psi, mut maxima, mut crossings) = (Vec::new(), Vec::new(), Vec::new());
     let mut force = real(&mut inst, RealVar::F);
@@ -235,7 +236,7 @@ fn the_shimmy_monitors_see_the_memory_tyre_s_shimmy() {
     assert_eq!(periods[0] as usize, crossings.len() - 1, "{crossings:?}");
     let period = real(&mut inst, RealVar::shimmy_period);
     let last = crossings[crossings.len() - 1] - crossings[crossings.len() - 2];
-    assert!((period - last).abs() < 1e-9, "{period} against {last}");
+    assert!((period - last).abs() < 1e-5, "{period} against {last}");
     let from_maxima = maxima[maxima.len() - 1] - maxima[maxima.len() - 2];
     assert!(
         (period - from_maxima).abs() < 0.02 * from_maxima,

@@ -1,5 +1,5 @@
 //! fmi2DeSerializeFMUstate and fmi3DeserializeFMUState of every FMU (the first byte chooses: the caster, the
-//! strut, the trolley, the car) on untrusted bytes: raw, and as bodies sealed with a
+//! strut, the trolley, the car; the second's high bit the caster's memory tyre) on untrusted bytes: raw, and as bodies sealed with a
 //! matching length and checksum (so that the fuzzer gets past the envelope to the body's parser and the
 //! consistency checks). Whatever the bytes, the call returns a legal status; a refusal leaves the instance as it
 //! was; a state that is accepted restores into an instance that answers the next step with a legal status and
@@ -61,11 +61,13 @@ fn restore_and_step<F: Fmu>(
 fn fmi2<M: Target>(mode: u8, data: &[u8]) {
     let me = mode & 2 != 0 && M::MODEL_EXCHANGE;
     let steps = [0, 3, 50, 120][usize::from(mode >> 5 & 3)];
-    let template = Fmi2::<M>::started(me, steps)
+    // The high bit: the caster's memory tyre (in Co-Simulation).
+    let variant = mode >> 7;
+    let template = Fmi2::<M>::started(me, steps, variant)
         .serialize()
         .expect("a started instance saves");
     let bytes = forge(mode >> 3, &template, data);
-    let target = Fmi2::<M>::started(me, 7);
+    let target = Fmi2::<M>::started(me, 7, variant);
     let c = target.c;
     // SAFETY: a live instance; the outputs hold what the calls write.
     let step = || unsafe {
@@ -90,13 +92,14 @@ fn fmi3<M: Target>(mode: u8, data: &[u8]) {
     let me = mode & 2 != 0 && M::MODEL_EXCHANGE;
     let event_mode = mode & 4 != 0 && M::event_mode();
     let steps = [0, 3, 50, 120][usize::from(mode >> 5 & 3)];
-    let template = Fmi3::<M>::started(me, event_mode, steps)
+    let variant = mode >> 7;
+    let template = Fmi3::<M>::started(me, event_mode, steps, variant)
         .serialize()
         .expect("a started instance saves");
     let bytes = forge(mode >> 3, &template, data);
     // The target's own Event Mode from the data: a state of one with Event Mode must be refused by one without.
     let target_event_mode = data.last().is_some_and(|b| b & 1 != 0) && M::event_mode();
-    let target = Fmi3::<M>::started(me, target_event_mode, 7);
+    let target = Fmi3::<M>::started(me, target_event_mode, 7, variant);
     let i = target.instance;
     // SAFETY: a live instance; the outputs hold what the calls write.
     let step = || unsafe {

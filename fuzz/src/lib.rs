@@ -27,6 +27,11 @@ pub trait Target: fmi_runtime::Fmu + 'static {
     fn event_mode() -> bool {
         Self::DESCRIPTION.fmi3.is_some_and(|f| f.event_mode)
     }
+    /// Integers set in Initialization Mode for the `variant` (a byte of the fuzzer's): the caster's memory
+    /// tyre, say. Co-Simulation only where the variant is one that Model Exchange refuses.
+    fn integers(_variant: u8, _model_exchange: bool) -> &'static [(u32, i32)] {
+        &[]
+    }
 }
 
 impl Target for CasterWheel {
@@ -35,6 +40,19 @@ impl Target for CasterWheel {
         use caster_wheel::variables::RealVar;
         &[RealVar::psi.vr(), RealVar::Omega.vr(), RealVar::qL.vr()]
     };
+    /// Odd variants in Co-Simulation run the memory tyre (`tyre_input` = 2) on a coarse patch.
+    fn integers(variant: u8, model_exchange: bool) -> &'static [(u32, i32)] {
+        use caster_wheel::variables::IntegerVar;
+        const MEMORY: [(u32, i32); 2] = [
+            (IntegerVar::tyre_input.vr(), 2),
+            (IntegerVar::patch_cells.vr(), 8),
+        ];
+        if variant & 1 == 1 && !model_exchange {
+            &MEMORY
+        } else {
+            &[]
+        }
+    }
 }
 
 impl Target for Strut {
@@ -174,7 +192,7 @@ impl<M: Target> Fmi2<M> {
     }
 
     /// Set up, initialized from [`Target::START`], and (Co-Simulation) stepped for `steps` steps of 10 ms.
-    pub fn started(model_exchange: bool, steps: usize) -> Fmi2<M> {
+    pub fn started(model_exchange: bool, steps: usize, variant: u8) -> Fmi2<M> {
         let fmu = Fmi2::<M>::new(model_exchange);
         let (start, value) = M::START;
         // SAFETY: a live instance; the arrays hold one element.
@@ -182,6 +200,9 @@ impl<M: Target> Fmi2<M> {
             assert_eq!(f2::fmi2SetupExperiment::<M>(fmu.c, 0, 0.0, 0.0, 0, 0.0), 0);
             assert_eq!(f2::fmi2EnterInitializationMode::<M>(fmu.c), 0);
             assert_eq!(f2::fmi2SetReal::<M>(fmu.c, &start, 1, &value), 0);
+            for (vr, value) in M::integers(variant, model_exchange) {
+                assert_eq!(f2::fmi2SetInteger::<M>(fmu.c, vr, 1, value), 0);
+            }
             assert_eq!(f2::fmi2ExitInitializationMode::<M>(fmu.c), 0);
             for k in 0..steps {
                 if !model_exchange {
@@ -320,7 +341,7 @@ impl<M: Target> Fmi3<M> {
 
     /// Initialized from [`Target::START`] (and, with Event Mode, in Step Mode) and stepped for `steps` steps of
     /// 10 ms.
-    pub fn started(model_exchange: bool, event_mode: bool, steps: usize) -> Fmi3<M> {
+    pub fn started(model_exchange: bool, event_mode: bool, steps: usize, variant: u8) -> Fmi3<M> {
         let fmu = Fmi3::<M>::new(model_exchange, event_mode, event_mode);
         let (start, value) = M::START;
         let ok = fmi3Status_fmi3OK;
@@ -334,6 +355,9 @@ impl<M: Target> Fmi3<M> {
                 f3::fmi3SetFloat64::<M>(fmu.instance, &start, 1, &value, 1),
                 ok
             );
+            for (vr, value) in M::integers(variant, model_exchange) {
+                assert_eq!(f3::fmi3SetInt32::<M>(fmu.instance, vr, 1, value, 1), ok);
+            }
             assert_eq!(f3::fmi3ExitInitializationMode::<M>(fmu.instance), ok);
             if model_exchange {
                 return fmu;

@@ -5,10 +5,15 @@
 //! inputs, from J = 0 at the start) and the contact patch ([`Patch`]): the bristles' tips on the ground. The
 //! patch's loads are a continuous function of the wheel's pose P = J − l e_t, ψ ([`Patch::loads`]: committing a
 //! pose does not change them), so the yaw is integrated by classical RK4 with the patch's trial loads at the
-//! stages, and the pose committed at the end of each step. The step is a quarter of the time the wheel takes to
-//! roll a cell (2a/N), shorter where the yaw's own time scale asks for it, and the communication interval is cut
-//! into equal steps no longer than that: the method is of order 2 in the cells and the step together
-//! (tyre::memory's tests; docs/memory.md, "Resolution").
+//! stages, and the pose committed at the end of each step. The step is a quarter of the time the king pin takes
+//! to travel a cell (2a/N), shorter where the yaw's own time scale asks for it: the method is of order 2 in the
+//! cells and the step together (tyre::memory's tests; docs/memory.md, "Resolution and cost").
+//!
+//! The steps do not depend on the communication points: as the other tyres' DOP853, the integrator runs ahead
+//! by at most one step, and a communication point inside it is served from the step's cubic Hermite
+//! interpolant, its loads the trial loads of the patch at the step's start. Inputs changed there send the
+//! integrator back: the patch of the step's start is committed at the communication point's pose, and the
+//! integration restarts there.
 //!
 //! No switching surface is crossed: where a sliding zone opens or closes the right-hand side is continuous, with
 //! a kink (the patch's piecewise shape is its state), so there are no events to locate and the steps are not cut
@@ -23,7 +28,7 @@ use crate::integrator::short_step::{classical_rk4, ShortDense};
 use crate::integrator::Interpolant;
 use crate::params::Parameters;
 use crate::shimmy::{CarrierYaw, Mark, Monitor, Shimmy};
-use crate::simulation::{SimError, StepBudget};
+use crate::simulation::{SimError, StepBudget, MIN_STEP_IN_SECONDS};
 use crate::tyre::TyreForces;
 
 mod persist;
@@ -58,13 +63,23 @@ pub struct MemorySimulation {
     rate: Carrier,
     inputs_at: f64,
     time: f64,
-    /// (ψ, Ω, 0): the yaw, in the state vector of the other tyres (q_L stays 0).
+    /// (ψ, Ω, 0) at the communication time: the yaw, in the state vector of the other tyres (q_L stays 0).
     state: State,
-    /// The king pin's ground position, m.
+    /// The king pin's ground position at the communication time, m.
+    pin_now: [f64; 2],
+    /// The patch's loads at the communication time.
+    now: PatchLoads,
+    /// Where the integrator is: its time, state, dx/dt with the inputs in force, the pin, and the patch
+    /// committed there.
+    t_int: f64,
+    x_int: State,
+    f_int: State,
     pin: [f64; 2],
     patch: Patch,
-    /// The patch's loads at the communication time (at its committed pose).
-    now: PatchLoads,
+    /// The patch's loads at the integrator's point.
+    loads_int: PatchLoads,
+    /// The start of the step the integrator is ahead by, while the communication time lies inside it.
+    behind: Option<Behind>,
     monitor: Monitor,
     budget: StepBudget,
     /// RK4 steps taken.
@@ -91,6 +106,7 @@ impl MemorySimulation {
         let pose = pose_at(&params, pin, state[PSI]);
         let patch = Patch::undeformed(&brush, pose);
         let now = patch.loads(&brush, pose);
+        let f_int = dynamics.rhs_with_forces(&carrier, &state, &forces(&now));
         MemorySimulation {
             dynamics,
             brush,
@@ -99,9 +115,15 @@ impl MemorySimulation {
             inputs_at: t0,
             time: t0,
             state,
+            pin_now: pin,
+            now,
+            t_int: t0,
+            x_int: state,
+            f_int,
             pin,
             patch,
-            now,
+            loads_int: now,
+            behind: None,
             monitor: Monitor::default(),
             budget: StepBudget::new(t0),
             steps: 0,
@@ -119,9 +141,15 @@ impl MemorySimulation {
         &self.brush
     }
 
-    /// The patch at the communication time.
+    /// The patch the integrator has committed (at the communication time, or ahead of it by one step).
     pub fn patch(&self) -> &Patch {
         &self.patch
+    }
+
+    /// The patch whose trial loads give the communication time's: the one at the start of the step the
+    /// integrator is ahead by, or the integrator's.
+    fn patch_behind(&self) -> &Patch {
+        self.behind.as_ref().map_or(&self.patch, |b| &b.patch)
     }
 
     /// Communication time, s.
@@ -144,9 +172,24 @@ impl MemorySimulation {
         self.rate
     }
 
-    /// Changes the inputs from the communication time on: `carrier` there, changing at `rate`.
+    /// Changes the inputs from the communication time on: `carrier` there, changing at `rate`. An integrator
+    /// ahead goes back: the patch of its step's start is committed at the communication point's pose, and the
+    /// integration restarts there.
     pub fn set_carrier(&mut self, carrier: Carrier, rate: Carrier) {
+        if carrier == self.carrier() && rate == self.rate {
+            return;
+        }
+        if let Some(mut behind) = self.behind.take() {
+            let pose = pose_at(&self.dynamics.params, self.pin_now, self.state[PSI]);
+            behind.patch.advance(&self.brush, pose);
+            self.patch = behind.patch;
+            (self.t_int, self.x_int, self.pin) = (self.time, self.state, self.pin_now);
+            self.loads_int = self.now;
+            self.monitor.forget_after(self.time);
+        }
         (self.carrier, self.rate, self.inputs_at) = (carrier, rate, self.time);
+        self.f_int = self.rhs();
+        debug_assert!(self.behind.is_none() || self.t_int > self.time);
     }
 
     /// Holds the inputs from the communication time on at the values they have reached.
@@ -185,17 +228,17 @@ impl MemorySimulation {
     /// The patch's loads at the yaw of `x` with the king pin where it is now (the trial loads: the patch as
     /// committing that pose would leave it). For derivatives with respect to the state.
     pub fn contact_at(&self, x: &State) -> PatchLoads {
-        self.patch.loads(
+        self.patch_behind().loads(
             &self.brush,
-            pose_at(&self.dynamics.params, self.pin, x[PSI]),
+            pose_at(&self.dynamics.params, self.pin_now, x[PSI]),
         )
     }
 
     /// The patch's loads `dt` ahead of the communication time along the motion: the pin moved on by the
     /// carrier's velocity and the yaw by `x` (the state there). For derivatives in time.
     pub fn contact_ahead(&self, dt: f64, x: &State) -> PatchLoads {
-        let pin = self.pin_after(self.time, dt);
-        self.patch
+        let pin = self.pin_after(self.pin_now, self.time, dt);
+        self.patch_behind()
             .loads(&self.brush, pose_at(&self.dynamics.params, pin, x[PSI]))
     }
 
@@ -221,19 +264,19 @@ impl MemorySimulation {
         self.carrier.advanced(&self.rate, t - self.inputs_at)
     }
 
-    /// The king pin `dt` after time `t` (≥ the inputs' time), the velocity inputs integrated exactly over their
-    /// linear change.
-    fn pin_after(&self, t: f64, dt: f64) -> [f64; 2] {
+    /// The king pin `dt` after time `t` (≥ the inputs' time), from `pin` there, the velocity inputs integrated
+    /// exactly over their linear change.
+    fn pin_after(&self, pin: [f64; 2], t: f64, dt: f64) -> [f64; 2] {
         let c = self.carrier_at(t);
         let r = &self.rate;
         [
-            self.pin[0] + (c.v + 0.5 * r.v * dt) * dt,
-            self.pin[1] + (c.v_y + 0.5 * r.v_y * dt) * dt,
+            pin[0] + (c.v + 0.5 * r.v * dt) * dt,
+            pin[1] + (c.v_y + 0.5 * r.v_y * dt) * dt,
         ]
     }
 
-    /// The step the resolution asks for at the communication time: a quarter of a cell's rolling time at the
-    /// rolling speed `u`, at most [`STEP_IN_YAW_TIME`] of the yaw's time scale.
+    /// The step the resolution asks for: a quarter of the time the king pin takes to travel a cell at the speed
+    /// `u`, at most [`STEP_IN_YAW_TIME`] of the yaw's time scale.
     fn natural_step(&self, u: f64) -> f64 {
         let p = &self.dynamics.params;
         let c = 2.0 * self.brush.k * self.brush.a * self.brush.a;
@@ -245,38 +288,64 @@ impl MemorySimulation {
     /// Integrates to `target` (≥ the communication time) and makes it the communication time. On error the
     /// communication time, the state and the patch are the last valid ones.
     pub fn advance_to(&mut self, target: f64) -> Result<(), SimError> {
-        while self.time < target {
-            let u = self.carrier().rolling_speed(self.state[PSI]);
+        while self.t_int < target {
+            let c = self.carrier_at(self.t_int);
+            let u = c.rolling_speed(self.x_int[PSI]);
             // NaN too: nothing rolls at an undefined speed.
             if u.is_nan() || u <= 0.0 {
                 return Err(SimError::RollingBackwards {
-                    time: self.time,
-                    state: self.state,
+                    time: self.t_int,
+                    state: self.x_int,
                     u,
                 });
             }
-            // Equal steps to the target, each no longer than the resolution's.
-            let left = target - self.time;
-            let n = (left / self.natural_step(u)).ceil().max(1.0);
-            let h = if n > 1e9 {
-                self.natural_step(u)
-            } else {
-                left / n
-            };
-            if !self.budget.take(self.time) {
-                return Err(SimError::Stalled { time: self.time, h });
+            let h = self.natural_step(c.v.hypot(c.v_y));
+            // Steps this short on the model's time scale (a towing speed or a stiffness far beyond the physical)
+            // would take for ever: the run stalls instead, as the other tyres' does.
+            let too_short = h.is_nan() || h < MIN_STEP_IN_SECONDS * self.t_int.abs().max(1.0);
+            if too_short || !self.budget.take(self.t_int) {
+                return Err(SimError::Stalled {
+                    time: self.t_int,
+                    h,
+                });
             }
             self.step(h)?;
         }
-        self.monitor.advance(self.time);
+        self.serve(target);
+        self.monitor.advance(target);
         Ok(())
     }
 
-    /// One RK4 step of h, the pose committed at its end; the monitors fed from its Hermite interpolant.
+    /// Makes `target` (in the step the integrator is ahead by, or its own time) the communication time.
+    fn serve(&mut self, target: f64) {
+        self.time = target;
+        match &self.behind {
+            Some(b) if target < self.t_int => {
+                let h = self.t_int - b.t;
+                let dense = ShortDense::hermite((b.t, h), (&b.x, &self.x_int), (&b.f, &self.f_int));
+                let x = dense.eval(target);
+                self.state = State::new(x[PSI], x[OMEGA], 0.0);
+                self.pin_now = self.pin_after(b.pin, b.t, target - b.t);
+                let pose = pose_at(&self.dynamics.params, self.pin_now, self.state[PSI]);
+                self.now = b.patch.loads(&self.brush, pose);
+            }
+            _ => {
+                self.behind = None;
+                (self.state, self.pin_now, self.now) = (self.x_int, self.pin, self.loads_int);
+            }
+        }
+    }
+
+    /// One RK4 step of h from the integrator's point, the pose committed at its end; the monitors fed from its
+    /// Hermite interpolant. Nothing changes where it fails.
     fn step(&mut self, h: f64) -> Result<(), SimError> {
-        let (t, x) = (self.time, self.state);
+        let (t, x, f0, pin0) = (self.t_int, self.x_int, self.f_int, self.pin);
         let rhs = |s: f64, y: &State| -> Result<State, SimError> {
-            let pose = pose_at(&self.dynamics.params, self.pin_after(t, s - t), y[PSI]);
+            let pose = pose_at(
+                &self.dynamics.params,
+                self.pin_after(pin0, t, s - t),
+                y[PSI],
+            );
             let loads = self.patch.loads(&self.brush, pose);
             let f = self
                 .dynamics
@@ -287,26 +356,40 @@ impl MemorySimulation {
                 Err(SimError::Stalled { time: t, h })
             }
         };
-        let f0 = self
-            .dynamics
-            .rhs_with_forces(&self.carrier_at(t), &x, &forces(&self.now));
         let (x1, _) = classical_rk4(t, &x, f0, h, &mut { rhs })?;
         let x1 = State::new(x1[PSI], x1[OMEGA], 0.0);
         if !x1.iter().all(|v| v.is_finite()) {
             return Err(SimError::Stalled { time: t, h });
         }
-        let pin = self.pin_after(t, h);
+        let pin = self.pin_after(pin0, t, h);
         let pose = pose_at(&self.dynamics.params, pin, x1[PSI]);
+        // The patch of the step's start is kept for the communication points inside the step (its buffer
+        // reused: no allocation on the step path once running).
+        let mut start = match self.behind.take() {
+            Some(b) => b.patch,
+            None => self.patch.clone(),
+        };
+        start.clone_from(&self.patch);
+        let force0 = self.loads_int.force;
         self.patch.advance(&self.brush, pose);
-        let force0 = self.now.force;
-        self.now = self.patch.loads(&self.brush, pose);
-        let yaw = CarrierYaw::new(&self.carrier, Some(&self.rate), self.inputs_at);
-        (self.pin, self.time, self.state) = (pin, t + h, x1);
+        let loads1 = self.patch.loads(&self.brush, pose);
+        let f1 = self
+            .dynamics
+            .rhs_with_forces(&self.carrier_at(t + h), &x1, &forces(&loads1));
+        self.behind = Some(Behind {
+            t,
+            x,
+            f: f0,
+            pin: pin0,
+            patch: start,
+        });
+        (self.t_int, self.x_int, self.f_int, self.pin) = (t + h, x1, f1, pin);
+        self.loads_int = loads1;
         self.steps += 1;
-        let f1 = self.rhs();
+        let yaw = CarrierYaw::new(&self.carrier, Some(&self.rate), self.inputs_at);
         let dense = ShortDense::hermite((t, h), (&x, &x1), (&f0, &f1));
         self.monitor.scan(&dense, &yaw, (t, t + h), 1);
-        let force1 = self.now.force;
+        let force1 = loads1.force;
         if force0 < 0.0 && force1 >= 0.0 {
             // The section F = 0 upwards, F linear over the step.
             let time = t + h * force0 / (force0 - force1);
@@ -315,6 +398,16 @@ impl MemorySimulation {
         }
         Ok(())
     }
+}
+
+/// The start of the step the integrator is ahead by: time, state, dx/dt, the pin and the patch there.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Behind {
+    t: f64,
+    x: State,
+    f: State,
+    pin: [f64; 2],
+    patch: Patch,
 }
 
 /// The critical speeds once computed.

@@ -32,23 +32,73 @@ impl MemorySimulation {
             .as_array()
             .into_iter()
             .chain(self.rate.as_array())
-            .chain([self.inputs_at, self.time, self.pin[0], self.pin[1]])
-            .chain(self.state.iter().copied())
+            .chain([self.inputs_at, self.time, self.t_int])
+            .chain(self.pin.into_iter().chain(self.pin_now))
+            .chain(
+                self.state
+                    .iter()
+                    .chain(&self.x_int)
+                    .chain(&self.f_int)
+                    .copied(),
+            )
             .chain(self.hopf.0.get().into_iter().flat_map(|h| [h.0, h.1]));
-        if !values.into_iter().all(f64::is_finite) || self.state[2] != 0.0 {
+        if !values.into_iter().all(f64::is_finite) || self.state[2] != 0.0 || self.x_int[2] != 0.0 {
             return Err(
                 "the simulation's inputs, time, pin or yaw are not finite (or qL is not 0)"
                     .to_owned(),
             );
         }
-        self.patch
-            .check(b)
-            .map_err(|e| format!("the memory tyre's patch: {e}"))?;
-        if self.patch.pose() != pose_at(p, self.pin, self.state[PSI]) {
-            return Err("the memory tyre's patch is not at the wheel's pose".to_owned());
-        }
-        if self.patch.loads(b, self.patch.pose()) != self.now {
+        let checked =
+            |patch: &Patch, pin: [f64; 2], psi: f64, what: &str| -> Result<PatchLoads, String> {
+                patch
+                    .check(b)
+                    .map_err(|e| format!("the memory tyre's patch {what}: {e}"))?;
+                let pose = pose_at(p, pin, psi);
+                if patch.pose() != pose {
+                    return Err(format!(
+                        "the memory tyre's patch {what} is not at the wheel's pose"
+                    ));
+                }
+                Ok(patch.loads(b, pose))
+            };
+        if checked(&self.patch, self.pin, self.x_int[PSI], "at the integrator")? != self.loads_int {
             return Err("the memory tyre's loads are not its patch's".to_owned());
+        }
+        match &self.behind {
+            Some(behind) => {
+                checked(&behind.patch, behind.pin, behind.x[PSI], "behind")?;
+                if behind
+                    .patch
+                    .loads(b, pose_at(p, self.pin_now, self.state[PSI]))
+                    != self.now
+                {
+                    return Err("the memory tyre's loads are not its patch's".to_owned());
+                }
+                let inside = behind.t <= self.time && self.time < self.t_int;
+                if !inside
+                    || !behind
+                        .x
+                        .iter()
+                        .chain(&behind.f)
+                        .chain(&behind.pin)
+                        .chain(&[behind.t])
+                        .all(|v| v.is_finite())
+                {
+                    return Err(format!(
+                        "the step behind the integrator (from t = {} to {}) does not hold the communication time {}",
+                        behind.t, self.t_int, self.time
+                    ));
+                }
+            }
+            None => {
+                if self.t_int != self.time || self.x_int != self.state || self.loads_int != self.now
+                {
+                    return Err(
+                        "the integrator is not at the communication time, and no step is behind it"
+                            .to_owned(),
+                    );
+                }
+            }
         }
         if !self.budget.is_sound() {
             return Err("the step budget holds a value that no run produces".to_owned());
@@ -71,6 +121,14 @@ impl Persist for Hopf {
     }
 }
 
+persist_fields!(Behind {
+    t,
+    x,
+    f,
+    pin,
+    patch
+});
+
 persist_fields!(MemorySimulation {
     dynamics,
     brush,
@@ -79,9 +137,15 @@ persist_fields!(MemorySimulation {
     inputs_at,
     time,
     state,
+    pin_now,
+    now,
+    t_int,
+    x_int,
+    f_int,
     pin,
     patch,
-    now,
+    loads_int,
+    behind,
     monitor,
     budget,
     steps,

@@ -235,3 +235,19 @@ fn a_wheel_that_would_roll_backwards_is_refused_and_keeps_its_state() {
     );
     assert_eq!(before, (sim.time(), *sim.state(), sim.contact()));
 }
+
+#[test]
+fn a_towing_speed_far_beyond_the_physical_stalls_at_once() {
+    // 1e300 m/s asks for steps of 1e-303 s: refused before the first, the state kept.
+    let (p, b) = caster(180.0, 0.5);
+    let mut sim = MemorySimulation::new(
+        p,
+        MemoryBrush::new(&b, 20),
+        (Carrier::towed(1e300), Carrier::default()),
+        State::new(0.1, 0.0, 0.0),
+        0.0,
+    );
+    let error = sim.advance_to(0.01).unwrap_err();
+    assert!(matches!(error, SimError::Stalled { .. }), "{error}");
+    assert_eq!((sim.time(), sim.steps()), (0.0, 0));
+}

@@ -94,14 +94,42 @@ pub struct Pose {
 impl Pose {
     /// (x, q) of ground point `g` in the patch: (g − P)·e_t and (g − P)·e_n.
     pub fn local(&self, g: [f64; 2]) -> (f64, f64) {
-        let (s, c) = self.heading.sin_cos();
-        let (dx, dy) = (g[0] - self.p[0], g[1] - self.p[1]);
-        (c * dx + s * dy, -s * dx + c * dy)
+        self.frame().local(g)
     }
 
     /// The ground point at (x, q) of the patch: P + x e_t + q e_n.
     pub fn ground(&self, x: f64, q: f64) -> [f64; 2] {
-        let (s, c) = self.heading.sin_cos();
+        self.frame().ground(x, q)
+    }
+
+    /// The pose with sin ψ and cos ψ computed once, for the many bristles of a patch.
+    fn frame(&self) -> Frame {
+        let (sin, cos) = self.heading.sin_cos();
+        Frame {
+            p: self.p,
+            sin,
+            cos,
+        }
+    }
+}
+
+/// A [`Pose`] with its heading's sine and cosine.
+#[derive(Clone, Copy, Debug)]
+struct Frame {
+    p: [f64; 2],
+    sin: f64,
+    cos: f64,
+}
+
+impl Frame {
+    fn local(&self, g: [f64; 2]) -> (f64, f64) {
+        let (s, c) = (self.sin, self.cos);
+        let (dx, dy) = (g[0] - self.p[0], g[1] - self.p[1]);
+        (c * dx + s * dy, -s * dx + c * dy)
+    }
+
+    fn ground(&self, x: f64, q: f64) -> [f64; 2] {
+        let (s, c) = (self.sin, self.cos);
         [self.p[0] + c * x - s * q, self.p[1] + s * x + c * q]
     }
 }
@@ -117,10 +145,25 @@ pub struct PatchLoads {
 
 /// The contact patch: the tips' ground points of the bristles in it, newest first (with the first one that has
 /// left it, so that the trailing edge lies between two), and the pose it was last advanced to.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct Patch {
     tips: Vec<[f64; 2]>,
     pose: Pose,
+}
+
+/// By hand, for `clone_from` to reuse the tips' buffer (a run keeps the patch of each step's start).
+impl Clone for Patch {
+    fn clone(&self) -> Patch {
+        Patch {
+            tips: self.tips.clone(),
+            pose: self.pose,
+        }
+    }
+
+    fn clone_from(&mut self, source: &Patch) {
+        self.tips.clone_from(&source.tips);
+        self.pose = source.pose;
+    }
 }
 
 impl Patch {
@@ -194,13 +237,14 @@ impl Patch {
     /// passes a spacing, two spacings, ... ahead of the newest, up to the edge.
     fn laid(&self, brush: &MemoryBrush, pose: Pose) -> Vec<[f64; 2]> {
         let h = brush.spacing();
+        let frame = pose.frame();
         let mut trace = Vec::with_capacity(3);
         if let Some(&g) = self.tips.first() {
-            trace.push((pose.local(g).0, g));
+            trace.push((frame.local(g).0, g));
         }
         let from = self.pose.ground(brush.a, 0.0);
-        trace.push((pose.local(from).0, from));
-        trace.push((brush.a, pose.ground(brush.a, 0.0)));
+        trace.push((frame.local(from).0, from));
+        trace.push((brush.a, frame.ground(brush.a, 0.0)));
         let mut laid = Vec::new();
         let mut x = trace[0].0 + h;
         while x <= brush.a {
@@ -221,15 +265,16 @@ impl Patch {
     /// The patch at a new pose, committed: the bristles of [`Patch::laid`] added, the sliding ones projected
     /// onto their limit along e_n, and those behind the first past the trailing edge dropped.
     pub fn advance(&mut self, brush: &MemoryBrush, pose: Pose) {
-        let mut laid = self.laid(brush, pose);
-        laid.append(&mut self.tips);
-        self.tips = laid;
+        let laid = self.laid(brush, pose);
+        // In place: the buffer is kept from step to step.
+        self.tips.splice(0..0, laid);
+        let frame = pose.frame();
         let mut past = None;
         for (i, g) in self.tips.iter_mut().enumerate() {
-            let (x, q) = pose.local(*g);
+            let (x, q) = frame.local(*g);
             let (held, sliding) = brush.limited(x, q);
             if sliding {
-                *g = pose.ground(x, held);
+                *g = frame.ground(x, held);
             }
             if x <= -brush.a {
                 past = Some(i);
@@ -251,8 +296,9 @@ impl Patch {
         let laid = self.laid(brush, pose);
         let mut points = Vec::with_capacity(self.tips.len() + laid.len() + 1);
         points.push((a, 0.0, false));
+        let frame = pose.frame();
         for &g in laid.iter().chain(&self.tips) {
-            let (x, q) = pose.local(g);
+            let (x, q) = frame.local(g);
             let (held, sliding) = brush.limited(x, q);
             points.push((x, held, sliding));
         }
