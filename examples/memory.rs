@@ -14,6 +14,14 @@
 //! Table 1's l and along V at four caster lengths for d_t = 0 and 0.1: at each point the linear verdict (the
 //! count of unstable roots, −1 where undetermined) and where runs from 0.01 and 0.4 rad end (their largest |ψ|
 //! over the last 5 s of 40).
+//!
+//! `memory OUT_DIR --edges`: also OUT_DIR/memory_edges.csv, runs of 200 s from 0.01 and 0.4 rad at speeds a
+//! little inside and outside each edge of the shimmy band (d_t = 0.05, 0.1, 0.15): where a large shimmy outlives
+//! the band's edge.
+//!
+//! `memory OUT_DIR --fold`: also OUT_DIR/memory_fold.csv, the bistable range that search finds at d_t = 0.1: the
+//! fold of the large shimmy, the stable cycle through the range and the threshold of the start between the two
+//! outcomes (the unstable cycle), by bisection on long runs.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -64,7 +72,29 @@ fn main() -> Result<(), String> {
     if std::env::args().any(|a| a == "--bistable") {
         bistable(out, &table1, &tyre)?;
     }
+    if std::env::args().any(|a| a == "--edges") {
+        edges(out, &table1, &tyre)?;
+    }
+    if std::env::args().any(|a| a == "--fold") {
+        fold(out, &table1, &tyre)?;
+    }
     Ok(())
+}
+
+/// The largest |ψ| of a run over [from, to] s, and the mean time between its upward crossings of ψ = 0 there.
+fn amplitude_and_period(run: &[(f64, f64, f64)], (from, to): (f64, f64)) -> (f64, f64) {
+    let window: Vec<&(f64, f64, f64)> = run.iter().filter(|r| r.0 >= from && r.0 <= to).collect();
+    let amplitude = window.iter().fold(0.0_f64, |a, r| a.max(r.1.abs()));
+    let ups: Vec<f64> = window
+        .windows(2)
+        .filter(|w| w[0].1 < 0.0 && w[1].1 >= 0.0)
+        .map(|w| w[0].0 + (w[1].0 - w[0].0) * w[0].1 / (w[0].1 - w[1].1))
+        .collect();
+    let period = match ups.as_slice() {
+        [first, .., last] => (last - first) / (ups.len() - 1) as f64,
+        _ => 0.0,
+    };
+    (amplitude, period)
 }
 
 /// The patch the nonlinear runs take: `tyre` at Table 1's μF_z = 180 N, 40 cells (σ is not the memory tyre's).
@@ -140,6 +170,185 @@ fn bistable(out: &Path, table1: &Parameters, tyre: &MemoryTyre) -> Result<(), St
         }
     }
     let path = out.join("memory_bistable.csv");
+    std::fs::write(&path, csv).map_err(|e| format!("{}: {e}", path.display()))?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+/// The search of `--edges`: at each edge of the shimmy band, speeds a little inside and outside it, runs of 200 s
+/// from 0.01 and 0.4 rad (their largest |ψ| over the last 10 s): where the large start keeps a large shimmy
+/// outside the band, the straight line and the shimmy are both stable.
+fn edges(out: &Path, table1: &Parameters, tyre: &MemoryTyre) -> Result<(), String> {
+    let patch = patch_of(tyre);
+    let mut csv = String::from("d_t,edge,v,linearly_unstable,small_end,large_end,sliding\n");
+    for d_t in [0.05, 0.1, 0.15] {
+        let p = Parameters { d_t, ..*table1 };
+        for (edge, _, up) in hopf_points(&p, tyre, 0.05, 1.0, 60) {
+            // Outside the band: below an onset, above an end.
+            let outward = if up { -1.0 } else { 1.0 };
+            for f in [-0.02, -0.005, 0.005, 0.01, 0.02, 0.04, 0.08, 0.16] {
+                let v = edge * (1.0 + outward * f);
+                let unstable = caster_wheel::memory_stability::unstable_roots(&p, tyre, v)
+                    .map_or(-1, |n| n as i64);
+                let end = |psi0: f64| {
+                    let run = caster_wheel::memory_stability::towed_run(&p, &patch, v, psi0, 200.0);
+                    run.iter()
+                        .filter(|r| r.0 > 190.0)
+                        .fold((0.0_f64, 0.0_f64), |(a, s), r| {
+                            (a.max(r.1.abs()), s.max(r.2))
+                        })
+                };
+                let ((small, _), (large, sliding)) = (end(0.01), end(0.4));
+                let mark = if unstable == 0 && large > 0.05 {
+                    "  <- bistable"
+                } else {
+                    ""
+                };
+                println!(
+                    "d_t {d_t} edge {edge:.5} V {v:.5}: unstable roots {unstable}, ends {small:.4} and {large:.4} \
+                     (sliding {sliding:.2}){mark}"
+                );
+                let _ = writeln!(csv, "{d_t},{edge},{v},{unstable},{small},{large},{sliding}");
+            }
+        }
+    }
+    let path = out.join("memory_edges.csv");
+    std::fs::write(&path, csv).map_err(|e| format!("{}: {e}", path.display()))?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+/// `--fold`: the bistable range at d_t = 0.1 below the band's onset. The large cycle followed down in V by a slow
+/// sweep (as a rig's speed is lowered: 100 s at each step of 0.1% of the onset, the patch's state carried from
+/// speed to speed) until it collapses, the fold, with its amplitude, period and sliding on the way; where starts
+/// at its amplitude with the patch undeformed still reach it (bisection on V); and between there and the onset
+/// the unstable cycle as the threshold of the start ψ0 (Ω0 = 0, the patch undeformed) by bisection, with the
+/// amplitude the run from just above it lingers at and the multiplier it leaves it at.
+fn fold(out: &Path, table1: &Parameters, tyre: &MemoryTyre) -> Result<(), String> {
+    use caster_wheel::dynamics::{Carrier, State};
+    use caster_wheel::memory_simulation::MemorySimulation;
+    use caster_wheel::memory_stability::towed_run;
+    // Started at the large cycle's amplitude (where it passes with Ω = 0).
+    const LARGE_START: f64 = 0.535;
+    let patch = patch_of(tyre);
+    let p = Parameters {
+        d_t: 0.1,
+        ..*table1
+    };
+    let onset = hopf_points(&p, tyre, 0.05, 1.0, 60)
+        .first()
+        .map(|h| h.0)
+        .ok_or("no band")?;
+    let mut csv = String::from("v,cycle,amplitude,period,sliding,threshold_psi0,multiplier\n");
+    // The sweep.
+    let mut sim = MemorySimulation::new(
+        p,
+        patch,
+        (Carrier::towed(onset), Carrier::default()),
+        State::new(LARGE_START, 0.0, 0.0),
+        0.0,
+    );
+    let mut v_fold = onset;
+    for k in 0..=200 {
+        let v = onset * (1.0 - 0.001 * f64::from(k));
+        sim.set_carrier(Carrier::towed(v), Carrier::default());
+        let t0 = sim.time();
+        let mut tail = Vec::new();
+        for i in 1..=10_000 {
+            let t = t0 + 0.01 * f64::from(i);
+            sim.advance_to(t).map_err(|e| e.to_string())?;
+            if i > 9000 {
+                tail.push((t, sim.state()[0], sim.contact().sliding_fraction));
+            }
+        }
+        let (amplitude, period) = amplitude_and_period(&tail, (t0 + 90.0, t0 + 100.0));
+        if amplitude < 0.1 {
+            println!("sweep: at {v:.6} m/s the large shimmy has collapsed ({amplitude:.4} rad)");
+            break;
+        }
+        v_fold = v;
+        let sliding = tail.iter().fold(0.0_f64, |m, r| m.max(r.2));
+        if k % 10 == 0 {
+            println!("sweep: {v:.6} m/s, the large cycle {amplitude:.4} rad, period {period:.4} s, sliding up to {sliding:.2}");
+        }
+        let _ = writeln!(csv, "{v},stable,{amplitude},{period},{sliding},,");
+    }
+    println!(
+        "d_t 0.1: band onset {onset:.6} m/s, the large shimmy down to {v_fold:.6} m/s ({:.1}% below)",
+        100.0 * (1.0 - v_fold / onset)
+    );
+    let large_at = |v: f64, psi0: f64, t_end: f64| {
+        let run = towed_run(&p, &patch, v, psi0, t_end);
+        amplitude_and_period(&run, (t_end - 10.0, t_end)).0 > 0.1
+    };
+    // Where starts at the large cycle's amplitude with the patch undeformed reach it.
+    let (mut lo, mut hi) = (v_fold, onset);
+    for _ in 0..14 {
+        let mid = 0.5 * (lo + hi);
+        if large_at(mid, LARGE_START, 300.0) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let start_limit = 0.5 * (lo + hi);
+    println!("from {LARGE_START} rad with the patch undeformed the large shimmy is reached down to {start_limit:.6} m/s");
+    for s in [0.1, 0.5, 0.9] {
+        let v = start_limit + s * (onset - start_limit);
+        // The threshold: starts above it end on the large shimmy.
+        let (mut a, mut b) = (0.005, LARGE_START);
+        for _ in 0..16 {
+            let mid = 0.5 * (a + b);
+            if large_at(v, mid, 300.0) {
+                b = mid;
+            } else {
+                a = mid;
+            }
+        }
+        let threshold = 0.5 * (a + b);
+        // Near the threshold the run lingers by the unstable cycle: the amplitude over each two seconds, and
+        // where it changes least.
+        let near = towed_run(&p, &patch, v, b, 300.0);
+        let per_second: Vec<(f64, f64)> = (0..299)
+            .map(|k| amplitude_and_period(&near, (f64::from(k), f64::from(k + 2))))
+            .collect();
+        let (lingering, linger_period) = per_second
+            .windows(2)
+            .skip(5)
+            .filter(|w| w[0].0 > 1e-3)
+            .min_by(|x, y| {
+                let change = |w: &[(f64, f64)]| ((w[1].0 - w[0].0) / w[0].0).abs();
+                change(x).total_cmp(&change(y))
+            })
+            .map_or((0.0, 0.0), |w| w[0]);
+        // The multiplier it leaves the cycle at: the amplitude's departure from the plateau grows as μ^(t/T), from
+        // 1% to 10% of it in ln 10 / ln μ periods.
+        let departs = |fraction: f64| {
+            per_second
+                .iter()
+                .enumerate()
+                .skip(5)
+                .find(|(_, a)| a.0 > lingering * (1.0 + fraction))
+                .map(|(k, _)| k as f64)
+        };
+        let multiplier = match (departs(0.01), departs(0.1)) {
+            (Some(t1), Some(t2)) if t2 > t1 => (10f64.ln() * linger_period / (t2 - t1)).exp(),
+            _ => f64::NAN,
+        };
+        println!(
+            "V {v:.6}: threshold psi0 {threshold:.5} rad; the run from just above it lingers at {lingering:.4} rad \
+             (period {linger_period:.4} s) and leaves it at a multiplier of {multiplier:.4}"
+        );
+        let _ = writeln!(
+            csv,
+            "{v},unstable,{lingering},{linger_period},,{threshold},{multiplier}"
+        );
+    }
+    let _ = writeln!(
+        csv,
+        "# onset {onset}, fold {v_fold} (to 0.1% of the onset), start limit {start_limit}"
+    );
+    let path = out.join("memory_fold.csv");
     std::fs::write(&path, csv).map_err(|e| format!("{}: {e}", path.display()))?;
     println!("wrote {}", path.display());
     Ok(())

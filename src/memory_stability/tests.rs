@@ -240,3 +240,46 @@ fn the_fmu_s_critical_speeds_are_the_first_onset_and_the_last_end_of_the_bands()
     );
     assert!((0.12..0.13).contains(&lower) && (0.17..0.18).contains(&upper));
 }
+
+#[test]
+fn below_the_band_s_onset_the_straight_line_and_a_sliding_shimmy_are_both_stable() {
+    // d_t = 0.1: the band's onset 0.1285 m/s; 0.8% below it the straight line is linearly stable and a start at
+    // 0.01 rad dies out, while one at 0.535 rad ends on the large sliding shimmy of the band (`examples/memory.rs
+    // --fold`: followed down from the onset it lives to 0.1159 m/s; from an undeformed patch it is reached to
+    // 0.1265).
+    use crate::dynamics::{Carrier, State};
+    use crate::memory_simulation::MemorySimulation;
+    let (mut p, t) = caster();
+    p.d_t = 0.1;
+    let v = 0.1275;
+    assert_eq!(unstable_roots(&p, &t, v), Some(0));
+    let brush = tyre::MemoryBrush::new(
+        &tyre::Brush {
+            cornering_stiffness: t.cornering_stiffness,
+            sliding_force: 180.0,
+            a: t.a,
+            sigma: 1.0,
+        },
+        40,
+    );
+    let largest = |psi0: f64, from: f64, to: f64| {
+        let mut sim = MemorySimulation::new(
+            p,
+            brush,
+            (Carrier::towed(v), Carrier::default()),
+            State::new(psi0, 0.0, 0.0),
+            0.0,
+        );
+        let mut m = 0.0_f64;
+        for i in 1..=(to / 0.01).round() as usize {
+            let time = 0.01 * i as f64;
+            sim.advance_to(time).unwrap();
+            if time > from {
+                m = m.max(sim.state()[0].abs());
+            }
+        }
+        m
+    };
+    let (small, large) = (largest(0.01, 140.0, 150.0), largest(0.535, 140.0, 150.0));
+    assert!(small < 0.003 && large > 0.5, "{small} {large}");
+}
