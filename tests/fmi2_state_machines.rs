@@ -473,8 +473,20 @@ fn is_caster(a: &Archive) -> bool {
 
 /// A fresh instance of `a` driven into `state` by the calls a master makes.
 fn reach(a: &'static Archive, kind: Kind, state: S) -> Inst {
+    reach_with(a, kind, state, false)
+}
+
+/// [`reach`], with the caster's memory tyre (`tyre_input` = 2, Co-Simulation) where `memory`.
+fn reach_with(a: &'static Archive, kind: Kind, state: S, memory: bool) -> Inst {
     let inst = new_instance(a, kind);
-    if state == StepFailed && is_caster(a) {
+    if memory {
+        let vr = [caster_wheel::variables::IntegerVar::tyre_input.vr()];
+        assert_eq!(inst.set_integer(&vr, &[2]), OK);
+    }
+    if state == StepFailed && is_caster(a) && memory {
+        // A wheel towed backwards: the memory tyre's run refuses it at the first step.
+        assert_eq!(inst.set_real(&[RealVar::V.vr()], &[-1.0]), OK);
+    } else if state == StepFailed && is_caster(a) {
         // The finite-time blow-up of docs/model.md.
         let vr = [RealVar::psi.vr(), RealVar::Omega.vr(), RealVar::V.vr()];
         assert_eq!(inst.set_real(&vr, &[1.5, 10.0, 6.0]), OK);
@@ -582,6 +594,34 @@ fn every_export_in_every_state_of_every_archive_answers_as_the_standard_says() {
             "{}: {refusals}",
             a.file
         );
+    }
+}
+
+#[test]
+fn with_the_memory_tyre_every_export_in_every_co_simulation_state_answers_as_the_standard_says() {
+    let a = archives()
+        .iter()
+        .find(|a| is_caster(a))
+        .expect("the caster");
+    for state in CS_STATES {
+        for (name, call) in &exports() {
+            let inst = reach_with(a, Kind::Cs, state, true);
+            let want = expected(Kind::Cs, name, state);
+            assert_eq!(
+                call(a, inst.c),
+                want,
+                "{name} with the memory tyre in {state:?}: {:?}",
+                inst.log()
+            );
+            if want == ERROR {
+                assert_eq!(
+                    state_of(&inst),
+                    code(state),
+                    "{name} in {state:?} moved the state"
+                );
+                still_works(Kind::Cs, state, &inst);
+            }
+        }
     }
 }
 

@@ -171,9 +171,15 @@ impl Patch {
     /// spacing from the leading edge back past the trailing edge, each with q = 0.
     pub fn undeformed(brush: &MemoryBrush, pose: Pose) -> Patch {
         let h = brush.spacing();
-        let tips = (1..=brush.cells + 1)
-            .map(|j| pose.ground(brush.a - j as f64 * h, 0.0))
+        let frame = pose.frame();
+        let mut tips: Vec<[f64; 2]> = (1..=brush.cells + 1)
+            .map(|j| frame.ground(brush.a - j as f64 * h, 0.0))
             .collect();
+        // As `advance` leaves a patch: up to the first bristle at or past the trailing edge (with rounding, the
+        // cells-th may already be).
+        if let Some(past) = tips.iter().position(|&g| frame.local(g).0 <= -brush.a) {
+            tips.truncate(past + 1);
+        }
         Patch { tips, pose }
     }
 

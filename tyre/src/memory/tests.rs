@@ -175,3 +175,32 @@ fn a_sticking_bristle_stays_where_it_was_laid() {
     let kept = tips.iter().filter(|g| patch.tips().contains(g)).count();
     assert!(kept + 1 >= tips.len() - 1, "{kept} of {} kept", tips.len());
 }
+
+#[test]
+fn an_undeformed_patch_and_every_advanced_one_pass_the_check_a_restored_one_gets() {
+    // At any resolution and heading the start patch is one `advance` could have left (with rounding the
+    // cells-th bristle may already lie past the trailing edge: it is then the last), and so is every patch
+    // a rolling, swinging wheel leaves.
+    for cells in 2..=120 {
+        let b = MemoryBrush::new(&brush(), cells);
+        for heading in [0.0, 0.3, -2.0] {
+            let pose = Pose {
+                p: [1.7, -0.4],
+                heading,
+            };
+            let mut patch = Patch::undeformed(&b, pose);
+            patch
+                .check(&b)
+                .unwrap_or_else(|e| panic!("{cells} cells at {heading}: {e}"));
+            for k in 1..=3 * cells {
+                let s = k as f64 * b.spacing() / 3.0;
+                let psi = heading + 0.2 * (5.0 * s).sin();
+                let p = [1.7 + s * heading.cos(), -0.4 + s * heading.sin()];
+                patch.advance(&b, Pose { p, heading: psi });
+                patch
+                    .check(&b)
+                    .unwrap_or_else(|e| panic!("{cells} cells, step {k}: {e}"));
+            }
+        }
+    }
+}
