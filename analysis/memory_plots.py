@@ -5,6 +5,10 @@
 
 DIR/memory_charts.png: in the (V, l) and (V, d_t) planes, where straight towing changes stability with each tyre
 (filled: the straight line is unstable above that speed, open: stable above it).
+
+DIR/memory_bistable.png, where `--fold` and `--planes` wrote theirs: the bistable range at d_t = 0.1 (the large
+cycle's amplitude followed down in V to its fold, the unstable cycle's, the straight line stable below the onset)
+and its extent along d_t and l (each band's onset and fold).
 """
 
 import csv
@@ -44,5 +48,47 @@ def main(out):
     print(f"wrote {out / 'memory_charts.png'}")
 
 
+def bistable(out):
+    fold, planes = out / "memory_fold.csv", out / "memory_planes.csv"
+    if not (fold.exists() and planes.exists()):
+        return
+    with open(fold) as f:
+        rows = [r for r in csv.DictReader(line for line in f if not line.startswith("#"))]
+    with open(fold) as f:
+        notes = dict(kv.split(" ", 1) for kv in f.read().split("# ", 1)[1].strip().split(", ")[:2])
+    onset = float(notes["onset"])
+    with open(planes) as f:
+        lines = list(csv.DictReader(f))
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6))
+    ax = axes[0]
+    stable = [(float(r["v"]), float(r["amplitude"])) for r in rows if r["cycle"] == "stable"]
+    unstable = [(float(r["v"]), float(r["amplitude"])) for r in rows if r["cycle"] == "unstable"]
+    ax.plot([p[0] for p in stable], [p[1] for p in stable], "-", color="tab:red", label="stable cycle (speed sweep)")
+    ax.plot([p[0] for p in unstable], [p[1] for p in unstable], "o--", color="tab:red", mfc="none",
+            label="unstable cycle (threshold runs)")
+    lo = min(p[0] for p in stable) * 0.99
+    ax.plot([lo, onset], [0, 0], "-", color="black", lw=2, label="straight line, stable")
+    ax.plot([onset, onset * 1.01], [0, 0], ":", color="black", lw=2, label="straight line, unstable")
+    ax.axvspan(min(p[0] for p in stable), onset, color="tab:orange", alpha=0.15, label="bistable")
+    ax.set_xlabel("towing speed V (m/s)")
+    ax.set_ylabel("shimmy amplitude max|psi| (rad)")
+    ax.set_title("d_t = 0.1, Table 1's l")
+    ax.legend(fontsize=7)
+    for ax, plane, key, label in [(axes[1], "d_t", "d_t", LABELS["d_t"]), (axes[2], "l", "l", LABELS["l"])]:
+        pts = [(float(r["onset"]), float(r["fold"]), float(r[key])) for r in lines if r["plane"] == plane]
+        for onset_v, fold_v, y in pts:
+            ax.plot([fold_v, onset_v], [y, y], "-", color="tab:orange", lw=4, solid_capstyle="butt")
+            ax.plot([onset_v], [y], "o", color="tab:red")
+        ax.set_xlabel("towing speed V (m/s)")
+        ax.set_ylabel(label)
+        ax.set_title("onset (dot) down to the fold")
+        ax.grid(True, lw=0.3)
+    fig.suptitle("The memory tyre's bistable range: straight running and a large sliding shimmy both stable")
+    fig.tight_layout()
+    fig.savefig(out / "memory_bistable.png", dpi=110)
+    print(f"wrote {out / 'memory_bistable.png'}")
+
+
 if __name__ == "__main__":
     main(pathlib.Path(sys.argv[1]))
+    bistable(pathlib.Path(sys.argv[1]))

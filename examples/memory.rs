@@ -22,6 +22,9 @@
 //! `memory OUT_DIR --fold`: also OUT_DIR/memory_fold.csv, the bistable range that search finds at d_t = 0.1: the
 //! fold of the large shimmy, the stable cycle through the range and the threshold of the start between the two
 //! outcomes (the unstable cycle), by bisection on long runs.
+//!
+//! `memory OUT_DIR --planes`: also OUT_DIR/memory_planes.csv, the bistable range's extent along d_t (at Table 1's
+//! l) and along l (at d_t = 0.1): the band's onset and the fold of its large cycle on each line.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -77,6 +80,9 @@ fn main() -> Result<(), String> {
     }
     if std::env::args().any(|a| a == "--fold") {
         fold(out, &table1, &tyre)?;
+    }
+    if std::env::args().any(|a| a == "--planes") {
+        planes(out, &table1, &tyre)?;
     }
     Ok(())
 }
@@ -218,6 +224,92 @@ fn edges(out: &Path, table1: &Parameters, tyre: &MemoryTyre) -> Result<(), Strin
     Ok(())
 }
 
+/// The large cycle followed down in V from just inside the band's onset (a rig's speed lowered slowly): `dwell`
+/// seconds at each step of `step` of the onset, the patch's state carried from speed to speed, until the shimmy
+/// collapses (below 0.1 rad over the dwell's last 10 s). (V, amplitude, period, the most of the patch sliding) at
+/// each speed where it lives, the last the lowest.
+fn sweep_down(
+    p: &Parameters,
+    patch: &tyre::MemoryBrush,
+    onset: f64,
+    step: f64,
+    dwell: f64,
+) -> Result<Vec<(f64, f64, f64, f64)>, String> {
+    use caster_wheel::dynamics::{Carrier, State};
+    use caster_wheel::memory_simulation::MemorySimulation;
+    let mut sim = MemorySimulation::new(
+        *p,
+        *patch,
+        (Carrier::towed(onset * (1.0 + step)), Carrier::default()),
+        State::new(0.535, 0.0, 0.0),
+        0.0,
+    );
+    let mut cycles = Vec::new();
+    for k in -1..=400 {
+        let v = onset * (1.0 - step * f64::from(k));
+        sim.set_carrier(Carrier::towed(v), Carrier::default());
+        let t0 = sim.time();
+        let samples = (dwell / 0.01).round() as usize;
+        let mut tail = Vec::new();
+        for i in 1..=samples {
+            let t = t0 + 0.01 * i as f64;
+            sim.advance_to(t).map_err(|e| e.to_string())?;
+            if t > t0 + dwell - 10.0 {
+                tail.push((t, sim.state()[0], sim.contact().sliding_fraction));
+            }
+        }
+        let (amplitude, period) = amplitude_and_period(&tail, (t0 + dwell - 10.0, t0 + dwell));
+        if amplitude < 0.1 {
+            break;
+        }
+        let sliding = tail.iter().fold(0.0_f64, |m, r| m.max(r.2));
+        if k >= 0 {
+            cycles.push((v, amplitude, period, sliding));
+        }
+    }
+    Ok(cycles)
+}
+
+/// `--planes`: the bistable range across the (V, d_t) plane at Table 1's l and the (V, l) plane at d_t = 0.1: at
+/// each line every band's onset and the fold of its large cycle by [`sweep_down`] (steps of 0.25% of the onset,
+/// 60 s each; a fold at the onset: no large cycle there).
+fn planes(out: &Path, table1: &Parameters, tyre: &MemoryTyre) -> Result<(), String> {
+    let patch = patch_of(tyre);
+    let mut csv = String::from("plane,d_t,l,onset,fold,width_percent,amplitude_at_onset\n");
+    let lines = [0.0, 0.025, 0.05, 0.075, 0.1, 0.125, 0.15]
+        .map(|d_t| ("d_t", d_t, table1.l))
+        .into_iter()
+        .chain([0.05, 0.06, 0.08, 0.09, 0.1].map(|l| ("l", 0.1, l)));
+    for (plane, d_t, l) in lines {
+        let p = Parameters { d_t, l, ..*table1 };
+        let onsets: Vec<f64> = hopf_points(&p, tyre, 0.05, 2.0, 80)
+            .into_iter()
+            .filter(|h| h.2)
+            .map(|h| h.0)
+            .collect();
+        if onsets.is_empty() {
+            println!("d_t {d_t} l {l}: no shimmy band on 0.05-2 m/s");
+        }
+        for onset in onsets {
+            let cycles = sweep_down(&p, &patch, onset, 0.0025, 60.0)?;
+            let (fold, at_onset) = match (cycles.last(), cycles.first()) {
+                (Some(last), Some(first)) => (last.0, first.1),
+                _ => (onset, 0.0),
+            };
+            let width = 100.0 * (1.0 - fold / onset);
+            println!(
+            "d_t {d_t} l {l}: onset {onset:.5} m/s, the large cycle ({at_onset:.3} rad there) down to {fold:.5} m/s: \
+             {width:.1}% below"
+        );
+            let _ = writeln!(csv, "{plane},{d_t},{l},{onset},{fold},{width},{at_onset}");
+        }
+    }
+    let path = out.join("memory_planes.csv");
+    std::fs::write(&path, csv).map_err(|e| format!("{}: {e}", path.display()))?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
 /// `--fold`: the bistable range at d_t = 0.1 below the band's onset. The large cycle followed down in V by a slow
 /// sweep (as a rig's speed is lowered: 100 s at each step of 0.1% of the onset, the patch's state carried from
 /// speed to speed) until it collapses, the fold, with its amplitude, period and sliding on the way; where starts
@@ -225,8 +317,6 @@ fn edges(out: &Path, table1: &Parameters, tyre: &MemoryTyre) -> Result<(), Strin
 /// the unstable cycle as the threshold of the start ψ0 (Ω0 = 0, the patch undeformed) by bisection, with the
 /// amplitude the run from just above it lingers at and the multiplier it leaves it at.
 fn fold(out: &Path, table1: &Parameters, tyre: &MemoryTyre) -> Result<(), String> {
-    use caster_wheel::dynamics::{Carrier, State};
-    use caster_wheel::memory_simulation::MemorySimulation;
     use caster_wheel::memory_stability::towed_run;
     // Started at the large cycle's amplitude (where it passes with Ω = 0).
     const LARGE_START: f64 = 0.535;
@@ -240,39 +330,17 @@ fn fold(out: &Path, table1: &Parameters, tyre: &MemoryTyre) -> Result<(), String
         .map(|h| h.0)
         .ok_or("no band")?;
     let mut csv = String::from("v,cycle,amplitude,period,sliding,threshold_psi0,multiplier\n");
-    // The sweep.
-    let mut sim = MemorySimulation::new(
-        p,
-        patch,
-        (Carrier::towed(onset), Carrier::default()),
-        State::new(LARGE_START, 0.0, 0.0),
-        0.0,
-    );
-    let mut v_fold = onset;
-    for k in 0..=200 {
-        let v = onset * (1.0 - 0.001 * f64::from(k));
-        sim.set_carrier(Carrier::towed(v), Carrier::default());
-        let t0 = sim.time();
-        let mut tail = Vec::new();
-        for i in 1..=10_000 {
-            let t = t0 + 0.01 * f64::from(i);
-            sim.advance_to(t).map_err(|e| e.to_string())?;
-            if i > 9000 {
-                tail.push((t, sim.state()[0], sim.contact().sliding_fraction));
-            }
-        }
-        let (amplitude, period) = amplitude_and_period(&tail, (t0 + 90.0, t0 + 100.0));
-        if amplitude < 0.1 {
-            println!("sweep: at {v:.6} m/s the large shimmy has collapsed ({amplitude:.4} rad)");
-            break;
-        }
-        v_fold = v;
-        let sliding = tail.iter().fold(0.0_f64, |m, r| m.max(r.2));
-        if k % 10 == 0 {
-            println!("sweep: {v:.6} m/s, the large cycle {amplitude:.4} rad, period {period:.4} s, sliding up to {sliding:.2}");
-        }
+    let cycles = sweep_down(&p, &patch, onset, 0.001, 100.0)?;
+    for (v, amplitude, period, sliding) in &cycles {
         let _ = writeln!(csv, "{v},stable,{amplitude},{period},{sliding},,");
     }
+    for c in cycles.iter().step_by(10) {
+        println!(
+            "sweep: {:.6} m/s, the large cycle {:.4} rad, period {:.4} s, sliding up to {:.2}",
+            c.0, c.1, c.2, c.3
+        );
+    }
+    let v_fold = cycles.last().map_or(onset, |c| c.0);
     println!(
         "d_t 0.1: band onset {onset:.6} m/s, the large shimmy down to {v_fold:.6} m/s ({:.1}% below)",
         100.0 * (1.0 - v_fold / onset)
