@@ -9,6 +9,9 @@ DIR/memory_charts.png: in the (V, l) and (V, d_t) planes, where straight towing 
 DIR/memory_bistable.png, where `--fold` and `--planes` wrote theirs: the bistable range at d_t = 0.1 (the large
 cycle's amplitude followed down in V to its fold, the unstable cycle's, the straight line stable below the onset)
 and its extent along d_t and l (each band's onset and fold).
+
+DIR/memory_zones.png, where `--zones` wrote its CSV: the patch over one period of the large cycle, each bristle at
+its patch coordinate x (up: the leading edge) against time, red where it slides; and ψ over the period.
 """
 
 import csv
@@ -89,6 +92,36 @@ def bistable(out):
     print(f"wrote {out / 'memory_bistable.png'}")
 
 
+def zones(out):
+    path = out / "memory_zones.csv"
+    if not path.exists():
+        return
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    t = [float(r["t"]) for r in rows]
+    x = [float(r["x"]) * 1e3 for r in rows]
+    slides = [r["sliding"] == "1" for r in rows]
+    fig, (ax, top) = plt.subplots(2, 1, figsize=(9, 6), sharex=True, gridspec_kw={"height_ratios": [3, 1]})
+    ax.scatter([a for a, s in zip(t, slides) if not s], [b for b, s in zip(x, slides) if not s], s=3,
+               color="tab:blue", label="sticks")
+    ax.scatter([a for a, s in zip(t, slides) if s], [b for b, s in zip(x, slides) if s], s=3,
+               color="tab:red", label="slides")
+    ax.set_ylabel("patch coordinate x (mm, leading edge up)")
+    ax.legend(fontsize=8, loc="lower left")
+    ax.set_title("The patch over one period of the large cycle (d_t = 0.1, V = 0.128 m/s, 40 cells)")
+    seen = {}
+    for r in rows:
+        seen.setdefault(float(r["t"]), float(r["psi"]))
+    top.plot(list(seen), list(seen.values()), color="black")
+    top.set_ylabel("psi (rad)")
+    top.set_xlabel("time in the period (s)")
+    top.grid(True, lw=0.3)
+    fig.tight_layout()
+    fig.savefig(out / "memory_zones.png", dpi=110)
+    print(f"wrote {out / 'memory_zones.png'}")
+
+
 if __name__ == "__main__":
     main(pathlib.Path(sys.argv[1]))
     bistable(pathlib.Path(sys.argv[1]))
+    zones(pathlib.Path(sys.argv[1]))

@@ -25,6 +25,9 @@
 //!
 //! `memory OUT_DIR --planes`: also OUT_DIR/memory_planes.csv, the bistable range's extent along d_t (at Table 1's
 //! l) and along l (at d_t = 0.1): the band's onset and the fold of its large cycle on each line.
+//!
+//! `memory OUT_DIR --zones`: also OUT_DIR/memory_zones.csv, the patch over one period of the large cycle at d_t =
+//! 0.1, 0.128 m/s: every bristle's x and q, and whether it slides, at 200 instants.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -83,6 +86,9 @@ fn main() -> Result<(), String> {
     }
     if std::env::args().any(|a| a == "--planes") {
         planes(out, &table1, &tyre)?;
+    }
+    if std::env::args().any(|a| a == "--zones") {
+        zones(out, &table1, &tyre)?;
     }
     Ok(())
 }
@@ -417,6 +423,62 @@ fn fold(out: &Path, table1: &Parameters, tyre: &MemoryTyre) -> Result<(), String
         "# onset {onset}, fold {v_fold} (to 0.1% of the onset), start limit {start_limit}"
     );
     let path = out.join("memory_fold.csv");
+    std::fs::write(&path, csv).map_err(|e| format!("{}: {e}", path.display()))?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+/// `--zones`: one period of the large cycle (d_t = 0.1, V = 0.128 m/s, after 60 s from 0.535 rad) sampled at 200
+/// instants: each bristle's patch coordinate, deformation and whether it is on its limit (slides), at the pose
+/// the patch was committed at; with ψ there.
+fn zones(out: &Path, table1: &Parameters, tyre: &MemoryTyre) -> Result<(), String> {
+    use caster_wheel::dynamics::{Carrier, State};
+    use caster_wheel::memory_simulation::MemorySimulation;
+    let patch = patch_of(tyre);
+    let p = Parameters {
+        d_t: 0.1,
+        ..*table1
+    };
+    let mut sim = MemorySimulation::new(
+        p,
+        patch,
+        (Carrier::towed(0.128), Carrier::default()),
+        State::new(0.535, 0.0, 0.0),
+        0.0,
+    );
+    sim.advance_to(60.0).map_err(|e| e.to_string())?;
+    // One period from an upward crossing of ψ = 0.
+    let mut t = 60.0;
+    let mut before = sim.state()[0];
+    while !(before < 0.0 && sim.state()[0] >= 0.0) {
+        before = sim.state()[0];
+        t += 1e-3;
+        sim.advance_to(t).map_err(|e| e.to_string())?;
+    }
+    let start = t;
+    let mut csv = String::from("t,psi,x,q,q_max,sliding\n");
+    let period = 0.6059;
+    for k in 0..200 {
+        sim.advance_to(start + period * f64::from(k) / 200.0)
+            .map_err(|e| e.to_string())?;
+        let (patch_now, pose) = (sim.patch(), sim.patch().pose());
+        for &g in patch_now.tips() {
+            let (x, q) = pose.local(g);
+            if x.abs() > patch.a {
+                continue;
+            }
+            let limit = patch.q_max(x);
+            let sliding = q.abs() >= limit * (1.0 - 1e-9);
+            let _ = writeln!(
+                csv,
+                "{},{},{x},{q},{limit},{}",
+                sim.time() - start,
+                pose.heading,
+                u8::from(sliding)
+            );
+        }
+    }
+    let path = out.join("memory_zones.csv");
     std::fs::write(&path, csv).map_err(|e| format!("{}: {e}", path.display()))?;
     println!("wrote {}", path.display());
     Ok(())
