@@ -286,8 +286,21 @@ impl MemorySimulation {
     }
 
     /// Integrates to `target` (≥ the communication time) and makes it the communication time. On error the
-    /// communication time, the state and the patch are the last valid ones.
+    /// communication time, the state and the patch are the last valid ones: the integrator's last point.
     pub fn advance_to(&mut self, target: f64) -> Result<(), SimError> {
+        let result = self.integrate_to(target);
+        let reached = if result.is_ok() {
+            target
+        } else {
+            self.t_int.max(self.time)
+        };
+        self.serve(reached);
+        self.monitor.advance(reached);
+        result
+    }
+
+    /// Steps until the integrator is at or past `target`.
+    fn integrate_to(&mut self, target: f64) -> Result<(), SimError> {
         while self.t_int < target {
             let c = self.carrier_at(self.t_int);
             let u = c.rolling_speed(self.x_int[PSI]);
@@ -311,8 +324,6 @@ impl MemorySimulation {
             }
             self.step(h)?;
         }
-        self.serve(target);
-        self.monitor.advance(target);
         Ok(())
     }
 
@@ -360,6 +371,15 @@ impl MemorySimulation {
         let x1 = State::new(x1[PSI], x1[OMEGA], 0.0);
         if !x1.iter().all(|v| v.is_finite()) {
             return Err(SimError::Stalled { time: t, h });
+        }
+        // A step that ends rolling backwards is not taken: the run stops where the wheel still rolled forwards.
+        let u1 = self.carrier_at(t + h).rolling_speed(x1[PSI]);
+        if u1.is_nan() || u1 <= 0.0 {
+            return Err(SimError::RollingBackwards {
+                time: t,
+                state: x,
+                u: u1,
+            });
         }
         let pin = self.pin_after(pin0, t, h);
         let pose = pose_at(&self.dynamics.params, pin, x1[PSI]);

@@ -251,3 +251,34 @@ fn a_towing_speed_far_beyond_the_physical_stalls_at_once() {
     assert!(matches!(error, SimError::Stalled { .. }), "{error}");
     assert_eq!((sim.time(), sim.steps()), (0.0, 0));
 }
+
+#[test]
+fn a_run_that_fails_after_some_steps_stops_at_its_last_valid_point_and_stays_sound() {
+    // Braking at 1 m/s² from 0.5 m/s: the wheel stops rolling at 0.5 s, several steps into a call to 1 s. The
+    // communication time is then the end of the last step that still ends rolling forwards, within a step of
+    // 0.51 s, and the run is one a restore accepts.
+    let (p, b) = caster(180.0, 0.5);
+    let mut sim = MemorySimulation::new(
+        p,
+        MemoryBrush::new(&b, 20),
+        (Carrier::towed(0.5), Carrier::default()),
+        State::new(0.1, 0.0, 0.0),
+        0.0,
+    );
+    sim.advance_to(0.0101).unwrap();
+    sim.set_carrier(
+        sim.carrier(),
+        Carrier {
+            v: -1.0,
+            ..Carrier::default()
+        },
+    );
+    let error = sim.advance_to(1.0).unwrap_err();
+    assert!(
+        matches!(error, SimError::RollingBackwards { .. }),
+        "{error}"
+    );
+    assert!(sim.time() > 0.5 && sim.time() <= 0.5101, "{}", sim.time());
+    assert!(sim.carrier().rolling_speed(sim.state()[0]) > 0.0);
+    sim.check_restored().unwrap();
+}
