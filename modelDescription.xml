@@ -399,13 +399,13 @@
     <InitialUnknowns>
       <Unknown index="20" dependencies="6 7 8 9 19 46 47 48"/>
       <Unknown index="21" dependencies="5 6 8 9 10 11 12 13 19 46 47 48"/>
-      <Unknown index="22" dependencies="6 19"/>
+      <Unknown index="22" dependencies="6 19 48"/>
       <Unknown index="23" dependencies="6 8 9 19 46 47 48"/>
       <Unknown index="24" dependencies="6 8 9 46 47 48"/>
       <Unknown index="25" dependencies="7 8 9 47 48"/>
       <Unknown index="26" dependencies="18"/>
       <Unknown index="27" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 17 18 19 30 31 32 33 46 47 48"/>
-      <Unknown index="28" dependencies="5 6 14 16 17 18 19 29"/>
+      <Unknown index="28" dependencies="5 6 14 16 17 18 19 29 48"/>
       <Unknown index="34" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 17 18 19 30 31 32 33 46 47 48"/>
       <Unknown index="35" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 17 18 19 30 31 32 33 46 47 48"/>
       <Unknown index="36" dependencies="3 4 17 18 32 33"/>

@@ -94,7 +94,8 @@ pub const INITIALIZATION: &[(&str, &[&str])] = &[
             "tyre_input",
         ],
     ),
-    ("alpha", &["sigma", "qL"]),
+    // With tyre_input = 2 alpha is the contact centre's kinematic slip and der(qL) is 0 (no relaxation state).
+    ("alpha", &["sigma", "qL", "tyre_input"]),
     ("regime", SLIDING),
     (
         "q_crit",
@@ -105,7 +106,17 @@ pub const INITIALIZATION: &[(&str, &[&str])] = &[
     ("der(Omega)", YAW_ACCELERATION),
     (
         "der(qL)",
-        &["a", "sigma", "l", "V", "V_y", "psi", "Omega", "qL"],
+        &[
+            "a",
+            "sigma",
+            "l",
+            "V",
+            "V_y",
+            "psi",
+            "Omega",
+            "qL",
+            "tyre_input",
+        ],
     ),
     ("F_x", YAW_ACCELERATION),
     ("F_y", YAW_ACCELERATION),

@@ -195,23 +195,25 @@ def test_declared_limits_are_the_ones_the_fmu_enforces(unzipped, name):
     fmu.freeInstance()
 
 
-def test_the_integer_parameter_takes_its_declared_range_before_initialization_only(unzipped):
-    v = VARS["tyre_input"]
-    assert (int(v.min), int(v.max), int(v.start)) == (0, 1, 0)
+@pytest.mark.parametrize("name, declared, inside", [("tyre_input", (0, 2, 0), 1), ("patch_cells", (2, 2000, 40), 7)])
+def test_the_integer_parameters_take_their_declared_range_before_initialization_only(unzipped, name, declared, inside):
+    v = VARS[name]
+    assert (int(v.min), int(v.max), int(v.start)) == declared
+    low, high, start = declared
     fmu = FMU2Model(guid=MD.guid, unzipDirectory=unzipped, modelIdentifier="CasterWheel", instanceName="limits")
     fmu.instantiate()
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
-    for outside in (-1, 2):
+    for outside in (low - 1, high + 1):
         with pytest.raises(FMICallException):
             fmu.setInteger([v.valueReference], [outside])
-    assert fmu.getInteger([v.valueReference]) == [0]
-    fmu.setInteger([v.valueReference], [1])
-    assert fmu.getInteger([v.valueReference]) == [1]
+    assert fmu.getInteger([v.valueReference]) == [start]
+    fmu.setInteger([v.valueReference], [inside])
+    assert fmu.getInteger([v.valueReference]) == [inside]
     fmu.exitInitializationMode()
     with pytest.raises(FMICallException):
-        fmu.setInteger([v.valueReference], [0])
-    assert fmu.getInteger([v.valueReference]) == [1]
+        fmu.setInteger([v.valueReference], [start])
+    assert fmu.getInteger([v.valueReference]) == [inside]
     fmu.terminate()
     fmu.freeInstance()
 
