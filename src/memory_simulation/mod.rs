@@ -33,7 +33,7 @@ use crate::tyre::TyreForces;
 
 mod persist;
 
-/// RK4 steps per cell of rolling: the step is a quarter of the time the wheel takes to roll 2a/N.
+/// RK4 steps per cell: the step is a quarter of the time the king pin takes to travel 2a/N.
 pub const STEPS_PER_CELL: f64 = 4.0;
 
 /// The step is at most this fraction of the yaw's fastest time scale 1/ω (ω² = (C (|l| + a) + |k_t|)/J, the
@@ -52,8 +52,8 @@ pub fn forces(loads: &PatchLoads) -> TyreForces {
     }
 }
 
-/// The caster wheel with the memory tyre in time. The outputs are at [`MemorySimulation::time`], where the patch
-/// was last committed.
+/// The caster wheel with the memory tyre in time. The outputs are at [`MemorySimulation::time`]; the integrator
+/// may be a step ahead of it.
 #[derive(Clone, Debug)]
 pub struct MemorySimulation {
     dynamics: Dynamics,
