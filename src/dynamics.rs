@@ -133,6 +133,29 @@ impl Carrier {
     }
 }
 
+/// A run driven by the carrier's inputs (either tyre's simulation): the inputs and their rates at its
+/// communication time, changed from there on.
+pub trait Driven {
+    /// The inputs at the communication time.
+    fn carrier(&self) -> Carrier;
+    /// The rates they change at (zero while held).
+    fn carrier_rate(&self) -> Carrier;
+    /// The inputs `carrier` from the communication time on, changing at `rate`.
+    fn set_carrier(&mut self, carrier: Carrier, rate: Carrier);
+
+    /// Input `i` (in the order of [`Carrier::as_array`]) set to `value`, the rates kept.
+    fn set_input(&mut self, i: usize, value: f64) {
+        let (carrier, rate) = (self.carrier().with_input(i, value), self.carrier_rate());
+        self.set_carrier(carrier, rate);
+    }
+
+    /// The rate of input `i` set to `value`, the inputs kept.
+    fn set_input_rate(&mut self, i: usize, value: f64) {
+        let (carrier, rate) = (self.carrier(), self.carrier_rate().with_input(i, value));
+        self.set_carrier(carrier, rate);
+    }
+}
+
 /// The loads the caster puts on the carrier at the king pin, in ground axes (docs/coupling.md).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Loads {

@@ -9,7 +9,7 @@ use super::variables::{
     input_index, parameter_mut, start_carrier, start_state, state_index, IntegerVar, MemoryContact,
     RealVar, ValueSource, DEFAULT_START_TIME, DESCRIPTION,
 };
-use crate::dynamics::{Carrier, Dynamics, State, QL};
+use crate::dynamics::{Carrier, Driven, Dynamics, State, QL};
 use crate::memory_simulation::MemorySimulation;
 use crate::model_exchange::ContinuousModel;
 use crate::params::{Settings, TyreInput};
@@ -89,6 +89,15 @@ impl Phase {
 
     pub(super) fn memory_mut(&mut self) -> Option<&mut MemorySimulation> {
         match self {
+            Phase::Memory(sim) => Some(sim),
+            _ => None,
+        }
+    }
+
+    /// The Co-Simulation run, whichever tyre's, for the inputs.
+    pub(super) fn driven_mut(&mut self) -> Option<&mut dyn Driven> {
+        match self {
+            Phase::CoSimulation(sim) => Some(sim),
             Phase::Memory(sim) => Some(sim),
             _ => None,
         }
@@ -304,16 +313,11 @@ impl Model for CasterWheel {
             Causality::Input => {
                 let Some(i) = input_index(var) else { return };
                 self.setup.carrier = self.setup.carrier.with_input(i, value);
-                if let Some(sim) = self.phase.simulation_mut() {
-                    let rate = sim.carrier_rate();
-                    sim.set_carrier(sim.carrier().with_input(i, value), rate);
+                if let Some(run) = self.phase.driven_mut() {
+                    run.set_input(i, value);
                 }
                 if let Some(me) = self.phase.exchange_mut() {
                     me.carrier = me.carrier.with_input(i, value);
-                }
-                if let Some(sim) = self.phase.memory_mut() {
-                    let rate = sim.carrier_rate();
-                    sim.set_carrier(sim.carrier().with_input(i, value), rate);
                 }
             }
             _ => {

@@ -29,14 +29,9 @@ impl CoSimulation for CasterWheel {
         let Some(i) = RealVar::from_vr(vr).and_then(input_index) else {
             return;
         };
-        if let Some(sim) = self.phase.simulation_mut() {
-            let (carrier, rate) = (sim.carrier(), sim.carrier_rate().with_input(i, value));
-            sim.set_carrier(carrier, rate);
-        } else if let Some(sim) = self.phase.memory_mut() {
-            let (carrier, rate) = (sim.carrier(), sim.carrier_rate().with_input(i, value));
-            sim.set_carrier(carrier, rate);
-        } else {
-            self.rate = self.rate.with_input(i, value);
+        match self.phase.driven_mut() {
+            Some(run) => run.set_input_rate(i, value),
+            None => self.rate = self.rate.with_input(i, value),
         }
     }
 
@@ -134,17 +129,8 @@ fn memory_output_derivative(
     let h = MEMORY_DERIVATIVE_STEP;
     let at = |k: f64| {
         let x = src.state + x_dot * (k * h);
-        let contact = MemoryContact {
-            loads: sim.contact_ahead(k * h, &x),
-            ..src.memory.expect("the memory tyre's values")
-        };
-        ValueSource {
-            state: &x,
-            carrier: src.carrier.advanced(&rate, k * h),
-            memory: Some(contact),
-            ..*src
-        }
-        .real(var)
+        let carrier = src.carrier.advanced(&rate, k * h);
+        src.real_at(var, &x, carrier, sim.contact_ahead(k * h, &x))
     };
     Ok((-3.0 * at(0.0) + 4.0 * at(1.0) - at(2.0)) / (2.0 * h))
 }

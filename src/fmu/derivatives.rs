@@ -8,6 +8,7 @@ use super::adapter::{resolve, CasterWheel};
 use super::variables::*;
 use crate::dynamics::{Dynamics, PSI, QL};
 use crate::memory_simulation::MemorySimulation;
+use tyre::memory::PatchLoads;
 
 /// The position of a known of the continuous-time directional derivatives among (ψ, Ω, q_L, V, V_y, a_x, a_y, θ,
 /// θ̇).
@@ -84,10 +85,40 @@ pub(super) fn sensitivity(src: &ValueSource, u: RealVar) -> Option<[f64; 9]> {
     Some(row)
 }
 
-/// ∂(unknown)/∂(ψ, Ω, q_L, V, V_y, a_x, a_y, θ, θ̇) with the memory tyre, by central differences: its loads
-/// depend on ψ through the patch (the trial loads at the perturbed pose, [`MemorySimulation::contact_at`]), on
-/// no input at the instant, and there is no q_L (its column is 0).
-fn memory_sensitivity(sim: &MemorySimulation, src: &ValueSource, u: RealVar) -> [f64; 9] {
+/// The memory tyre's patch loads at ψ ± h, the step of its differences in ψ: its loads depend on the state only
+/// through ψ (the trial loads at the perturbed pose, [`MemorySimulation::contact_at`]) and on no input at the
+/// instant, so one pair serves every unknown of a call.
+struct PatchDifferences {
+    h: f64,
+    plus: PatchLoads,
+    minus: PatchLoads,
+}
+
+impl PatchDifferences {
+    fn new(sim: &MemorySimulation, src: &ValueSource) -> PatchDifferences {
+        let h = difference_step(src.state[PSI]);
+        let at = |d: f64| {
+            let mut x = *src.state;
+            x[PSI] += d;
+            sim.contact_at(&x)
+        };
+        PatchDifferences {
+            h,
+            plus: at(h),
+            minus: at(-h),
+        }
+    }
+}
+
+/// The step of a central difference at `base`.
+fn difference_step(base: f64) -> f64 {
+    1e-6 * base.abs().max(1e-2)
+}
+
+/// ∂(unknown)/∂(ψ, Ω, q_L, V, V_y, a_x, a_y, θ, θ̇) with the memory tyre, by central differences (`patch`: its
+/// loads at the perturbed ψ); there is no q_L (its column is 0).
+fn memory_sensitivity(patch: &PatchDifferences, src: &ValueSource, u: RealVar) -> [f64; 9] {
+    let loads = src.memory.expect("the memory tyre's values").loads;
     let mut row = [0.0; 9];
     for (j, entry) in row.iter_mut().enumerate() {
         if j == QL {
@@ -98,27 +129,26 @@ fn memory_sensitivity(sim: &MemorySimulation, src: &ValueSource, u: RealVar) -> 
         } else {
             src.carrier.as_array()[j - 3]
         };
-        let h = 1e-6 * base.abs().max(1e-2);
-        let at = |value: f64| {
+        let h = if j == PSI {
+            patch.h
+        } else {
+            difference_step(base)
+        };
+        let at = |d: f64, loads: PatchLoads| {
             let (mut x, mut carrier) = (*src.state, src.carrier);
             if j < 3 {
-                x[j] = value;
+                x[j] = base + d;
             } else {
-                carrier = carrier.with_input(j - 3, value);
+                carrier = carrier.with_input(j - 3, base + d);
             }
-            let contact = MemoryContact {
-                loads: sim.contact_at(&x),
-                ..src.memory.expect("the memory tyre's values")
-            };
-            ValueSource {
-                state: &x,
-                carrier,
-                memory: Some(contact),
-                ..*src
-            }
-            .real(u)
+            src.real_at(u, &x, carrier, loads)
         };
-        *entry = (at(base + h) - at(base - h)) / (2.0 * h);
+        let (plus, minus) = if j == PSI {
+            (patch.plus, patch.minus)
+        } else {
+            (loads, loads)
+        };
+        *entry = (at(h, plus) - at(-h, minus)) / (2.0 * h);
     }
     row
 }
@@ -170,10 +200,13 @@ impl CasterWheel {
             };
             (at(p0 + h) - at(p0 - h)) / (2.0 * h)
         };
-        let memory = self.phase.memory();
+        let patch = self
+            .phase
+            .memory()
+            .map(|sim| PatchDifferences::new(sim, &src));
         for (u, out) in unknowns.zip(dv_unknown.iter_mut()) {
-            let row = sensitivity(&src, u).map(|row| match memory {
-                Some(sim) => memory_sensitivity(sim, &src, u),
+            let row = sensitivity(&src, u).map(|row| match &patch {
+                Some(patch) => memory_sensitivity(patch, &src, u),
                 None => row,
             });
             let row = row.ok_or_else(|| {

@@ -176,6 +176,25 @@ impl ValueSource<'_> {
         }
     }
 
+    /// The value of `var` at the state `x` and the inputs `carrier`, the memory tyre's patch loads being `loads`
+    /// there (its derivatives by differences, which move the state and the inputs and recompute the patch's).
+    pub fn real_at(
+        &self,
+        var: RealVar,
+        x: &State,
+        carrier: Carrier,
+        loads: tyre::memory::PatchLoads,
+    ) -> f64 {
+        let memory = self.memory.map(|m| MemoryContact { loads, ..m });
+        ValueSource {
+            state: x,
+            carrier,
+            memory,
+            ..*self
+        }
+        .real(var)
+    }
+
     /// dx/dt at the state.
     pub fn rhs(&self) -> State {
         let d = Dynamics::new(self.params);

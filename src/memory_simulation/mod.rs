@@ -443,5 +443,17 @@ fn pose_at(p: &Parameters, pin: [f64; 2], psi: f64) -> Pose {
     }
 }
 
+impl crate::dynamics::Driven for MemorySimulation {
+    fn carrier(&self) -> Carrier {
+        MemorySimulation::carrier(self)
+    }
+    fn carrier_rate(&self) -> Carrier {
+        MemorySimulation::carrier_rate(self)
+    }
+    fn set_carrier(&mut self, carrier: Carrier, rate: Carrier) {
+        MemorySimulation::set_carrier(self, carrier, rate)
+    }
+}
+
 #[cfg(test)]
 mod tests;

@@ -477,5 +477,17 @@ impl Simulation {
     }
 }
 
+impl crate::dynamics::Driven for Simulation {
+    fn carrier(&self) -> Carrier {
+        Simulation::carrier(self)
+    }
+    fn carrier_rate(&self) -> Carrier {
+        Simulation::carrier_rate(self)
+    }
+    fn set_carrier(&mut self, carrier: Carrier, rate: Carrier) {
+        Simulation::set_carrier(self, carrier, rate)
+    }
+}
+
 #[cfg(test)]
 mod tests;

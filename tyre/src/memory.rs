@@ -204,9 +204,9 @@ impl Patch {
             if !(x.is_finite() && q.is_finite()) {
                 return Err(format!("bristle {i} of the patch is not finite"));
             }
+            // Every bristle behind the leading edge; past the trailing edge the last one only, and it must be.
             let last = i + 1 == self.tips.len();
-            let inside = x <= brush.a * (1.0 + 1e-9) && (last || x > -brush.a);
-            if !inside || (last && x > -brush.a) {
+            if x > brush.a * (1.0 + 1e-9) || last != (x <= -brush.a) {
                 return Err(format!(
                     "bristle {i} of the patch lies at x = {x} m, where the patch is [-{a}, {a}] and only its last \
                      bristle lies past the trailing edge",
