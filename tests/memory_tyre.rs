@@ -104,10 +104,17 @@ fn the_fmu_s_run_is_the_library_s_bit_for_bit() {
         .unwrap();
     let psi = sim.state()[0];
     let h = 1e-6 * psi.abs().max(1e-2);
-    let at = |dpsi: f64| sim.contact_at(&State::new(psi + dpsi, sim.state()[1], 0.0)).force;
+    let at = |dpsi: f64| {
+        sim.contact_at(&State::new(psi + dpsi, sim.state()[1], 0.0))
+            .force
+    };
     let by_patch = (at(h) - at(-h)) / (2.0 * h);
     assert!(by_patch.abs() > 1.0, "{by_patch}");
-    assert!((d[0] - by_patch).abs() < 1e-9 * by_patch.abs(), "{} against {by_patch}", d[0]);
+    assert!(
+        (d[0] - by_patch).abs() < 1e-9 * by_patch.abs(),
+        "{} against {by_patch}",
+        d[0]
+    );
     let mut regime = [0];
     inst.get_integer(&[IntegerVar::regime.vr()], &mut regime)
         .unwrap();
