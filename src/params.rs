@@ -462,6 +462,17 @@ impl Settings {
         Loaded { params, lifted }
     }
 
+    /// The memory tyre at vertical load `f_z` by the settings' load law (docs/load.md): the yaw equation's
+    /// parameters and the brush there, none for a lifted wheel. At the nominal load, those of the settings.
+    pub fn memory_at(&self, f_z: f64) -> Option<(Parameters, tyre::memory::MemoryBrush)> {
+        let law = self.load_law();
+        if law.lifted(f_z) {
+            return None;
+        }
+        let at = self.at_load(&law, f_z);
+        Some((at.resolved(), at.memory_brush()))
+    }
+
     /// The memory tyre these settings give ([`TyreInput::Memory`]).
     pub fn memory_brush(&self) -> tyre::memory::MemoryBrush {
         tyre::memory::MemoryBrush::new(&self.brush(), self.patch_cells as usize)

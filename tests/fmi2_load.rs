@@ -6,7 +6,9 @@
 //! - a lifted wheel passes no force and holds qL, and the caster's yaw then decays as the king-pin damper alone
 //!   makes it, exp(−d_t t / J);
 //! - a load that shrinks the relaxation length until qL lies outside the domain discards the step and keeps the
-//!   state; the memory tyre refuses another load than its start's.
+//!   state;
+//! - the memory tyre follows the load to the steady state the brush tyre has there, and a lifted one passes
+//!   nothing and touches down as an instance started there.
 //!
 //! Needs `target/fmu/CasterWheel.fmu` (`cargo xtask bundle`).
 
@@ -170,36 +172,138 @@ fn a_load_that_puts_ql_outside_the_domain_discards_the_step_and_keeps_the_state(
     );
 }
 
+/// A carrier running at 3 m/s with a sideways drift of 0.05 m/s, the king pin on a spring of 2 N m/rad and a
+/// damper of 3 N m s/rad: the caster settles at a slip angle the spring holds, where any brush tyre, with memory
+/// or without, gives eqs. 5-6.
+const DRIFTING: [(RealVar, f64); 4] = [
+    (RealVar::V, 3.0),
+    (RealVar::V_y, 0.05),
+    (RealVar::k_t, 2.0),
+    (RealVar::d_t, 3.0),
+];
+
 #[test]
-fn the_memory_tyre_refuses_another_load_than_its_start_s() {
-    let inst = started(
-        &[(RealVar::F_z, 150.0), (RealVar::qL, 0.0)],
-        &[(IntegerVar::tyre_input, 2)],
-    );
-    assert_ne!(inst.set_real(&[RealVar::F_z.vr()], &[160.0]), OK);
-    assert!(
-        inst.log().join("\n").contains("tyre_input = 2"),
+fn the_memory_tyre_follows_its_load_to_the_brush_model_s_steady_state_there() {
+    // The memory tyre and the semi-stationary brush tyre share their steady rolling (eqs. 5-6 with the brush
+    // coefficients at the load): two runs through load steps up and down settle to the same yaw and loads at
+    // each load, which the load moves.
+    let mut reals = DRIFTING.to_vec();
+    reals.push((RealVar::qL, 0.0));
+    let with = |tyre: i32| started(&reals, &[(IntegerVar::tyre_input, tyre)]);
+    let (memory, brush) = (with(2), with(1));
+    let mut t = 0.0;
+    let mut settled = Vec::new();
+    for f_z in [180.0, 320.0, 60.0] {
+        for inst in [&memory, &brush] {
+            assert_eq!(
+                inst.set_real(&[RealVar::F_z.vr()], &[f_z]),
+                OK,
+                "{:?}",
+                inst.log()
+            );
+        }
+        let (a, b) = (
+            run(&memory, t, t + 3.0, 0.01),
+            run(&brush, t, t + 3.0, 0.01),
+        );
+        t += 3.0;
+        let (a, b) = (a.last().unwrap(), b.last().unwrap());
+        // psi, Omega, qL, F, M, alpha: the memory tyre has no qL. Its patch lays a bristle a cell, which leaves a
+        // ripple of 1e-7 rad/s on the settled yaw rate and 1e-4 on the yaw.
+        for k in [0, 3, 4, 5] {
+            assert!(
+                (a[k] / b[k] - 1.0).abs() < 1e-3,
+                "F_z = {f_z}, {k}: {a:?} against {b:?}"
+            );
+        }
+        assert!(
+            a[1].abs() < 1e-5 && b[1].abs() < 1e-5,
+            "settled: {a:?} {b:?}"
+        );
+        settled.push(a[0]);
+    }
+    // The settled yaw moves with the load by far more than the two tyres differ.
+    for pair in settled.windows(2) {
+        assert!((pair[1] / pair[0] - 1.0).abs() > 0.02, "{settled:?}");
+    }
+}
+
+#[test]
+fn a_lifted_memory_tyre_passes_nothing_and_touches_down_on_an_undeformed_patch() {
+    let inst = started(&[(RealVar::qL, 0.0)], &[(IntegerVar::tyre_input, 2)]);
+    run(&inst, 0.0, 1.0, 0.01);
+    assert_eq!(
+        inst.set_real(&[RealVar::F_z.vr()], &[0.0]),
+        OK,
         "{:?}",
         inst.log()
     );
-    // The same load again is no change.
+    let omega0 = reals(&inst, &[RealVar::Omega])[0];
+    let lifted = run(&inst, 1.0, 1.5, 0.01);
+    // Off the ground: no force and no torque, and the yaw rate decays by the king-pin damper alone,
+    // J dΩ/dt = −d_t Ω (k_t = 0).
+    let p = Parameters::default();
+    for (k, values) in lifted.iter().enumerate() {
+        assert_eq!((values[3], values[4]), (0.0, 0.0), "step {k}");
+        let t = 0.01 * (k + 1) as f64;
+        let want = omega0 * (-p.d_t * t / p.inertia()).exp();
+        assert!(
+            (values[1] - want).abs() < 1e-8 * omega0.abs(),
+            "step {k}: {} against {want}",
+            values[1]
+        );
+    }
+    // Back on the ground at 150 N: as an instance started there, at that yaw and load (its patch laid undeformed).
+    let at = reals(&inst, &[RealVar::psi, RealVar::Omega]);
     assert_eq!(inst.set_real(&[RealVar::F_z.vr()], &[150.0]), OK);
-    // At its start load it is the memory tyre given at that load.
-    let given = started(
-        &[
-            at_load(150.0)[0],
-            at_load(150.0)[1],
-            at_load(150.0)[2],
-            (RealVar::qL, 0.0),
-        ],
+    let now = reals(&inst, &WATCHED);
+    assert!(
+        now[3].abs() < 1e-12 && now[4].abs() < 1e-12,
+        "an undeformed patch: {now:?}"
+    );
+    let after = run(&inst, 1.5, 3.0, 0.01);
+    let fresh = Inst::new(false);
+    assert_eq!(fresh.set_integer(&[IntegerVar::tyre_input.vr()], &[2]), OK);
+    let vrs = [RealVar::psi, RealVar::Omega, RealVar::qL, RealVar::F_z].map(|v| v.vr());
+    assert_eq!(fresh.set_real(&vrs, &[at[0], at[1], 0.0, 150.0]), OK);
+    assert_eq!(fresh.setup_from(1.5, Some(TOLERANCE), None), OK);
+    assert_eq!(fresh.enter_init(), OK);
+    assert_eq!(fresh.exit_init(), OK, "{:?}", fresh.log());
+    // Not to the bit: the two patches lie at different ground points, and whether the bristle laid exactly at the
+    // trailing edge counts as in or past is the rounding's (a sliver of a cell, 1e-4 of the loads here).
+    for (k, (x, y)) in after.iter().zip(run(&fresh, 1.5, 3.0, 0.01)).enumerate() {
+        for (j, (u, v)) in x.iter().zip(&y).enumerate() {
+            let scale = [0.01, 0.01, 1.0, 0.1, 0.01, 0.01][j];
+            assert!(
+                (u - v).abs() < 1e-3 * scale,
+                "touched down, step {k}: {x:?} against {y:?}"
+            );
+        }
+    }
+    // The FMU state round-trips a lifted wheel.
+    assert_eq!(inst.set_real(&[RealVar::F_z.vr()], &[0.0]), OK);
+    let bytes = inst.serialize();
+    assert_eq!(inst.restore(&bytes), OK, "{:?}", inst.log());
+}
+
+#[test]
+fn the_memory_tyre_refuses_the_load_as_a_known_of_its_directional_derivatives() {
+    // Its loads are not differentiable in the load: a lighter load takes the sliding bristles down with the
+    // limit, a heavier one leaves them where they are (they stick), so the two sides' slopes differ.
+    let inst = started(
+        &[DRIFTING[0], DRIFTING[1], (RealVar::qL, 0.0)],
         &[(IntegerVar::tyre_input, 2)],
     );
-    let loaded = started(
-        &[(RealVar::F_z, 150.0), (RealVar::qL, 0.0)],
-        &[(IntegerVar::tyre_input, 2)],
+    run(&inst, 0.0, 0.37, 0.01);
+    let (status, _) = inst.directional(&[RealVar::F.vr()], &[RealVar::F_z.vr()], &[1.0]);
+    assert_ne!(status, OK);
+    assert!(
+        inst.log().join("\n").contains("F_z refused as a known"),
+        "{:?}",
+        inst.log()
     );
-    let (a, b) = (run(&loaded, 0.0, 2.0, 0.01), run(&given, 0.0, 2.0, 0.01));
-    agree(&a, &b, "the memory tyre at its start load");
+    let (status, _) = inst.directional(&[RealVar::F.vr()], &[RealVar::psi.vr()], &[1.0]);
+    assert_eq!(status, OK, "{:?}", inst.log());
 }
 
 #[test]
@@ -344,7 +448,7 @@ fn own_loads_off_give_no_hitch_load_and_on_are_refused_where_the_load_cannot_fol
         "{:?}",
         inst.log()
     );
-    // The memory tyre keeps its start load; Model Exchange would need the load's derivatives in the state.
+    // The memory tyre follows the input F_z only; Model Exchange would need the load's derivatives in the state.
     for (kind, tyre, needle) in [
         (fmi2Type_fmi2CoSimulation, 2, "refused with tyre_input = 2"),
         (fmi2Type_fmi2ModelExchange, 1, "refused in Model Exchange"),

@@ -184,7 +184,7 @@ impl CasterWheel {
                     run: Some(sim),
                 }),
                 load,
-                lifted: false,
+                lifted: sim.is_lifted(),
             };
         }
         match self.phase.simulation() {
@@ -235,9 +235,10 @@ impl CasterWheel {
     }
 }
 
-/// own_loads = 1 needs Co-Simulation and a tyre that follows its load: in Model Exchange the load would be a
-/// function of the state, which the Jacobian and the directional derivatives do not carry; the memory tyre keeps
-/// the load it started with.
+/// own_loads = 1 needs Co-Simulation and a tyre that follows its load inside the FMU's own state: in Model
+/// Exchange the load would be a function of the state, which the Jacobian and the directional derivatives do not
+/// carry; the memory tyre follows the input F_z only (its brush is checked against the load in force when an FMU
+/// state is restored, and an own load is the one of the communication point before).
 fn own_loads_allowed(settings: &Settings, kind: FmuKind) -> Result<(), Problem> {
     if !settings.pitch.on {
         return Ok(());
@@ -251,8 +252,8 @@ fn own_loads_allowed(settings: &Settings, kind: FmuKind) -> Result<(), Problem> 
     }
     if settings.tyre_input == TyreInput::Memory {
         return Err(Problem::error(
-            "own_loads = 1 refused with tyre_input = 2: the memory tyre keeps the load it starts with \
-             (docs/load.md); use tyre_input = 1",
+            "own_loads = 1 refused with tyre_input = 2: the memory tyre follows the input F_z, not its own \
+             axle load (docs/load.md); use tyre_input = 1, or own_loads = 0 with the load as F_z",
         ));
     }
     Ok(())
@@ -280,8 +281,8 @@ impl CasterWheel {
     }
 
     /// The vertical load input: kept, and once initialized the model at it ([`Settings::resolved_at`]): from this
-    /// communication point on in Co-Simulation, at once in Model Exchange. The memory tyre keeps the load it
-    /// started with ([`CasterWheel::check_load`] refuses another).
+    /// communication point on in Co-Simulation, at once in Model Exchange; the memory tyre's patch reloaded
+    /// there ([`MemorySimulation::set_load`]).
     fn set_load(&mut self, value: f64) {
         self.setup.load = value;
         if self.setup.settings.pitch.on {
@@ -296,20 +297,18 @@ impl CasterWheel {
         if let Some(me) = self.phase.exchange_mut() {
             me.set_dynamics(dynamics);
         }
+        if let Some(memory) = self.phase.memory_mut() {
+            memory.set_load(self.setup.settings.memory_at(value));
+        }
     }
 
-    /// What a load must satisfy once the model runs: the memory tyre's patch was laid at its start load and does
-    /// not follow another (docs/load.md); with the other tyres, a load whose brush coefficients break a rule.
+    /// What a load must satisfy once the model runs: its brush coefficients keep the rules.
     fn check_load(&self, value: f64) -> Result<(), Problem> {
         let settings = &self.setup.settings;
-        if self.phase.memory().is_some() && value != self.setup.load {
-            return Err(Problem::error(format!(
-                "F_z = {value} refused: with tyre_input = 2 the load stays the one the run started with ({} N); the \
-                 memory tyre does not yet follow a changing load (docs/load.md)",
-                self.setup.load
-            )));
-        }
-        if self.phase.simulation().is_some() || self.phase.exchange().is_some() {
+        if self.phase.simulation().is_some()
+            || self.phase.exchange().is_some()
+            || self.phase.memory().is_some()
+        {
             settings.resolved_at(value).params.validate().map_err(|e| {
                 Problem::error(format!(
                     "F_z = {value} refused: the tyre at that load breaks a rule ({e})"
@@ -358,7 +357,7 @@ impl CasterWheel {
 impl Model for CasterWheel {
     const DESCRIPTION: Description = DESCRIPTION;
     const STATE_MAGIC: [u8; 8] = *b"CWSTATE\0";
-    const STATE_VERSION: u64 = 11;
+    const STATE_VERSION: u64 = 12;
     const TOLERANCE_RANGE: (f64, f64) = TOLERANCE_RANGE;
 
     fn new() -> CasterWheel {

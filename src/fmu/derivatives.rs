@@ -179,7 +179,9 @@ impl CasterWheel {
         for k in knowns.clone() {
             if k == RealVar::F_z && self.phase.memory().is_some() {
                 return Err(Problem::error(
-                    "F_z refused as a known: with tyre_input = 2 the load stays the one the run started with",
+                    "F_z refused as a known: with tyre_input = 2 the loads are not differentiable in the load (a \
+                     lighter load takes the sliding bristles down with their limit, a heavier one leaves them \
+                     sticking where they are; docs/load.md)",
                 ));
             }
             if known_index(k).is_none()

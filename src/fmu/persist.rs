@@ -55,11 +55,14 @@ impl CasterWheel {
         let memory_chosen = settings.tyre_input == crate::params::TyreInput::Memory;
         if let Some(sim) = self.phase.memory() {
             sim.check_restored()?;
+            // The brush at the load in force (a lifted wheel keeps the one it left the ground with).
+            let lifted = settings.load_law().lifted(*load);
             let at_load = settings.at_load(&settings.load_law(), *load);
-            if !memory_chosen || *sim.brush() != at_load.memory_brush() {
+            let brush_ok = lifted || *sim.brush() == at_load.memory_brush();
+            if !memory_chosen || !brush_ok || sim.is_lifted() != lifted {
                 return Err(
                     "the memory tyre's run does not belong to the settings (tyre_input, C_alpha, F_slide, a, \
-                     patch_cells, F_z)"
+                     patch_cells, F_z, the wheel lifted or not)"
                         .to_owned(),
                 );
             }

@@ -234,7 +234,7 @@ impl ValueSource<'_> {
     fn critical_speeds(&self) -> (f64, f64) {
         match &self.memory {
             Some(MemoryContact { run: Some(run), .. }) => run.critical_speeds(),
-            // The memory tyre keeps its start load: its speeds are those at it, as its run's.
+            // Before the run: at the load it will start with, as its run's are at its start load.
             Some(MemoryContact { run: None, .. }) => {
                 let at = self.settings.at_load(&self.settings.load_law(), self.load);
                 let tyre = crate::memory_stability::MemoryTyre {

@@ -85,8 +85,11 @@ pub struct MemorySimulation {
     /// RK4 steps taken.
     steps: u64,
     /// The straight line's critical speeds of this tyre (`V_hopf_lower`, `V_hopf_upper`), computed when first
-    /// asked for (tens of milliseconds: a sweep that does not read them does not pay).
+    /// asked for (tens of milliseconds: a sweep that does not read them does not pay), at the start load.
     hopf: Hopf,
+    /// Whether the wheel is off the ground ([`MemorySimulation::set_load`]): no loads, and the patch, laid
+    /// again undeformed where the wheel touches down, not advanced.
+    lifted: bool,
 }
 
 impl MemorySimulation {
@@ -128,6 +131,7 @@ impl MemorySimulation {
             budget: StepBudget::new(t0),
             steps: 0,
             hopf: Hopf::default(),
+            lifted: false,
         }
     }
 
@@ -179,17 +183,73 @@ impl MemorySimulation {
         if carrier == self.carrier() && rate == self.rate {
             return;
         }
+        self.rewind();
+        (self.carrier, self.rate, self.inputs_at) = (carrier, rate, self.time);
+        self.f_int = self.rhs();
+        debug_assert!(self.behind.is_none() || self.t_int > self.time);
+    }
+
+    /// An integrator ahead of the communication time goes back to it: the patch of its step's start committed
+    /// at the communication point's pose.
+    fn rewind(&mut self) {
         if let Some(mut behind) = self.behind.take() {
-            let pose = pose_at(&self.dynamics.params, self.pin_now, self.state[PSI]);
-            behind.patch.advance(&self.brush, pose);
+            if !self.lifted {
+                let pose = pose_at(&self.dynamics.params, self.pin_now, self.state[PSI]);
+                behind.patch.advance(&self.brush, pose);
+            }
             self.patch = behind.patch;
             (self.t_int, self.x_int, self.pin) = (self.time, self.state, self.pin_now);
             self.loads_int = self.now;
             self.monitor.forget_after(self.time);
         }
-        (self.carrier, self.rate, self.inputs_at) = (carrier, rate, self.time);
+    }
+
+    /// The tyre at a new vertical load from the communication time on (docs/load.md, "The memory tyre's
+    /// load"): `Some` the yaw equation's parameters and the brush at the load, `None` a lifted wheel. On the
+    /// ground the patch is [`Patch::reload`]ed at the communication point's pose (the tips stay where they are
+    /// on the ground, the patch's length and limit are the new load's); lifted, the tyre passes nothing and the
+    /// patch is forgotten: the wheel touches down on an undeformed one. The critical speeds stay those of the
+    /// start load. The same tyre changes nothing, bit for bit.
+    pub fn set_load(&mut self, at: Option<(Parameters, MemoryBrush)>) {
+        let same = match &at {
+            Some((params, brush)) => {
+                !self.lifted && *params == self.dynamics.params && *brush == self.brush
+            }
+            None => self.lifted,
+        };
+        if same {
+            return;
+        }
+        // A calculated parameter: taken at the start load before the load moves it.
+        let _ = self.critical_speeds();
+        self.rewind();
+        if let Some((params, brush)) = at {
+            let pose = pose_at(&params, self.pin_now, self.state[PSI]);
+            if self.lifted {
+                self.patch = Patch::undeformed(&brush, pose);
+            } else {
+                self.patch.reload(&self.brush, &brush);
+            }
+            (self.dynamics, self.brush, self.lifted) = (Dynamics::new(params), brush, false);
+        } else {
+            self.lifted = true;
+        }
+        self.now = self.patch_loads(&self.patch, self.pin_now, self.state[PSI]);
+        self.loads_int = self.now;
         self.f_int = self.rhs();
-        debug_assert!(self.behind.is_none() || self.t_int > self.time);
+    }
+
+    /// Whether the wheel is off the ground.
+    pub fn is_lifted(&self) -> bool {
+        self.lifted
+    }
+
+    /// The loads of `patch` at the wheel's pose with the pin at `pin` and the yaw `psi`: none while lifted.
+    fn patch_loads(&self, patch: &Patch, pin: [f64; 2], psi: f64) -> PatchLoads {
+        if self.lifted {
+            return PatchLoads::default();
+        }
+        patch.loads(&self.brush, pose_at(&self.dynamics.params, pin, psi))
     }
 
     /// Holds the inputs from the communication time on at the values they have reached.
@@ -228,18 +288,14 @@ impl MemorySimulation {
     /// The patch's loads at the yaw of `x` with the king pin where it is now (the trial loads: the patch as
     /// committing that pose would leave it). For derivatives with respect to the state.
     pub fn contact_at(&self, x: &State) -> PatchLoads {
-        self.patch_behind().loads(
-            &self.brush,
-            pose_at(&self.dynamics.params, self.pin_now, x[PSI]),
-        )
+        self.patch_loads(self.patch_behind(), self.pin_now, x[PSI])
     }
 
     /// The patch's loads `dt` ahead of the communication time along the motion: the pin moved on by the
     /// carrier's velocity and the yaw by `x` (the state there). For derivatives in time.
     pub fn contact_ahead(&self, dt: f64, x: &State) -> PatchLoads {
         let pin = self.pin_after(self.pin_now, self.time, dt);
-        self.patch_behind()
-            .loads(&self.brush, pose_at(&self.dynamics.params, pin, x[PSI]))
+        self.patch_loads(self.patch_behind(), pin, x[PSI])
     }
 
     /// dx/dt at the communication time.
@@ -337,8 +393,7 @@ impl MemorySimulation {
                 let x = dense.eval(target);
                 self.state = State::new(x[PSI], x[OMEGA], 0.0);
                 self.pin_now = self.pin_after(b.pin, b.t, target - b.t);
-                let pose = pose_at(&self.dynamics.params, self.pin_now, self.state[PSI]);
-                self.now = b.patch.loads(&self.brush, pose);
+                self.now = self.patch_loads(&b.patch, self.pin_now, self.state[PSI]);
             }
             _ => {
                 self.behind = None;
@@ -352,12 +407,7 @@ impl MemorySimulation {
     fn step(&mut self, h: f64) -> Result<(), SimError> {
         let (t, x, f0, pin0) = (self.t_int, self.x_int, self.f_int, self.pin);
         let rhs = |s: f64, y: &State| -> Result<State, SimError> {
-            let pose = pose_at(
-                &self.dynamics.params,
-                self.pin_after(pin0, t, s - t),
-                y[PSI],
-            );
-            let loads = self.patch.loads(&self.brush, pose);
+            let loads = self.patch_loads(&self.patch, self.pin_after(pin0, t, s - t), y[PSI]);
             let f = self
                 .dynamics
                 .rhs_with_forces(&self.carrier_at(s), y, &forces(&loads));
@@ -391,8 +441,10 @@ impl MemorySimulation {
         };
         start.clone_from(&self.patch);
         let force0 = self.loads_int.force;
-        self.patch.advance(&self.brush, pose);
-        let loads1 = self.patch.loads(&self.brush, pose);
+        if !self.lifted {
+            self.patch.advance(&self.brush, pose);
+        }
+        let loads1 = self.patch_loads(&self.patch, pin, x1[PSI]);
         let f1 = self
             .dynamics
             .rhs_with_forces(&self.carrier_at(t + h), &x1, &forces(&loads1));

@@ -48,12 +48,16 @@ impl MemorySimulation {
                     .to_owned(),
             );
         }
+        // A lifted wheel's patch is not advanced (it is laid again at the touch-down): sound, at no pose.
         let checked =
             |patch: &Patch, pin: [f64; 2], psi: f64, what: &str| -> Result<PatchLoads, String> {
                 patch
                     .check(b)
                     .map_err(|e| format!("the memory tyre's patch {what}: {e}"))?;
                 let pose = pose_at(p, pin, psi);
+                if self.lifted {
+                    return Ok(PatchLoads::default());
+                }
                 if patch.pose() != pose {
                     return Err(format!(
                         "the memory tyre's patch {what} is not at the wheel's pose"
@@ -67,11 +71,7 @@ impl MemorySimulation {
         match &self.behind {
             Some(behind) => {
                 checked(&behind.patch, behind.pin, behind.x[PSI], "behind")?;
-                if behind
-                    .patch
-                    .loads(b, pose_at(p, self.pin_now, self.state[PSI]))
-                    != self.now
-                {
+                if self.patch_loads(&behind.patch, self.pin_now, self.state[PSI]) != self.now {
                     return Err("the memory tyre's loads are not its patch's".to_owned());
                 }
                 let inside = behind.t <= self.time && self.time < self.t_int;
@@ -150,4 +150,5 @@ persist_fields!(MemorySimulation {
     budget,
     steps,
     hopf,
+    lifted,
 });

@@ -134,9 +134,18 @@ impl Frame {
     }
 }
 
+/// A piece of the deformation the loads integrate, from (x, q) to (x, q) towards the trailing edge: straight, or
+/// on the limit q = sign q_max(x).
+#[derive(Clone, Copy, Debug)]
+struct Piece {
+    from: (f64, f64),
+    to: (f64, f64),
+    limit: Option<f64>,
+}
+
 /// The patch's loads on the wheel: lateral force F along e_n at P (N) and aligning torque M about P (N m), with
-/// the part of the patch's length that slides.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// the part of the patch's length that slides. The default is none: a wheel off the ground.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PatchLoads {
     pub force: f64,
     pub torque: f64,
@@ -293,11 +302,118 @@ impl Patch {
         self.pose = pose;
     }
 
+    /// The patch at the same pose on the tyre at a new vertical load (docs/load.md, "The memory tyre's load"):
+    /// `from` the brush it was laid with, `to` the one at the new load (a ∝ √F_z, k and the limit by the load
+    /// law). The tips on the ground stay where they are; the carcass is rigid, so where the patch grows the
+    /// tread that touches down does so undeformed (q = 0, from the old edges out to the new ones, a bristle every
+    /// new spacing, the old edges' deformation kept up to them), and where it shrinks the bristles past the new
+    /// edges leave the ground. Every bristle in the patch is then held to the new limit, as `advance` holds it:
+    /// the limit is 0 at the edges, so a shrinking patch's edge bristles slide to it. The same brush leaves the
+    /// patch as it is, bit for bit.
+    pub fn reload(&mut self, from: &MemoryBrush, to: &MemoryBrush) {
+        if from == to {
+            return;
+        }
+        let (a0, a1, h) = (from.a, to.a, to.spacing());
+        // The deformation as the loads at the old tyre take it, as points newest first: each piece's ends, a
+        // piece on the old limit (a parabola, which the bristles between the ends slid onto) at least every new
+        // spacing, so that the kinks and the sliding arcs stay where they were when the bristles stick again.
+        let mut shape = Vec::with_capacity(self.tips.len() + 8);
+        self.integrate(from, self.pose, Some(&mut shape));
+        let mut local: Vec<(f64, f64)> = Vec::with_capacity(2 * self.tips.len() + 16);
+        // A piece's end is the next one's start (an edge's cut may move its q a rounding).
+        let push = |local: &mut Vec<(f64, f64)>, point: (f64, f64)| match local.last_mut() {
+            Some(last) if last.0 == point.0 => *last = point,
+            _ => local.push(point),
+        };
+        for p in &shape {
+            match p.limit {
+                Some(sign) => {
+                    let on = |x: f64| (x, sign * from.q_max(x));
+                    let arcs = ((p.from.0 - p.to.0).abs() / h).ceil().max(1.0);
+                    for j in 0..=arcs as usize {
+                        push(
+                            &mut local,
+                            on(p.from.0 + (p.to.0 - p.from.0) * j as f64 / arcs),
+                        );
+                    }
+                }
+                None => {
+                    push(&mut local, p.from);
+                    push(&mut local, p.to);
+                }
+            }
+        }
+        if a1 > a0 {
+            // The tread that touches down, undeformed: ahead of the old leading edge up to the new one (excluded:
+            // the leading edge is the loads' own point), behind the old trailing edge out to the first bristle
+            // past the new one.
+            let mut ahead = Vec::new();
+            let mut x = a0 + h;
+            while x < a1 {
+                ahead.push((x, 0.0));
+                x += h;
+            }
+            ahead.reverse();
+            local.splice(0..0, ahead);
+            // (The old limit held the old trailing edge at 0.)
+            push(&mut local, (-a0, 0.0));
+            let mut x = -a0 - h;
+            while x > -a1 + 0.25 * h {
+                local.push((x, 0.0));
+                x -= h;
+            }
+        } else {
+            // The bristles past the new edges leave the ground. At the edges the new limit is 0, so the kept
+            // deformation meets it on the way there: where the piece out to the edge (towards the old
+            // deformation at the edge) crosses the limit, a bristle on it, the rest of the way the limit's parabola
+            // (as the loads take a piece with a sliding end).
+            let at = |x: f64| value_at(&local, x);
+            let (front, back) = (at(a1), at(-a1));
+            local.retain(|p| p.0.abs() < a1);
+            let kink = |inside: Option<&(f64, f64)>, edge: f64, q_edge: f64| {
+                let &(xs, qs) = inside?;
+                let sticks = qs.abs() < to.q_max(xs);
+                sticks
+                    .then(|| to.meets(edge, q_edge, xs, qs, edge, 0.0))
+                    .flatten()
+            };
+            if let Some(k) = kink(local.first(), a1, front) {
+                local.insert(0, k);
+            }
+            if let Some(k) = kink(local.last(), -a1, back) {
+                local.push(k);
+            }
+        }
+        local.push((-a1 - 0.25 * h, 0.0));
+        let frame = self.pose.frame();
+        self.tips.clear();
+        self.tips.extend(local.into_iter().map(|(x, q)| {
+            let held = if x > -a1 { to.limited(x, q).0 } else { q };
+            frame.ground(x, held)
+        }));
+        // Past or not as the check and `advance` see it: from the ground points, as they will be read.
+        if let Some(i) = self.tips.iter().position(|&g| frame.local(g).0 <= -a1) {
+            self.tips.truncate(i + 1);
+        }
+    }
+
     /// The loads at `pose` without committing it, as [`Patch::advance`] would leave the patch there: the bristles
     /// it would lay, and each bristle as it would stick from its last committed ground point, held to its limit.
     /// Committing a pose does not change the loads at it, so the right-hand side of the wheel's equations is
     /// continuous across the poses the patch is advanced to.
     pub fn loads(&self, brush: &MemoryBrush, pose: Pose) -> PatchLoads {
+        self.integrate(brush, pose, None)
+    }
+
+    /// [`Patch::loads`], and where `shape` is given the deformation they integrate, piece by piece from the
+    /// leading edge back to the trailing edge.
+    fn integrate(
+        &self,
+        brush: &MemoryBrush,
+        pose: Pose,
+        mut shape: Option<&mut Vec<Piece>>,
+    ) -> PatchLoads {
         let a = brush.a;
         let laid = self.laid(brush, pose);
         let mut points = Vec::with_capacity(self.tips.len() + laid.len() + 1);
@@ -336,6 +452,7 @@ impl Patch {
             // the point before it) meets the limit inside the piece: each side integrated as what it is, so that
             // the kink costs nothing where the sticking part is straight (steady rolling).
             let before = |k: usize| points.get(k).filter(|p| !p.2).map(|p| (p.0, p.1));
+            // (The sliding side's limit is the kink's: at an edge the sliding end's q is a signed 0.)
             let kink = match (s0, s1) {
                 (false, true) if i >= 1 => {
                     before(i - 1).and_then(|(xp, qp)| brush.meets(xp, qp, x0, q0, x1, q1))
@@ -345,26 +462,37 @@ impl Patch {
                 }
                 _ => None,
             };
+            let mut piece = |from: (f64, f64), to: (f64, f64), limit: Option<f64>| {
+                if let Some(shape) = shape.as_deref_mut() {
+                    shape.push(Piece { from, to, limit });
+                }
+            };
             let (f, m) = if s0 && s1 && q0.signum() == q1.signum() {
                 sliding_length += (x0 - x1).abs();
+                piece((x0, q0), (x1, q1), Some(q0.signum()));
                 brush.limit_integrals(x1, x0, q0.signum())
             } else if let Some((xk, qk)) = kink {
                 // From x1 to the kink, and from it to x0, as every piece is taken: one end sticks, the other slides.
                 let ((fs, ms), (fl, ml)) = if s0 {
                     sliding_length += (x0 - xk).abs();
+                    piece((x0, q0), (xk, qk), Some(qk.signum()));
+                    piece((xk, qk), (x1, q1), None);
                     (
                         linear_integrals(x1, q1, xk, qk),
-                        brush.limit_integrals(xk, x0, q0.signum()),
+                        brush.limit_integrals(xk, x0, qk.signum()),
                     )
                 } else {
                     sliding_length += (xk - x1).abs();
+                    piece((x0, q0), (xk, qk), None);
+                    piece((xk, qk), (x1, q1), Some(qk.signum()));
                     (
                         linear_integrals(xk, qk, x0, q0),
-                        brush.limit_integrals(x1, xk, q1.signum()),
+                        brush.limit_integrals(x1, xk, qk.signum()),
                     )
                 };
                 (fs + fl, ms + ml)
             } else {
+                piece((x0, q0), (x1, q1), None);
                 linear_integrals(x1, q1, x0, q0)
             };
             force += f;
@@ -382,11 +510,14 @@ impl MemoryBrush {
     /// Where the line through the sticking points (xp, qp) and (xs, qs) meets the limit of the sliding end
     /// (xl, ql)'s side between xs and xl: (x, q) there, if it does.
     fn meets(&self, xp: f64, qp: f64, xs: f64, qs: f64, xl: f64, ql: f64) -> Option<(f64, f64)> {
-        if xp == xs || ql == 0.0 {
+        // The side of the limit the line meets: the sliding end's, or at an edge, where the limit and so that
+        // end's q are 0, the sticking end's.
+        let side = if ql != 0.0 { ql } else { qs };
+        if xp == xs || side == 0.0 {
             return None;
         }
         let slope = (qs - qp) / (xs - xp);
-        let c = ql.signum() * self.q_peak;
+        let c = side.signum() * self.q_peak;
         // c (1 − x²/a²) = qs + slope (x − xs): A x² + B x + C0 = 0.
         let (a2, b, c0) = (-c / (self.a * self.a), -slope, c - qs + slope * xs);
         let disc = b * b - 4.0 * a2 * c0;
@@ -400,7 +531,9 @@ impl MemoryBrush {
         ]
         .into_iter()
         .find(|x| (lo..=hi).contains(x))?;
-        Some((root, qs + slope * (root - xs)))
+        // On the limit's side: a line all but vertical (two bristles a rounding apart) gives no root but noise.
+        let q = qs + slope * (root - xs);
+        (q * c >= 0.0).then_some((root, q))
     }
 
     /// (∫ q dx, ∫ x q dx) over [x0, x1] of q = sign q_max(x).
@@ -413,6 +546,18 @@ impl MemoryBrush {
             sign * self.q_peak * (m(x1) - m(x0)),
         )
     }
+}
+
+/// The deformation at `x` of the points (x, q), newest first, straight between them: the first piece that holds
+/// `x` (0 where none does).
+fn value_at(points: &[(f64, f64)], x: f64) -> f64 {
+    points
+        .windows(2)
+        .find(|w| (w[0].0 - x) * (w[1].0 - x) <= 0.0 && w[0].0 != w[1].0)
+        .map_or(0.0, |w| {
+            let ((xa, qa), (xb, qb)) = (w[0], w[1]);
+            qa + (qb - qa) * (x - xa) / (xb - xa)
+        })
 }
 
 /// (∫ q dx, ∫ x q dx) over [x0, x1] of q linear from q0 to q1.
