@@ -187,13 +187,29 @@ fn the_memory_tyre_follows_its_load_to_the_brush_model_s_steady_state_there() {
     // The memory tyre and the semi-stationary brush tyre share their steady rolling (eqs. 5-6 with the brush
     // coefficients at the load): two runs through load steps up and down settle to the same yaw and loads at
     // each load, which the load moves.
-    let mut reals = DRIFTING.to_vec();
-    reals.push((RealVar::qL, 0.0));
-    let with = |tyre: i32| started(&reals, &[(IntegerVar::tyre_input, tyre)]);
+    let mut set = DRIFTING.to_vec();
+    set.push((RealVar::qL, 0.0));
+    let with = |tyre: i32| started(&set, &[(IntegerVar::tyre_input, tyre)]);
     let (memory, brush) = (with(2), with(1));
     let mut t = 0.0;
     let mut settled = Vec::new();
+    // The bristle stiffness k = C / (2 a²) of the brush at a load, by the law (`at_load`).
+    let stiffness = |f_z: f64| {
+        let p = at_load(f_z);
+        p[0].1 / (2.0 * p[2].1 * p[2].1)
+    };
+    let mut load = 180.0;
     for f_z in [180.0, 320.0, 60.0] {
+        let before = reals(&memory, &[RealVar::F])[0];
+        assert_eq!(memory.set_real(&[RealVar::F_z.vr()], &[f_z]), OK);
+        if f_z > load {
+            // At the step, a heavier load keeps the deformation on the ground (nothing slides at this slip but a
+            // sliver at the trailing edge, which then sticks): the force scales with the bristle stiffness.
+            let after = reals(&memory, &[RealVar::F])[0];
+            let want = before * stiffness(f_z) / stiffness(load);
+            assert!((after / want - 1.0).abs() < 1e-4, "{after} against {want}");
+        }
+        load = f_z;
         for inst in [&memory, &brush] {
             assert_eq!(
                 inst.set_real(&[RealVar::F_z.vr()], &[f_z]),
