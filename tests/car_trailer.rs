@@ -100,6 +100,62 @@ fn with_the_speed_driven_the_car_and_trailer_converge_to_the_driven_model_at_eac
     }
 }
 
+/// With the axle loads following the motion (the trailer's own loads, its nose load on the car's hitch through
+/// `F_hz`, the car's axle loads), braking at 6000 N through the single sine steer, the co-simulation converges to
+/// the monolithic model with its loads following (`Driven` with a `Transfer`) at order 1 in every scheme: each FMU
+/// takes its loads at a communication point and holds them over the step (inside it the loads, the tyres and the
+/// accelerations are an algebraic loop). The bundled tyres are given at the static loads the monolithic model's
+/// are, and the loads move the run by far more than the co-simulation's error.
+#[test]
+fn with_the_loads_following_the_car_and_trailer_converge_to_the_monolithic_model_at_order_1() {
+    let rest = systems::car_trailer::loads::static_loads(
+        &systems::car_trailer::CarParameters::default(),
+        &systems::car_trailer::trailer_parameters(),
+    );
+    for (simulator, variable, load) in [
+        ("car", "F_z0_f", rest.front),
+        ("car", "F_z0_r", rest.rear),
+        ("trailer", "F_z0", rest.trailer),
+        ("trailer", "F_z", rest.trailer),
+    ] {
+        let given = support::car_trailer::bundled_value(simulator, variable);
+        assert!(
+            (given / load - 1.0).abs() < 1e-15,
+            "{simulator}.{variable} = {given}, the static load {load}"
+        );
+    }
+    let braking = Run {
+        steer: Steer::SingleSine {
+            amplitude: 0.02,
+            duration: 2.0,
+        },
+        traction: Some(-6000.0),
+        ..Run::BUNDLED
+    };
+    let run = Run {
+        loads: true,
+        ..braking
+    };
+    let (held, following) = (
+        support::car_trailer::monolithic(braking, &[3.0])[0],
+        support::car_trailer::monolithic(run, &[3.0])[0],
+    );
+    let moved = (held[2] - following[2])
+        .abs()
+        .max((held[4] - following[4]).abs());
+    for (name, options, _) in SCHEMES {
+        let (errors, orders) = orders(run, options, 3.0);
+        eprintln!("loads following, {name}: errors (phi, psi) {errors:?}, orders {orders:.3?}, the loads move phi, psi by {moved:.3e}");
+        for k in 0..2 {
+            assert!((orders[1][k] - 1.0).abs() < 0.25, "{name}: {orders:?}");
+        }
+        assert!(
+            errors[2][0].max(errors[2][1]) < 0.05 * moved,
+            "{name}: {errors:?} against {moved}"
+        );
+    }
+}
+
 /// Behind the car the trailer's carrier yaws with the snaking: the CasterWheel's shimmy monitors follow the
 /// articulation psi - theta (psi_rel), not the trailer's heading. At 1.1 u_crit from 0.3 rad, after 60 s on the
 /// large snaking, the monitors' amplitude is the largest |psi_rel| of the 1 ms samples between the last two upward

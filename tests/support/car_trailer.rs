@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 
 use fmi_master::{Algorithm, Error, Master, Options, System};
-use systems::car_trailer::drive::{Driven, Traction};
+use systems::car_trailer::drive::{Driven, Traction, Transfer};
 use systems::car_trailer::{CarTrailer, CarTrailerState, Steer, TRAILER};
 use systems::PiecewiseSystem;
 
@@ -65,14 +65,16 @@ pub const SCHEMES: [(&str, Options, f64); 4] = [
     ),
 ];
 
-/// A run of the car and trailer: its speed, the trailer's start angle, the steer, and a constant traction X_t
-/// that drives the speed (the Car's drive = 1; none: the speed held).
+/// A run of the car and trailer: its speed, the trailer's start angle, the steer, a constant traction X_t that
+/// drives the speed (the Car's drive = 1; none: the speed held), and whether the axle loads follow the motion (the
+/// CasterWheel's own_loads = 1 and the Car's axle_loads = 1, with a traction).
 #[derive(Clone, Copy, Debug)]
 pub struct Run {
     pub u: f64,
     pub psi_0: f64,
     pub steer: Steer,
     pub traction: Option<f64>,
+    pub loads: bool,
 }
 
 impl Run {
@@ -82,6 +84,7 @@ impl Run {
         psi_0: PSI_0,
         steer: Steer::Straight,
         traction: None,
+        loads: false,
     };
 }
 
@@ -105,7 +108,26 @@ pub fn system(run: Run) -> System {
         system.set_initial("car", "X_t", force).unwrap();
         system.set_initial("car", "hitch_loads", 1.0).unwrap();
     }
+    if run.loads {
+        system.set_initial("trailer", "own_loads", 1.0).unwrap();
+        system.set_initial("car", "axle_loads", 1.0).unwrap();
+    }
     system
+}
+
+/// The initial value the bundled system gives `variable` of `simulator`.
+pub fn bundled_value(simulator: &str, variable: &str) -> f64 {
+    let system = System::from_osp_file(&system_path()).unwrap();
+    let sim = system
+        .simulators
+        .iter()
+        .find(|s| s.name == simulator)
+        .unwrap();
+    sim.initial_values
+        .iter()
+        .find(|(v, _)| v == variable)
+        .unwrap_or_else(|| panic!("{simulator}.{variable} has no initial value"))
+        .1
 }
 
 /// [`COMPARED`] every `every` steps to `t_end` in the own master at step `h` (the start included), the car
@@ -159,12 +181,15 @@ pub fn monolithic(run: Run, at: &[f64]) -> Vec<[f64; 5]> {
     z0[TRAILER] = run.psi_0;
     let states = match run.traction {
         None => model(run).solve(z0, at, 1e-12).unwrap(),
-        Some(force) => Driven::new(model(run), Traction::constant(force))
-            .solve(Driven::join(&z0, run.u), at, 1e-12)
-            .unwrap()
-            .iter()
-            .map(|z| Driven::split(z).0)
-            .collect(),
+        Some(force) => Driven {
+            transfer: run.loads.then(Transfer::default),
+            ..Driven::new(model(run), Traction::constant(force))
+        }
+        .solve(Driven::join(&z0, run.u), at, 1e-12)
+        .unwrap()
+        .iter()
+        .map(|z| Driven::split(z).0)
+        .collect(),
     };
     states.iter().map(|z| INDICES.map(|k| z[k])).collect()
 }

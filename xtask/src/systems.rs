@@ -172,9 +172,10 @@ const TROLLEY_CASTERS: SystemSpec = SystemSpec {
     connections: &TROLLEY_CONNECTIONS,
 };
 
-/// The trailer's six carrier inputs from the car's hitch, its three loads on the hitch, and the loads' linear
-/// model in the hitch's acceleration (which the car uses only where its hitch_loads = 1), all name to name.
-const CAR_TRAILER_CONNECTIONS: [Connection; 15] = {
+/// The trailer's six carrier inputs from the car's hitch, its three loads on the hitch, the loads' linear model in
+/// the hitch's acceleration (which the car uses only where its hitch_loads = 1), and its vertical load on the hitch
+/// (0 unless its own_loads = 1; the car reads it only where its axle_loads = 1), all name to name.
+const CAR_TRAILER_CONNECTIONS: [Connection; 16] = {
     const fn link(from: &'static str, to: &'static str, name: &'static str) -> Connection {
         Connection {
             from: (from, name),
@@ -197,19 +198,29 @@ const CAR_TRAILER_CONNECTIONS: [Connection; 15] = {
         link("trailer", "car", "dFx_da_y"),
         link("trailer", "car", "dFy_da_x"),
         link("trailer", "car", "dFy_da_y"),
+        link("trailer", "car", "F_hz"),
     ]
 };
 
 /// The car: its start values, and hitch_loads written out at 0 (the loads as the trailer gives them, as libcosim's
-/// and the own master's results so far): 1 makes the car solve the loop through the hitch inside its step.
-const CAR_VALUES: [(&str, f64); 1] = [("hitch_loads", 0.0)];
+/// and the own master's results so far): 1 makes the car solve the loop through the hitch inside its step. Its
+/// axles' tyres are given at their static loads with the trailer (systems::car_trailer::loads::static_loads, which
+/// tests/car_trailer.rs holds these to): with axle_loads = 1 the tyres at rest are the ones given, as the
+/// monolithic model's are; with 0 (the default) the loads are not read.
+const CAR_VALUES: [(&str, f64); 3] = [
+    ("hitch_loads", 0.0),
+    ("F_z0_f", 8885.062842980933),
+    ("F_z0_r", 9387.9949903524),
+];
 
 /// The trailer: the CasterWheel FMU with a single-axle trailer's parameters, its tyre by the brush model. They
 /// are systems::car_trailer's `trailer_parameters` (which xtask cannot link): tests/car_trailer.rs runs this system
 /// against the monolithic model of those, and a difference would stop its errors converging. Its start angle is the
 /// CasterWheel's psi = 0.01 rad (an output, which libcosim's SSP import does not set), 0.01 rad of articulation
-/// behind a car at its start values (20 m/s, below the snaking speed).
-const TRAILER_VALUES: [(&str, f64); 11] = [
+/// behind a car at its start values (20 m/s, below the snaking speed). Its tyre is given at its static axle load
+/// m g l_C / l (F_z0, and the load input F_z at it: the tyre given, bit for bit), with the heights of the monolithic
+/// model's pitch (the centre of gravity at 1.0 m, the hitch at 0.45 m) for own_loads = 1.
+const TRAILER_VALUES: [(&str, f64); 15] = [
     ("m", 2000.0),
     ("J_C", 3000.0),
     ("l_C", 2.8),
@@ -221,6 +232,10 @@ const TRAILER_VALUES: [(&str, f64); 11] = [
     ("F_slide", 18_300.0),
     ("a", 0.07),
     ("sigma", 0.5),
+    ("F_z0", 18305.746666666666),
+    ("F_z", 18305.746666666666),
+    ("h_C", 1.0),
+    ("h_H", 0.45),
 ];
 
 /// The car towing the trailer.

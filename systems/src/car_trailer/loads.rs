@@ -63,11 +63,12 @@ pub struct Longitudinal {
 
 /// The axle loads with the bodies accelerating, by quasi-static pitch (no suspension dynamics; each body's moments
 /// in its own vertical plane, the articulation's effect on the lever arms left out). The trailer, about its axle's
-/// contact: N l = m_T g (l − l_C) − m_T a_T h_T − F_H h_H, with F_H the hitch's force on the car along the car's
-/// axis (on a straight line F_H = −m_T a_T: the trailer pitches nose up by m_T a_T (h_T − h_H) / l when pulled).
-/// The car, about the ground below G: its rear axle carries (m g l_f + N (l_f + l_h) + m a h − F_H h_H) / L, the
-/// front the rest of m g + N: accelerating loads the rear, braking the front. At rest these are
-/// [`static_loads`].
+/// contact in its own plane: N l = m_T g (l − l_C) − m_T a_T (h_T − h_H), since its free-rolling axle takes no force
+/// along its axis and the hitch's force along it is m_T a_T (the trailer pitches nose up by m_T a_T (h_T − h_H) / l
+/// when pulled; the CasterWheel's `own_loads` balance, docs/load.md). The car, about the ground below G, with F_H
+/// the hitch's force on the car along the car's axis: its rear axle carries
+/// (m g l_f + N (l_f + l_h) + m a h − F_H h_H) / L, the front the rest of m g + N: accelerating loads the rear,
+/// braking the front. At rest these are [`static_loads`].
 pub fn loads_in_motion(
     car: &CarParameters,
     trailer: &Parameters,
@@ -76,8 +77,7 @@ pub fn loads_in_motion(
 ) -> AxleLoads {
     let trailer_weight = trailer.m * GRAVITY;
     let nose = (trailer_weight * (trailer.l - trailer.l_c)
-        - trailer.m * motion.trailer * heights.trailer
-        - motion.hitch * heights.hitch)
+        - trailer.m * motion.trailer * (heights.trailer - heights.hitch))
         / trailer.l;
     let pitch = car_physics::AxleLoads {
         h_g: heights.car,
@@ -222,6 +222,49 @@ mod tests {
         );
         let rest = static_loads(&car, &trailer);
         assert!(braking.front > rest.front && braking.rear < rest.rear && braking.nose > rest.nose);
+    }
+
+    #[test]
+    fn off_the_straight_line_the_trailer_pitches_as_the_caster_wheel_s_own_loads_say() {
+        // The trailer's balance in its own plane, against caster_wheel::pitch (about the king pin, from the
+        // hitch's acceleration and the yaw rate): the car's pull along its own axis does not enter it.
+        let (car, trailer, h) = (
+            CarParameters::default(),
+            trailer_parameters(),
+            Heights::default(),
+        );
+        let pitch = caster_wheel::pitch::Pitch {
+            on: true,
+            h_c: h.trailer,
+            h_h: h.hitch,
+            gravity: GRAVITY,
+        };
+        for (a_x, a_y, psi, omega) in [(-4.0, 1.5, 0.3, 0.2), (2.0, -3.0, -0.1, -0.5)] {
+            let x = caster_wheel::dynamics::State::new(psi, omega, 0.0);
+            let carrier = caster_wheel::dynamics::Carrier {
+                a_x,
+                a_y,
+                ..Default::default()
+            };
+            let own = pitch.loads(&trailer, &carrier, &x);
+            let a_t = a_x * psi.cos() + a_y * psi.sin() + trailer.l_c * omega * omega;
+            for hitch in [0.0, 5000.0, -trailer.m * a_t / psi.cos()] {
+                let motion = Longitudinal {
+                    car: a_x,
+                    trailer: a_t,
+                    hitch,
+                };
+                let loads = loads_in_motion(&car, &trailer, &h, &motion);
+                assert!(
+                    (loads.nose - own.hitch).abs() < 1e-9 * own.hitch.abs(),
+                    "{loads:?} {own:?}"
+                );
+                assert!(
+                    (loads.trailer - own.axle).abs() < 1e-9 * own.axle,
+                    "{loads:?} {own:?}"
+                );
+            }
+        }
     }
 
     #[test]
