@@ -114,6 +114,7 @@ fn reference(out: &Path) -> Result<(), String> {
             end: ramp,
         },
         traction: None,
+        loads: false,
     };
     let [_, _, phi, r, psi] = monolithic(circle, &[t_circle])[0];
     let circular = format!(
@@ -128,6 +129,7 @@ fn reference(out: &Path) -> Result<(), String> {
         psi_0: 0.2,
         steer: Steer::Straight,
         traction: None,
+        loads: false,
     };
     let at_10 = monolithic(bistable, &[10.0])[0];
     let tail: Vec<f64> = (0..=10_000).map(|k| 290.0 + 1e-3 * f64::from(k)).collect();
@@ -165,11 +167,39 @@ fn reference(out: &Path) -> Result<(), String> {
         monolithic(braking, &[t_end])[0],
         braking_schemes.join(", ")
     );
+    // The same braking with the axle loads following (the trailer's own_loads = 1, its nose load to the car's
+    // axle_loads = 1), against the monolithic model with its loads following, for the libcosim and OMSimulator
+    // tests.
+    let held_loads = Run {
+        traction: Some(BRAKING),
+        ..Run::BUNDLED
+    };
+    let braking_loads = Run {
+        loads: true,
+        ..held_loads
+    };
+    let mut loads_schemes = Vec::new();
+    for (name, options, _) in SCHEMES {
+        let own =
+            cosimulate(braking_loads, options, 1e-3, t_end, steps).map_err(|e| e.to_string())?;
+        let own = own.last().ok_or("no run")?.1;
+        loads_schemes.push(format!("\"{name}\": {own:?}"));
+    }
+    let braking_loads = format!(
+        "{{\"X_t\": {BRAKING:?}, \"u\": {:?}, \"psi_0\": {:?}, \"t\": {t_end}, \"monolithic\": {:?}, \
+         \"held_loads\": {:?}, \"own_master_1ms\": {{{}}}}}",
+        braking_loads.u,
+        braking_loads.psi_0,
+        monolithic(braking_loads, &[t_end])[0],
+        monolithic(held_loads, &[t_end])[0],
+        loads_schemes.join(", ")
+    );
     let json = format!(
         "{{\"t\": {t_end}, \"names\": [\"X\", \"Y\", \"phi\", \"r\", \"psi\"], \"monolithic\": {mono:?}, \
          \"own_master_1ms\": {{{}}}, \"snaking\": {{\"default\": [{u_default:?}, {w_default:?}], \
          \"caravan\": [{u_caravan:?}, {w_caravan:?}]}}, \"caravan\": {caravan_set}, \
-         \"circular\": {circular}, \"bistable\": {bistable}, \"braking\": {braking}}}\n",
+         \"circular\": {circular}, \"bistable\": {bistable}, \"braking\": {braking}, \
+         \"braking_loads\": {braking_loads}}}\n",
         schemes.join(", ")
     );
     write(out, "car_trailer-reference.json", &json)
@@ -630,6 +660,7 @@ fn runs(out: &Path, u_c: f64) -> Result<(), String> {
                         psi_0: 0.02,
                         steer: Steer::Straight,
                         traction: None,
+                        loads: false,
                     },
                 ),
                 (
@@ -639,6 +670,7 @@ fn runs(out: &Path, u_c: f64) -> Result<(), String> {
                         psi_0: 0.02,
                         steer: Steer::Straight,
                         traction: None,
+                        loads: false,
                     },
                 ),
             ],
@@ -654,6 +686,7 @@ fn runs(out: &Path, u_c: f64) -> Result<(), String> {
                         psi_0: 0.0,
                         steer: sine,
                         traction: None,
+                        loads: false,
                     },
                 ),
                 (
@@ -663,6 +696,7 @@ fn runs(out: &Path, u_c: f64) -> Result<(), String> {
                         psi_0: 0.0,
                         steer: smooth,
                         traction: None,
+                        loads: false,
                     },
                 ),
             ],
@@ -717,6 +751,7 @@ fn runs(out: &Path, u_c: f64) -> Result<(), String> {
                 psi_0: 0.0,
                 steer: sine,
                 traction: None,
+                loads: false,
             },
         ),
         (
@@ -726,6 +761,7 @@ fn runs(out: &Path, u_c: f64) -> Result<(), String> {
                 psi_0: 0.0,
                 steer: smooth,
                 traction: None,
+                loads: false,
             },
         ),
     ] {

@@ -10,17 +10,18 @@ import tempfile
 
 from _paths import CAR_TRAILER_SSP, CASTER_FMU3, TROLLEY_SSP
 
-SETTINGS = ["--tolerance=1e-9", "--stepSize=1e-3"]
+TOLERANCE = "--tolerance=1e-9"
 
 
 def program():
     return os.environ.get("OMSIMULATOR") or shutil.which("OMSimulator")
 
 
-def run(archive, stop, mode=("--mode=cs",)):
+def run(archive, stop, mode=("--mode=cs",), step=1e-3):
     with tempfile.TemporaryDirectory() as tmp:
         result = os.path.join(tmp, "result.csv")
-        args = [program(), *mode, f"--stopTime={stop}", *SETTINGS, f"--resultFile={result}", archive]
+        args = [program(), *mode, f"--stopTime={stop}", TOLERANCE, f"--stepSize={step}", f"--resultFile={result}",
+                archive]
         log = subprocess.run(args, capture_output=True, text=True, cwd=tmp)
         with open(result) as f:
             rows = list(csv.reader(f))

@@ -32,6 +32,15 @@ pub fn lookup(
         .ok_or_else(|| unknown_reference(description, vr, value_type.name()))
 }
 
+/// Whether `vr` names an Integer variable and no Real: one no directional derivative is taken with respect to.
+pub fn is_discrete(description: &Description, vr: u32) -> bool {
+    description.variable(vr, ValueType::Real).is_none()
+        && description
+            .variables
+            .iter()
+            .any(|v| v.vr == vr && v.value_type != ValueType::Real)
+}
+
 /// Whether `value` may be set to the variable `vr` of `value_type` in `state`: inputs at any time, fixed
 /// parameters and initial="exact" (or "approx") variables before ExitInitializationMode, tunable parameters at
 /// any time, nothing the FMU computes; a Real only finite. `value` is for the message.
@@ -189,7 +198,7 @@ mod tests {
         }
     }
 
-    const VARIABLES: [Variable; 6] = [
+    const VARIABLES: [Variable; 7] = [
         var(
             "m",
             0,
@@ -238,6 +247,14 @@ mod tests {
             Variability::Tunable,
             Some(Initial::Exact),
         ),
+        var(
+            "mode",
+            5,
+            ValueType::Integer,
+            Causality::Parameter,
+            Variability::Fixed,
+            Some(Initial::Exact),
+        ),
     ];
 
     const DESCRIPTION: Description = Description {
@@ -246,7 +263,7 @@ mod tests {
         model_exchange: false,
         states: 0,
         event_indicators: 0,
-        last_value_reference: 4,
+        last_value_reference: 5,
         max_input_derivative_order: 1,
         max_output_derivative_order: 1,
         default_start_time: 0.0,
@@ -271,6 +288,15 @@ mod tests {
         )
         .map(|v| v.name)
         .map_err(|p| p.message)
+    }
+
+    #[test]
+    fn only_a_reference_that_names_an_integer_and_no_real_is_discrete() {
+        assert!(is_discrete(&DESCRIPTION, 5));
+        // n shares its reference with the Real y: the Real is meant; 9 names nothing.
+        assert!(!is_discrete(&DESCRIPTION, 3));
+        assert!(!is_discrete(&DESCRIPTION, 4));
+        assert!(!is_discrete(&DESCRIPTION, 9));
     }
 
     /// The table of `fmi2SetReal` in FMI 2.0 §2.2.7 for the combinations the codegen admits.

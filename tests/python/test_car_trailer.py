@@ -10,6 +10,8 @@ The own master's and the monolithic model's numbers come from `target/cosim/car_
 
 import importlib.util
 import json
+import math
+import re
 import sys
 import zipfile
 
@@ -132,3 +134,58 @@ def test_omsimulator_runs_the_ssp_to_the_monolithic_model_within_the_held_scheme
     # (measured 4e-5 in r and psi at 3 s).
     for g, want in zip(got, reference["monolithic"]):
         assert abs(g - want) < 1e-3 * max(1.0, abs(want)), (got, reference["monolithic"])
+
+
+def ssp_with(tmp, values, step=1e-3):
+    """CarTrailer.ssp with these initial values added to (or changed in) each component's parameter set:
+    {component: {name: (type, value)}}, type "Real" or "Integer", and OMSimulator's fixed-step master at `step`
+    (its SSD annotation, which --stepSize does not override)."""
+    with zipfile.ZipFile(CAR_TRAILER_SSP) as archive:
+        files = {name: archive.read(name) for name in archive.namelist()}
+    ssd = files["SystemStructure.ssd"].decode()
+    for component, parameters in values.items():
+        start = ssd.index(f'<ssd:Component name="{component}"')
+        end = ssd.index("</ssv:Parameters>", start)
+        block = ssd[start:end]
+        for name, (kind, value) in parameters.items():
+            line = f'<ssv:Parameter name="{name}"><ssv:{kind} value="{value}"/></ssv:Parameter>'
+            block, found = re.subn(f'<ssv:Parameter name="{name}">.*?</ssv:Parameter>', line, block)
+            if not found:
+                block += line + "\n"
+        ssd = ssd[:start] + block + ssd[end:]
+    ssd, found = re.subn(r'(<oms:FixedStepMaster [^>]*stepSize=")[^"]*"', rf'\g<1>{step!r}"', ssd)
+    assert found == 1, "the SSD names OMSimulator's fixed-step master once"
+    files["SystemStructure.ssd"] = ssd.encode()
+    path = tmp / f"CarTrailerLoads-{step!r}.ssp"
+    with zipfile.ZipFile(path, "w") as archive:
+        for name, data in files.items():
+            archive.writestr(name, data)
+    return path
+
+
+@pytest.mark.skipif(omsimulator().program() is None,
+                    reason="OMSimulator is not installed (set $OMSIMULATOR or put it on PATH); it is in no registry")
+def test_omsimulator_brakes_with_the_loads_following_at_order_1(tmp_path):
+    # The bundled SSP with the car's speed driven (6000 N of braking) and the axle loads following: the trailer's
+    # own loads, its nose load through F_hz on the car's hitch, the car's axle loads, each held over a step.
+    oms = omsimulator()
+    with open(CAR_TRAILER_REFERENCE) as f:
+        braking = json.load(f)["braking_loads"]
+    values = {
+        "car": {"drive": ("Integer", 1), "X_t": ("Real", braking["X_t"]), "hitch_loads": ("Integer", 1),
+                "axle_loads": ("Integer", 1)},
+        "trailer": {"own_loads": ("Integer", 1)},
+    }
+    want = braking["monolithic"]
+    errors = []
+    for h in (4e-3, 2e-3, 1e-3):
+        code, header, rows, log = oms.run(str(ssp_with(tmp_path, values, h)), braking["t"], step=h)
+        assert code == 0 and log == [], log[:5]
+        last = rows[-1]
+        assert abs(last[0] - braking["t"]) < 1e-9, last[0]
+        got = [last[header.index(f"car_trailer.car_trailer.{i}.{v}")] for i, v in COMPARED]
+        errors.append(max(abs(got[2] - want[2]), abs(got[4] - want[4])))
+    orders = [math.log2(a / b) for a, b in zip(errors[:-1], errors[1:])]
+    assert all(abs(o - 1.0) < 0.15 for o in orders), (errors, orders)
+    moved = abs(braking["held_loads"][4] - want[4])
+    assert errors[-1] < 0.1 * moved, (errors, moved)

@@ -61,10 +61,10 @@ def test_the_delayed_loop_s_gain_is_the_root_of_the_effective_masses_ratio():
     assert abs(closed(0.0) - 0.9237) < 1e-4 and abs(limit - 0.1825) < 1e-4, (closed(0.0), limit)
 
 
-def libcosim(h, t_end, hitch_loads, u, psi_0, traction=None):
+def libcosim(h, t_end, hitch_loads, u, psi_0, traction=None, loads=False):
     """libcosim on CarTrailer.ssp at step h from the bistable start (with the car's speed driven by `traction`
-    where one is given): (whether it reached t_end, the time it reached, the car's phi, the trailer's psi, its
-    shimmy_amplitude)."""
+    where one is given, and the axle loads following the motion where `loads`): (whether it reached t_end, the time
+    it reached, the car's phi, the trailer's psi, its shimmy_amplitude)."""
     log_output_level(CosimLogLevel.ERROR)
     vrs = {name: {v.name: v.valueReference for v in read_model_description(str(CAR_TRAILER_DIR / fmu)).modelVariables}
            for name, fmu in [("car", "Car.fmu"), ("trailer", "CasterWheel.fmu")]}
@@ -76,6 +76,9 @@ def libcosim(h, t_end, hitch_loads, u, psi_0, traction=None):
     if traction is not None:
         execution.integer_initial_value(car, vrs["car"]["drive"], 1)
         execution.real_initial_value(car, vrs["car"]["X_t"], traction)
+    if loads:
+        execution.integer_initial_value(trailer, vrs["trailer"]["own_loads"], 1)
+        execution.integer_initial_value(car, vrs["car"]["axle_loads"], 1)
     observer = CosimObserver.create_last_value()
     execution.add_observer(observer)
     reached = execution.simulate_until(target_time=int(round(t_end * NANOS)))
@@ -179,6 +182,25 @@ def test_braking_with_the_speed_driven_libcosim_needs_hitch_loads_and_converges_
     # masters start the delayed loop differently), a tenth of the scheme's error against the monolithic model.
     own = braking["own_master_1ms"]["Jacobi, held, loop delayed"]
     assert abs(phi - own[2]) < 2e-6 and abs(psi - own[4]) < 2e-6, (phi, psi, own)
+
+
+def test_braking_with_the_loads_following_libcosim_converges_at_order_1_and_is_the_own_master_s_delayed_jacobi():
+    # The trailer's own loads, its nose load through F_hz on the car's hitch, the car's axle loads: each FMU takes
+    # its loads at a communication point and holds them over the step, first order in every scheme; the loads
+    # move the trailer's yaw at 3 s by 1.2e-3 rad, more than ten times the error at 1 ms.
+    braking = reference()["braking_loads"]
+    u, psi_0, t_end, want = braking["u"], braking["psi_0"], braking["t"], braking["monolithic"]
+    errors = []
+    for h in (4e-3, 2e-3, 1e-3):
+        reached, _, phi, psi, _ = libcosim(h, t_end, 1, u, psi_0, braking["X_t"], loads=True)
+        assert reached
+        errors.append(max(abs(phi - want[2]), abs(psi - want[4])))
+    orders = [math.log2(a / b) for a, b in zip(errors[:-1], errors[1:])]
+    assert all(abs(o - 1.0) < 0.1 for o in orders), (errors, orders)
+    moved = abs(braking["held_loads"][4] - want[4])
+    assert errors[-1] < 0.1 * moved, (errors, moved)
+    own = braking["own_master_1ms"]["Jacobi, held, loop delayed"]
+    assert abs(phi - own[2]) < 0.05 * errors[-1] and abs(psi - own[4]) < 0.05 * errors[-1], (phi, psi, own)
 
 
 @pytest.mark.parametrize("scheme, order", [(Scheme("jacobi", True, True), 2.0), (HELD_DELAYED, 1.0)])

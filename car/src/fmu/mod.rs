@@ -427,7 +427,12 @@ impl CarFmu {
             .iter()
             .zip(seed)
             .filter(|(_, dv)| **dv != 0.0)
-            .map(|(&k, dv)| 1e-6 * scale(k) / dv.abs())
+            .map(|(&k, dv)| {
+                let size = self
+                    .parameter_value(k)
+                    .map_or(scale(k), |v| v.abs().max(1e-3));
+                1e-6 * size / dv.abs()
+            })
             .fold(f64::INFINITY, f64::min);
         if !h.is_finite() {
             return 0.0;
@@ -435,7 +440,10 @@ impl CarFmu {
         let at = |s: f64| {
             let mut moved = self.clone();
             for (&k, &dv) in knowns.iter().zip(seed) {
-                if let Some(i) = index_of(&STATES, k) {
+                if let Some(value) = self.parameter_value(k) {
+                    // Initializing: the model set up again at the moved parameter, as fmi2SetReal would.
+                    moved.set_real(k.vr(), value + s * dv);
+                } else if let Some(i) = index_of(&STATES, k) {
                     moved.x[i] += s * dv;
                 } else if k == RealVar::speed {
                     moved.car = moved.car.at_speed(self.car.params.u + s * dv);
@@ -449,6 +457,17 @@ impl CarFmu {
                 .unwrap_or(0.0)
         };
         (at(h) - at(-h)) / (2.0 * h)
+    }
+}
+
+impl CarFmu {
+    /// The value of the Real parameter `var` (a car's, the axle loads' or the start speed u); none for the other
+    /// variables.
+    fn parameter_value(&self, var: RealVar) -> Option<f64> {
+        let (mut params, mut pitch) = (self.given, self.axle_loads);
+        parameter_mut(&mut params, var)
+            .or(pitch_mut(&mut pitch, var))
+            .copied()
     }
 }
 
@@ -830,8 +849,8 @@ impl Model for CarFmu {
         Ok(())
     }
 
-    /// ∂(outputs, state derivatives)/∂(states, inputs), by [`CarFmu::directional_one`]; the parameters'
-    /// partials are not offered.
+    /// ∂(outputs, state derivatives)/∂(states, inputs), and in Initialization Mode also ∂/∂(parameters), by
+    /// [`CarFmu::directional_one`].
     fn directional_derivative(
         &self,
         state: ModelState,
@@ -844,10 +863,16 @@ impl Model for CarFmu {
             .iter()
             .map(|&vr| {
                 let var = RealVar::lookup(vr)?;
-                if index_of(&ALL_STATES, var).or(index_of(&INPUTS, var)).is_none() {
+                let parameter = state == ModelState::InitializationMode
+                    && self.parameter_value(var).is_some();
+                if index_of(&ALL_STATES, var)
+                    .or(index_of(&INPUTS, var))
+                    .is_none()
+                    && !parameter
+                {
                     return Err(Problem::error(format!(
                         "{} refused as a known of a directional derivative: the knowns are the states and the \
-                         inputs (this FMU offers no partials with respect to its parameters)",
+                         inputs, and in Initialization Mode also the parameters (FMI 2.0 §2.1.9)",
                         var.name()
                     )));
                 }

@@ -392,6 +392,69 @@ fn directional_derivatives_are_differences(c: &CarFmu) {
 }
 
 #[test]
+fn initializing_the_partials_in_the_parameters_are_the_outputs_differences_through_set_real() {
+    // FMI 2.0 §2.1.9: in Initialization Mode the knowns are also the initial="exact" variables (OMSimulator asks
+    // for them where the initial unknowns' dependencies list them). A car pulled, braked and loaded at the hitch
+    // before initialization, against differences of what fmi2GetReal gives there after fmi2SetReal.
+    let mut c = loaded(CarFmu::new());
+    c.set_real(RealVar::delta.vr(), 0.02);
+    c.set_real(RealVar::F_y.vr(), -400.0);
+    let unknowns = [
+        RealVar::a_x,
+        RealVar::a_y,
+        RealVar::F_zf,
+        RealVar::F_zr,
+        RealVar::der_r,
+    ];
+    let vrs: Vec<u32> = unknowns.iter().map(|o| o.vr()).collect();
+    let init = ModelState::InitializationMode;
+    for known in [
+        RealVar::m,
+        RealVar::l_f,
+        RealVar::h_G,
+        RealVar::g,
+        RealVar::I_z,
+    ] {
+        let mut out = vec![0.0; vrs.len()];
+        c.directional_derivative(init, &vrs, &[known.vr()], &[1.0], &mut out)
+            .unwrap();
+        let base = value(&c, known);
+        let h = 1e-4 * base.abs();
+        let at = |v: f64| {
+            let mut moved = c.clone();
+            moved.set_real(known.vr(), v);
+            unknowns.map(|o| moved.get_real(o.vr(), init).unwrap())
+        };
+        let (up, down) = (at(base + h), at(base - h));
+        let mut moves = false;
+        for (k, (o, d)) in unknowns.iter().zip(out).enumerate() {
+            let fd = (up[k] - down[k]) / (2.0 * h);
+            moves |= fd.abs() > 1e-6;
+            assert!(
+                (d - fd).abs() < 1e-5 * (1.0 + fd.abs()),
+                "d{}/d{}: {d} vs {fd}",
+                o.name(),
+                known.name()
+            );
+        }
+        assert!(moves, "{} moves an output", known.name());
+    }
+    // Once initialized they are refused, as the standard has it.
+    let mut out = [0.0];
+    let refused = c.directional_derivative(
+        ModelState::StepComplete,
+        &[RealVar::a_x.vr()],
+        &[RealVar::m.vr()],
+        &[1.0],
+        &mut out,
+    );
+    assert!(refused
+        .unwrap_err()
+        .message
+        .contains("in Initialization Mode also the parameters"));
+}
+
+#[test]
 fn a_state_restores_bit_for_bit_and_goes_on_the_same_and_forged_bytes_are_refused() {
     let c = moving();
     let bytes = saved(&c);

@@ -121,7 +121,10 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// `fmi2GetDirectionalDerivative`.
+    /// `fmi2GetDirectionalDerivative` (and FMI 3.0's). Lenient where an importer asks for partials with respect
+    /// to a discrete variable (OMSimulator, with respect to the Integer parameters an initial unknown's
+    /// dependencies list): a Real unknown has none, so such knowns are left out, with their seeds (the standard's
+    /// knowns are Reals, FMI 2.0 §2.1.9).
     pub fn directional_derivative(
         &self,
         unknowns: &[u32],
@@ -129,6 +132,15 @@ impl<M: Model> Instance<M> {
         dv_known: &[f64],
         dv_unknown: &mut [f64],
     ) -> Result<(), Problem> {
+        let discrete = |vr: &u32| crate::values::is_discrete(&M::DESCRIPTION, *vr);
+        if knowns.iter().any(discrete) {
+            let (knowns, seeds): (Vec<u32>, Vec<f64>) = knowns
+                .iter()
+                .zip(dv_known)
+                .filter(|(vr, _)| !discrete(vr))
+                .unzip();
+            return self.directional_derivative(unknowns, &knowns, &seeds, dv_unknown);
+        }
         crate::values::check_directional(
             &M::DESCRIPTION,
             self.state,
