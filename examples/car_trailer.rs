@@ -194,15 +194,65 @@ fn reference(out: &Path) -> Result<(), String> {
         monolithic(held_loads, &[t_end])[0],
         loads_schemes.join(", ")
     );
+    let turn_braking = turn_braking_reference()?;
     let json = format!(
         "{{\"t\": {t_end}, \"names\": [\"X\", \"Y\", \"phi\", \"r\", \"psi\"], \"monolithic\": {mono:?}, \
          \"own_master_1ms\": {{{}}}, \"snaking\": {{\"default\": [{u_default:?}, {w_default:?}], \
          \"caravan\": [{u_caravan:?}, {w_caravan:?}]}}, \"caravan\": {caravan_set}, \
          \"circular\": {circular}, \"bistable\": {bistable}, \"braking\": {braking}, \
-         \"braking_loads\": {braking_loads}}}\n",
+         \"braking_loads\": {braking_loads}, \"turn_braking\": {turn_braking}}}\n",
         schemes.join(", ")
     );
     write(out, "car_trailer-reference.json", &json)
+}
+
+/// Braking in a turn for the package's manoeuvre (`casterwheel.manoeuvres.braking_in_a_turn`, its test): at
+/// 16 m/s from straight running, the steer brought to 0.04 rad over 2 s, braking at 8 s at 6 m/s² to 7 m/s under
+/// the speed controller X_t = M (u_ref' + (u_ref − u)), to 12 s; the monolithic model with its loads held and
+/// following: (phi, psi_rel, r, u) at 12 s and the car's largest yaw rate after 8 s (0.001 s samples).
+fn turn_braking_reference() -> Result<String, String> {
+    use systems::car_trailer::drive::{kicked, Driven, Traction, Transfer};
+    let (u0, u1, steer, ramp, t_brake, decel, t_end) = (16.0, 7.0, 0.04, 2.0, 8.0, 6.0, 12.0);
+    let mut entries = Vec::new();
+    for (name, transfer) in [("held", None), ("following", Some(Transfer::default()))] {
+        let driven = Driven {
+            system: CarTrailer {
+                steer: Steer::Smootherstep {
+                    to: steer,
+                    start: 0.0,
+                    end: ramp,
+                },
+                ..CarTrailer::at_speed(u0)
+            },
+            traction: Traction::Track {
+                from: u0,
+                start: t_brake,
+                rate: -decel,
+                to: u1,
+                gain: 1.0,
+            },
+            transfer,
+        };
+        let (samples, states) = driven.run(kicked(u0, 0.0), 1e-3, t_end)?;
+        let peak = samples
+            .iter()
+            .zip(&states)
+            .filter(|(q, _)| q.0 > t_brake)
+            .fold(0.0f64, |r, (_, z)| r.max(z[4].abs()));
+        let (last, z) = (
+            samples.last().ok_or("no samples")?,
+            states.last().ok_or("no states")?,
+        );
+        entries.push(format!(
+            "\"{name}\": {{\"final\": [{:?}, {:?}, {:?}, {:?}], \"peak_yaw_rate\": {peak:?}}}",
+            z[2], last.2, z[4], last.1
+        ));
+    }
+    Ok(format!(
+        "{{\"u\": {u0:?}, \"to\": {u1:?}, \"steer\": {steer:?}, \"ramp\": {ramp:?}, \"brake_at\": {t_brake:?}, \
+         \"deceleration\": {decel:?}, \"t\": {t_end:?}, \"names\": [\"phi\", \"psi_rel\", \"r\", \"speed\"], {}}}",
+        entries.join(", ")
+    ))
 }
 
 /// The first loss of stability on 1-60 m/s of the steady-tyre model `tyres` ([`textbook_eigenvalues`]) with

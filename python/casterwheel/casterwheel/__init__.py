@@ -1,6 +1,7 @@
 """Couple the project's FMUs, or your own pair, from Python: `System` (from an OSP or SSP file, or
 `system.car_trailer`), `Master` with the Rust master's schemes, the straight line's stability of the coupled Model
-Exchange FMUs (`stability`), the trailer parameter sets (`parameters`) and ISO 9815's tests (`iso9815`).
+Exchange FMUs (`stability`), the trailer parameter sets (`parameters`), ISO 9815's tests (`iso9815`) and manoeuvres
+with the car's speed driven (`manoeuvres`).
 `python -m casterwheel --help` lists the command line."""
 
 from .master import SCHEMES, Master, Scheme
