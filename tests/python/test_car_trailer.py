@@ -165,16 +165,17 @@ def ssp_with(tmp, values, step=1e-3):
 
 @pytest.mark.skipif(omsimulator().program() is None,
                     reason="OMSimulator is not installed (set $OMSIMULATOR or put it on PATH); it is in no registry")
-def test_omsimulator_brakes_with_the_loads_following_at_order_1(tmp_path):
-    # The bundled SSP with the car's speed driven (6000 N of braking) and the axle loads following: the trailer's
+@pytest.mark.parametrize("loads", [False, True])
+def test_omsimulator_brakes_with_the_speed_driven_at_order_1(tmp_path, loads):
+    # The bundled SSP with the car's speed driven (6000 N of braking), its loads held or following: the trailer's
     # own loads, its nose load through F_hz on the car's hitch, the car's axle loads, each held over a step.
     oms = omsimulator()
     with open(CAR_TRAILER_REFERENCE) as f:
-        braking = json.load(f)["braking_loads"]
+        braking = json.load(f)["braking_loads" if loads else "braking"]
     values = {
         "car": {"drive": ("Integer", 1), "X_t": ("Real", braking["X_t"]), "hitch_loads": ("Integer", 1),
-                "axle_loads": ("Integer", 1)},
-        "trailer": {"own_loads": ("Integer", 1)},
+                "axle_loads": ("Integer", int(loads))},
+        "trailer": {"own_loads": ("Integer", int(loads))},
     }
     want = braking["monolithic"]
     errors = []
@@ -187,5 +188,6 @@ def test_omsimulator_brakes_with_the_loads_following_at_order_1(tmp_path):
         errors.append(max(abs(got[2] - want[2]), abs(got[4] - want[4])))
     orders = [math.log2(a / b) for a, b in zip(errors[:-1], errors[1:])]
     assert all(abs(o - 1.0) < 0.15 for o in orders), (errors, orders)
-    moved = abs(braking["held_loads"][4] - want[4])
-    assert errors[-1] < 0.1 * moved, (errors, moved)
+    if loads:
+        moved = abs(braking["held_loads"][4] - want[4])
+        assert errors[-1] < 0.1 * moved, (errors, moved)
