@@ -13,7 +13,8 @@
 //! by at most one step, and a communication point inside it is served from the step's cubic Hermite
 //! interpolant, its loads the trial loads of the patch at the step's start. Inputs changed there send the
 //! integrator back: the patch of the step's start is committed at the communication point's pose, and the
-//! integration restarts there.
+//! integration restarts there. A new vertical load does the same, then reloads the patch at that pose
+//! ([`MemorySimulation::set_load`], docs/load.md).
 //!
 //! No switching surface is crossed: where a sliding zone opens or closes the right-hand side is continuous, with
 //! a kink (the patch's piecewise shape is its state), so there are no events to locate and the steps are not cut
