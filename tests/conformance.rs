@@ -125,16 +125,18 @@ fn every_archive_s_directional_derivatives_are_of_outputs_by_inputs_as_a_differe
 }
 
 #[test]
-fn initializing_only_the_caster_differentiates_by_its_parameters() {
+fn initializing_the_caster_and_the_car_differentiate_by_their_parameters() {
+    // FMI 2.0 §2.1.9: in Initialization Mode the knowns include the initial="exact" variables; the caster and the
+    // car offer those partials (OMSimulator asks the car for them), the strut and the trolley refuse, naming why.
     for a in archives() {
         let inst = Inst::of(a, fmi2Type_fmi2CoSimulation, false);
         assert_eq!(inst.setup(Some(10.0)), OK);
         assert_eq!(inst.enter_init(), OK);
         let (output, _) = a.derivative;
         let (status, partial) = inst.directional(&[output], &[a.parameter], &[1.0]);
-        if a.file == "CasterWheel.fmu" {
-            assert_eq!(status, OK);
-            assert!(partial[0].is_finite());
+        if a.file == "CasterWheel.fmu" || a.file == "Car.fmu" {
+            assert_eq!(status, OK, "{}", a.file);
+            assert!(partial[0].is_finite(), "{}", a.file);
         } else {
             assert_eq!(status, ERROR, "{}", a.file);
             assert!(logged(&inst, "offers no partials"), "{}", a.file);
