@@ -44,6 +44,12 @@ impl Pitch {
     pub fn loads(&self, p: &Parameters, c: &Carrier, x: &State) -> OwnLoads {
         let (sin, cos) = x[PSI].sin_cos();
         let a_t = c.a_x * cos + c.a_y * sin + p.l_c * x[OMEGA] * x[OMEGA];
+        self.balance(p, a_t)
+    }
+
+    /// [`Pitch::loads`] from the centre of gravity's acceleration `a_t` along the heading: the balance itself,
+    /// which the monolithic car and trailer share (`systems::car_trailer::loads`).
+    pub fn balance(&self, p: &Parameters, a_t: f64) -> OwnLoads {
         let weight = p.m * self.gravity;
         let axle = (weight * p.l_c + p.m * a_t * (self.h_c - self.h_h)) / p.l;
         OwnLoads {

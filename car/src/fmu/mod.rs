@@ -458,9 +458,7 @@ impl CarFmu {
         };
         (at(h) - at(-h)) / (2.0 * h)
     }
-}
 
-impl CarFmu {
     /// The value of the Real parameter `var` (a car's, the axle loads' or the start speed u); none for the other
     /// variables.
     fn parameter_value(&self, var: RealVar) -> Option<f64> {
@@ -719,8 +717,7 @@ impl Model for CarFmu {
         if var == RealVar::u {
             return Ok(self.start_speed);
         }
-        let (mut params, mut pitch) = (self.given, self.axle_loads);
-        if let Some(&mut value) = parameter_mut(&mut params, var).or(pitch_mut(&mut pitch, var)) {
+        if let Some(value) = self.parameter_value(var) {
             return Ok(value);
         }
         let regions = self.regions_in(state);

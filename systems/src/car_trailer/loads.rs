@@ -65,7 +65,7 @@ pub struct Longitudinal {
 /// in its own vertical plane, the articulation's effect on the lever arms left out). The trailer, about its axle's
 /// contact in its own plane: N l = m_T g (l − l_C) − m_T a_T (h_T − h_H), since its free-rolling axle takes no force
 /// along its axis and the hitch's force along it is m_T a_T (the trailer pitches nose up by m_T a_T (h_T − h_H) / l
-/// when pulled; the CasterWheel's `own_loads` balance, docs/load.md). The car, about the ground below G, with F_H
+/// when pulled; the CasterWheel's `own_loads` balance, [`caster_wheel::pitch::Pitch::balance`]). The car, about the ground below G, with F_H
 /// the hitch's force on the car along the car's axis: its rear axle carries
 /// (m g l_f + N (l_f + l_h) + m a h − F_H h_H) / L, the front the rest of m g + N: accelerating loads the rear,
 /// braking the front. At rest these are [`static_loads`].
@@ -75,10 +75,14 @@ pub fn loads_in_motion(
     heights: &Heights,
     motion: &Longitudinal,
 ) -> AxleLoads {
-    let trailer_weight = trailer.m * GRAVITY;
-    let nose = (trailer_weight * (trailer.l - trailer.l_c)
-        - trailer.m * motion.trailer * (heights.trailer - heights.hitch))
-        / trailer.l;
+    let own = caster_wheel::pitch::Pitch {
+        on: true,
+        h_c: heights.trailer,
+        h_h: heights.hitch,
+        gravity: GRAVITY,
+    }
+    .balance(trailer, motion.trailer);
+    let nose = own.hitch;
     let pitch = car_physics::AxleLoads {
         h_g: heights.car,
         h_h: heights.hitch,
@@ -89,7 +93,7 @@ pub fn loads_in_motion(
     AxleLoads {
         front,
         rear,
-        trailer: trailer_weight - nose,
+        trailer: own.axle,
         nose,
     }
 }
@@ -226,8 +230,9 @@ mod tests {
 
     #[test]
     fn off_the_straight_line_the_trailer_pitches_as_the_caster_wheel_s_own_loads_say() {
-        // The trailer's balance in its own plane, against caster_wheel::pitch (about the king pin, from the
-        // hitch's acceleration and the yaw rate): the car's pull along its own axis does not enter it.
+        // The trailer's balance in its own plane, against caster_wheel::pitch's loads from the hitch's acceleration
+        // and the yaw rate (the centre of gravity's acceleration along the heading that the monolithic model
+        // passes): the car's pull along its own axis does not enter it.
         let (car, trailer, h) = (
             CarParameters::default(),
             trailer_parameters(),
