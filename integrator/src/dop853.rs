@@ -254,6 +254,17 @@ impl<const N: usize> Dop853<N> {
         &mut self,
         rhs: &mut impl FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
     ) -> Result<(), StepError> {
+        self.step_until(f64::INFINITY, rhs)
+    }
+
+    /// As [`Dop853::step`], but ending at `t_max` at the latest, exactly there if it reaches it: a time where the
+    /// right-hand side changes (a time event), which no stage passes. Reaching it does not shorten the step size
+    /// the next step tries.
+    pub fn step_until(
+        &mut self,
+        t_max: f64,
+        rhs: &mut impl FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
+    ) -> Result<(), StepError> {
         if self.h == 0.0 {
             self.h = self.initial_step(rhs);
         }
@@ -261,7 +272,9 @@ impl<const N: usize> Dop853<N> {
         let mut k = [SVector::<f64, N>::zeros(); STAGES_DENSE];
         let mut rejected = false;
         loop {
-            let h = self.h;
+            let room = t_max - self.t;
+            let capped = self.h >= room;
+            let h = if capped { room } else { self.h };
             let min_h = 16.0 * f64::EPSILON * self.t.abs().max(h.abs().min(1.0));
             if h.is_nan() || h <= min_h {
                 return Err(StepError::StepSizeUnderflow { t: self.t, h });
@@ -306,6 +319,10 @@ impl<const N: usize> Dop853<N> {
             // blow-up an accepted step's extra stages can overflow).
             let dense = (finite && err < 1.0)
                 .then(|| self.dense_output(&mut k, h, &y_new, &f_new, rhs))
+                .map(|d| DenseOutput {
+                    t_end: if capped { t_max } else { d.t_end },
+                    ..d
+                })
                 .filter(|d| d.coeffs.iter().all(|c| c.iter().all(|v| v.is_finite())));
             let finite = finite && (err >= 1.0 || dense.is_some());
             if let Some(dense) = dense {
@@ -318,10 +335,14 @@ impl<const N: usize> Dop853<N> {
                     factor = factor.min(1.0);
                 }
                 self.dense = Some(dense);
-                self.t += h;
+                self.h = if capped {
+                    self.h.max(h * factor)
+                } else {
+                    h * factor
+                };
+                self.t = if capped { t_max } else { self.t + h };
                 self.y = y_new;
                 self.f = f_new;
-                self.h = h * factor;
                 self.stats.accepted += 1;
                 return Ok(());
             }

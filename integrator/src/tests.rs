@@ -161,3 +161,52 @@ fn a_component_with_infinite_tolerance_leaves_the_steps_unchanged() {
     two.step(&mut oscillator).unwrap();
     assert_ne!(counted.t(), two.t());
 }
+
+/// y' = 1 before t = 1/3 and y' = −2 y after: stepped up to the jump with `step_until`, the run is accurate to the
+/// tolerance across it, lands on it exactly and no stage samples the other side (which would leave an error of the
+/// jump's size); stepped across it with `step`, the error control has to find the jump.
+#[test]
+fn a_step_until_a_time_event_lands_on_it_and_samples_nothing_past_it() {
+    let t_s = 1.0 / 3.0;
+    let mut jump = |t: f64, y: &Vector2<f64>| {
+        if t <= t_s {
+            Vector2::new(1.0, 0.0)
+        } else {
+            -2.0 * y
+        }
+    };
+    let exact = |t: f64| Vector2::new(t_s * (-2.0 * (t - t_s)).exp(), 0.0);
+    let y0 = Vector2::zeros();
+    let mut rk = Dop853::new(0.0, y0, jump(0.0, &y0), tol(1e-10));
+    let mut reached = false;
+    let mut past = false;
+    while rk.t() < t_s {
+        let mut rhs = |t: f64, y: &Vector2<f64>| {
+            past |= t > t_s;
+            jump(t, y)
+        };
+        rk.step_until(t_s, &mut rhs).unwrap();
+        reached |= rk.t() == t_s;
+    }
+    assert!(reached && !past, "reached {reached}, sampled past {past}");
+    assert_eq!(rk.dense().unwrap().t_end(), t_s);
+    assert!(
+        rk.next_step_size() > 1e-3,
+        "the step size shrank to {}",
+        rk.next_step_size()
+    );
+    // The integrator restarts on the other side, as at an event.
+    let y = *rk.y();
+    rk.restart(t_s, y, -2.0 * y);
+    while rk.t() < 2.0 {
+        rk.step(&mut jump).unwrap();
+    }
+    let err = (rk.dense().unwrap().eval(2.0) - exact(2.0)).norm();
+    assert!(err < 1e-9, "error {err:e} at t = 2");
+    // An unlimited step tried past the jump is not taken there (the limit holds only when it is reached).
+    let mut free = Dop853::new(0.0, y0, jump(0.0, &y0), tol(1e-10));
+    free.step_until(f64::INFINITY, &mut jump).unwrap();
+    let mut plain = Dop853::new(0.0, y0, jump(0.0, &y0), tol(1e-10));
+    plain.step(&mut jump).unwrap();
+    assert_eq!((free.t(), free.y()), (plain.t(), plain.y()));
+}

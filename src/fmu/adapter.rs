@@ -54,6 +54,8 @@ pub struct CasterWheel {
     pub(super) derivative_calls: u64,
     /// Input derivatives set before initialization, for the first step.
     pub(super) rate: Carrier,
+    /// dF_z/dt for the next step (the master's input derivative of F_z), N/s; 0 while the load is held.
+    pub(super) load_rate: f64,
 }
 
 /// What an instance runs: nothing before initialization, then its interface's model.
@@ -357,7 +359,7 @@ impl CasterWheel {
 impl Model for CasterWheel {
     const DESCRIPTION: Description = DESCRIPTION;
     const STATE_MAGIC: [u8; 8] = *b"CWSTATE\0";
-    const STATE_VERSION: u64 = 12;
+    const STATE_VERSION: u64 = 13;
     const TOLERANCE_RANGE: (f64, f64) = TOLERANCE_RANGE;
 
     fn new() -> CasterWheel {
@@ -367,6 +369,7 @@ impl Model for CasterWheel {
             phase: Phase::Setup,
             derivative_calls: 0,
             rate: Carrier::default(),
+            load_rate: 0.0,
         }
     }
 

@@ -5,10 +5,11 @@ use fmi_runtime::logger::Category;
 use fmi_runtime::{CoSimulation, Log, Problem, StepEnd};
 
 use super::adapter::{real_var, CasterWheel};
-use super::derivatives::sensitivity;
+use super::derivatives::{load_partial, sensitivity};
 use super::variables::*;
+use crate::dynamics::Dynamics;
 use crate::memory_simulation::MemorySimulation;
-use crate::simulation::{Event, SimError, Simulation};
+use crate::simulation::{Event, LoadRamp, SimError, Simulation};
 
 /// The message of a located event, under logEvents.
 fn describe_event(e: &Event) -> String {
@@ -24,8 +25,13 @@ fn describe_event(e: &Event) -> String {
 }
 
 impl CoSimulation for CasterWheel {
-    /// The rate holds for the next step only (see [`Model::do_step`]): without a new one an input is held.
+    /// The rate holds for the next step only (see [`Model::do_step`]): without a new one an input is held. The
+    /// load's moves the tyre inside the step ([`LoadRamp`]).
     fn set_input_derivative(&mut self, vr: u32, value: f64) {
+        if RealVar::from_vr(vr) == Some(RealVar::F_z) {
+            self.load_rate = value;
+            return;
+        }
         let Some(i) = RealVar::from_vr(vr).and_then(input_index) else {
             return;
         };
@@ -36,7 +42,7 @@ impl CoSimulation for CasterWheel {
     }
 
     /// d/dt of an output at the communication point (the runtime has checked that `vr` is one): its sensitivity
-    /// times the state derivative plus times the input rates.
+    /// times the state derivative plus times the input rates, the load's among them.
     fn output_derivative(&self, vr: u32) -> Result<f64, Problem> {
         let var = real_var(vr)?;
         if let Some(sim) = self.phase.memory() {
@@ -53,8 +59,13 @@ impl CoSimulation for CasterWheel {
             .dynamics()
             .rhs_carried(src.region, &src.carrier, src.state);
         let rate = sim.carrier_rate().as_array();
+        let by_load = match self.follows_load_rate() {
+            true => load_partial(&src, var) * self.load_rate,
+            false => 0.0,
+        };
         Ok((0..3).map(|i| row[i] * x_dot[i]).sum::<f64>()
-            + (0..6).map(|k| row[3 + k] * rate[k]).sum::<f64>())
+            + (0..6).map(|k| row[3 + k] * rate[k]).sum::<f64>()
+            + by_load)
     }
 
     /// Events are logged in the step whose interval holds them (one located past the step's end waits for the
@@ -71,6 +82,7 @@ impl CoSimulation for CasterWheel {
             panic!("provoked by a test");
         }
         if let Some(sim) = self.phase.memory_mut() {
+            self.load_rate = 0.0;
             // No events: nothing is located, and a step is never cut short.
             let result = sim.advance_to(target);
             sim.hold_carrier();
@@ -80,11 +92,17 @@ impl CoSimulation for CasterWheel {
             };
         }
         let (own_load, f_z) = (self.follow_own_load()?, self.setup.load);
+        let ramp = self.load_ramp(target)?;
+        self.load_rate = 0.0;
+        let settings = self.setup.settings;
         let Some(sim) = self.phase.simulation_mut() else {
             return Err(Problem::error(
                 "no simulation although the state is stepComplete (internal error)",
             ));
         };
+        if let Some(ramp) = ramp {
+            sim.ramp_load(ramp);
+        }
         let log_events = log.enabled(Category::Events);
         let on_event = |e: &Event| {
             if log_events {
@@ -95,6 +113,17 @@ impl CoSimulation for CasterWheel {
         let result = sim.advance_to(target, on_event);
         // Input derivatives hold for one step: from here on the inputs are held at the values they reached.
         sim.hold_carrier();
+        let f_z = match ramp {
+            Some(ramp) => {
+                let reached = ramp.load(sim.time());
+                sim.hold_load();
+                let loaded = settings.resolved_at(reached);
+                sim.set_dynamics(Dynamics::new(loaded.params).with_lifted(loaded.lifted));
+                self.setup.load = reached;
+                reached
+            }
+            None => f_z,
+        };
         match result {
             Ok(None) => Ok(StepEnd::Reached),
             Ok(Some(event)) => Ok(StepEnd::Event(event.time)),
@@ -111,6 +140,34 @@ impl CoSimulation for CasterWheel {
         self.phase
             .simulation_mut()
             .is_some_and(Simulation::complete_event)
+    }
+}
+
+impl CasterWheel {
+    /// Whether the load's input derivative moves the model: the other tyres than the memory tyre, at the input
+    /// F_z (not their own loads). The memory tyre's patch is reloaded at communication points only.
+    fn follows_load_rate(&self) -> bool {
+        self.load_rate != 0.0 && self.phase.simulation().is_some() && !self.setup.settings.pitch.on
+    }
+
+    /// The load over the step to `target` when the master gave its derivative: refused (nothing changes) where the
+    /// load it reaches breaks a rule of the tyre at it.
+    fn load_ramp(&self, target: f64) -> Result<Option<LoadRamp>, Problem> {
+        let Some(sim) = self.phase.simulation().filter(|_| self.follows_load_rate()) else {
+            return Ok(None);
+        };
+        let (settings, f_z, rate) = (self.setup.settings, self.setup.load, self.load_rate);
+        let ramp = LoadRamp::new(settings, f_z, rate, sim.time());
+        let end = ramp.load(target);
+        if !settings.load_law().lifted(end) {
+            settings.resolved_at(end).params.validate().map_err(|e| {
+                Problem::discard(format!(
+                    "the derivative of F_z, {rate} N/s, takes the load from {f_z} N to {end} N at t = {target} s, \
+                     where the tyre breaks a rule ({e})"
+                ))
+            })?;
+        }
+        Ok(Some(ramp))
     }
 }
 

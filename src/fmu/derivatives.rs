@@ -159,6 +159,27 @@ fn memory_sensitivity(patch: &PatchDifferences, src: &ValueSource, u: RealVar) -
     row
 }
 
+/// ∂(unknown)/∂F_z by central differences: the model at the load (the load law's parameters), in the same
+/// region, at a step of 1e-6 of the load.
+pub(super) fn load_partial(src: &ValueSource, u: RealVar) -> f64 {
+    if u.variability() == Variability::Discrete {
+        return 0.0;
+    }
+    let f0 = src.load;
+    let h = 1e-6 * f0.abs().max(1e-3 * src.settings.f_z0);
+    let at = |value: f64| {
+        let loaded = src.settings.resolved_at(value);
+        ValueSource {
+            params: loaded.params,
+            lifted: loaded.lifted,
+            load: value,
+            ..*src
+        }
+        .real(u)
+    };
+    (at(f0 + h) - at(f0 - h)) / (2.0 * h)
+}
+
 impl CasterWheel {
     /// dv_unknown = (∂unknowns/∂knowns) dv_known. With respect to the states ψ, Ω, q_L and the input V from the
     /// analytic Jacobian; in Initialization Mode also with respect to the parameters (FMI 2.0 §2.1.9: there the
@@ -218,25 +239,6 @@ impl CasterWheel {
             };
             (at(p0 + h) - at(p0 - h)) / (2.0 * h)
         };
-        // ∂(unknown)/∂F_z likewise: the model at the load (the load law's parameters), in the same region.
-        let by_load = |u: RealVar| -> f64 {
-            if u.variability() == Variability::Discrete {
-                return 0.0;
-            }
-            let f0 = src.load;
-            let h = 1e-6 * f0.abs().max(1e-3 * src.settings.f_z0);
-            let at = |value: f64| {
-                let loaded = src.settings.resolved_at(value);
-                ValueSource {
-                    params: loaded.params,
-                    lifted: loaded.lifted,
-                    load: value,
-                    ..src
-                }
-                .real(u)
-            };
-            (at(f0 + h) - at(f0 - h)) / (2.0 * h)
-        };
         let patch = self
             .phase
             .memory()
@@ -259,7 +261,7 @@ impl CasterWheel {
                 .map(|(k, &dv)| {
                     let partial = match (known_index(k), k.parameter()) {
                         (Some(j), _) => row[j],
-                        (None, None) if k == RealVar::F_z => by_load(u),
+                        (None, None) if k == RealVar::F_z => load_partial(&src, u),
                         (None, Some(q)) => by_parameter(u, q),
                         // Refused above: every known is a state, an input or (initializing) a parameter.
                         (None, None) => f64::NAN,

@@ -25,7 +25,9 @@ impl CasterWheel {
         }
         let inputs = carrier.as_array().into_iter().chain(self.rate.as_array());
         if !(x0.iter().all(|x| x.is_finite())
-            && inputs.chain([self.start, *load]).all(f64::is_finite))
+            && inputs
+                .chain([self.start, *load, self.load_rate])
+                .all(f64::is_finite))
         {
             return Err("a start value is not finite".to_owned());
         }
@@ -50,6 +52,10 @@ impl CasterWheel {
         }
         if let Some(sim) = self.phase.simulation() {
             sim.check_restored()?;
+            // A load ramp lives inside a step (the rate is the instance's until then).
+            if sim.load_ramp().is_some() {
+                return Err("the simulation holds a load ramp between steps".to_owned());
+            }
         }
         // The run is the tyre's that the settings choose, resolved as they set it.
         let memory_chosen = settings.tyre_input == crate::params::TyreInput::Memory;
@@ -86,6 +92,7 @@ persist_fields!(Setup {
 persist_fields!(CasterWheel {
     setup,
     rate,
+    load_rate,
     start,
     phase,
     derivative_calls

@@ -24,7 +24,7 @@ pub struct Event {
 /// The surface a region change must cross again before it counts, and the side q_L is on.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct Disarmed {
-    pub(super) level: f64,
+    pub(super) surface: Surface,
     pub(super) side: f64,
 }
 
@@ -61,9 +61,11 @@ impl Simulation {
                 });
             }
             self.active_region = event.to;
-            let f = self
-                .dynamics
-                .rhs_carried(event.to, &self.carrier_at(event.time), &event.state);
+            let f = self.model_at(event.time).rhs_carried(
+                event.to,
+                &self.carrier_at(event.time),
+                &event.state,
+            );
             self.integrator.restart(event.time, event.state, f);
             self.events += 1;
             let chatter = self.chatter;
@@ -85,7 +87,7 @@ impl Simulation {
         self.domain_exit = Some(exit);
         let (t, y) = (exit.last_time(), dense.eval(exit.last_time()));
         let f = self
-            .dynamics
+            .model_at(t)
             .rhs_carried(self.active_region, &self.carrier_at(t), &y);
         self.integrator.restart(t, y, f);
         true
@@ -106,8 +108,9 @@ impl Simulation {
             // not); otherwise the communication state stays.
             if state.iter().all(|x| x.is_finite()) {
                 self.state = state;
-                self.state_region = Region::of(self.state[QL], self.dynamics.tyre.q_crit);
                 self.time = t;
+                self.follow_ramp();
+                self.state_region = Region::of(self.state[QL], self.dynamics.tyre.q_crit);
             }
         }
         err
@@ -121,7 +124,7 @@ impl Simulation {
         dense: &D,
         samples: usize,
     ) -> Option<SimError> {
-        let outside = |t: f64| !self.dynamics.ql_in_domain(dense.eval_component(t, QL));
+        let outside = |t: f64| !self.model_at(t).ql_in_domain(dense.eval_component(t, QL));
         let rolling = |t: f64| {
             self.carrier_at(t)
                 .rolling_speed(dense.eval_component(t, PSI))
@@ -146,7 +149,7 @@ impl Simulation {
         Some(SimError::LeftDomain {
             time: t_in,
             state: dense.eval(t_in),
-            ql_limit: self.dynamics.ql_limit(),
+            ql_limit: self.model_at(t_in).ql_limit(),
         })
     }
 
@@ -191,27 +194,38 @@ impl Simulation {
         None
     }
 
-    /// The surface the current region is left through at `q`, with the region beyond, if q is outside.
-    pub(super) fn exit(&self, q: f64, disarmed: Option<Disarmed>) -> Option<(Surface, Region)> {
-        let qc = self.dynamics.tyre.q_crit;
+    /// The surface the current region is left through at `q` when the surfaces are at `qc` (the q_crit of the
+    /// model at that instant), with the region beyond, if q is outside.
+    pub(super) fn exit(
+        &self,
+        qc: f64,
+        q: f64,
+        disarmed: Option<Disarmed>,
+    ) -> Option<(Surface, Region)> {
         // A disarmed surface is moved REARM_DISTANCE towards the side q_L came from.
-        let shift = |level: f64| match disarmed {
-            Some(d) if d.level == level => -d.side * REARM_DISTANCE,
+        let shift = |surface: Surface| match disarmed {
+            Some(d) if d.surface == surface => -d.side * REARM_DISTANCE,
             _ => 0.0,
         };
         if let Some((s, beyond)) = self.active_region.lower() {
-            let level = s.level(qc);
-            if q < level + shift(level) {
+            if q < s.level(qc) + shift(s) {
                 return Some((s, beyond));
             }
         }
         if let Some((s, beyond)) = self.active_region.upper() {
-            let level = s.level(qc);
-            if q >= level + shift(level) {
+            if q >= s.level(qc) + shift(s) {
                 return Some((s, beyond));
             }
         }
         None
+    }
+
+    /// q_crit at time `t`: where the switching surfaces are then.
+    fn q_crit_at(&self, t: f64) -> f64 {
+        match &self.ramp {
+            Some(ramp) => ramp.dynamics(t).tyre.q_crit,
+            None => self.dynamics.tyre.q_crit,
+        }
     }
 
     /// The first region change among `samples` equally spaced points of the step, and which surface is disarmed
@@ -230,8 +244,8 @@ impl Simulation {
             } else {
                 t0 + (t1 - t0) * (k as f64 / samples as f64)
             };
-            let q = dense.eval_component(t, QL);
-            if let Some((surface, to)) = self.exit(q, disarmed) {
+            let (q, qc) = (dense.eval_component(t, QL), self.q_crit_at(t));
+            if let Some((surface, to)) = self.exit(qc, q, disarmed) {
                 return (
                     Some(Exit {
                         surface,
@@ -242,7 +256,7 @@ impl Simulation {
                 );
             }
             if let Some(d) = disarmed {
-                if d.side * (q - d.level) >= REARM_DISTANCE {
+                if d.side * (q - d.surface.level(qc)) >= REARM_DISTANCE {
                     disarmed = None;
                 }
             }
@@ -269,15 +283,15 @@ impl Simulation {
             return None;
         };
         let (_, t_hit) = bisect(t_prev, t, EVENT_TIME_TOLERANCE, |s| {
-            self.exit(dense.eval_component(s, QL), disarmed).is_some()
+            let q = dense.eval_component(s, QL);
+            self.exit(self.q_crit_at(s), q, disarmed).is_some()
         });
-        let level = surface.level(self.dynamics.tyre.q_crit);
         let side = if to.code() > self.active_region.code() {
             1.0
         } else {
             -1.0
         };
-        self.disarmed = Some(Disarmed { level, side });
+        self.disarmed = Some(Disarmed { surface, side });
         Some(Event {
             time: t_hit,
             surface,

@@ -8,6 +8,7 @@
 //! - this file: the state of a run and stepping ([`Simulation::advance_to`]);
 //! - [`events`]: the crossings of the switching surfaces, the model's domain and the rolling speed, located on
 //!   the dense output;
+//! - [`load`]: the tyre's load changing inside a step ([`LoadRamp`]);
 //! - [`error`]: why a run cannot go on ([`SimError`]);
 //! - `persist`: the byte form of a run, for FMU states.
 
@@ -84,11 +85,13 @@ pub const NOMINALS: [f64; 3] = [0.1, 1.0, 0.01];
 
 mod error;
 mod events;
+mod load;
 mod persist;
 
 pub use error::SimError;
 use events::Disarmed;
 pub use events::Event;
+pub use load::LoadRamp;
 
 /// The caster wheel in time. Outputs are at the communication time [`Simulation::time`]; the integrator may be
 /// ahead of it.
@@ -117,8 +120,12 @@ pub struct Simulation {
     /// The inputs at the communication time before they changed there, until the integrator restarts there with
     /// the new ones (at the next step).
     replaced: Option<Carrier>,
-    /// The parameters changed at the communication time (the tyre's load): the next step restarts there.
-    retuned: bool,
+    /// The parameters changed at the communication time (the tyre's load): q_crit before the change, until the
+    /// next step restarts there.
+    retuned: Option<f64>,
+    /// The tyre's load changing from the communication time on (the master's input derivative of F_z): the model
+    /// at each instant is the ramp's there, and [`Simulation::dynamics`] is the one at the communication time.
+    ramp: Option<LoadRamp>,
     /// A crossing located past the communication time, in the step that overshot it: the integrator restarted
     /// there, and the crossing is reported in the call whose interval holds it.
     deferred: Option<Event>,
@@ -131,14 +138,14 @@ pub struct Simulation {
     budget: StepBudget,
 }
 
-/// dx/dt in `region` with the inputs `carrier` given at `inputs_at`, ramping at `rate` if any; with `near`, sin ψ
-/// and cos ψ come from it.
-fn carried_rhs(
-    dynamics: &Dynamics,
+/// dx/dt in `region` with the inputs `carrier` given at `inputs_at`, ramping at `rate` if any, and the model
+/// `dynamics` or, with a load ramp, the ramp's at each instant; with `near`, sin ψ and cos ψ come from it.
+fn carried_rhs<'a>(
+    (dynamics, ramp): (&'a Dynamics, Option<&'a LoadRamp>),
     region: Region,
     (carrier, rate, inputs_at): (Carrier, Option<Carrier>, f64),
     near: Option<NearAngle>,
-) -> impl FnMut(f64, &State) -> State + '_ {
+) -> impl FnMut(f64, &State) -> State + 'a {
     move |t: f64, x: &State| {
         let at = match &rate {
             Some(rate) => carrier.advanced(rate, t - inputs_at),
@@ -148,7 +155,10 @@ fn carried_rhs(
             Some(near) => near.sin_cos(x[PSI]),
             None => x[PSI].sin_cos(),
         };
-        dynamics.rhs_with_trig(region, &at, x, trig)
+        match ramp {
+            Some(ramp) => ramp.dynamics(t).rhs_with_trig(region, &at, x, trig),
+            None => dynamics.rhs_with_trig(region, &at, x, trig),
+        }
     }
 }
 
@@ -179,7 +189,8 @@ impl Simulation {
             state_region: region,
             events: 0,
             replaced: None,
-            retuned: false,
+            retuned: None,
+            ramp: None,
             deferred: None,
             chatter: (f64::NEG_INFINITY, 0),
             monitor: Monitor::default(),
@@ -274,28 +285,94 @@ impl Simulation {
         (self.carrier, self.rate, self.inputs_at) = (carrier, rate, self.time);
     }
 
-    /// Changes the model from the communication time on (the tyre at another load, or lifted): q_L's region is
-    /// the one of the new q_crit at once (the outputs follow it), and at the next [`Simulation::advance_to`] the
-    /// integrator goes back to the communication point and restarts there. A q_L outside the new domain makes
-    /// that step fail with nothing changed.
+    /// Changes the model from the communication time on (the tyre at another load, or lifted), held there (a load
+    /// ramp ends): q_L's region is the one of the new q_crit at once (the outputs follow it), and at the next
+    /// [`Simulation::advance_to`] the integrator goes back to the communication point and restarts there. A q_L
+    /// outside the new domain makes that step fail with nothing changed.
     pub fn set_dynamics(&mut self, dynamics: Dynamics) {
-        if dynamics == self.dynamics {
+        // What the integrator has ahead followed the ramp.
+        let ramped = self.ramp.take().is_some() && self.integrator.t() != self.time;
+        if dynamics == self.dynamics && !ramped {
             return;
         }
-        self.dynamics = dynamics;
-        self.state_region = Region::of(self.state[QL], dynamics.tyre.q_crit);
-        self.retuned = true;
+        self.retuned.get_or_insert(self.dynamics.tyre.q_crit);
+        if dynamics != self.dynamics {
+            self.dynamics = dynamics;
+            self.state_region = Region::of(self.state[QL], dynamics.tyre.q_crit);
+        }
+    }
+
+    /// The tyre's load changes from the communication time on along `ramp` (given there): the model follows it
+    /// inside the steps, the switching surfaces |q_L| = q_crit moving with it, until [`Simulation::hold_load`] or
+    /// [`Simulation::set_dynamics`]. The model at the communication time becomes the ramp's there.
+    pub fn ramp_load(&mut self, ramp: LoadRamp) {
+        self.set_dynamics(ramp.dynamics(self.time));
+        if self.integrator.t() != self.time {
+            self.retuned.get_or_insert(self.dynamics.tyre.q_crit);
+        }
+        self.ramp = Some(ramp);
+    }
+
+    /// The load ramp in force, if any.
+    pub fn load_ramp(&self) -> Option<&LoadRamp> {
+        self.ramp.as_ref()
+    }
+
+    /// Holds the load from the communication time on at the value the ramp has reached.
+    pub fn hold_load(&mut self) {
+        if self.ramp.is_some() {
+            self.set_dynamics(self.dynamics);
+        }
+    }
+
+    /// The model at time `t`: the load ramp's there, or the one held.
+    fn model_at(&self, t: f64) -> Dynamics {
+        match &self.ramp {
+            Some(ramp) => ramp.dynamics(t),
+            None => self.dynamics,
+        }
+    }
+
+    /// The communication time moved: the model there is the ramp's.
+    fn follow_ramp(&mut self) {
+        if let Some(ramp) = &self.ramp {
+            self.dynamics = ramp.dynamics(self.time);
+        }
+    }
+
+    /// The integrator has reached the time the ramp's load crosses the lift threshold: it restarts there on the
+    /// other side, the wheel lifted (no force, q_L held) or touched down (in the region of q_L at the new q_crit).
+    /// A q_L outside the new domain ends the run there.
+    fn switch_contact(&mut self) -> Result<(), SimError> {
+        let Some(ramp) = self.ramp.map(LoadRamp::switched) else {
+            return Ok(());
+        };
+        let (t, y) = (self.integrator.t(), *self.integrator.y());
+        let after = ramp.dynamics(t);
+        if !after.ql_in_domain(y[QL]) {
+            return Err(self.fail_at(SimError::OutsideNewDomain {
+                time: t,
+                ql: y[QL],
+                ql_limit: after.ql_limit(),
+            }));
+        }
+        self.ramp = Some(ramp);
+        self.active_region = Region::of(y[QL], after.tyre.q_crit);
+        self.disarmed = None;
+        let f = after.rhs_carried(self.active_region, &self.carrier_at(t), &y);
+        self.integrator.restart(t, y, f);
+        Ok(())
     }
 
     /// The restart of [`Simulation::set_dynamics`]: nothing ahead of the communication point holds, and the
     /// right-hand side there is the new one.
-    fn restart_retuned(&mut self) -> NearAngle {
-        let q_crit = self.dynamics.tyre.q_crit;
+    fn restart_retuned(&mut self, q_crit_before: f64) -> NearAngle {
+        let kept = self.dynamics.tyre.q_crit == q_crit_before;
         let at_time = self.integrator.t() == self.time;
-        // A surface disarmed here stays so only if it is still one (q_L = 0 is, at any load).
+        // A surface disarmed here stays so only if it is still there (q_L = 0 is, at any load).
         self.disarmed = self
             .disarmed
-            .filter(|d| at_time && Surface::ALL.iter().any(|s| s.level(q_crit) == d.level));
+            .filter(|d| at_time && (kept || d.surface == Surface::Zero));
         self.domain_exit = None;
         self.deferred = None;
         self.monitor.forget_after(self.time);
@@ -374,17 +451,17 @@ impl Simulation {
         target: f64,
         mut stop: S,
     ) -> Result<Option<Event>, SimError> {
-        if self.retuned && !self.dynamics.ql_in_domain(self.state[QL]) {
+        if self.retuned.is_some() && !self.dynamics.ql_in_domain(self.state[QL]) {
             return Err(SimError::OutsideNewDomain {
                 time: self.time,
                 ql: self.state[QL],
                 ql_limit: self.dynamics.ql_limit(),
             });
         }
-        let mut near = if std::mem::take(&mut self.retuned) {
+        let mut near = if let Some(q_crit_before) = self.retuned.take() {
             // The full restart covers inputs changed at the same point.
             self.replaced = None;
-            Some(self.restart_retuned())
+            Some(self.restart_retuned(q_crit_before))
         } else {
             self.replaced
                 .take()
@@ -396,6 +473,14 @@ impl Simulation {
             }
         }
         while self.integrator.t() < target {
+            // The wheel lifts or touches down at a time the ramp gives: no step passes it.
+            let switch = self.ramp.and_then(|r| r.switch_time());
+            let min_step = MIN_STEP_IN_SECONDS * self.integrator.t().abs().max(1.0);
+            if switch.is_some_and(|t_s| t_s - self.integrator.t() <= min_step) {
+                self.switch_contact()?;
+                continue;
+            }
+            let cap = switch.unwrap_or(f64::INFINITY);
             // More internal steps in a simulated second than any physical run needs (measured: about 22 a second
             // at the default tolerance) mean parameters that make the model too stiff to integrate, and the run
             // ends instead of running for hours, however the importer cuts it into calls.
@@ -423,9 +508,9 @@ impl Simulation {
             }
             // Inputs set at this communication point will likely change again at the next: a DOP853 step past it
             // would be thrown away there, so a step that it cuts short is taken by the cheaper pair.
-            let cut_short = near
-                .take()
-                .filter(|_| target - self.time <= self.integrator.next_step_size());
+            let cut_short = near.take().filter(|_| {
+                target - self.time <= self.integrator.next_step_size() && target <= cap
+            });
             if let Some(near) = cut_short {
                 // Samples no farther apart than DOP853's own over the step it would have taken.
                 let natural = self.integrator.next_step_size();
@@ -434,8 +519,8 @@ impl Simulation {
                 let samples = samples.clamp(1, EVENT_SAMPLES);
                 let taken = {
                     let inputs = (self.carrier, self.rate, self.inputs_at);
-                    let mut rhs =
-                        carried_rhs(&self.dynamics, self.active_region, inputs, Some(near));
+                    let model = (&self.dynamics, self.ramp.as_ref());
+                    let mut rhs = carried_rhs(model, self.active_region, inputs, Some(near));
                     self.integrator.try_short_step(target, &mut rhs)
                 };
                 // A crossing inside would be located on the short step's cubic or quartic interpolant, whose
@@ -459,8 +544,9 @@ impl Simulation {
             }
             let stepped = {
                 let inputs = (self.carrier, self.rate, self.inputs_at);
-                let mut rhs = carried_rhs(&self.dynamics, self.active_region, inputs, None);
-                self.integrator.step(&mut rhs)
+                let model = (&self.dynamics, self.ramp.as_ref());
+                let mut rhs = carried_rhs(model, self.active_region, inputs, None);
+                self.integrator.step_until(cap, &mut rhs)
             };
             if let Err(StepError::StepSizeUnderflow { t, h }) = stepped {
                 return Err(self.fail_at(SimError::Stalled { time: t, h }));
@@ -475,6 +561,7 @@ impl Simulation {
             }
         }
         self.time = target;
+        self.follow_ramp();
         self.monitor.advance(target);
         if target == self.integrator.t() {
             self.state = *self.integrator.y();
@@ -510,6 +597,7 @@ impl Simulation {
     /// before until [`Simulation::complete_event`].
     fn stop_at(&mut self, event: Event) -> Event {
         self.time = event.time;
+        self.follow_ramp();
         self.monitor.advance(event.time);
         self.state = event.state;
         self.state_region = event.from;

@@ -11,7 +11,15 @@ persist_fields!(Event {
     state
 });
 
-persist_fields!(Disarmed { level, side });
+persist_fields!(Disarmed { surface, side });
+
+persist_fields!(LoadRamp {
+    settings,
+    f_z,
+    rate,
+    at,
+    lifted
+});
 
 impl Persist for SimError {
     fn save(&self, w: &mut Writer) {
@@ -116,13 +124,16 @@ impl Simulation {
         }
         // A disarmed surface is one of the three, with q_L on one side of it; anything else could make the event
         // search find the same crossing again at the same time, forever.
-        let qc = self.dynamics.tyre.q_crit;
-        let is_surface = |level: f64| Surface::ALL.iter().any(|s| s.level(qc) == level);
-        if self
-            .disarmed
-            .is_some_and(|d| !is_surface(d.level) || d.side.abs() != 1.0)
-        {
-            return Err("the disarmed surface is not one of the switching surfaces".to_owned());
+        if self.disarmed.is_some_and(|d| d.side.abs() != 1.0) {
+            return Err("the disarmed surface has no side".to_owned());
+        }
+        // A load ramp gives the model at the communication time.
+        if let Some(ramp) = &self.ramp {
+            if !ramp.is_sound() || ramp.dynamics(self.time) != self.dynamics {
+                return Err(
+                    "the load ramp does not give the model at the communication time".to_owned(),
+                );
+            }
         }
         if self.chatter.0.is_nan() {
             return Err("the last crossing's time is NaN".to_owned());
@@ -181,6 +192,7 @@ persist_fields!(Simulation {
     events,
     replaced,
     retuned,
+    ramp,
     deferred,
     chatter,
     monitor,

@@ -345,3 +345,119 @@ fn a_restored_state_whose_surfaces_lie_too_close_is_refused_and_chattering_ends_
     assert!(matches!(err, SimError::Chattering { .. }), "{err}");
     assert!(calls <= CHATTER_EVENTS as usize + 3, "{calls} calls");
 }
+
+/// The brush tyre (whose q_crit follows the load), twenty times as stiff as Table 1's (q_crit 18 mm at 180 N, not
+/// 0.36 m, so that a shimmy slides), and a ramp of its load from 180 N at `rate` N/s from t = 0.
+fn brush_ramp(rate: f64) -> (crate::params::Settings, LoadRamp) {
+    let settings = crate::params::Settings {
+        tyre_input: crate::params::TyreInput::Brush,
+        c_alpha: 20.0 * 180.3,
+        ..Default::default()
+    };
+    (settings, LoadRamp::new(settings, 180.0, rate, 0.0))
+}
+
+/// q_crit of the brush tyre at `f_z`, apart from the ramp: the settings resolved at that load.
+fn q_crit_at_load(settings: &crate::params::Settings, f_z: f64) -> f64 {
+    settings.resolved_at(f_z).params.tyre().q_crit
+}
+
+#[test]
+fn with_the_load_ramping_every_crossing_sits_on_the_surface_of_the_load_at_its_time() {
+    // Lightening from 180 N to 60 N: q_crit shrinks, and the tyre slides more and more.
+    let (settings, ramp) = brush_ramp(-20.0);
+    let mut sim = Simulation::new(
+        settings.resolved(),
+        1.0,
+        State::new(0.2, 0.0, 0.0),
+        0.0,
+        1e-10,
+    );
+    sim.ramp_load(ramp);
+    let mut events = Vec::new();
+    sim.advance_to(6.0, |e| {
+        events.push(*e);
+        false
+    })
+    .unwrap();
+    let crit: Vec<_> = events
+        .iter()
+        .filter(|e| e.surface != Surface::Zero)
+        .collect();
+    assert!(crit.len() > 10, "{} crossings of |qL| = q_crit", crit.len());
+    let qc0 = q_crit_at_load(&settings, 180.0);
+    let mut moved: f64 = 0.0;
+    for e in &events {
+        let qc = q_crit_at_load(&settings, ramp.load(e.time));
+        assert!(
+            (e.state[QL] - e.surface.level(qc)).abs() < 1e-11,
+            "{e:?}, q_crit {qc}"
+        );
+        assert_eq!(Region::of(e.state[QL], qc), e.to, "{e:?}");
+        moved = moved.max((e.surface.level(qc) - e.surface.level(qc0)).abs());
+    }
+    // The surfaces moved by far more than the location's accuracy: the held load's would fail the check above.
+    assert!(moved > 1e-3 * qc0, "the surfaces moved by {moved} m only");
+    // The model at the communication time is the one at the load reached.
+    assert_eq!(
+        sim.dynamics().params,
+        settings.resolved_at(ramp.load(6.0)).params
+    );
+}
+
+#[test]
+fn a_load_ramp_through_the_lift_threshold_lifts_the_wheel_there_and_a_rising_one_sets_it_down() {
+    let (settings, down) = brush_ramp(-180.0);
+    // The load reaches LIFT_FRACTION F_z0 = 0.18 N at t = 0.999 s.
+    let t_lift = (tyre::load::LIFT_FRACTION * settings.f_z0 - 180.0) / -180.0;
+    assert_eq!(down.switch_time(), Some(t_lift));
+    let run = |cuts: &[f64]| {
+        let x0 = State::new(0.05, 0.0, 0.0);
+        let mut sim = Simulation::new(settings.resolved(), 1.0, x0, 0.0, 1e-11);
+        sim.ramp_load(down);
+        for &t in cuts {
+            sim.advance_to(t, |_| false).unwrap();
+        }
+        sim
+    };
+    // Cut anywhere, the same run: the lift is located in time, not at a communication point.
+    let coarse = run(&[0.4, 1.6]);
+    let fine = run(&(1..=160).map(|k| k as f64 * 0.01).collect::<Vec<_>>());
+    assert!(
+        (coarse.state() - fine.state()).norm() < 1e-9,
+        "{} against {}",
+        coarse.state(),
+        fine.state()
+    );
+    assert!(coarse.dynamics().is_lifted());
+    // Lifted from t_lift: qL held, and Ω decays on the damper alone (no king-pin spring by default).
+    let mut sim = run(&[t_lift]);
+    let at_lift = *sim.state();
+    sim.advance_to(1.6, |_| false).unwrap();
+    let p = settings.resolved();
+    assert_eq!(p.k_t, 0.0);
+    let decay = (-p.d_t * (1.6 - t_lift) / p.inertia()).exp();
+    let (x, x_lift) = (sim.state(), at_lift);
+    assert_eq!(x[QL], x_lift[QL]);
+    assert!(
+        (x[OMEGA] - x_lift[OMEGA] * decay).abs() < 1e-9,
+        "{} against {}",
+        x[OMEGA],
+        x_lift[OMEGA] * decay
+    );
+    assert!(
+        x_lift[OMEGA].abs() > 1e-2,
+        "the yaw rate at the lift, {}",
+        x_lift[OMEGA]
+    );
+    // Rising again from 0 N at 360 N/s: on the ground from 0.5 ms on, in the region of qL at the new q_crit.
+    let up = LoadRamp::new(settings, 0.0, 360.0, 1.6);
+    assert_eq!(up.switch_time(), Some(1.6 + 0.18 / 360.0));
+    sim.ramp_load(up);
+    sim.advance_to(1.7, |_| false).unwrap();
+    assert!(!sim.dynamics().is_lifted());
+    assert_eq!(
+        sim.dynamics().params,
+        settings.resolved_at(up.load(1.7)).params
+    );
+}
