@@ -43,17 +43,7 @@ fn real(inst: &Inst, var: RealVar) -> f64 {
 
 fn set_input_derivatives(inst: &Inst, vars: &[RealVar], rates: &[f64]) {
     let vrs: Vec<u32> = vars.iter().map(|v| v.vr()).collect();
-    let orders = vec![1; vrs.len()];
-    // SAFETY: the three arrays hold vrs.len() elements.
-    let status = unsafe {
-        lib().fmi2SetRealInputDerivatives(
-            inst.c,
-            vrs.as_ptr(),
-            vrs.len(),
-            orders.as_ptr(),
-            rates.as_ptr(),
-        )
-    };
+    let status = inst.set_input_derivatives(&vrs, rates);
     assert_eq!(status, OK, "{:?}", inst.log());
 }
 

@@ -526,3 +526,134 @@ fn the_hitch_load_s_directional_derivatives_are_its_differences() {
         assert_eq!(inst.set_real(&[known.vr()], &[x0]), OK);
     }
 }
+
+/// The stiff brush tyre of the load ramps (C_alpha twenty times Table 1's: q_crit 18 mm at 180 N, not 0.36 m, so
+/// that the shimmy slides), started at ψ = 0.2 rad and V = 1 m/s.
+const STIFF: [(RealVar, f64); 3] = [
+    (RealVar::C_alpha, 20.0 * 180.3),
+    (RealVar::psi, 0.2),
+    (RealVar::V, 1.0),
+];
+
+/// Steps of `h` to `t_end` through the load `f_z(t)`, set at each communication point; with `rate`, its derivative
+/// there too. The watched values at the end, and the crossings of |qL| = q_crit logged.
+fn through_load(
+    h: f64,
+    t_end: f64,
+    f_z: impl Fn(f64) -> f64,
+    rate: Option<f64>,
+) -> (Vec<f64>, usize) {
+    let inst = Inst::new(true);
+    assert_eq!(inst.set_integer(&[IntegerVar::tyre_input.vr()], &[1]), OK);
+    let (vrs, values): (Vec<u32>, Vec<f64>) = STIFF.iter().map(|(v, x)| (v.vr(), *x)).unzip();
+    assert_eq!(inst.set_real(&vrs, &values), OK);
+    assert_eq!(inst.setup_with(Some(TOLERANCE), None), OK);
+    assert_eq!(inst.enter_init(), OK);
+    assert_eq!(inst.exit_init(), OK, "{:?}", inst.log());
+    let n = (t_end / h).round() as usize;
+    let mut crossings = 0;
+    for k in 0..n {
+        let t = k as f64 * h;
+        assert_eq!(inst.set_real(&[RealVar::F_z.vr()], &[f_z(t)]), OK);
+        if let Some(rate) = rate {
+            assert_eq!(
+                inst.set_input_derivatives(&[RealVar::F_z.vr()], &[rate]),
+                OK
+            );
+        }
+        assert_eq!(inst.do_step(t, h), OK, "{:?}", inst.log());
+        crossings += inst.log().iter().filter(|m| m.contains("q_crit")).count();
+    }
+    (reals(&inst, &WATCHED), crossings)
+}
+
+#[test]
+fn with_its_derivative_the_load_moves_the_tyre_inside_the_step_and_without_it_converges_there_at_order_1(
+) {
+    // Lightening from 180 N to 100 N over 4 s: q_crit shrinks with the load, and the shimmy slides more and more.
+    let ramp = |t: f64| 180.0 - 20.0 * t;
+    let (coarse, crossings) = through_load(0.5, 4.0, ramp, Some(-20.0));
+    let (fine, _) = through_load(0.01, 4.0, ramp, Some(-20.0));
+    assert!(crossings >= 10, "{crossings} crossings of |qL| = q_crit");
+    // However the master cuts the ramp, the same run: the surfaces move inside the steps.
+    let cut = coarse
+        .iter()
+        .zip(&fine)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(cut < 1e-8, "{coarse:?} against {fine:?}");
+    // Held over each step, the load converges to the ramp's run at order 1 in the step.
+    let held: Vec<f64> = [0.02, 0.01, 0.005]
+        .iter()
+        .map(|&h| (through_load(h, 4.0, ramp, None).0[0] - coarse[0]).abs())
+        .collect();
+    for w in held.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        assert!((0.8..1.25).contains(&order), "order {order} from {held:?}");
+    }
+    assert!(held[2] > 1e3 * cut, "held {held:?}, cut {cut}");
+}
+
+#[test]
+fn a_load_ramp_to_zero_lifts_the_wheel_when_it_crosses_the_threshold_not_at_a_communication_point()
+{
+    // 180 N at −180 N/s: below LIFT_FRACTION F_z0 = 0.18 N from 0.999 s on.
+    let ramp = |t: f64| 180.0 - 180.0 * t;
+    let (coarse, _) = through_load(0.4, 1.6, ramp, Some(-180.0));
+    let (fine, _) = through_load(0.01, 1.6, ramp, Some(-180.0));
+    let cut = coarse
+        .iter()
+        .zip(&fine)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(cut < 3e-8, "{coarse:?} against {fine:?}");
+    // Lifted: F = M = 0.
+    assert_eq!((coarse[3], coarse[4]), (0.0, 0.0));
+    // Held over the steps, the wheel lifts at the communication point after the threshold (1.2 s, not 0.999 s).
+    let (held, _) = through_load(0.4, 1.6, ramp, None);
+    assert!(
+        (held[0] - coarse[0]).abs() > 1e3 * cut,
+        "{held:?} against {coarse:?}"
+    );
+}
+
+#[test]
+fn the_output_derivatives_carry_the_load_s_and_a_saved_state_keeps_it_for_the_step() {
+    let stepped = || {
+        let inst = started(&STIFF, &[(IntegerVar::tyre_input, 1)]);
+        run(&inst, 0.0, 1.0, 0.01);
+        inst
+    };
+    let (ramped, held) = (stepped(), stepped());
+    let rate = 500.0;
+    assert_eq!(
+        ramped.set_input_derivatives(&[RealVar::F_z.vr()], &[rate]),
+        OK
+    );
+    // Over a short step the two runs part by the load's rate times its partials.
+    let saved = ramped.serialize();
+    let dt = 1e-5;
+    // (M is 0 there: the tyre slides.)
+    for var in [RealVar::F] {
+        let (_, with) = ramped.output_derivative(var.vr());
+        let (_, without) = held.output_derivative(var.vr());
+        let derivative_part = with - without;
+        let restored = stepped();
+        assert_eq!(restored.restore(&saved), OK);
+        assert_eq!(restored.do_step(1.0, dt), OK);
+        let other = stepped();
+        assert_eq!(other.do_step(1.0, dt), OK);
+        let (a, b) = (reals(&restored, &[var])[0], reals(&other, &[var])[0]);
+        let difference = (a - b) / dt;
+        assert!(
+            derivative_part.abs() > 1e-2,
+            "{}: {derivative_part}",
+            var.name()
+        );
+        assert!(
+            (difference - derivative_part).abs() < 1e-3 * derivative_part.abs(),
+            "{}: the runs part at {difference}, the derivatives say {derivative_part}",
+            var.name()
+        );
+    }
+}

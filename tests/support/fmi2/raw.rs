@@ -184,6 +184,22 @@ impl Inst {
         }
     }
 
+    /// `fmi2SetRealInputDerivatives`, first order.
+    pub fn set_input_derivatives(&self, vr: &[u32], rates: &[f64]) -> fmi2Status {
+        assert_eq!(vr.len(), rates.len());
+        let orders = vec![1; vr.len()];
+        // SAFETY: `c` is live; the three arrays hold vr.len() elements.
+        unsafe {
+            self.lib().fmi2SetRealInputDerivatives(
+                self.c,
+                vr.as_ptr(),
+                vr.len(),
+                orders.as_ptr(),
+                rates.as_ptr(),
+            )
+        }
+    }
+
     /// `fmi2GetRealOutputDerivatives` of one variable, first order.
     pub fn output_derivative(&self, vr: u32) -> (fmi2Status, f64) {
         let (order, mut value) = (1, f64::NAN);
