@@ -362,7 +362,7 @@
     </ScalarVariable>
     <!-- index 59 -->
     <ScalarVariable name="F_z" valueReference="58" causality="input" variability="continuous"
-      description="Vertical load on the wheel: with tyre_input = 1 and 2 the brush parameters C_alpha, F_slide, a and sigma, given at F_z0, follow it by the load law (docs/load.md; with tyre_input = 2 the contact patch is reloaded at each new load: its tips kept on the ground, its length and limit the new load's); below 0.001 F_z0 the wheel is lifted: F = M = 0 and qL held, with any tyre_input">
+      description="Vertical load on the wheel: with tyre_input = 1 and 2 the brush parameters C_alpha, F_slide, a and sigma, given at F_z0, follow it by the load law (docs/load.md; with tyre_input = 2 the contact patch is reloaded at each new load: its tips kept on the ground, its length and limit the new load's); in Co-Simulation with tyre_input = 0 and 1 an input derivative ramps the load inside the step, the surfaces |qL| = q_crit moving with it; below 0.001 F_z0 the wheel is lifted: F = M = 0 and qL held, with any tyre_input">
       <Real unit="N" start="180.0"/>
     </ScalarVariable>
     <!-- index 60 -->
