@@ -657,3 +657,16 @@ fn the_output_derivatives_carry_the_load_s_and_a_saved_state_keeps_it_for_the_st
         );
     }
 }
+
+#[test]
+fn a_load_derivative_that_shrinks_the_domain_past_ql_discards_the_step_naming_it() {
+    // Past a thousand nominal loads C, and σ with it, has fallen far past its peak (sin(2 arctan x) → 2/x): the domain
+    // |qL| ≤ 100 σ closes in on qL inside the step.
+    let inst = started(&STIFF, &[(IntegerVar::tyre_input, 1)]);
+    run(&inst, 0.0, 0.5, 0.01);
+    assert_eq!(inst.set_input_derivatives(&[RealVar::F_z.vr()], &[1e12]), OK);
+    assert_eq!(inst.do_step(0.5, 0.01), fmi2Status_fmi2Discard);
+    let log = inst.log().join("\n");
+    assert!(log.contains("F_z ramping from 180 N at its derivative 1000000000000 N/s"), "{log}");
+    assert!(log.contains("left the model's domain"), "{log}");
+}

@@ -113,16 +113,21 @@ impl CoSimulation for CasterWheel {
         let result = sim.advance_to(target, on_event);
         // Input derivatives hold for one step: from here on the inputs are held at the values they reached.
         sim.hold_carrier();
-        let f_z = match ramp {
+        let (f_z, ramping) = match ramp {
             Some(ramp) => {
                 let reached = ramp.load(sim.time());
                 sim.hold_load();
                 let loaded = settings.resolved_at(reached);
                 sim.set_dynamics(Dynamics::new(loaded.params).with_lifted(loaded.lifted));
                 self.setup.load = reached;
-                reached
+                let rate = ramp.rate();
+                let why = format!(
+                    "F_z ramping from {f_z} N at its derivative {rate} N/s, {reached} N at t = {} s: ",
+                    sim.time()
+                );
+                (reached, why)
             }
-            None => f_z,
+            None => (f_z, String::new()),
         };
         match result {
             Ok(None) => Ok(StepEnd::Reached),
@@ -132,7 +137,8 @@ impl CoSimulation for CasterWheel {
                 Some(axle) => format!("the axle load of own_loads = 1, {axle} N: {e}"),
                 None => format!("F_z = {f_z} N: {e}"),
             })),
-            Err(e) => Err(Problem::discard(e.to_string())),
+            // The domain moves with a ramping load (σ with C): the load is named.
+            Err(e) => Err(Problem::discard(format!("{ramping}{e}"))),
         }
     }
 

@@ -35,6 +35,11 @@ impl LoadRamp {
         }
     }
 
+    /// dF_z/dt, N/s.
+    pub fn rate(&self) -> f64 {
+        self.rate
+    }
+
     /// F_z at time `t`, N.
     pub fn load(&self, t: f64) -> f64 {
         self.f_z + self.rate * (t - self.at)
