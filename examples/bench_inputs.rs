@@ -2,7 +2,10 @@
 //! default parameters from psi = 0.01 rad for 10 s, at 1 ms and 0.1 ms steps, with
 //! - V held at 1 m/s (set once);
 //! - V = 1 + 0.1 sin t_k set at every communication point t_k, held over the step;
-//! - the same with its derivative 0.1 cos t_k (`fmi2SetRealInputDerivatives`), so that V ramps within the step.
+//! - the same with its derivative 0.1 cos t_k (`fmi2SetRealInputDerivatives`), so that V ramps within the step;
+//! - and with the brush tyre (`tyre_input` = 1) at V = 1 m/s, its load F_z held at 180 N, F_z = 180 + 20 sin t_k N
+//!   set at every communication point, and the same with its derivative 20 cos t_k, so that the tyre follows the
+//!   load within the step (docs/load.md, "The load inside a step").
 //!
 //! Each runs through the FMU's C ABI (fmi2SetReal, fmi2SetRealInputDerivatives, fmi2DoStep) and through the rlib
 //! (`Simulation::set_carrier`, `advance_to`), the floor. The error is the largest state difference over the run
@@ -19,40 +22,75 @@ use std::fmt::Write as _;
 use std::hint::black_box;
 use std::time::Instant;
 
+use caster_wheel::dynamics::Dynamics;
 use caster_wheel::dynamics::{Carrier, State};
-use caster_wheel::params::Parameters;
-use caster_wheel::simulation::Simulation;
-use caster_wheel::variables::{start_state, RealVar};
+use caster_wheel::params::{Settings, TyreInput};
+use caster_wheel::simulation::{LoadRamp, Simulation};
+use caster_wheel::variables::{start_state, IntegerVar, RealVar};
 use fmi_sys::fmi2::fmi2Status_fmi2OK;
-use support::fmi2::raw::{lib, Inst};
+use support::fmi2::raw::Inst;
 
 const STOP: f64 = 10.0;
 
-/// How the master sets V.
+/// How the master sets V, or the brush tyre's load F_z.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Inputs {
     Held,
     Changed,
     Ramping,
+    LoadHeld,
+    LoadChanged,
+    LoadRamping,
 }
 
 impl Inputs {
-    const ALL: [Inputs; 3] = [Inputs::Held, Inputs::Changed, Inputs::Ramping];
+    const ALL: [Inputs; 6] = [
+        Inputs::Held,
+        Inputs::Changed,
+        Inputs::Ramping,
+        Inputs::LoadHeld,
+        Inputs::LoadChanged,
+        Inputs::LoadRamping,
+    ];
 
     fn name(self) -> &'static str {
         match self {
             Inputs::Held => "held",
             Inputs::Changed => "changed at every step",
             Inputs::Ramping => "changed, with derivative",
+            Inputs::LoadHeld => "brush, F_z held",
+            Inputs::LoadChanged => "brush, F_z changed",
+            Inputs::LoadRamping => "brush, F_z with derivative",
         }
     }
 
-    /// V and its rate at the communication point t, if the master sets them there.
-    fn at(self, t: f64) -> Option<(f64, f64)> {
+    /// The variable set, its value and its rate at the communication point t, if the master sets them there.
+    fn at(self, t: f64) -> Option<(RealVar, f64, f64)> {
         match self {
-            Inputs::Held => None,
-            Inputs::Changed => Some((1.0 + 0.1 * t.sin(), 0.0)),
-            Inputs::Ramping => Some((1.0 + 0.1 * t.sin(), 0.1 * t.cos())),
+            Inputs::Held | Inputs::LoadHeld => None,
+            Inputs::Changed => Some((RealVar::V, 1.0 + 0.1 * t.sin(), 0.0)),
+            Inputs::Ramping => Some((RealVar::V, 1.0 + 0.1 * t.sin(), 0.1 * t.cos())),
+            Inputs::LoadChanged => Some((RealVar::F_z, 180.0 + 20.0 * t.sin(), 0.0)),
+            Inputs::LoadRamping => Some((RealVar::F_z, 180.0 + 20.0 * t.sin(), 20.0 * t.cos())),
+        }
+    }
+
+    /// Whether the tyre is the brush tyre, which follows its load.
+    fn brush(self) -> bool {
+        matches!(
+            self,
+            Inputs::LoadHeld | Inputs::LoadChanged | Inputs::LoadRamping
+        )
+    }
+
+    /// The settings of the run.
+    fn settings(self) -> Settings {
+        match self.brush() {
+            true => Settings {
+                tyre_input: TyreInput::Brush,
+                ..Settings::default()
+            },
+            false => Settings::default(),
         }
     }
 }
@@ -78,17 +116,19 @@ fn steps(case: Case) -> usize {
 /// Through the C ABI; returns the final state.
 fn fmu_run(case: Case) -> State {
     let inst = Inst::new(false);
+    if case.inputs.brush() {
+        let status = inst.set_integer(&[IntegerVar::tyre_input.vr()], &[1]);
+        assert_eq!(status, fmi2Status_fmi2OK);
+    }
     assert_eq!(inst.setup(None), fmi2Status_fmi2OK);
     assert_eq!(inst.enter_init(), fmi2Status_fmi2OK);
     assert_eq!(inst.exit_init(), fmi2Status_fmi2OK);
-    let v = RealVar::V.vr();
     for k in 0..steps(case) {
         let t = k as f64 * case.step;
-        if let Some((speed, rate)) = case.inputs.at(t) {
-            assert_eq!(inst.set_real(&[v], &[speed]), fmi2Status_fmi2OK);
-            if case.inputs == Inputs::Ramping {
-                // SAFETY: one element in each array.
-                let status = unsafe { lib().fmi2SetRealInputDerivatives(inst.c, &v, 1, &1, &rate) };
+        if let Some((var, value, rate)) = case.inputs.at(t) {
+            assert_eq!(inst.set_real(&[var.vr()], &[value]), fmi2Status_fmi2OK);
+            if rate != 0.0 {
+                let status = inst.set_input_derivatives(&[var.vr()], &[rate]);
                 assert_eq!(status, fmi2Status_fmi2OK);
             }
         }
@@ -101,12 +141,20 @@ fn fmu_run(case: Case) -> State {
 
 /// The rlib at tolerance `tol`; the states at every communication point.
 fn rlib_run(case: Case, tol: f64) -> Vec<State> {
-    let mut sim = Simulation::new(Parameters::default(), 1.0, start_state(), 0.0, tol);
+    let settings = case.inputs.settings();
+    let mut sim = Simulation::new(settings.resolved(), 1.0, start_state(), 0.0, tol);
     let mut states = Vec::with_capacity(steps(case));
     for k in 0..steps(case) {
         let t = k as f64 * case.step;
-        if let Some((speed, rate)) = case.inputs.at(t) {
-            sim.set_carrier(Carrier::towed(speed), Carrier::towed(rate));
+        match case.inputs.at(t) {
+            Some((RealVar::F_z, load, rate)) if rate != 0.0 => {
+                sim.ramp_load(LoadRamp::new(settings, load, rate, t))
+            }
+            Some((RealVar::F_z, load, _)) => {
+                sim.set_dynamics(Dynamics::new(settings.resolved_at(load).params))
+            }
+            Some((_, speed, rate)) => sim.set_carrier(Carrier::towed(speed), Carrier::towed(rate)),
+            None => {}
         }
         sim.advance_to((k + 1) as f64 * case.step, |_| false)
             .unwrap();
@@ -166,7 +214,7 @@ fn main() -> Result<(), String> {
     );
     println!(
         "{:<28} {:>8} {:>12} {:>12} {:>14}",
-        "V", "step", "FMU (ns)", "rlib (ns)", "error (rad)"
+        "inputs", "step", "FMU (ns)", "rlib (ns)", "error (rad)"
     );
     for (i, case) in cases().into_iter().enumerate() {
         let (fmu, rlib) = per_step(case, repeats);

@@ -227,19 +227,48 @@ fn every_archive_takes_an_input_derivative_of_each_input_and_refuses_others_nami
         let (inst, twin) = (stepped(a), stepped(a));
         // A zero derivative of every input is the inputs held, bit for bit.
         for &vr in &a.inputs {
-            assert_eq!(inst.set_input_derivatives(&[vr], &[0.0]), OK, "{}: input {vr}", a.file);
+            assert_eq!(
+                inst.set_input_derivatives(&[vr], &[0.0]),
+                OK,
+                "{}: input {vr}",
+                a.file
+            );
         }
         assert_eq!(inst.do_step(0.1, 0.01), OK, "{}", a.file);
         assert_eq!(twin.do_step(0.1, 0.01), OK, "{}", a.file);
-        assert_eq!(values(&inst), values(&twin), "{}: zero input derivatives", a.file);
+        assert_eq!(
+            values(&inst),
+            values(&twin),
+            "{}: zero input derivatives",
+            a.file
+        );
         // Not finite, or of an output: refused, naming it, and the next step is the twin's.
         let input = a.inputs[0];
-        assert_eq!(inst.set_input_derivatives(&[input], &[f64::NAN]), ERROR, "{}", a.file);
-        assert!(logged(&inst, "= NaN refused: it must be finite"), "{}", a.file);
-        assert_eq!(inst.set_input_derivatives(&[a.output], &[1.0]), ERROR, "{}", a.file);
+        assert_eq!(
+            inst.set_input_derivatives(&[input], &[f64::NAN]),
+            ERROR,
+            "{}",
+            a.file
+        );
+        assert!(
+            logged(&inst, "= NaN refused: it must be finite"),
+            "{}",
+            a.file
+        );
+        assert_eq!(
+            inst.set_input_derivatives(&[a.output], &[1.0]),
+            ERROR,
+            "{}",
+            a.file
+        );
         assert!(logged(&inst, "is not an input"), "{}", a.file);
         assert_eq!(inst.do_step(0.11, 0.01), OK, "{}", a.file);
         assert_eq!(twin.do_step(0.11, 0.01), OK, "{}", a.file);
-        assert_eq!(values(&inst), values(&twin), "{}: after the refusals", a.file);
+        assert_eq!(
+            values(&inst),
+            values(&twin),
+            "{}: after the refusals",
+            a.file
+        );
     }
 }

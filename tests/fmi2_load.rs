@@ -664,9 +664,15 @@ fn a_load_derivative_that_shrinks_the_domain_past_ql_discards_the_step_naming_it
     // |qL| ≤ 100 σ closes in on qL inside the step.
     let inst = started(&STIFF, &[(IntegerVar::tyre_input, 1)]);
     run(&inst, 0.0, 0.5, 0.01);
-    assert_eq!(inst.set_input_derivatives(&[RealVar::F_z.vr()], &[1e12]), OK);
+    assert_eq!(
+        inst.set_input_derivatives(&[RealVar::F_z.vr()], &[1e12]),
+        OK
+    );
     assert_eq!(inst.do_step(0.5, 0.01), fmi2Status_fmi2Discard);
     let log = inst.log().join("\n");
-    assert!(log.contains("F_z ramping from 180 N at its derivative 1000000000000 N/s"), "{log}");
+    assert!(
+        log.contains("F_z ramping from 180 N at its derivative 1000000000000 N/s"),
+        "{log}"
+    );
     assert!(log.contains("left the model's domain"), "{log}");
 }

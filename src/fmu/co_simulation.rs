@@ -7,7 +7,6 @@ use fmi_runtime::{CoSimulation, Log, Problem, StepEnd};
 use super::adapter::{real_var, CasterWheel};
 use super::derivatives::{load_partial, sensitivity};
 use super::variables::*;
-use crate::dynamics::Dynamics;
 use crate::memory_simulation::MemorySimulation;
 use crate::simulation::{Event, LoadRamp, SimError, Simulation};
 
@@ -94,7 +93,6 @@ impl CoSimulation for CasterWheel {
         let (own_load, f_z) = (self.follow_own_load()?, self.setup.load);
         let ramp = self.load_ramp(target)?;
         self.load_rate = 0.0;
-        let settings = self.setup.settings;
         let Some(sim) = self.phase.simulation_mut() else {
             return Err(Problem::error(
                 "no simulation although the state is stepComplete (internal error)",
@@ -113,21 +111,19 @@ impl CoSimulation for CasterWheel {
         let result = sim.advance_to(target, on_event);
         // Input derivatives hold for one step: from here on the inputs are held at the values they reached.
         sim.hold_carrier();
-        let (f_z, ramping) = match ramp {
+        let (f_z, ramping_at) = match ramp {
             Some(ramp) => {
+                // The model held is the ramp's at the load reached, the one `F_z` now reads.
                 let reached = ramp.load(sim.time());
                 sim.hold_load();
-                let loaded = settings.resolved_at(reached);
-                sim.set_dynamics(Dynamics::new(loaded.params).with_lifted(loaded.lifted));
                 self.setup.load = reached;
-                let rate = ramp.rate();
-                let why = format!(
-                    "F_z ramping from {f_z} N at its derivative {rate} N/s, {reached} N at t = {} s: ",
-                    sim.time()
-                );
-                (reached, why)
+                (reached, Some((f_z, ramp.rate(), reached, sim.time())))
             }
-            None => (f_z, String::new()),
+            None => (f_z, None),
+        };
+        // Only a failed step pays for the message.
+        let ramping = |(start, rate, reached, t): (f64, f64, f64, f64)| {
+            format!("F_z ramping from {start} N at its derivative {rate} N/s, {reached} N at t = {t} s: ")
         };
         match result {
             Ok(None) => Ok(StepEnd::Reached),
@@ -138,7 +134,10 @@ impl CoSimulation for CasterWheel {
                 None => format!("F_z = {f_z} N: {e}"),
             })),
             // The domain moves with a ramping load (σ with C): the load is named.
-            Err(e) => Err(Problem::discard(format!("{ramping}{e}"))),
+            Err(e) => Err(Problem::discard(match ramping_at {
+                Some(at) => format!("{}{e}", ramping(at)),
+                None => e.to_string(),
+            })),
         }
     }
 
