@@ -633,8 +633,8 @@ fn the_output_derivatives_carry_the_load_s_and_a_saved_state_keeps_it_for_the_st
     // Over a short step the two runs part by the load's rate times its partials.
     let saved = ramped.serialize();
     let dt = 1e-5;
-    // (M is 0 there: the tyre slides.)
-    for var in [RealVar::F] {
+    // (M is 0 there: the tyre slides; F_y, the force on the carrier across its track, is F turned by psi.)
+    for var in [RealVar::F, RealVar::F_y] {
         let (_, with) = ramped.output_derivative(var.vr());
         let (_, without) = held.output_derivative(var.vr());
         let derivative_part = with - without;
