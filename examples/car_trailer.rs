@@ -194,13 +194,31 @@ fn reference(out: &Path) -> Result<(), String> {
         monolithic(held_loads, &[t_end])[0],
         loads_schemes.join(", ")
     );
+    // Through the snaking speed with the speed changing (tests/car_trailer.rs's runs), for the libcosim and
+    // OMSimulator tests.
+    let (runs, _) = support::car_trailer::through_the_snaking_speed();
+    let t_through = support::car_trailer::THROUGH_THE_SNAKING_SPEED;
+    let through: Vec<String> = runs
+        .iter()
+        .map(|run| {
+            format!(
+                "{{\"u\": {:?}, \"psi_0\": {:?}, \"X_t\": {:?}, \"t\": {t_through:?}, \"monolithic\": {:?}}}",
+                run.u,
+                run.psi_0,
+                run.traction.unwrap_or(0.0),
+                monolithic(*run, &[t_through])[0]
+            )
+        })
+        .collect();
+    let through = through.join(", ");
     let turn_braking = turn_braking_reference()?;
     let json = format!(
         "{{\"t\": {t_end}, \"names\": [\"X\", \"Y\", \"phi\", \"r\", \"psi\"], \"monolithic\": {mono:?}, \
          \"own_master_1ms\": {{{}}}, \"snaking\": {{\"default\": [{u_default:?}, {w_default:?}], \
          \"caravan\": [{u_caravan:?}, {w_caravan:?}]}}, \"caravan\": {caravan_set}, \
          \"circular\": {circular}, \"bistable\": {bistable}, \"braking\": {braking}, \
-         \"braking_loads\": {braking_loads}, \"turn_braking\": {turn_braking}}}\n",
+         \"braking_loads\": {braking_loads}, \"turn_braking\": {turn_braking}, \
+         \"through_the_snaking_speed\": [{through}]}}\n",
         schemes.join(", ")
     );
     write(out, "car_trailer-reference.json", &json)

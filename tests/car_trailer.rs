@@ -6,7 +6,8 @@
 mod support;
 
 use support::car_trailer::{orders, Run, SCHEMES};
-use systems::car_trailer::Steer;
+use systems::car_trailer::drive::{Driven, Traction};
+use systems::car_trailer::{CarTrailer, Steer};
 
 #[test]
 fn the_car_and_trailer_converge_to_the_monolithic_model_at_each_scheme_s_order() {
@@ -96,6 +97,40 @@ fn with_the_speed_driven_the_car_and_trailer_converge_to_the_driven_model_at_eac
             // Measured at 1 ms: held 1.1e-3 rad (the trailer braking through the steer), extrapolated 2.5e-7.
             let bound = if order == 1.0 { 2e-3 } else { 5e-7 };
             assert!(errors[2][0].max(errors[2][1]) < bound, "{name}: {errors:?}");
+        }
+    }
+}
+
+/// Through the snaking speed with the speed changing (`support::car_trailer::through_the_snaking_speed`: 0.95 to
+/// 1.22 u_crit, and 1.05 to 0.9 u_crit): the co-simulation converges to the driven monolithic model at each
+/// scheme's order.
+#[test]
+fn through_the_snaking_speed_the_car_and_trailer_converge_to_the_driven_model_at_each_scheme_s_order(
+) {
+    let (runs, u_c) = support::car_trailer::through_the_snaking_speed();
+    let t_end = support::car_trailer::THROUGH_THE_SNAKING_SPEED;
+    let mass = Driven::new(CarTrailer::at_speed(20.0), Traction::NONE).total_mass();
+    for run in runs {
+        // The straight line's speed at the end (the swing takes a few parts in 1e6 of the traction): past u_crit.
+        let accel = run.traction.unwrap() / mass;
+        let to = run.u + accel * t_end;
+        assert!(
+            (run.u - u_c) * (to - u_c) < 0.0,
+            "{} to {to} m/s, u_crit {u_c}",
+            run.u
+        );
+        for (name, options, order) in SCHEMES {
+            let (errors, orders) = orders(run, options, t_end);
+            eprintln!(
+                "{} m/s at {accel} m/s^2, {name}: errors (phi, psi) {errors:?}, orders {orders:.3?}",
+                run.u
+            );
+            for k in 0..2 {
+                assert!(
+                    (orders[1][k] - order).abs() < 0.25,
+                    "{name}: {orders:?} vs {order}"
+                );
+            }
         }
     }
 }

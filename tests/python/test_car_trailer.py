@@ -163,6 +163,39 @@ def ssp_with(tmp, values, step=1e-3):
     return path
 
 
+def omsimulator_errors(oms, tmp_path, values, t_end, want):
+    """OMSimulator's error in the car's phi and the trailer's psi (the larger) at `t_end` against `want` (the
+    monolithic model's COMPARED), on the bundled SSP with `values` ([`ssp_with`]) at 4, 2 and 1 ms."""
+    errors = []
+    for h in (4e-3, 2e-3, 1e-3):
+        code, header, rows, log = oms.run(str(ssp_with(tmp_path, values, h)), t_end, step=h)
+        assert code == 0 and log == [], log[:5]
+        last = rows[-1]
+        assert abs(last[0] - t_end) < 1e-9, last[0]
+        got = [last[header.index(f"car_trailer.car_trailer.{i}.{v}")] for i, v in COMPARED]
+        errors.append(max(abs(got[2] - want[2]), abs(got[4] - want[4])))
+    return errors
+
+
+@pytest.mark.skipif(omsimulator().program() is None,
+                    reason="OMSimulator is not installed (set $OMSIMULATOR or put it on PATH); it is in no registry")
+@pytest.mark.parametrize("run", [0, 1], ids=["accelerating through", "braking through"])
+def test_omsimulator_runs_through_the_snaking_speed_at_order_1(tmp_path, run):
+    # The reference's "through_the_snaking_speed" runs (tests/car_trailer.rs): from 0.95 u_crit at 2 m/s^2, and
+    # from 1.05 u_crit at -1.1 m/s^2, the trailer turned by 0.01 rad, for 3 s with the traction M u'.
+    oms = omsimulator()
+    with open(CAR_TRAILER_REFERENCE) as f:
+        through = json.load(f)["through_the_snaking_speed"][run]
+    values = {
+        "car": {"drive": ("Integer", 1), "X_t": ("Real", through["X_t"]), "hitch_loads": ("Integer", 1),
+                "u": ("Real", through["u"])},
+        "trailer": {"psi": ("Real", through["psi_0"])},
+    }
+    errors = omsimulator_errors(oms, tmp_path, values, through["t"], through["monolithic"])
+    orders = [math.log2(a / b) for a, b in zip(errors[:-1], errors[1:])]
+    assert all(abs(o - 1.0) < 0.15 for o in orders), (errors, orders)
+
+
 @pytest.mark.skipif(omsimulator().program() is None,
                     reason="OMSimulator is not installed (set $OMSIMULATOR or put it on PATH); it is in no registry")
 @pytest.mark.parametrize("loads", [False, True])
@@ -178,14 +211,7 @@ def test_omsimulator_brakes_with_the_speed_driven_at_order_1(tmp_path, loads):
         "trailer": {"own_loads": ("Integer", int(loads))},
     }
     want = braking["monolithic"]
-    errors = []
-    for h in (4e-3, 2e-3, 1e-3):
-        code, header, rows, log = oms.run(str(ssp_with(tmp_path, values, h)), braking["t"], step=h)
-        assert code == 0 and log == [], log[:5]
-        last = rows[-1]
-        assert abs(last[0] - braking["t"]) < 1e-9, last[0]
-        got = [last[header.index(f"car_trailer.car_trailer.{i}.{v}")] for i, v in COMPARED]
-        errors.append(max(abs(got[2] - want[2]), abs(got[4] - want[4])))
+    errors = omsimulator_errors(oms, tmp_path, values, braking["t"], want)
     orders = [math.log2(a / b) for a, b in zip(errors[:-1], errors[1:])]
     assert all(abs(o - 1.0) < 0.15 for o in orders), (errors, orders)
     if loads:

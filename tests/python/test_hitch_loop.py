@@ -203,6 +203,23 @@ def test_braking_with_the_loads_following_libcosim_converges_at_order_1_and_is_t
     assert abs(phi - own[2]) < 0.05 * errors[-1] and abs(psi - own[4]) < 0.05 * errors[-1], (phi, psi, own)
 
 
+@pytest.mark.parametrize("run", [0, 1], ids=["accelerating through", "braking through"])
+def test_through_the_snaking_speed_libcosim_converges_to_the_driven_model_at_order_1(run):
+    # The reference's "through_the_snaking_speed" runs (tests/car_trailer.rs): from 0.95 u_crit at 2 m/s^2, and
+    # from 1.05 u_crit at -1.1 m/s^2, the trailer turned by 0.01 rad, for 3 s with the traction M u'.
+    # Accelerating, the errors are small (4.8e-6 rad at 4 ms: a first-order term and a higher one of like size,
+    # the orders 0.61, 0.84, 0.92 from 4 to 0.5 ms in psi), so the steps are halved once more.
+    through = reference()["through_the_snaking_speed"][run]
+    want = through["monolithic"]
+    errors = []
+    for h in (2e-3, 1e-3, 5e-4):
+        reached, _, phi, psi, _ = libcosim(h, through["t"], 1, through["u"], through["psi_0"], through["X_t"])
+        assert reached
+        errors.append(max(abs(phi - want[2]), abs(psi - want[4])))
+    orders = [math.log2(a / b) for a, b in zip(errors[:-1], errors[1:])]
+    assert all(abs(o - 1.0) < 0.2 for o in orders), (errors, orders)
+
+
 @pytest.mark.parametrize("scheme, order", [(Scheme("jacobi", True, True), 2.0), (HELD_DELAYED, 1.0)])
 def test_braking_with_the_speed_driven_the_package_s_master_converges_at_each_scheme_s_order(scheme, order):
     braking = reference()["braking"]
