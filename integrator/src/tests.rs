@@ -210,3 +210,22 @@ fn a_step_until_a_time_event_lands_on_it_and_samples_nothing_past_it() {
     plain.step(&mut jump).unwrap();
     assert_eq!((free.t(), free.y()), (plain.t(), plain.y()));
 }
+
+/// Wherever the time event lies, the capped step ends on it exactly: t0 + (t_max − t0) need not round to t_max
+/// where the step starts before t_max / 2 (a first step from near 0, long at a loose tolerance).
+#[test]
+fn a_capped_step_ends_on_its_time_event_exactly() {
+    let mut oscillator = oscillator;
+    let mut inexact = 0;
+    for k in 1..200 {
+        let (t0, t_max) = (1e-3 * f64::from(k) / 7.3, 0.05 + f64::from(k) / 730.0);
+        inexact += usize::from(t0 + (t_max - t0) != t_max);
+        let y0 = Vector2::new(0.0, 1.0);
+        let mut rk = Dop853::new(t0, y0, oscillator(t0, &y0), tol(1e-3));
+        rk.h = 1.0;
+        rk.step_until(t_max, &mut oscillator).unwrap();
+        assert_eq!(rk.t(), t_max, "k = {k}");
+        assert_eq!(rk.dense().unwrap().t_end(), t_max, "k = {k}");
+    }
+    assert!(inexact > 0, "no start whose sum rounds off t_max");
+}
