@@ -200,7 +200,7 @@ fn reference(out: &Path) -> Result<(), String> {
     let t_through = support::car_trailer::THROUGH_THE_SNAKING_SPEED;
     let through: Vec<String> = runs
         .iter()
-        .map(|run| {
+        .map(|(run, _)| {
             format!(
                 "{{\"u\": {:?}, \"psi_0\": {:?}, \"X_t\": {:?}, \"t\": {t_through:?}, \"monolithic\": {:?}}}",
                 run.u,

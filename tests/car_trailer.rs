@@ -6,8 +6,7 @@
 mod support;
 
 use support::car_trailer::{orders, Run, SCHEMES};
-use systems::car_trailer::drive::{Driven, Traction};
-use systems::car_trailer::{CarTrailer, Steer};
+use systems::car_trailer::Steer;
 
 #[test]
 fn the_car_and_trailer_converge_to_the_monolithic_model_at_each_scheme_s_order() {
@@ -109,10 +108,8 @@ fn through_the_snaking_speed_the_car_and_trailer_converge_to_the_driven_model_at
 ) {
     let (runs, u_c) = support::car_trailer::through_the_snaking_speed();
     let t_end = support::car_trailer::THROUGH_THE_SNAKING_SPEED;
-    let mass = Driven::new(CarTrailer::at_speed(20.0), Traction::NONE).total_mass();
-    for run in runs {
+    for (run, accel) in runs {
         // The straight line's speed at the end (the swing takes a few parts in 1e6 of the traction): past u_crit.
-        let accel = run.traction.unwrap() / mass;
         let to = run.u + accel * t_end;
         assert!(
             (run.u - u_c) * (to - u_c) < 0.0,

@@ -111,20 +111,12 @@ impl CoSimulation for CasterWheel {
         let result = sim.advance_to(target, on_event);
         // Input derivatives hold for one step: from here on the inputs are held at the values they reached.
         sim.hold_carrier();
-        let (f_z, ramping_at) = match ramp {
-            Some(ramp) => {
-                // The model held is the ramp's at the load reached, the one `F_z` now reads.
-                let reached = ramp.load(sim.time());
-                sim.hold_load();
-                self.setup.load = reached;
-                (reached, Some((f_z, ramp.rate(), reached, sim.time())))
-            }
-            None => (f_z, None),
-        };
-        // Only a failed step pays for the message.
-        let ramping = |(start, rate, reached, t): (f64, f64, f64, f64)| {
-            format!("F_z ramping from {start} N at its derivative {rate} N/s, {reached} N at t = {t} s: ")
-        };
+        if let Some(ramp) = &ramp {
+            // The model held is the ramp's at the load reached, the one `F_z` now reads.
+            self.setup.load = ramp.load(sim.time());
+            sim.hold_load();
+        }
+        let (start, f_z) = (f_z, self.setup.load);
         match result {
             Ok(None) => Ok(StepEnd::Reached),
             Ok(Some(event)) => Ok(StepEnd::Event(event.time)),
@@ -134,8 +126,12 @@ impl CoSimulation for CasterWheel {
                 None => format!("F_z = {f_z} N: {e}"),
             })),
             // The domain moves with a ramping load (σ with C): the load is named.
-            Err(e) => Err(Problem::discard(match ramping_at {
-                Some(at) => format!("{}{e}", ramping(at)),
+            Err(e) => Err(Problem::discard(match ramp {
+                Some(ramp) => format!(
+                    "F_z ramping from {start} N at its derivative {} N/s, {f_z} N at t = {} s: {e}",
+                    ramp.rate(),
+                    sim.time()
+                ),
                 None => e.to_string(),
             })),
         }

@@ -341,12 +341,9 @@ impl Simulation {
     }
 
     /// The integrator has reached the time the ramp's load crosses the lift threshold: it restarts there on the
-    /// other side, the wheel lifted (no force, q_L held) or touched down (in the region of q_L at the new q_crit).
-    /// A q_L outside the new domain ends the run there.
-    fn switch_contact(&mut self) -> Result<(), SimError> {
-        let Some(ramp) = self.ramp.map(LoadRamp::switched) else {
-            return Ok(());
-        };
+    /// other side, `ramp`, the wheel lifted (no force, q_L held) or touched down (in the region of q_L at the new
+    /// q_crit). A q_L outside the new domain ends the run there.
+    fn switch_contact(&mut self, ramp: LoadRamp) -> Result<(), SimError> {
         let (t, y) = (self.integrator.t(), *self.integrator.y());
         let after = ramp.dynamics(t);
         if !after.ql_in_domain(y[QL]) {
@@ -474,13 +471,14 @@ impl Simulation {
         }
         while self.integrator.t() < target {
             // The wheel lifts or touches down at a time the ramp gives: no step passes it.
-            let switch = self.ramp.and_then(|r| r.switch_time());
+            let switch = self.ramp.and_then(|r| Some((r, r.switch_time()?)));
             let min_step = MIN_STEP_IN_SECONDS * self.integrator.t().abs().max(1.0);
-            if switch.is_some_and(|t_s| t_s - self.integrator.t() <= min_step) {
-                self.switch_contact()?;
+            if let Some((ramp, _)) = switch.filter(|(_, t_s)| t_s - self.integrator.t() <= min_step)
+            {
+                self.switch_contact(ramp.switched())?;
                 continue;
             }
-            let cap = switch.unwrap_or(f64::INFINITY);
+            let cap = switch.map_or(f64::INFINITY, |(_, t_s)| t_s);
             // More internal steps in a simulated second than any physical run needs (measured: about 22 a second
             // at the default tolerance) mean parameters that make the model too stiff to integrate, and the run
             // ends instead of running for hours, however the importer cuts it into calls.

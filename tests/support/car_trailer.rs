@@ -91,18 +91,21 @@ impl Run {
 /// Through the snaking speed with the speed changing (docs/car-trailer.md, "Speed that changes"), from the
 /// trailer turned by 0.01 rad, each over [`THROUGH_THE_SNAKING_SPEED`] seconds with the traction force M u' (M the
 /// car's and the trailer's mass): accelerating at 2 m/s² from 0.95 u_crit (to 1.22 u_crit), and braking at
-/// 1.1 m/s² from 1.05 u_crit (to 0.9 u_crit). With u_crit.
-pub fn through_the_snaking_speed() -> ([Run; 2], f64) {
+/// 1.1 m/s² from 1.05 u_crit (to 0.9 u_crit). Each with its u', and u_crit.
+pub fn through_the_snaking_speed() -> ([(Run, f64); 2], f64) {
     let coasting = Driven::new(CarTrailer::at_speed(20.0), Traction::NONE);
     let u_c = coasting
         .frozen_snaking_speed(0.0, (15.0, 30.0))
         .expect("a snaking speed on 15-30 m/s");
     let mass = coasting.total_mass();
-    let run = |from: f64, accel: f64| Run {
-        u: from * u_c,
-        psi_0: 0.01,
-        traction: Some(accel * mass),
-        ..Run::BUNDLED
+    let run = |from: f64, accel: f64| {
+        let run = Run {
+            u: from * u_c,
+            psi_0: 0.01,
+            traction: Some(accel * mass),
+            ..Run::BUNDLED
+        };
+        (run, accel)
     };
     ([run(0.95, 2.0), run(1.05, -1.1)], u_c)
 }
